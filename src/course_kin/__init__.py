@@ -1,0 +1,21 @@
+"""course_kin: the geometric model of an industrial robot and the errors that move its tool.
+
+The helper package of the course built on the paper "Geometric model of FANUC LR Mate 100iB
+considering the dimensional and generalized coordinates errors". Conventions, stated once:
+
+- ``T_a_b`` (in formulas :math:`{}^{a}_{b}T`) is the situation matrix of frame {b} in frame {a};
+  ``T_0_i = T_0_(i-1) @ T_(i-1)_i``.
+- Rotations are active and right-handed.
+- Radians inside the code; degrees only at the human edges (command line, widgets, tables), with
+  :func:`course_kin.rotations.deg` converting (exactly, for sympy input).
+- Lengths in mm.
+- Output type follows input: sympy in, ``sympy.Matrix`` out; numbers in, float64 numpy out.
+- Symbols are made in one place, :mod:`course_kin.symbols`, all ``real=True``.
+- Errors: ``q_i -> q_i + dq_i``, ``l_i -> l_i + dl_i``; the paper's difference
+  ``dT = T_nominal - T_real`` is *nominal minus real*; error vectors are *real minus nominal*.
+
+Modules: rotations, transforms, chain, robots, perturbation, numeric, measures, comparison,
+printing, cli. Importing the package does no work; import the module you need.
+"""
+
+__version__ = "0.1.0"

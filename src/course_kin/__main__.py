@@ -1,0 +1,7 @@
+"""``python -m course_kin`` runs the ``course-kin`` command."""
+
+import sys
+
+from course_kin.cli import main
+
+sys.exit(main())

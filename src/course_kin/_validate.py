@@ -1,0 +1,97 @@
+"""Checks shared by the public entry points: one clear line on what was expected and what came.
+
+Every public function of the package validates its arguments with these helpers, so a wrong type,
+a NaN or a wrong shape is reported where it enters, not as a strange number three calls later.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+import sympy as sp
+
+
+def is_symbolic(*values) -> bool:
+    """True when any argument is a sympy object (the result should then be exact).
+
+    >>> is_symbolic(1.0, sp.Symbol("q"))
+    True
+    >>> is_symbolic(1.0, 2)
+    False
+    """
+    return any(isinstance(v, sp.Basic | sp.MatrixBase) for v in values)
+
+
+def describe(value) -> str:
+    """A short description of a value for error messages.
+
+    >>> describe("abc")
+    "str 'abc'"
+    >>> describe(float("nan"))
+    'float nan'
+    """
+    if isinstance(value, np.ndarray):
+        return f"array of shape {value.shape}"
+    text = repr(value)
+    if len(text) > 40:
+        text = text[:37] + "..."
+    return f"{type(value).__name__} {text}"
+
+
+def real_scalar(value, name: str = "value"):
+    """Return ``value`` as a float, or unchanged if it is a real sympy expression.
+
+    Raises TypeError for non-numbers and ValueError for NaN or infinity.
+
+    >>> real_scalar(2)
+    2.0
+    >>> real_scalar(float("inf"), "q1")
+    Traceback (most recent call last):
+    ...
+    ValueError: q1: expected a finite real number, got float inf
+    """
+    if isinstance(value, sp.Basic):
+        if value.is_real is False or value.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
+            raise ValueError(f"{name}: expected a real sympy expression, got {value}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        if isinstance(value, np.ndarray) and value.shape == () and value.dtype.kind in "iuf":
+            value = value.item()
+        else:
+            raise TypeError(f"{name}: expected a real number, got {describe(value)}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ValueError(f"{name}: expected a finite real number, got {describe(value)}")
+    return x
+
+
+def real_array(values, shape_tail: tuple[int, ...], name: str = "values") -> np.ndarray:
+    """Return ``values`` as a finite float64 array whose trailing shape is ``shape_tail``.
+
+    Leading dimensions (a batch) are allowed: ``(5,)`` and ``(N, 5)`` both pass for ``(5,)``.
+
+    >>> real_array([1, 2, 3], (3,)).dtype
+    dtype('float64')
+    >>> real_array([1, 2], (3,), "p")
+    Traceback (most recent call last):
+    ...
+    ValueError: p: expected shape (..., 3), got shape (2,)
+    """
+    if isinstance(values, str | bytes) or is_symbolic(values):
+        raise TypeError(f"{name}: expected numbers, got {describe(values)}")
+    try:
+        arr = np.asarray(values)
+    except ValueError as exc:  # ragged nested lists
+        raise ValueError(f"{name}: expected a rectangular array of numbers ({exc})") from None
+    if arr.dtype == object or arr.dtype.kind not in "iuf" or arr.dtype == bool:
+        raise TypeError(f"{name}: expected real numbers, got an array of dtype {arr.dtype}")
+    arr = arr.astype(np.float64, copy=False)
+    k = len(shape_tail)
+    if arr.ndim < k or arr.shape[arr.ndim - k :] != tuple(shape_tail):
+        tail = ", ".join(str(s) for s in shape_tail)
+        raise ValueError(f"{name}: expected shape (..., {tail}), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
+    return arr

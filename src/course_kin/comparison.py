@@ -1,0 +1,79 @@
+"""Nominal against real: one pose evaluated with and without errors, and the paper's case.
+
+>>> case = paper_case()
+>>> case.nominal[:3, 3].round(4).tolist()
+[-347.4894, 347.4894, 794.2528]
+>>> case.delta[:3, 3].round(4).tolist()
+[0.7389, 3.4897, -2.8801]
+>>> round(case.position_error_mm, 4)
+4.5847
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from course_kin.chain import KinematicScheme
+from course_kin.measures import orientation_error_deg, position_error
+from course_kin.numeric import pose_function
+from course_kin.robots import fanuc_lr_mate_100ib as fanuc
+
+
+@dataclass(frozen=True)
+class PoseComparison:
+    """The nominal and the real T_0_n of one pose, and what separates them.
+
+    ``delta`` is nominal minus real, the paper's sign (dT60n = T60nn - T60nr). The error
+    vectors point from nominal to real: ``position_error = p_real - p_nominal`` (mm) and the
+    base-frame rotation vector ``orientation_error`` (degrees).
+    """
+
+    nominal: np.ndarray
+    real: np.ndarray
+
+    @property
+    def delta(self) -> np.ndarray:
+        """``nominal - real`` (the paper's dT60n)."""
+        return self.nominal - self.real
+
+    @property
+    def position_error(self) -> np.ndarray:
+        """``p_real - p_nominal``, mm."""
+        return position_error(self.nominal, self.real)
+
+    @property
+    def position_error_mm(self) -> float:
+        """Distance between the real and the nominal tool point, mm."""
+        return float(np.linalg.norm(self.position_error))
+
+    @property
+    def orientation_error(self) -> np.ndarray:
+        """Rotation vector from nominal to real orientation, degrees, base frame."""
+        return orientation_error_deg(self.nominal, self.real)
+
+    @property
+    def orientation_error_deg(self) -> float:
+        """Angle between the real and the nominal orientation, degrees."""
+        return float(np.linalg.norm(self.orientation_error))
+
+
+def compare(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> PoseComparison:  # noqa: E741
+    """Evaluate the end-effector pose without and with errors (radians and mm).
+
+    ``l`` defaults to the nominal lengths; the real lengths are ``l + dl``.
+    """
+    fk = pose_function(scheme)
+    return PoseComparison(nominal=fk(q, l), real=fk(q, l, dq, dl))
+
+
+def paper_case() -> PoseComparison:
+    """The paper's numeric example: the program pose with its dimensional and joint errors."""
+    return compare(
+        fanuc.SCHEME,
+        np.deg2rad(fanuc.PAPER_POSE_DEG),
+        fanuc.SCHEME.nominal_lengths,
+        np.deg2rad(fanuc.PAPER_DQ_DEG),
+        fanuc.PAPER_DL_MM,
+    )

@@ -1,0 +1,64 @@
+"""Showing the model: the paper's ``c(...)``/``s(...)`` notation, LaTeX, and number tables.
+
+>>> import sympy as sp
+>>> q1, dq1, l1 = sp.symbols("q1 dq1 l1", real=True)
+>>> paper_str(sp.cos(q1 + dq1) * (l1 + 1))
+'(l1 + 1)*c(dq1 + q1)'
+>>> latex(sp.sin(q1 + dq1))
+'\\\\sin{\\\\left(\\\\Delta q_{1} + q_{1} \\\\right)}'
+>>> print(format_matrix([[1, -0.5], [0.25, 2]], decimals=4))
+[ 1.0000 -0.5000]
+[ 0.2500  2.0000]
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import sympy
+
+from course_kin._validate import real_array
+
+_TRIG = re.compile(r"\b(cos|sin)\(")
+
+
+def paper_str(expr) -> str:
+    """sympy's text form with ``cos``/``sin`` written ``c``/``s`` as in the paper.
+
+    A matrix is printed one row per line, like the paper's listings.
+    """
+    if isinstance(expr, sympy.MatrixBase):
+        return "\n".join(
+            "[" + ", ".join(paper_str(e) for e in expr.row(i)) + "]" for i in range(expr.rows)
+        )
+    return _TRIG.sub(lambda m: m.group(1)[0] + "(", sympy.sstr(expr))
+
+
+def _symbol_latex(sym) -> str:
+    name = sym.name
+    m = re.fullmatch(r"(d?)([A-Za-z]+)(\d*)", name)
+    if not m:
+        return sympy.latex(sym)
+    delta, base, index = m.groups()
+    out = (r"\Delta " if delta else "") + base
+    return out + (f"_{{{index}}}" if index else "")
+
+
+def latex(expr) -> str:
+    """LaTeX with the errors written ``\\Delta q_{1}``, ``\\Delta l_{0}``."""
+    expr = sympy.sympify(expr)
+    names = {s: _symbol_latex(s) for s in expr.free_symbols if isinstance(s, sympy.Symbol)}
+    return sympy.latex(expr, symbol_names=names)
+
+
+def format_matrix(A, decimals: int = 4) -> str:
+    """A numeric matrix as aligned text rows with a fixed number of decimals."""
+    A = real_array(A, (), "matrix")
+    if A.ndim != 2:
+        raise ValueError(f"matrix: expected a 2-D array, got shape {A.shape}")
+    if isinstance(decimals, bool) or not isinstance(decimals, int) or decimals < 0:
+        raise ValueError(f"decimals: expected a non-negative integer, got {decimals!r}")
+    cells = [[f"{x + 0.0:.{decimals}f}" for x in row] for row in np.round(A, decimals)]
+    width = max(len(c) for row in cells for c in row)
+    return "\n".join("[" + " ".join(c.rjust(width) for c in row) + "]" for row in cells)

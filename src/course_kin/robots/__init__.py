@@ -1,0 +1,1 @@
+"""Robots described as data (kinematic schemes) for the generic chain code."""

@@ -1,0 +1,162 @@
+"""Situation matrices: 4x4 homogeneous transforms ``[[R, p], [0, 0, 0, 1]]``.
+
+``T_a_b`` (written :math:`{}^{a}_{b}T`) is the pose of frame {b} expressed in frame {a}: its
+rotation block ``R`` holds the axes of {b} as columns in {a}, its position column ``p`` the origin
+of {b} in {a}. Then ``T_0_2 = T_0_1 @ T_1_2`` and a point known in {b} is found in {a} by
+``T_a_b @ [x, y, z, 1]``.
+
+As everywhere in the package, sympy input gives a ``sympy.Matrix``, numbers a float64 array.
+
+>>> import numpy as np
+>>> from course_kin.rotations import rotz
+>>> T = situation(rotz(np.pi / 2), [1.0, 0.0, 0.0])
+>>> transform_point(T, [1.0, 0.0, 0.0]).round(12).tolist()
+[1.0, 1.0, 0.0]
+>>> np.allclose(inverse(T) @ T, np.eye(4))
+True
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+from course_kin._validate import is_symbolic, real_array
+
+
+def _has_symbols(value) -> bool:
+    if isinstance(value, list | tuple):
+        return any(_has_symbols(v) for v in value)
+    return is_symbolic(value)
+
+
+def _as_matrix(value, shape: tuple[int, int], name: str):
+    """A sympy Matrix or a float64 array of ``shape``; a vector (shape (n, 1)) may be flat."""
+    rows, cols = shape
+    if isinstance(value, sp.MatrixBase) or _has_symbols(value):
+        m = sp.Matrix(value)
+        if cols == 1 and m.shape in ((rows, 1), (1, rows)):
+            return m.reshape(rows, 1)
+        if m.shape != shape:
+            raise ValueError(f"{name}: expected a {rows}x{cols} matrix, got {m.shape[0]}x{m.shape[1]}")
+        return m
+    arr = real_array(value, (), name)
+    want = (rows,) if cols == 1 else shape
+    if arr.shape != want:
+        raise ValueError(f"{name}: expected shape {want}, got shape {arr.shape}")
+    return arr
+
+
+def situation(R, p):
+    """Build the situation matrix from a 3x3 rotation ``R`` and a position ``p`` (3 entries).
+
+    >>> import sympy as sp
+    >>> from course_kin.rotations import rotx
+    >>> l1, q = sp.symbols("l1 q", real=True)
+    >>> situation(rotx(q), [0, l1, 0])
+    Matrix([
+    [1,      0,       0,  0],
+    [0, cos(q), -sin(q), l1],
+    [0, sin(q),  cos(q),  0],
+    [0,      0,       0,  1]])
+    >>> situation(np.eye(3), [1, 2])
+    Traceback (most recent call last):
+    ...
+    ValueError: p: expected shape (3,), got shape (2,)
+    """
+    R = _as_matrix(R, (3, 3), "R")
+    p = _as_matrix(p, (3, 1), "p")
+    if isinstance(R, sp.MatrixBase) or isinstance(p, sp.MatrixBase):
+        R, p = sp.Matrix(R), sp.Matrix(p).reshape(3, 1)
+        return sp.Matrix.vstack(sp.Matrix.hstack(R, p), sp.Matrix([[0, 0, 0, 1]]))
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = np.ravel(p)
+    return T
+
+
+def split(T):
+    """Split a situation matrix into its rotation ``R`` (3x3) and position ``p``.
+
+    For sympy, ``p`` is a 3x1 Matrix; for numbers, an array of shape (3,).
+
+    >>> R, p = split(situation(np.eye(3), [1, 2, 3]))
+    >>> p.tolist()
+    [1.0, 2.0, 3.0]
+    """
+    T = _as_matrix(T, (4, 4), "T")
+    if isinstance(T, sp.MatrixBase):
+        return T[:3, :3], T[:3, 3]
+    return T[:3, :3].copy(), T[:3, 3].copy()
+
+
+def inverse(T):
+    """Inverse of a situation matrix, ``[[R^T, -R^T p], [0, 1]]`` (no general matrix inverse).
+
+    >>> import sympy as sp
+    >>> from course_kin.rotations import rotz
+    >>> q, a = sp.symbols("q a", real=True)
+    >>> T = situation(rotz(q), [a, 0, 0])
+    >>> sp.simplify(inverse(T) * T) == sp.eye(4)
+    True
+    """
+    R, p = split(T)
+    if isinstance(R, sp.MatrixBase):
+        return situation(R.T, -R.T * p)
+    return situation(R.T, -R.T @ p)
+
+
+def transform_point(T, point):
+    """Coordinates in frame {a} of a point given in frame {b}, for ``T = T_a_b``.
+
+    >>> transform_point(situation(np.eye(3), [1, 0, 0]), [0, 0, 1]).tolist()
+    [1.0, 0.0, 1.0]
+    """
+    R, p = split(T)
+    if isinstance(R, sp.MatrixBase):
+        return R * sp.Matrix(point).reshape(3, 1) + p
+    x = real_array(point, (3,), "point")
+    return x @ R.T + p
+
+
+def check_situation(T, tol: float = 1e-9):
+    """Return ``T`` if it is a valid situation matrix, else raise ValueError saying why.
+
+    Valid means: 4x4, bottom row ``[0, 0, 0, 1]``, ``R^T R = I`` and ``det R = 1`` (to ``tol`` for
+    numbers, exactly after simplification for sympy).
+
+    >>> check_situation(np.diag([1.0, 1.0, -1.0, 1.0]))
+    Traceback (most recent call last):
+    ...
+    ValueError: T: the rotation block has determinant -1, expected 1 (a reflection?)
+    >>> bad = np.eye(4); bad[3, 0] = 0.5
+    >>> check_situation(bad)
+    Traceback (most recent call last):
+    ...
+    ValueError: T: expected bottom row [0, 0, 0, 1], got [0.5, 0.0, 0.0, 1.0]
+    """
+    T = _as_matrix(T, (4, 4), "T")
+    if isinstance(T, sp.MatrixBase):
+        if list(T[3, :]) != [0, 0, 0, 1]:
+            raise ValueError(f"T: expected bottom row [0, 0, 0, 1], got {list(T[3, :])}")
+        R = T[:3, :3]
+        if sp.simplify(R.T * R - sp.eye(3)) != sp.zeros(3):
+            raise ValueError("T: the rotation block is not orthonormal (R^T R != I)")
+        det = sp.simplify(R.det())
+        if det != 1:
+            raise ValueError(f"T: the rotation block has determinant {det}, expected 1")
+        return T
+    if not np.allclose(T[3], [0, 0, 0, 1], atol=0, rtol=0):
+        raise ValueError(f"T: expected bottom row [0, 0, 0, 1], got {T[3].tolist()}")
+    R = T[:3, :3]
+    err = float(np.max(np.abs(R.T @ R - np.eye(3))))
+    if err > tol:
+        raise ValueError(f"T: the rotation block is not orthonormal (max |R^T R - I| = {err:.3g})")
+    det = float(np.linalg.det(R))
+    if abs(det - 1.0) > tol:
+        raise ValueError(
+            f"T: the rotation block has determinant {det:.3g}, expected 1 (a reflection?)"
+        )
+    return T
+
+
