@@ -1,0 +1,52 @@
+# course_kin: run the course (make lab) and check it (make test).
+# Everything lives in .venv/ at the root of the repository, made with the system python3 from the
+# pinned lock (requirements.lock), so every classroom runs the same versions.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg
+LAB_ARGS ?=
+
+.PHONY: install lab test lint unit doctest notebooks test-browser lock clean
+
+install: $(STAMP)
+
+$(STAMP): requirements.lock pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "course_kin needs Python >= 3.11, found " + sys.version.split()[0])'
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	@touch $(STAMP)
+
+# JupyterLab on loopback only, token authentication kept; it prints its URL (with the token).
+lab: install
+	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks $(LAB_ARGS)
+
+test: lint unit doctest notebooks
+
+lint: install
+	$(BIN)/ruff check src tests benchmarks notebooks
+
+unit: install
+	$(BIN)/pytest -q -p no:cacheprovider tests --ignore=tests/browser
+
+doctest: install
+	$(BIN)/pytest -q -p no:cacheprovider --doctest-modules src
+
+# Strict nbval: every stored output is compared (only sanitized timings may differ).
+notebooks: install
+	$(BIN)/pytest -q -p no:cacheprovider $(NBVAL) -n 2 --dist loadfile notebooks
+
+test-browser: install
+	bash tests/browser/run.sh
+
+# Refresh the pinned lock from pyproject.toml (universal: Linux, macOS, Windows).
+lock:
+	$(PYTHON) -m pip install --quiet uv
+	$(PYTHON) -m uv pip compile pyproject.toml --extra test --universal --python-version 3.11 \
+		--upgrade -o requirements.lock
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis src/*.egg-info
