@@ -8,6 +8,8 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg
 LAB_ARGS ?=
+# Jupyter refuses to run as root unless told; root is what containers and CI machines are.
+ROOT_ARG := $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
 .PHONY: install lab test lint unit doctest notebooks test-browser lock clean
 
@@ -22,7 +24,7 @@ $(STAMP): requirements.lock pyproject.toml
 
 # JupyterLab on loopback only, token authentication kept; it prints its URL (with the token).
 lab: install
-	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks $(LAB_ARGS)
+	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks $(ROOT_ARG) $(LAB_ARGS)
 
 test: lint unit doctest notebooks
 
