@@ -1,0 +1,306 @@
+"""3D pictures of frames and of a serial robot, with artists that move in place.
+
+A situation matrix ``T_a_b`` is drawn as its three axes: segments from the origin of {b} along the
+columns of its rotation block, coloured x red, y green, z blue (the usual RGB = xyz rule). A robot
+is drawn from the list of its frames ``T_0_1 .. T_0_n`` (for instance from
+:func:`course_kin.chain.chain_numeric`): the base frame {0} at the identity, one polyline through
+the origins ``O_0, O_1, ..., O_n``, a marker on every origin, and each frame.
+
+Every drawing keeps its matplotlib artists and has an ``update`` method that moves them with
+``set_data_3d`` instead of clearing the axes and drawing again, so that a slider can redraw the
+robot quickly. matplotlib is imported only inside the functions; importing this module costs
+nothing but numpy.
+
+>>> import matplotlib
+>>> matplotlib.use("Agg")
+>>> import numpy as np
+>>> from course_kin.chain import chain_numeric
+>>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+>>> fig, ax = new_axes_3d(title="FANUC LR Mate 100iB, all joints at 0")
+>>> robot = draw_robot(ax, chain_numeric(SCHEME, np.zeros(5)))
+>>> robot.origins()[-1].tolist()        # the tool point O_6, mm
+[0.0, 595.0, 600.0]
+>>> robot.update(chain_numeric(SCHEME, [np.pi / 2, 0, 0, 0, 0]))
+>>> robot.origins()[-1].round(6).tolist()
+[-595.0, 0.0, 600.0]
+>>> draw_frame(ax, np.eye(3))
+Traceback (most recent call last):
+...
+ValueError: T: expected a 4x4 situation matrix, got shape (3, 3)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy
+
+from course_kin._validate import describe, real_array
+
+#: Colours of the x, y and z axes of a drawn frame.
+AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
+
+
+def as_situation_array(T, name: str = "T") -> np.ndarray:
+    """A 4x4 float64 array from a numpy array or a sympy Matrix with numeric entries.
+
+    >>> import sympy as sp
+    >>> as_situation_array(sp.eye(4)).dtype
+    dtype('float64')
+    >>> as_situation_array(sp.eye(4) * sp.Symbol("a"))
+    Traceback (most recent call last):
+    ...
+    ValueError: T: expected numeric entries, got the free symbols [a]
+    """
+    if isinstance(T, sympy.MatrixBase):
+        free = sorted(T.free_symbols, key=str)
+        if free:
+            raise ValueError(f"{name}: expected numeric entries, got the free symbols {free}")
+        try:
+            T = np.array(T.evalf(), dtype=np.float64)
+        except TypeError:
+            raise ValueError(f"{name}: expected real numeric entries, got {describe(T)}") from None
+    if isinstance(T, list | tuple) and len(T) == 0:
+        kind = type(T).__name__
+        raise ValueError(f"{name}: expected a 4x4 situation matrix, got an empty {kind}")
+    arr = real_array(T, (), name)
+    if arr.shape != (4, 4):
+        raise ValueError(f"{name}: expected a 4x4 situation matrix, got shape {arr.shape}")
+    return arr
+
+
+def _as_frames(frames, name: str = "frames") -> list[np.ndarray]:
+    if isinstance(frames, np.ndarray):
+        if frames.ndim != 3 or frames.shape[1:] != (4, 4):
+            raise ValueError(f"{name}: expected a list of 4x4 matrices, got shape {frames.shape}")
+        frames = list(frames)
+    if not isinstance(frames, list | tuple) or len(frames) == 0:
+        got = describe(frames)
+        raise ValueError(f"{name}: expected a non-empty list of 4x4 matrices, got {got}")
+    return [as_situation_array(T, f"{name}[{i}]") for i, T in enumerate(frames)]
+
+
+def new_axes_3d(figsize=(6, 6), title=None, view=None):
+    """A new figure with one 3D axes labelled x, y, z in mm; returns ``(fig, ax)``.
+
+    ``view``, if given, is the camera ``(elevation, azimuth)`` in degrees, e.g. ``(20, 45)``.
+
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> fig, ax = new_axes_3d(title="empty")
+    >>> ax.get_xlabel(), ax.get_title()
+    ('x (mm)', 'empty')
+    """
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=figsize)
+    ax = fig.add_subplot(projection="3d")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_zlabel("z (mm)")
+    if title is not None:
+        ax.set_title(str(title))
+    if view is not None:
+        if len(view) != 2:
+            raise ValueError(f"view: expected (elevation, azimuth) in degrees, got {view!r}")
+        ax.view_init(elev=float(view[0]), azim=float(view[1]))
+    return fig, ax
+
+
+def _axis_segments(T: np.ndarray, length: float):
+    """Three (xs, ys, zs) segments: origin -> origin + length * column j of R."""
+    origin = T[:3, 3]
+    segs = []
+    for j in range(3):
+        tip = origin + length * T[:3, j]
+        segs.append(([origin[0], tip[0]], [origin[1], tip[1]], [origin[2], tip[2]]))
+    return segs
+
+
+@dataclass
+class FrameDrawing:
+    """The artists of one drawn frame: three Line3D (x, y, z) and an optional text label."""
+
+    lines: tuple
+    text: object | None
+    length: float
+
+    def update(self, T) -> None:
+        """Move the drawn axes (and the label) to the frame ``T`` (4x4), in place."""
+        T = as_situation_array(T)
+        for line, (xs, ys, zs) in zip(self.lines, _axis_segments(T, self.length), strict=True):
+            line.set_data_3d(xs, ys, zs)
+        if self.text is not None:
+            self.text.set_position_3d(tuple(T[:3, 3]))
+
+    def origin(self) -> np.ndarray:
+        """The drawn origin, read back from the artists (shape (3,))."""
+        xs, ys, zs = self.lines[0].get_data_3d()
+        return np.array([xs[0], ys[0], zs[0]], dtype=np.float64)
+
+
+def draw_frame(ax, T, length=50.0, label=None, alpha=1.0) -> FrameDrawing:
+    """Draw the frame ``T`` (4x4 numpy array or numeric sympy Matrix) on the 3D axes ``ax``.
+
+    Its axes are segments of ``length`` mm, x red, y green, z blue; ``label`` (e.g. ``"{1}"``) is
+    written at the origin. Returns a :class:`FrameDrawing` whose ``update(T)`` moves it.
+
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from course_kin.rotations import rotz
+    >>> from course_kin.transforms import situation
+    >>> fig, ax = new_axes_3d()
+    >>> f = draw_frame(ax, np.eye(4), length=10, label="{0}")
+    >>> f.update(situation(rotz(np.pi / 2), [5.0, 0.0, 0.0]))
+    >>> [float(v) for v in f.lines[0].get_data_3d()[1]]   # the x axis now points along y
+    [0.0, 10.0]
+    """
+    T = as_situation_array(T)
+    if not (isinstance(length, int | float) and np.isfinite(length) and length > 0):
+        raise ValueError(f"length: expected a positive number of mm, got {describe(length)}")
+    lines = []
+    for color, (xs, ys, zs) in zip(AXIS_COLORS, _axis_segments(T, float(length)), strict=True):
+        (line,) = ax.plot(xs, ys, zs, color=color, linewidth=2.0, alpha=alpha)
+        lines.append(line)
+    text = None
+    if label is not None:
+        x, y, z = T[:3, 3]
+        text = ax.text(x, y, z, f" {label}", fontsize=9, alpha=alpha)
+    return FrameDrawing(lines=tuple(lines), text=text, length=float(length))
+
+
+@dataclass
+class RobotDrawing:
+    """The artists of one drawn robot.
+
+    ``links``: the polyline through the origins; ``joints``: the markers on them; ``base``: frame
+    {0}; ``frames``: the drawn frames {1}..{n} (empty if they are hidden).
+    """
+
+    links: object
+    joints: object
+    base: FrameDrawing | None
+    frames: list = field(default_factory=list)
+    n_frames: int = 0
+
+    def update(self, frames) -> None:
+        """Move every artist to the new frames ``T_0_1 .. T_0_n`` (same n), without redrawing."""
+        mats = _as_frames(frames)
+        if len(mats) != self.n_frames:
+            raise ValueError(f"frames: expected {self.n_frames} matrices, got {len(mats)}")
+        pts = _origins(mats)
+        self.links.set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
+        self.joints.set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
+        if self.base is not None:
+            for drawing, T in zip(self.frames, mats, strict=True):
+                drawing.update(T)
+
+    def origins(self) -> np.ndarray:
+        """The drawn origins ``O_0 .. O_n`` read back from the polyline, shape (n+1, 3)."""
+        return np.column_stack([np.asarray(v, dtype=np.float64) for v in self.links.get_data_3d()])
+
+
+def _origins(mats: list[np.ndarray]) -> np.ndarray:
+    return np.vstack([np.zeros(3)] + [T[:3, 3] for T in mats])
+
+
+def _frame_labels(pts: np.ndarray) -> list[str | None]:
+    """Labels {1}..{n}; frames sharing an origin share one label, e.g. '{4,5}'."""
+    labels: list[str | None] = []
+    groups: dict[int, list[int]] = {}
+    for i in range(1, len(pts)):
+        for first, members in groups.items():
+            if np.allclose(pts[first], pts[i], atol=1e-6):
+                members.append(i)
+                labels.append(None)
+                break
+        else:
+            groups[i] = [i]
+            labels.append("")
+    for first, members in groups.items():
+        labels[first - 1] = "{" + ",".join(str(m) for m in members) + "}"
+    return labels
+
+
+def draw_robot(ax, frames, color="0.25", label=None, frame_length=40.0, show_frames=True,
+               linestyle="-", linewidth=3.0) -> RobotDrawing:
+    """Draw a serial robot from its frames ``T_0_1 .. T_0_n`` (list of 4x4 numpy arrays).
+
+    The base frame {0} is drawn at the identity, the links as one polyline through the origins
+    ``O_0 .. O_n`` (``label`` goes to the legend), a marker on every origin and, if
+    ``show_frames``, every frame with its axes of ``frame_length`` mm and a label ``{i}``
+    (frames with a common origin share one label, such as ``{4,5}``). Returns a
+    :class:`RobotDrawing` whose ``update(frames)`` moves all of it in place.
+
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> fig, ax = new_axes_3d()
+    >>> draw_robot(ax, [np.eye(4)[:3]])
+    Traceback (most recent call last):
+    ...
+    ValueError: frames[0]: expected a 4x4 situation matrix, got shape (3, 4)
+    """
+    mats = _as_frames(frames)
+    pts = _origins(mats)
+    (links,) = ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=color, linestyle=linestyle,
+                       linewidth=linewidth, label=label, solid_capstyle="round")
+    (joints,) = ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], linestyle="none", marker="o",
+                        markersize=6, markerfacecolor="white", markeredgecolor=color)
+    base, drawn = None, []
+    if show_frames:
+        base = draw_frame(ax, np.eye(4), length=frame_length, label="{0}")
+        for T, text in zip(mats, _frame_labels(pts), strict=True):
+            drawn.append(draw_frame(ax, T, length=frame_length, label=text or None))
+    return RobotDrawing(links=links, joints=joints, base=base, frames=drawn, n_frames=len(mats))
+
+
+def _artist_points(ax) -> np.ndarray:
+    chunks = []
+    for line in ax.lines:
+        data = getattr(line, "get_data_3d", None)
+        if data is not None:
+            xs, ys, zs = data()
+            chunks.append(np.column_stack([np.ravel(xs), np.ravel(ys), np.ravel(zs)]))
+    if not chunks:
+        return np.zeros((1, 3))
+    return np.vstack(chunks).astype(np.float64)
+
+
+def set_equal_3d(ax, points=None, margin=0.1):
+    """Give the 3D axes equal scales on x, y, z around ``points`` (shape (N, 3)).
+
+    Without points, the lines drawn on ``ax`` are used. ``margin`` widens the cube by that
+    fraction of its half side. Returns the half side of the cube in mm.
+
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> fig, ax = new_axes_3d()
+    >>> set_equal_3d(ax, [[0, 0, 0], [100, 20, 50]], margin=0.0)
+    50.0
+    >>> [float(v) for v in ax.get_xlim() + ax.get_zlim()]
+    [0.0, 100.0, -25.0, 75.0]
+    >>> set_equal_3d(ax, [1, 2])
+    Traceback (most recent call last):
+    ...
+    ValueError: points: expected shape (N, 3), got shape (2,)
+    """
+    if points is None:
+        pts = _artist_points(ax)
+    else:
+        pts = real_array(points, (), "points")
+        if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] == 0:
+            raise ValueError(f"points: expected shape (N, 3), got shape {pts.shape}")
+    if not (isinstance(margin, int | float) and np.isfinite(margin) and margin >= 0):
+        raise ValueError(f"margin: expected a number >= 0, got {describe(margin)}")
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    center = (lo + hi) / 2
+    half = float(np.max(hi - lo)) / 2 * (1 + margin)
+    if half == 0:
+        half = 1.0
+    cx, cy, cz = (float(c) for c in center)
+    ax.set_xlim(cx - half, cx + half)
+    ax.set_ylim(cy - half, cy + half)
+    ax.set_zlim(cz - half, cz + half)
+    ax.set_box_aspect((1, 1, 1))
+    return half
