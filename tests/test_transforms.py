@@ -188,3 +188,13 @@ def test_check_situation_bad_symbolic():
 def test_check_situation_bad_input(bad, error):
     with pytest.raises(error, match="T"):
         check_situation(bad)
+
+
+def test_symbolic_rotation_keeps_numeric_position_exact():
+    q = sp.Symbol("q", real=True)
+    T = situation(rotz(q), [1, 0, 2])
+    assert isinstance(T, sp.MatrixBase)
+    assert list(T[:3, 3]) == [1, 0, 2]
+    assert not any(isinstance(e, sp.Float) for e in T)
+    with pytest.raises(TypeError, match="p: expected a matrix of numbers or expressions, got str"):
+        situation(rotz(q), "abc")

@@ -50,7 +50,9 @@ class Link:
         if self.axis is not None and self.axis not in AXES:
             raise ValueError(f"Link axis: expected 'x', 'y', 'z' or None, got {self.axis!r}")
         if (self.axis is None) != (self.joint is None):
-            raise ValueError("Link: a joint needs both an axis and a joint number, a fixed link neither")
+            raise ValueError(
+                "Link: a joint needs both an axis and a joint number, a fixed link neither"
+            )
         if self.joint is not None and (not isinstance(self.joint, int) or self.joint < 1):
             raise ValueError(f"Link joint: expected a joint number >= 1, got {self.joint!r}")
         if not isinstance(self.offset, tuple) or len(self.offset) != 3:
@@ -59,7 +61,7 @@ class Link:
 
 @dataclass(frozen=True)
 class KinematicScheme:
-    """A serial robot: its links in order, the names of its lengths and their nominal values (mm)."""
+    """A serial robot: its links in order, its length names and their nominal values (mm)."""
 
     name: str
     links: tuple[Link, ...]
@@ -73,14 +75,20 @@ class KinematicScheme:
                 f"{len(self.nominal_lengths)} nominal values"
             )
         if any(not v > 0 for v in self.nominal_lengths):
-            raise ValueError(f"{self.name}: nominal lengths must be positive, got {self.nominal_lengths}")
+            raise ValueError(
+                f"{self.name}: nominal lengths must be positive, got {self.nominal_lengths}"
+            )
         joints = [link.joint for link in self.links if link.joint is not None]
         if joints != list(range(1, len(joints) + 1)):
-            raise ValueError(f"{self.name}: joints must be numbered 1, 2, ... in order, got {joints}")
+            raise ValueError(
+                f"{self.name}: joints must be numbered 1, 2, ... in order, got {joints}"
+            )
         for link in self.links:
             for entry in link.offset:
                 if isinstance(entry, str) and entry.lstrip("-") not in self.lengths:
-                    raise ValueError(f"{self.name}: offset {entry!r} names no length of {self.lengths}")
+                    raise ValueError(
+                        f"{self.name}: offset {entry!r} names no length of {self.lengths}"
+                    )
 
     @property
     def n_joints(self) -> int:
@@ -175,7 +183,9 @@ def chain_numeric(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> list[
     dq = numpy.zeros(n) if dq is None else real_array(dq, (n,), "dq")
     dl = numpy.zeros(m) if dl is None else real_array(dl, (m,), "dl")
     if q.ndim != 1 or l.ndim != 1 or dq.ndim != 1 or dl.ndim != 1:
-        raise ValueError("chain_numeric: expected one pose (1-D arrays); batches go to numeric.pose_function")
+        raise ValueError(
+            "chain_numeric: expected one pose (1-D arrays); batches go to numeric.pose_function"
+        )
     qr, lr = q + dq, l + dl
     lengths = dict(zip(scheme.lengths, lr, strict=True))
     links = []

@@ -18,8 +18,13 @@ The results are cached: a notebook or a command asking again gets the same objec
 
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 >>> frames = derive(SCHEME, errors=True)
->>> frames[-1][2, 3]
-dl0 + l0 + (dl2 + l2)*cos(dq2 + q2) + (dl3 + l3)*sin(dq2 + dq3 + q2 + q3) + (dl4 + l4)*sin(dq2 + dq3 + dq4 + q2 + q3 + q4)
+>>> for term in sympy.Add.make_args(frames[-1][2, 3]):  # z of the tool point, term by term
+...     print(term)
+dl0
+l0
+(dl2 + l2)*cos(dq2 + q2)
+(dl3 + l3)*sin(dq2 + dq3 + q2 + q3)
+(dl4 + l4)*sin(dq2 + dq3 + dq4 + q2 + q3 + q4)
 >>> derive(SCHEME, errors=False)[0]
 Matrix([
 [cos(q1), -sin(q1), 0,  0],

@@ -21,13 +21,23 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from course_kin._validate import is_symbolic, real_array
+from course_kin._validate import describe, is_symbolic, real_array
 
 
 def _has_symbols(value) -> bool:
     if isinstance(value, list | tuple):
         return any(_has_symbols(v) for v in value)
     return is_symbolic(value)
+
+
+def _sympy_matrix(value, name: str):
+    if isinstance(value, sp.MatrixBase):
+        return value
+    try:
+        return sp.Matrix(value)
+    except (TypeError, ValueError, sp.SympifyError):
+        raise TypeError(f"{name}: expected a matrix of numbers or expressions, "
+                        f"got {describe(value)}") from None
 
 
 def _as_matrix(value, shape: tuple[int, int], name: str):
@@ -38,7 +48,8 @@ def _as_matrix(value, shape: tuple[int, int], name: str):
         if cols == 1 and m.shape in ((rows, 1), (1, rows)):
             return m.reshape(rows, 1)
         if m.shape != shape:
-            raise ValueError(f"{name}: expected a {rows}x{cols} matrix, got {m.shape[0]}x{m.shape[1]}")
+            got = f"{m.shape[0]}x{m.shape[1]}"
+            raise ValueError(f"{name}: expected a {rows}x{cols} matrix, got {got}")
         return m
     arr = real_array(value, (), name)
     want = (rows,) if cols == 1 else shape
@@ -59,11 +70,16 @@ def situation(R, p):
     [0, cos(q), -sin(q), l1],
     [0, sin(q),  cos(q),  0],
     [0,      0,       0,  1]])
+    >>> situation(rotx(q), [1, 0, 0])[:3, 3].T  # plain numbers beside symbols stay exact
+    Matrix([[1, 0, 0]])
     >>> situation(np.eye(3), [1, 2])
     Traceback (most recent call last):
     ...
     ValueError: p: expected shape (3,), got shape (2,)
     """
+    if _has_symbols(R) or _has_symbols(p):
+        # one symbolic part makes the whole matrix symbolic; keep plain integers exact
+        R, p = _sympy_matrix(R, "R"), _sympy_matrix(p, "p")
     R = _as_matrix(R, (3, 3), "R")
     p = _as_matrix(p, (3, 1), "p")
     if isinstance(R, sp.MatrixBase) or isinstance(p, sp.MatrixBase):
