@@ -1,0 +1,247 @@
+"""The first-order error model: how each small error moves and turns the tool.
+
+For small errors ``e = (dq1..dq5, dl0..dl4)`` the pose error is, to first order, linear in ``e``:
+
+.. math::
+
+    \\delta p \\approx J_p\\, e, \\qquad \\delta w \\approx J_w\\, e,
+
+where ``delta p = p_real - p_nominal`` (mm) and ``delta w`` is the rotation vector, in the base
+frame {0}, of the small rotation with ``R_real = exp([delta w]x) R_nominal``. Both Jacobians are
+derived symbolically from the error model of :func:`course_kin.perturbation.derive`:
+
+- column k of ``J_p`` is ``d p / d e_k`` at ``e = 0``;
+- for a small rotation ``[delta w]x = dR R^T``, so column k of ``J_w`` is
+  ``vee(dR/de_k R^T)`` at ``e = 0``.
+
+Inside, angles are radians (``J_p`` in mm/rad and mm/mm, ``J_w`` in rad/rad and rad/mm). At the
+edge, :func:`error_jacobians` gives what a person reads: mm per degree and mm per mm for the
+position, degrees per degree and degrees per mm for the orientation, with the errors in the order
+of ``scheme.error_parameters`` (joints first).
+
+>>> import numpy as np
+>>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_POSE_DEG
+>>> Jp, Jw = error_jacobians(SCHEME, np.deg2rad(PAPER_POSE_DEG))
+>>> Jp.shape, Jw.shape
+((3, 10), (3, 10))
+>>> parameter_names(SCHEME)[5], Jp[:, 5].round(6).tolist()     # dl0 lifts the tool 1 mm per mm
+('dl0', [0.0, 0.0, 1.0])
+>>> Jw[:, 0].round(6).tolist()                                 # dq1 turns it about z, 1 deg per deg
+[0.0, 0.0, 1.0]
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+import sympy
+from sympy.simplify.fu import TR5
+
+from course_kin._validate import real_array
+from course_kin.chain import KinematicScheme
+from course_kin.perturbation import contract, derive
+
+
+def parameter_names(scheme: KinematicScheme) -> tuple[str, ...]:
+    """The names of the error parameters in Jacobian-column order: ``('dq1', ..., 'dl4')``.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> parameter_names(SCHEME)
+    ('dq1', 'dq2', 'dq3', 'dq4', 'dq5', 'dl0', 'dl1', 'dl2', 'dl3', 'dl4')
+    """
+    return tuple(s.name for s in scheme.error_parameters)
+
+
+def parameter_units(scheme: KinematicScheme) -> tuple[str, ...]:
+    """The unit of each error parameter at the edge: ``'deg'`` for joints, ``'mm'`` for lengths.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> parameter_units(SCHEME)[:6]
+    ('deg', 'deg', 'deg', 'deg', 'deg', 'mm')
+    """
+    return ("deg",) * len(scheme.dq) + ("mm",) * len(scheme.dl)
+
+
+def _vee(W):
+    """The vector w of a skew-symmetric matrix [w]x (entries (2,1), (0,2), (1,0))."""
+    return [W[2, 1], W[0, 2], W[1, 0]]
+
+
+def _tidy(expr):
+    """Cheap simplification: sin^2 -> 1 - cos^2, expand, then contract angle sums."""
+    return contract(TR5(sympy.expand(expr)))
+
+
+@lru_cache(maxsize=16)
+def symbolic_jacobians(scheme: KinematicScheme, simplify: bool = True):
+    """The 3 x k position and orientation Jacobians w.r.t. the errors, symbolic in q and l.
+
+    Units: radians and mm (``J_p`` in mm/rad and mm/mm; ``J_w`` in rad/rad and rad/mm). With
+    ``simplify`` (default) every entry is tidied (``sin^2 -> 1 - cos^2``, expand, contract angle
+    sums), about 0.1 s for the FANUC; without it the raw derivatives are returned (same values).
+    Cached; returned as immutable matrices.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> Jp, Jw = symbolic_jacobians(SCHEME)
+    >>> Jp[2, 1]
+    -l2*sin(q2) + l3*cos(q2 + q3) + l4*cos(q2 + q3 + q4)
+    >>> Jw[:, 4].T
+    Matrix([[-sin(q1)*cos(q2 + q3 + q4), cos(q1)*cos(q2 + q3 + q4), sin(q2 + q3 + q4)]])
+    """
+    if not isinstance(scheme, KinematicScheme):
+        raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
+    T = derive(scheme, errors=True)[-1]
+    errors = scheme.error_parameters
+    at_zero = {e: 0 for e in errors}
+    R = sympy.Matrix(T[:3, :3])
+    R0_t = R.xreplace(at_zero).T
+    p = sympy.Matrix(T[:3, 3])
+    Jp = p.jacobian(errors).xreplace(at_zero)
+    columns = [_vee(R.diff(e).xreplace(at_zero) * R0_t) for e in errors]
+    Jw = sympy.Matrix(columns).T
+    if simplify:
+        Jp = Jp.applyfunc(contract)
+        Jw = Jw.applyfunc(_tidy)
+    return sympy.ImmutableMatrix(Jp), sympy.ImmutableMatrix(Jw)
+
+
+def edge_scales(scheme: KinematicScheme) -> tuple[np.ndarray, np.ndarray]:
+    """Column factors from the internal units (rad) to the edge units (deg), for J_p and J_w.
+
+    ``J_p``: joint columns mm/rad -> mm/deg (times pi/180); length columns unchanged.
+    ``J_w``: joint columns rad/rad = deg/deg (unchanged); length columns rad/mm -> deg/mm
+    (times 180/pi).
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> sp, sw = edge_scales(SCHEME)
+    >>> round(float(sp[0]), 6), float(sp[5]), float(sw[0]), round(float(sw[5]), 4)
+    (0.017453, 1.0, 1.0, 57.2958)
+    """
+    n, m = len(scheme.dq), len(scheme.dl)
+    per_deg = math.pi / 180.0
+    sp = np.concatenate([np.full(n, per_deg), np.ones(m)])
+    sw = np.concatenate([np.ones(n), np.full(m, 1.0 / per_deg)])
+    return sp, sw
+
+
+@lru_cache(maxsize=16)
+def _jacobian_function(scheme: KinematicScheme):
+    # The raw derivatives are as good numerically (cse shares the work) and skip the tidying.
+    Jp, Jw = symbolic_jacobians(scheme, simplify=False)
+    entries = list(Jp) + list(Jw)
+    return sympy.lambdify(scheme.q + scheme.l, entries, modules="numpy", cse=True)
+
+
+def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
+    """Position and orientation Jacobians w.r.t. the errors at joint values ``q`` (radians).
+
+    ``q`` of shape (n,) or (N, n); ``l`` (mm, default nominal) one vector or one per pose.
+    Returns ``(J_p, J_w)``, each (3, k) or (N, 3, k), in edge units: ``J_p`` in mm/deg (joint
+    errors) and mm/mm (length errors), ``J_w`` in deg/deg and deg/mm. Columns follow
+    :func:`parameter_names`.
+    """
+    if not isinstance(scheme, KinematicScheme):
+        raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
+    n, m = scheme.n_joints, len(scheme.lengths)
+    q = real_array(q, (n,), "q")
+    l = real_array(scheme.nominal_lengths if l is None else l, (m,), "l")  # noqa: E741
+    batch = np.broadcast_shapes(q.shape[:-1], l.shape[:-1])
+    if len(batch) > 1:
+        raise ValueError(f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
+    columns = [c for p in (q, l) for c in np.moveaxis(p, -1, 0)]
+    entries = _jacobian_function(scheme)(*columns)
+    k = n + m
+    out = np.empty((2, 3, k) + batch)
+    for idx, value in enumerate(entries):
+        out[idx // (3 * k), (idx // k) % 3, idx % k] = value
+    tail = (1,) * len(batch)
+    for part, scale in zip(out, edge_scales(scheme), strict=True):
+        part *= scale.reshape((1, k) + tail)
+    out = np.moveaxis(out, (1, 2), (-2, -1))
+    return out[0], out[1]
+
+
+def error_vector(scheme: KinematicScheme, dq_deg=None, dl_mm=None) -> np.ndarray:
+    """The errors as one vector (or rows) in Jacobian order, degrees and mm; missing parts 0.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> error_vector(SCHEME, dl_mm=[1, 0, 0, 0, 0]).tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    n, m = len(scheme.dq), len(scheme.dl)
+    dq = np.zeros(n) if dq_deg is None else real_array(dq_deg, (n,), "dq")
+    dl = np.zeros(m) if dl_mm is None else real_array(dl_mm, (m,), "dl")
+    batch = np.broadcast_shapes(dq.shape[:-1], dl.shape[:-1])
+    return np.concatenate([np.broadcast_to(dq, batch + (n,)), np.broadcast_to(dl, batch + (m,))],
+                          axis=-1)
+
+
+def _errors(scheme: KinematicScheme, errors) -> np.ndarray:
+    return real_array(errors, (len(scheme.error_parameters),), "errors")
+
+
+def linear_pose_error(scheme: KinematicScheme, q, errors, l=None):  # noqa: E741
+    """The first-order prediction ``(J_p e, J_w e)``: position (mm) and rotation vector (deg).
+
+    ``errors`` in Jacobian order, degrees and mm, shape (k,) or (N, k) (see
+    :func:`error_vector`); ``q`` in radians, one pose.
+    """
+    e = _errors(scheme, errors)
+    Jp, Jw = error_jacobians(scheme, q, l)
+    if Jp.ndim != 2:
+        raise ValueError("linear_pose_error: expected one pose q of shape (n,)")
+    return e @ Jp.T, e @ Jw.T
+
+
+def exact_pose_error(scheme: KinematicScheme, q, errors, l=None):  # noqa: E741
+    """The exact pose error of the full model: ``p_real - p_nominal`` (mm) and the base-frame
+    rotation vector from nominal to real (deg), for errors in Jacobian order (deg, mm).
+
+    ``errors`` of shape (k,) or (N, k); ``q`` in radians, one pose (or a batch matching N).
+
+    >>> import numpy as np
+    >>> from course_kin.robots import fanuc_lr_mate_100ib as fanuc
+    >>> e = error_vector(fanuc.SCHEME, fanuc.PAPER_DQ_DEG, fanuc.PAPER_DL_MM)
+    >>> dp, dw = exact_pose_error(fanuc.SCHEME, np.deg2rad(fanuc.PAPER_POSE_DEG), e)
+    >>> round(float(np.linalg.norm(dp)), 4)
+    4.5847
+    """
+    from course_kin.measures import rotation_vector
+    from course_kin.numeric import pose_function
+
+    e = _errors(scheme, errors)
+    n = len(scheme.dq)
+    fk = pose_function(scheme)
+    nominal = fk(q, l)
+    real = fk(q, l, np.deg2rad(e[..., :n]), e[..., n:])
+    dp = real[..., :3, 3] - nominal[..., :3, 3]
+    R_delta = real[..., :3, :3] @ np.swapaxes(nominal[..., :3, :3], -1, -2)
+    return dp, np.rad2deg(rotation_vector(R_delta))
+
+
+def ranking(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
+    """The error parameters ranked by how far a unit error (1 deg or 1 mm) moves the tool.
+
+    Each entry: ``name``, ``unit``, ``position`` (mm per unit, the length of the J_p column) and
+    ``orientation`` (deg per unit, the length of the J_w column). Sorted by ``position``, then
+    ``orientation``, largest first.
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_POSE_DEG
+    >>> top = ranking(SCHEME, np.deg2rad(PAPER_POSE_DEG))[0]
+    >>> top["name"], top["unit"], round(top["position"], 3)
+    ('dq2', 'deg', 9.779)
+    """
+    Jp, Jw = error_jacobians(scheme, q, l)
+    if Jp.ndim != 2:
+        raise ValueError("ranking: expected one pose q of shape (n,)")
+    pos = np.linalg.norm(Jp, axis=0)
+    rot = np.linalg.norm(Jw, axis=0)
+    rows = [
+        {"name": name, "unit": unit, "position": float(a), "orientation": float(b)}
+        for name, unit, a, b in zip(parameter_names(scheme), parameter_units(scheme), pos, rot,
+                                    strict=True)
+    ]
+    return sorted(rows, key=lambda r: (-round(r["position"], 12), -round(r["orientation"], 12)))
