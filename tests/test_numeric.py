@@ -1,0 +1,169 @@
+"""Substitution that refuses gaps, and vectorised pose functions against the plain chain."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from course_kin.chain import chain_numeric
+from course_kin.numeric import MissingValueError, pose_function, substitute
+from course_kin.perturbation import derive
+from course_kin.robots import fanuc_lr_mate_100ib as fanuc
+
+SCHEME = fanuc.SCHEME
+q1, l0, x = sp.symbols("q1 l0 x", real=True)
+
+
+def test_substitute_all_at_once():
+    assert substitute(l0 * sp.cos(q1), {"q1": 0, "l0": 350}) == 350
+    assert substitute(l0 * sp.cos(q1), {q1: sp.pi, l0: 2}) == -2
+    # at once, not one after another: swapping two symbols works
+    assert substitute(q1 - l0, {q1: l0, l0: q1}, allow_free=True) == l0 - q1
+    # an expression as a value
+    assert substitute(sp.cos(q1), {q1: x + 1}, allow_free=True) == sp.cos(x + 1)
+
+
+def test_substitute_exact_and_float():
+    assert substitute(sp.Integer(2) * q1, {"q1": 3}) == 6
+    assert isinstance(substitute(q1, {"q1": 3}), sp.Integer)
+    assert substitute(q1, {"q1": 0.5}) == sp.Float(0.5)
+    assert substitute(q1, {"q1": np.float64(0.25)}) == sp.Float(0.25)
+
+
+def test_substitute_refuses_missing_symbols_by_name():
+    with pytest.raises(MissingValueError, match="^no value given for: l0$"):
+        substitute(l0 * sp.cos(q1), {"q1": 0})
+    with pytest.raises(MissingValueError, match="^no value given for: l0, q1$"):
+        substitute(l0 * sp.cos(q1), {})
+    assert issubclass(MissingValueError, ValueError)
+
+
+def test_substitute_refuses_missing_error_symbols_of_the_model():
+    T = derive(SCHEME, errors=True)[5]
+    nominal_only = {s: 0.1 for s in SCHEME.q + SCHEME.l}
+    names = ", ".join(sorted(s.name for s in SCHEME.dq + SCHEME.dl))
+    with pytest.raises(MissingValueError) as info:
+        substitute(T, nominal_only)
+    assert str(info.value) == f"no value given for: {names}"
+    partial = substitute(T, nominal_only, allow_free=True)
+    assert partial.free_symbols == set(SCHEME.dq + SCHEME.dl)
+
+
+def test_substitute_matrix():
+    M = sp.Matrix([[q1, l0], [0, 1]])
+    assert substitute(M, {"q1": 1, "l0": 2}) == sp.Matrix([[1, 2], [0, 1]])
+
+
+@pytest.mark.parametrize(
+    "values, error, text",
+    [
+        ({"q1": float("nan")}, ValueError, "q1: expected a finite real number, got float nan"),
+        ({"q1": float("inf")}, ValueError, "q1: expected a finite real number"),
+        ({"q1": "1"}, TypeError, "q1: expected a real number, got str"),
+        ({"q1": None}, TypeError, "q1: expected a real number"),
+        ({"q1": 1j}, TypeError, "q1: expected a real number"),
+        ({"q1": sp.I}, ValueError, "q1: expected a real sympy expression"),
+        ({"2q": 1}, ValueError, "symbol name"),
+        ({3: 1}, TypeError, "values: expected symbols or names as keys"),
+        ({sp.cos(q1): 1}, TypeError, "values: expected symbols or names as keys"),
+    ],
+)
+def test_substitute_bad_values(values, error, text):
+    with pytest.raises(error, match=text):
+        substitute(q1, values, allow_free=True)
+
+
+@pytest.mark.parametrize("bad", [[("q1", 1)], None, "q1=1"])
+def test_substitute_values_must_be_a_dict(bad):
+    with pytest.raises(TypeError, match="values: expected a dict"):
+        substitute(q1, bad)
+
+
+def _random_inputs(rng, n):
+    return (
+        rng.uniform(-np.pi, np.pi, (n, 5)),
+        rng.uniform(50, 500, (n, 5)),
+        rng.normal(0, 0.02, (n, 5)),
+        rng.normal(0, 1.0, (n, 5)),
+    )
+
+
+@pytest.mark.parametrize("frame", [1, 2, 3, 4, 5, 6])
+def test_pose_function_every_frame_matches_chain(frame, rng):
+    fk = pose_function(SCHEME, frame)
+    q, lengths, dq, dl = _random_inputs(rng, 25)
+    batch = fk(q, lengths, dq, dl)
+    nominal = fk(q, lengths)
+    assert batch.shape == (25, 4, 4) and batch.dtype == np.float64
+    for k in range(25):
+        np.testing.assert_allclose(
+            batch[k], chain_numeric(SCHEME, q[k], lengths[k], dq[k], dl[k])[frame - 1], atol=1e-9
+        )
+        np.testing.assert_allclose(
+            nominal[k], chain_numeric(SCHEME, q[k], lengths[k])[frame - 1], atol=1e-9
+        )
+
+
+def test_pose_function_against_independent_model(fanuc_reference, rng):
+    fk = pose_function(SCHEME)
+    q, lengths, dq, dl = _random_inputs(rng, 40)
+    batch = fk(q, lengths, dq, dl)
+    for k in range(40):
+        np.testing.assert_allclose(
+            batch[k], fanuc_reference(q[k], lengths[k], dq[k], dl[k])[5], rtol=0, atol=1e-9
+        )
+
+
+def test_pose_function_defaults_and_broadcasting(rng):
+    fk = pose_function(SCHEME)
+    q = np.deg2rad(fanuc.PAPER_POSE_DEG)
+    single = fk(q)
+    assert single.shape == (4, 4)
+    np.testing.assert_allclose(single, fanuc.PAPER_T60_NOMINAL, atol=6e-5)
+    np.testing.assert_allclose(fk(q, SCHEME.nominal_lengths), single, atol=0)
+    # zero errors given explicitly = no errors
+    np.testing.assert_allclose(fk(q, dq=np.zeros(5)), single, atol=1e-12)
+    np.testing.assert_allclose(fk(q, dl=np.zeros(5)), single, atol=1e-12)
+    # one error vector for a whole batch of poses
+    qs = rng.uniform(-1, 1, (6, 5))
+    dq = np.full(5, 0.01)
+    out = fk(qs, dq=dq)
+    for k in range(6):
+        np.testing.assert_allclose(out[k], fk(qs[k], dq=dq), atol=1e-12)
+    # one pose, a batch of lengths
+    ls = rng.uniform(100, 300, (3, 5))
+    assert fk(q, ls).shape == (3, 4, 4)
+    np.testing.assert_array_equal(out[:, 3], np.tile([0, 0, 0, 1.0], (6, 1)))
+    assert fk(np.zeros((0, 5))).shape == (0, 4, 4)
+
+
+def test_pose_function_paper_case():
+    fk = pose_function(SCHEME)
+    real = fk(
+        np.deg2rad(fanuc.PAPER_POSE_DEG), SCHEME.nominal_lengths,
+        np.deg2rad(fanuc.PAPER_DQ_DEG), fanuc.PAPER_DL_MM,
+    )
+    np.testing.assert_allclose(real, fanuc.PAPER_T60_REAL, atol=6e-5)
+
+
+@pytest.mark.parametrize("bad", [0, 7, -1, 2.0, "6", True])
+def test_pose_function_bad_frame(bad):
+    with pytest.raises(ValueError, match=r"frame: expected an integer 1\.\.6, got"):
+        pose_function(SCHEME, bad)
+
+
+@pytest.mark.parametrize(
+    "args, kwargs, error, text",
+    [
+        (([0, 0, 0, 0],), {}, ValueError, r"q: expected shape \(\.\.\., 5\), got shape \(4,\)"),
+        ((np.zeros((2, 3, 5)),), {}, ValueError, "expected one pose or a batch"),
+        (([0, 0, np.nan, 0, 0],), {}, ValueError, "q: expected finite numbers"),
+        (("abcde",), {}, TypeError, "q: expected numbers"),
+        ((np.zeros(5),), {"l": [1, 2, 3, 4]}, ValueError, "l: expected shape"),
+        ((np.zeros(5),), {"dq": [0, 0, 0, 0, np.inf]}, ValueError, "dq: expected finite"),
+        ((np.zeros(5),), {"dl": [None] * 5}, TypeError, "dl: expected real numbers"),
+        ((np.zeros((3, 5)),), {"l": np.ones((4, 5))}, ValueError, None),
+    ],
+)
+def test_pose_function_bad_input(args, kwargs, error, text):
+    with pytest.raises(error, match=text):
+        pose_function(SCHEME)(*args, **kwargs)
