@@ -32,7 +32,7 @@ lint: install
 	$(BIN)/ruff check src tests benchmarks notebooks
 
 unit: install
-	$(BIN)/pytest -q -p no:cacheprovider tests --ignore=tests/browser
+	$(BIN)/pytest -q -p no:cacheprovider -n 2 tests --ignore=tests/browser
 
 doctest: install
 	$(BIN)/pytest -q -p no:cacheprovider --doctest-modules src
