@@ -49,9 +49,19 @@ def fanuc_frames(q, l, dq=(0, 0, 0, 0, 0), dl=(0, 0, 0, 0, 0)):  # noqa: E741
 
 
 def rotation_angle_deg(R_a, R_b):
-    """The angle (degrees) of the rotation R_b R_a^T, by the trace formula."""
-    c = (np.trace(R_b @ R_a.T) - 1.0) / 2.0
-    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+    """The angle (degrees) of the rotation taking R_a to R_b.
+
+    ``|R_b - R_a|_F = 2 sqrt(2) sin(angle / 2)``: accurate for small angles too, unlike the
+    arccos of the trace.
+    """
+    chord = np.linalg.norm(R_b - R_a) / (2.0 * np.sqrt(2.0))
+    return float(np.degrees(2.0 * np.arcsin(min(chord, 1.0))))
+
+
+@pytest.fixture
+def rotation_angle():
+    """The independent rotation angle: a function (R_a, R_b) -> degrees."""
+    return rotation_angle_deg
 
 
 @pytest.fixture
