@@ -58,9 +58,9 @@ def test_magnification_moves_the_drawing_not_the_readout(explorer):
     explorer.apply_preset("paper pose and errors")
     explorer.set_values(magnification=1.0)
     text = explorer.readout.splitlines()[:-1]
-    gap_1 = np.linalg.norm(explorer._real.origins()[-1] - explorer._nominal.origins()[-1])
+    gap_1 = explorer.drawn_tool_gap_mm
     explorer.set_values(magnification=50.0)
-    gap_50 = np.linalg.norm(explorer._real.origins()[-1] - explorer._nominal.origins()[-1])
+    gap_50 = explorer.drawn_tool_gap_mm
     assert explorer.readout.splitlines()[:-1] == text
     assert gap_1 == pytest.approx(explorer.position_error_mm, abs=1e-9)
     assert gap_50 > 30 * gap_1  # about 50 times, the model is close to linear in the errors
@@ -68,8 +68,9 @@ def test_magnification_moves_the_drawing_not_the_readout(explorer):
 
 
 def test_dq5_alone_leaves_the_tool_point_where_it_is(explorer):
-    _zero_errors(explorer)
-    explorer.set_values(dq5=PAPER_DQ_DEG[4])
+    updates = explorer.updates
+    explorer.apply_preset("paper pose, zero errors", dq5=PAPER_DQ_DEG[4])
+    assert explorer.updates == updates + 1
     assert explorer.position_error_mm < 1e-9
     assert explorer.orientation_error_deg == pytest.approx(PAPER_DQ_DEG[4], abs=1e-9)
 
@@ -111,3 +112,12 @@ def test_explore_returns_the_explorer(capsys):
     explorer = explore(magnification=10.0)
     assert isinstance(explorer, Explorer)
     assert explorer.values()["magnification"] == 10.0
+
+
+def test_close_closes_every_widget():
+    explorer = Explorer()
+    widgets = [explorer.widget, explorer.image, explorer.readout_widget,
+               *explorer.sliders.values(), *explorer.buttons.values()]
+    explorer.close()
+    assert all(w.comm is None for w in widgets)
+    assert all(w.layout.comm is None for w in widgets[1:])

@@ -247,11 +247,15 @@ class Explorer:
             self._holding = False
         self.update()
 
-    def apply_preset(self, name: str) -> None:
-        """Set the sliders to one of ``presets`` (the magnification is kept)."""
+    def apply_preset(self, name: str, **overrides) -> None:
+        """Set the sliders to one of ``presets``, changed by ``overrides``, and update once.
+
+        The magnification is kept unless given: ``apply_preset("paper pose, zero errors",
+        dq5=0.425)`` sets the paper's pose with one joint error.
+        """
         if name not in self.presets:
             raise ValueError(f"preset: expected one of {sorted(self.presets)}, got {name!r}")
-        self.set_values(**self.presets[name])
+        self.set_values(**{**self.presets[name], **overrides})
 
     def _on_change(self, _change) -> None:
         if not self._holding:
@@ -302,6 +306,11 @@ class Explorer:
         """Angle between the real and the nominal tool orientation (deg), errors not magnified."""
         return float(np.linalg.norm(self.orientation_error))
 
+    @property
+    def drawn_tool_gap_mm(self) -> float:
+        """Distance between the drawn tool points (mm): the position error, magnified."""
+        return float(np.linalg.norm(self._real.origins()[-1] - self._nominal.origins()[-1]))
+
     def _readout_text(self, k: float) -> str:
         v = self.values()
         pose = ", ".join(f"{v[n]:.1f}" for n in self._q_names)
@@ -315,6 +324,18 @@ class Explorer:
             f"orientation error |w|  = {self.orientation_error_deg:.4f} deg",
             f"(errors as set, not magnified; the drawing magnifies them x{k:g})",
         ])
+
+    def close(self) -> None:
+        """Close every widget of the explorer (they leave the kernel and the saved notebook)."""
+        stack = [self.widget]
+        while stack:
+            widget = stack.pop()
+            stack.extend(getattr(widget, "children", ()))
+            for trait in ("layout", "style"):
+                child = getattr(widget, trait, None)
+                if child is not None and hasattr(child, "close"):
+                    child.close()
+            widget.close()
 
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)
