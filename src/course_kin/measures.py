@@ -49,10 +49,12 @@ def rotation_vector(R) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         factor = np.where(sin_t > 1e-12, theta / (2.0 * sin_t), 0.5 + theta**2 / 12.0)
     w = skew * factor[..., None]
-    # Near 180 degrees the skew part vanishes: take the axis from R + I instead.
+    # Near 180 degrees the skew part vanishes: take the axis from the symmetric part instead,
+    # (R + R^T) / 2 = cos(t) I + (1 - cos(t)) k k^T, exact at any angle.
     near_pi = cos_t < -0.999
     if np.any(near_pi):
-        B = (R[near_pi] + np.eye(3)) / 2.0
+        Rn, cn = R[near_pi], cos_t[near_pi][:, None, None]
+        B = ((Rn + np.swapaxes(Rn, -1, -2)) / 2.0 - cn * np.eye(3)) / (1.0 - cn)
         axis = np.empty((B.shape[0], 3))
         for k, b in enumerate(B):
             col = int(np.argmax(np.diag(b)))
