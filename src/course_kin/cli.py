@@ -38,6 +38,28 @@ def finite_float(text: str) -> float:
     return value
 
 
+def positive_int(text: str) -> int:
+    """An argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """An argparse type: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
 def _robot():
     from course_kin.robots import fanuc_lr_mate_100ib
 
@@ -154,9 +176,107 @@ def cmd_derive(args) -> str:
     return f"T{args.frame}0 = 0_{args.frame}T ({kind}):\n" + paper_str(sympy.Matrix(T))
 
 
+def _tidy_zero(value: float) -> float:
+    """Rounding noise (|v| < 1e-12) printed as 0, so that tables show no '-0.0000'."""
+    return 0.0 if abs(value) < 1e-12 else float(value)
+
+
+def cmd_sensitivity(args) -> str:
+    import numpy as np
+
+    from course_kin.sensitivity import error_jacobians, parameter_names, parameter_units, ranking
+
+    scheme = _robot().SCHEME
+    lengths = _lengths(args)
+    q = np.deg2rad(args.q)
+    Jp, Jw = error_jacobians(scheme, q, lengths)
+    names, units = parameter_names(scheme), parameter_units(scheme)
+    ranked = ranking(scheme, q, lengths)
+    if args.json:
+        return json.dumps(
+            {
+                "parameters": list(names),
+                "parameter_units": list(units),
+                "position_jacobian": Jp.tolist(),
+                "orientation_jacobian": Jw.tolist(),
+                "units": {
+                    "position_jacobian": "mm per deg (dq columns), mm per mm (dl columns)",
+                    "orientation_jacobian": "deg per deg (dq columns), deg per mm (dl columns); "
+                                            "rotation vector in the base frame {0}",
+                },
+                "ranking": ranked,
+                "input": {"q_deg": args.q, "l_mm": lengths},
+            }
+        )
+    column = {name: k for k, name in enumerate(names)}
+    q_text = ", ".join(f"{v:g}" for v in args.q)
+    lines = [
+        f"Sensitivity of the tool pose to each error at q = ({q_text}) deg",
+        "Effect of a unit error (1 deg on a joint, 1 mm on a length), ranked by position effect.",
+        "dp = change of the tool point (mm), dw = rotation vector in {0} (deg).",
+        "",
+        f"{'rank':>4}  {'error':<5} {'unit':<4} {'|dp|':>9} {'dp_x':>9} {'dp_y':>9} {'dp_z':>9}"
+        f" {'|dw|':>8} {'dw_x':>8} {'dw_y':>8} {'dw_z':>8}",
+    ]
+    for rank, row in enumerate(ranked, start=1):
+        k = column[row["name"]]
+        dp = " ".join(f"{_tidy_zero(v):9.4f}" for v in Jp[:, k])
+        dw = " ".join(f"{_tidy_zero(v):8.4f}" for v in Jw[:, k])
+        lines.append(f"{rank:>4}  {row['name']:<5} {row['unit']:<4} {row['position']:9.4f} {dp}"
+                     f" {row['orientation']:8.4f} {dw}")
+    return "\n".join(lines)
+
+
+def cmd_tolerance(args) -> str:
+    import numpy as np
+
+    from course_kin.tolerance import monte_carlo
+
+    scheme = _robot().SCHEME
+    lengths = _lengths(args)
+    for option, values in (("--tol-dq", args.tol_dq), ("--tol-dl", args.tol_dl)):
+        if len(values) not in (1, 5):
+            raise UsageError(f"{option}: expected 1 value (for all) or 5, got {len(values)}")
+        if any(v < 0 for v in values):
+            bad = ", ".join(f"{v:g}" for v in values if v < 0)
+            raise UsageError(f"{option}: tolerances must be non-negative, got {bad}")
+    tol_dq = args.tol_dq[0] if len(args.tol_dq) == 1 else args.tol_dq
+    tol_dl = args.tol_dl[0] if len(args.tol_dl) == 1 else args.tol_dl
+    result = monte_carlo(scheme, np.deg2rad(args.q), tol_dq, tol_dl, l=lengths,
+                         samples=args.samples, seed=args.seed, distribution=args.distribution)
+    if args.json:
+        out = result.as_dict()
+        out["input"] = {"q_deg": args.q, "l_mm": lengths, "tol_dq_deg": args.tol_dq,
+                        "tol_dl_mm": args.tol_dl}
+        return json.dumps(out)
+    band = "uniform in +-tol" if args.distribution == "uniform" else "normal, sigma = tol/3"
+    lin = result.linear
+    rows = [("position error (mm)", result.position, lin.position_rms, lin.position_worst),
+            ("orientation error (deg)", result.orientation, lin.orientation_rms,
+             lin.orientation_worst)]
+    q_text = ", ".join(f"{v:g}" for v in args.q)
+    lines = [
+        f"Monte Carlo at q = ({q_text}) deg: {result.samples} samples, errors {band}, "
+        f"seed {args.seed}",
+        "tol dq (deg): " + " ".join(f"{v:g}" for v in result.tolerances[:5])
+        + "   tol dl (mm): " + " ".join(f"{v:g}" for v in result.tolerances[5:]),
+        "",
+        f"{'':<24} {'mean':>9} {'std':>9} {'p95':>9} {'max':>9} {'rms':>9}"
+        f" | {'linear rms':>10} {'lin. worst':>10}",
+    ]
+    for label, st, rms, worst in rows:
+        lines.append(f"{label:<24} {st.mean:9.4f} {st.std:9.4f} {st.p95:9.4f} {st.max:9.4f}"
+                     f" {st.rms:9.4f} | {rms:10.4f} {worst:10.4f}")
+    lines.append("")
+    lines.append("linear: first-order model, rms = sqrt(trace(J S J^T)); worst = largest |J e| "
+                 "over the corners of the tolerance box")
+    return "\n".join(lines)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``course-kin`` and its subcommands."""
-    parser = _Parser(prog=PROG, description="The FANUC LR Mate 100iB geometric model and its errors.")
+    parser = _Parser(prog=PROG,
+                     description="The FANUC LR Mate 100iB geometric model and its errors.")
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_Parser)
 
     p = sub.add_parser("paper", help="the paper's case: nominal, real and their difference")
@@ -174,6 +294,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("paper", "latex", "sympy"), default="paper",
                    help="paper: c()/s() notation; latex; sympy: one line sympify reads back")
     p.set_defaults(run=cmd_derive)
+
+    p = sub.add_parser("sensitivity",
+                       help="first-order effect of each error on the tool (Jacobians, ranked)")
+    _add_pose_options(p, q_required=True, errors=False)
+    p.add_argument("--json", action="store_true",
+                   help="print JSON: parameters, 3x10 position_jacobian (mm/deg, mm/mm) and "
+                        "orientation_jacobian (deg/deg, deg/mm)")
+    p.set_defaults(run=cmd_sensitivity)
+
+    p = sub.add_parser("tolerance", help="Monte Carlo of the tool error for tolerance bands")
+    _add_pose_options(p, q_required=True, errors=False)
+    p.add_argument("--tol-dq", nargs="+", type=finite_float, metavar="DEG", required=True,
+                   help="tolerance on the joints dq1..dq5, degrees: 1 value for all or 5")
+    p.add_argument("--tol-dl", nargs="+", type=finite_float, metavar="MM", required=True,
+                   help="tolerance on the lengths dl0..dl4, mm: 1 value for all or 5")
+    p.add_argument("--samples", type=positive_int, default=100_000, metavar="N",
+                   help="number of Monte Carlo samples (default 100000)")
+    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S",
+                   help="seed of the random generator (default 0)")
+    p.add_argument("--distribution", choices=("uniform", "normal"), default="uniform",
+                   help="uniform: each error uniform in [-tol, +tol] (default); normal: centred "
+                        "normal with sigma = tol/3 (the band is the 3-sigma band)")
+    p.add_argument("--json", action="store_true",
+                   help="print JSON: position_error_mm and orientation_error_deg, each "
+                        "{mean, std, p95, max} of the norms, samples, and the linear prediction")
+    p.set_defaults(run=cmd_tolerance)
     return parser
 
 
@@ -182,7 +328,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
-            raise UsageError("a subcommand is required: " + ", ".join(("paper", "pose", "derive")))
+            raise UsageError("a subcommand is required: " + ", ".join(
+                ("paper", "pose", "derive", "sensitivity", "tolerance")))
         print(args.run(args))
     except UsageError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)

@@ -92,7 +92,9 @@ def symbolic_jacobians(scheme: KinematicScheme, simplify: bool = True):
     """
     if not isinstance(scheme, KinematicScheme):
         raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
-    T = derive(scheme, errors=True)[-1]
+    # positional call: the same lru_cache entry as numeric.pose_function's (a keyword call
+    # would be a different cache key and derive again)
+    T = derive(scheme, True)[-1]
     errors = scheme.error_parameters
     at_zero = {e: 0 for e in errors}
     R = sympy.Matrix(T[:3, :3])
@@ -214,7 +216,7 @@ def exact_pose_error(scheme: KinematicScheme, q, errors, l=None):  # noqa: E741
     e = _errors(scheme, errors)
     n = len(scheme.dq)
     fk = pose_function(scheme)
-    nominal = fk(q, l)
+    nominal = fk(q, l, np.zeros(n), np.zeros(e.shape[-1] - n))  # one compiled model for both
     real = fk(q, l, np.deg2rad(e[..., :n]), e[..., n:])
     dp = real[..., :3, 3] - nominal[..., :3, 3]
     R_delta = real[..., :3, :3] @ np.swapaxes(nominal[..., :3, :3], -1, -2)

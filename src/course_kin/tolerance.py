@@ -293,7 +293,8 @@ def monte_carlo(scheme: KinematicScheme, q, tol_dq_deg, tol_dl_mm, *, l=None,  #
         raise ValueError("monte_carlo: expected one pose (q of shape (n,), l of shape (m,))")
     linear = linear_prediction(scheme, q, tol, distribution, l)
 
-    nominal = pose_function(scheme)(q, l)
+    # the nominal pose from the same compiled model with zero errors (no second derivation)
+    nominal = pose_function(scheme)(q, l, np.zeros(n), np.zeros(m))
     entries = entry_function(scheme)
     rng = np.random.default_rng(seed)
     position = np.empty(samples)
