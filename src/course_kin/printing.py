@@ -17,6 +17,7 @@ import re
 
 import numpy as np
 import sympy
+from sympy.printing.latex import greek_letters_set
 
 from course_kin._validate import real_array
 
@@ -36,13 +37,13 @@ def paper_str(expr) -> str:
 
 
 def _symbol_latex(sym) -> str:
+    """``dq1 -> \\Delta q_{1}``; any other name as sympy writes it (``alpha -> \\alpha``)."""
     name = sym.name
-    m = re.fullmatch(r"(d?)([A-Za-z]+)(\d*)", name)
-    if not m:
-        return sympy.latex(sym)
-    delta, base, index = m.groups()
-    out = (r"\Delta " if delta else "") + base
-    return out + (f"_{{{index}}}" if index else "")
+    m = re.fullmatch(r"d([A-Za-z]+\d*)", name)
+    word = re.match(r"[A-Za-z]+", name).group(0) if name[:1].isalpha() else ""
+    if m and word.lower() not in greek_letters_set:  # "delta1" is a Greek letter, not an error
+        return r"\Delta " + sympy.latex(sympy.Symbol(m.group(1)))
+    return sympy.latex(sym)
 
 
 def latex(expr) -> str:

@@ -1,0 +1,62 @@
+"""Nominal against real: the paper's case to its 4 decimals, and any pose."""
+
+import numpy as np
+import pytest
+
+from course_kin.comparison import PoseComparison, compare, paper_case
+from course_kin.robots import fanuc_lr_mate_100ib as fanuc
+
+SCHEME = fanuc.SCHEME
+
+
+def test_paper_case_equals_the_papers_tables():
+    case = paper_case()
+    assert isinstance(case, PoseComparison)
+    np.testing.assert_allclose(case.nominal, fanuc.PAPER_T60_NOMINAL, rtol=0, atol=6e-5)
+    np.testing.assert_allclose(case.real, fanuc.PAPER_T60_REAL, rtol=0, atol=6e-5)
+    np.testing.assert_allclose(case.delta, fanuc.PAPER_T60_DELTA, rtol=0, atol=6e-5)
+    # rounded to 4 decimals it is the printed table, digit for digit
+    for ours, table in ((case.nominal, fanuc.PAPER_T60_NOMINAL), (case.real, fanuc.PAPER_T60_REAL),
+                        (case.delta, fanuc.PAPER_T60_DELTA)):
+        np.testing.assert_array_equal(np.round(ours, 4) + 0.0, np.array(table))
+
+
+def test_paper_case_signs_and_sizes():
+    case = paper_case()
+    np.testing.assert_array_equal(case.delta, case.nominal - case.real)
+    np.testing.assert_allclose(case.position_error, -case.delta[:3, 3], atol=1e-12)
+    assert case.position_error_mm == pytest.approx(np.linalg.norm(case.delta[:3, 3]), abs=1e-12)
+    assert case.position_error_mm == pytest.approx(4.5847, abs=1e-4)
+    assert case.orientation_error.shape == (3,)
+    assert case.orientation_error_deg == pytest.approx(np.linalg.norm(case.orientation_error))
+    assert 0 < case.orientation_error_deg < 2
+
+
+def test_compare_against_independent_model(fanuc_reference, rng):
+    for _ in range(10):
+        q = rng.uniform(-np.pi, np.pi, 5)
+        lengths = rng.uniform(50, 500, 5)
+        dq, dl = rng.normal(0, 0.01, 5), rng.normal(0, 0.5, 5)
+        case = compare(SCHEME, q, lengths, dq, dl)
+        np.testing.assert_allclose(case.nominal, fanuc_reference(q, lengths)[5], atol=1e-9)
+        np.testing.assert_allclose(case.real, fanuc_reference(q, lengths, dq, dl)[5], atol=1e-9)
+
+
+def test_compare_defaults_no_errors():
+    case = compare(SCHEME, np.zeros(5))
+    np.testing.assert_array_equal(case.delta, np.zeros((4, 4)))
+    assert case.position_error_mm == 0.0
+    assert case.orientation_error_deg == 0.0
+
+
+def test_compare_batch(rng):
+    q = rng.uniform(-1, 1, (8, 5))
+    case = compare(SCHEME, q, None, np.full(5, 0.01), np.zeros(5))
+    assert case.nominal.shape == (8, 4, 4) and case.position_error.shape == (8, 3)
+
+
+def test_compare_bad_input():
+    with pytest.raises(ValueError, match=r"q: expected shape \(\.\.\., 5\)"):
+        compare(SCHEME, [0, 0, 0])
+    with pytest.raises(ValueError, match="dq: expected finite numbers"):
+        compare(SCHEME, np.zeros(5), None, [np.nan] * 5)
