@@ -193,3 +193,15 @@ def test_bad_scheme(kwargs, text):
     base.update(kwargs)
     with pytest.raises(ValueError, match=text):
         KinematicScheme(**base)
+
+
+def test_symbols_made_in_one_place():
+    from course_kin.symbols import error_symbols, joint_symbols, length_symbols
+
+    assert joint_symbols(3) == sp.symbols("q1:4", real=True)
+    assert length_symbols(2) == sp.symbols("l0:2", real=True)
+    assert error_symbols(length_symbols(2)) == sp.symbols("dl0:2", real=True)
+    assert symbol("q1") != sp.Symbol("q1")  # assumptions are part of a symbol's identity
+    for bad in ("2x", "", "q 1", "q-1", None, 1):
+        with pytest.raises(ValueError, match="symbol name: expected letters, digits or _"):
+            symbol(bad)

@@ -343,12 +343,8 @@ def test_bad_and_good_input_installed_script():
                                atol=6e-5)
 
 
-@pytest.mark.xfail(
-    reason="cli bug: argparse takes a negative number written with an exponent (-1e-3) for an "
-    "option, so '--dq -1e-3 0 0 0 0' fails with 'expected 5 arguments'",
-    strict=True,
-)
 def test_negative_exponent_numbers_are_values(capsys):
+    """argparse alone would take -1e-3 for an option and report 'expected 5 arguments'."""
     code, out, err = run_main(capsys, "pose", *Q5, "--dq", "-1e-3", "0", "0", "0", "0", "--json")
     assert code == 0, err
     assert _strict_json(out)["input"]["dq_deg"][0] == -1e-3
