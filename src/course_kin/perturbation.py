@@ -95,5 +95,5 @@ def derive_paper_way(scheme: KinematicScheme, n_frames: int | None = None) -> li
     real = real_values(scheme)
     q_real = [real[s] for s in scheme.q]
     l_real = [real[s] for s in scheme.l]
-    links = [sympy.simplify(T) for T in link_matrices(scheme, q=q_real, l=l_real)][:n_frames]
+    links = [sympy.simplify(T) for T in link_matrices(scheme, q=q_real, l=l_real)[:n_frames]]
     return compose(links, simplify=sympy.simplify)
