@@ -69,8 +69,16 @@ def _vee(W):
     return [W[2, 1], W[0, 2], W[1, 0]]
 
 
-def _tidy(expr):
-    """Cheap simplification: sin^2 -> 1 - cos^2, expand, then contract angle sums."""
+def tidy(expr):
+    """A cheap simplification for these Jacobians: ``sin^2 -> 1 - cos^2``, expand, then contract
+    angle sums (:func:`course_kin.perturbation.contract`). Milliseconds where ``simplify`` takes
+    a tenth of a second or more.
+
+    >>> a, b = sympy.symbols("a b", real=True)
+    >>> s, c = sympy.sin, sympy.cos
+    >>> tidy(s(a)**2 * c(b)**2 + c(a)**2 * c(b)**2 + s(b)**2)
+    1
+    """
     return contract(TR5(sympy.expand(expr)))
 
 
@@ -105,7 +113,7 @@ def symbolic_jacobians(scheme: KinematicScheme, simplify: bool = True):
     Jw = sympy.Matrix(columns).T
     if simplify:
         Jp = Jp.applyfunc(contract)
-        Jw = Jw.applyfunc(_tidy)
+        Jw = Jw.applyfunc(tidy)
     return sympy.ImmutableMatrix(Jp), sympy.ImmutableMatrix(Jw)
 
 
