@@ -12,7 +12,8 @@ orientation error, the angle of the rotation from the nominal to the real orient
 :func:`monte_carlo` reports their mean, standard deviation, 95th percentile and maximum. It works
 in chunks (a few MB at a time) with one seeded generator (``numpy.random.default_rng(seed)``);
 the draws are the same whatever the chunk size. Only the two norms of every sample are kept
-(16 bytes a sample: 10^7 samples take 160 MB), so the 95th percentile is exact.
+(16 bytes a sample: 160 MB for 10^7 samples, plus one temporary copy for the percentile; about
+330 MB peak for the whole ``course-kin`` process), so the 95th percentile is exact.
 
 Beside it, :func:`linear_prediction` gives the first-order answer without sampling: the
 covariance ``J S J^T`` of the pose error, with ``S`` the diagonal covariance of the errors and
@@ -136,7 +137,7 @@ class Statistics:
         """
         v = np.asarray(values, dtype=float)
         mean = float(v.mean())
-        rms = float(np.sqrt(np.mean(v * v)))
+        rms = float(np.sqrt(np.dot(v, v) / v.size))      # no temporary array
         return cls(mean=mean, std=float(v.std()), p95=float(np.percentile(v, 95)),
                    max=float(v.max()), rms=rms)
 
