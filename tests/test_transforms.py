@@ -198,3 +198,20 @@ def test_symbolic_rotation_keeps_numeric_position_exact():
     assert not any(isinstance(e, sp.Float) for e in T)
     with pytest.raises(TypeError, match="p: expected a matrix of numbers or expressions, got str"):
         situation(rotz(q), "abc")
+
+
+def test_check_situation_on_every_derived_frame_is_fast():
+    """Every symbolic 0_iT of the FANUC, with and without errors, passes (at random points)."""
+    from course_kin.perturbation import derive
+    from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+
+    for errors in (True, False):
+        for T in derive(SCHEME, errors=errors):
+            assert check_situation(T) is T
+
+
+def test_check_situation_symbolic_reflection_with_symbols():
+    q = sp.Symbol("q", real=True)
+    T = situation(sp.diag(1, 1, -1) * rotz(q), [0, 0, 0])
+    with pytest.raises(ValueError, match=r"determinant -1 \(at a random point\), expected 1"):
+        check_situation(T)

@@ -135,11 +135,39 @@ def transform_point(T, point):
     return x @ R.T + p
 
 
+def _check_symbolic_rotation(R) -> None:
+    free = sorted(R.free_symbols, key=lambda s: s.name)
+    if not free:
+        if sp.simplify(R.T * R - sp.eye(3)) != sp.zeros(3):
+            raise ValueError("T: the rotation block is not orthonormal (R^T R != I)")
+        det = sp.simplify(R.det())
+        if det != 1:
+            raise ValueError(f"T: the rotation block has determinant {det}, expected 1")
+        return
+    rng = np.random.default_rng(20240917)
+    for _ in range(3):
+        point = {s: sp.Float(float(v), 30) for s, v in zip(free, rng.uniform(-3, 3, len(free)),
+                                                            strict=True)}
+        Rn = R.xreplace(point).evalf(30)
+        if not all(e.is_number for e in Rn):
+            raise ValueError("T: the rotation block does not evaluate to numbers")
+        if max(abs(complex(e)) for e in Rn.T * Rn - sp.eye(3)) > 1e-20:
+            raise ValueError("T: the rotation block is not orthonormal (R^T R != I)")
+        det = complex(Rn.det(method="berkowitz"))
+        if abs(det - 1) > 1e-20:
+            shown = f"{det.real:.3g}" if abs(det.imag) < 1e-20 else f"{det:.3g}"
+            raise ValueError(f"T: the rotation block has determinant {shown} (at a random point)"
+                             ", expected 1")
+
+
 def check_situation(T, tol: float = 1e-9):
     """Return ``T`` if it is a valid situation matrix, else raise ValueError saying why.
 
     Valid means: 4x4, bottom row ``[0, 0, 0, 1]``, ``R^T R = I`` and ``det R = 1`` (to ``tol`` for
-    numbers, exactly after simplification for sympy).
+    numbers). For sympy, a matrix of constants is checked exactly (``simplify``); a matrix with
+    symbols is checked at three seeded random values of its symbols in 30-digit arithmetic, since
+    ``simplify`` would take minutes on the FANUC's last frames, and an identity between such
+    (analytic) entries that holds at random points holds everywhere, barring a chance of zero.
 
     >>> check_situation(np.diag([1.0, 1.0, -1.0, 1.0]))
     Traceback (most recent call last):
@@ -150,17 +178,19 @@ def check_situation(T, tol: float = 1e-9):
     Traceback (most recent call last):
     ...
     ValueError: T: expected bottom row [0, 0, 0, 1], got [0.5, 0.0, 0.0, 1.0]
+    >>> import sympy as sp
+    >>> from course_kin.rotations import rotx
+    >>> q = sp.Symbol("q", real=True)
+    >>> check_situation(situation(2 * rotx(q), [0, 0, 0]))
+    Traceback (most recent call last):
+    ...
+    ValueError: T: the rotation block is not orthonormal (R^T R != I)
     """
     T = _as_matrix(T, (4, 4), "T")
     if isinstance(T, sp.MatrixBase):
         if list(T[3, :]) != [0, 0, 0, 1]:
             raise ValueError(f"T: expected bottom row [0, 0, 0, 1], got {list(T[3, :])}")
-        R = T[:3, :3]
-        if sp.simplify(R.T * R - sp.eye(3)) != sp.zeros(3):
-            raise ValueError("T: the rotation block is not orthonormal (R^T R != I)")
-        det = sp.simplify(R.det())
-        if det != 1:
-            raise ValueError(f"T: the rotation block has determinant {det}, expected 1")
+        _check_symbolic_rotation(T[:3, :3])
         return T
     if not np.allclose(T[3], [0, 0, 0, 1], atol=0, rtol=0):
         raise ValueError(f"T: expected bottom row [0, 0, 0, 1], got {T[3].tolist()}")
