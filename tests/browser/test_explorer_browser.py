@@ -56,10 +56,14 @@ def _assert_no_widget_error(page) -> None:
     text = page.locator(".jp-Notebook").text_content() or ""
     for message in WIDGET_ERRORS:
         assert message not in text, f"the notebook shows {message!r}"
+    _assert_no_traceback(page)
+
+
+def _assert_no_traceback(page) -> None:
     stderr = '.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.stderr"]'
     for output in page.locator(stderr).all():
         text = output.text_content() or ""
-        assert "Traceback" not in text, "a cell raised:\n" + text
+        assert "Traceback" not in text, "a cell failed:\n" + text[-1500:]
 
 
 def _accept_kernel_dialog(page) -> bool:
@@ -92,6 +96,7 @@ def _wait_all_cells_ran(page, timeout_s: float) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         _accept_kernel_dialog(page)
+        _assert_no_traceback(page)
         done = page.evaluate(
             """() => {
                 const prompts = [...document.querySelectorAll('.jp-CodeCell .jp-InputPrompt')];
@@ -141,12 +146,12 @@ def test_explorer_renders_and_follows_its_sliders():
             _wait_kernel_idle(page, 30)
             _log("all cells ran")
 
+            _assert_no_widget_error(page)
             explorer = page.locator(".course-kin-explorer")
             expect(explorer).to_be_visible()
-            assert page.locator(".course-kin-explorer .widget-slider").count() >= 16
-            assert page.locator(".course-kin-explorer .jupyter-widgets").count() > 0
+            sliders = page.locator(".course-kin-explorer .widget-slider").count()
+            assert sliders >= 16, f"expected the 16 sliders of the explorer, found {sliders}"
             expect(page.locator(".course-kin-figure")).to_be_visible()
-            _assert_no_widget_error(page)
             first = _readout(page)
             assert "4.585 mm" in first and "not magnified" in first, first
             image_before = page.locator(".course-kin-figure").get_attribute("src")
