@@ -117,14 +117,20 @@ def _toolbox(samples: int) -> float | None:
         import numpy as np
         import roboticstoolbox as rtb
     except ImportError:
+        print("  Robotics Toolbox: not importable, skipped")
         return None
+    # T_(i-1)_i = Trans(offset) Rot(q_i), link by link as in the FANUC's scheme
     ets = (rtb.ET.tz(350) * rtb.ET.Rz() * rtb.ET.ty(150) * rtb.ET.Rx() * rtb.ET.tz(250)
            * rtb.ET.Rx() * rtb.ET.ty(220) * rtb.ET.Rx() * rtb.ET.Ry() * rtb.ET.ty(225))
     rng = np.random.default_rng(2)
     qs = rng.uniform(-1, 1, (samples, 5))
     t0 = time.perf_counter()
-    for q in qs:
-        ets.eval(q)
+    try:
+        for q in qs:
+            ets.eval(q)
+    except (AttributeError, TypeError) as exc:   # another toolbox version: report, do not fail
+        print(f"  Robotics Toolbox: ETS.eval unavailable ({exc}), skipped")
+        return None
     return time.perf_counter() - t0
 
 
@@ -168,9 +174,7 @@ def main(argv=None) -> int:
           f"{t_paper / t_pkg:.0f}x the package")
 
     t_rtb = _toolbox(1000)
-    if t_rtb is None:
-        print("  Robotics Toolbox: not importable, skipped")
-    else:
+    if t_rtb is not None:
         print(f"  Robotics Toolbox ETS.eval          {t_rtb * n / 1000:8.1f} s extrapolated "
               f"from 1000 poses (poses only, no statistics)")
 
