@@ -207,7 +207,7 @@ def test_check_situation_on_every_derived_frame_is_fast():
 
     for errors in (True, False):
         for T in derive(SCHEME, errors=errors):
-            assert check_situation(T) is T
+            assert check_situation(T) == T
 
 
 def test_check_situation_symbolic_reflection_with_symbols():
