@@ -11,7 +11,7 @@ LAB_ARGS ?=
 # Jupyter refuses to run as root unless told; root is what containers and CI machines are.
 ROOT_ARG := $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
-.PHONY: install lab test lint unit doctest notebooks test-browser lock clean
+.PHONY: install lab test lint unit doctest notebooks test-browser bench lock clean
 
 install: $(STAMP)
 
@@ -43,6 +43,10 @@ notebooks: install
 
 test-browser: install
 	bash tests/browser/run.sh
+
+# Speed, as ratios measured in one run (minutes: the paper's way alone takes over a minute).
+bench: install
+	for b in benchmarks/bench_*.py; do nice $(BIN)/python "$$b" || exit 1; done
 
 # Refresh the pinned lock from pyproject.toml (universal: Linux, macOS, Windows).
 lock:
