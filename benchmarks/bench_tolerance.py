@@ -13,7 +13,8 @@ coordinates errors") evaluates its symbolic model by substituting numbers and ev
    a few samples and extrapolated to 10^6 (in-process, the derivation not counted);
 4. Robotics Toolbox for Python (``ETS.eval``), only if it is importable (it is not a dependency).
 
-Each subprocess is run ``--repeat`` times and the best time kept (the machine is shared). The
+Each subprocess is run ``--repeat`` times, the runs of the two interleaved, and the best wall
+and CPU times kept (the machine is shared: a burst of load should not hit one side only). The
 ratios are printed; exit status 1 if the package takes more than 3 times the plain script, or if
 the two disagree by more than 1 % on mean, std or p95.
 
@@ -28,6 +29,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -76,14 +78,27 @@ print(json.dumps({"samples": N, "position_error_mm": stats(pos),
 '''
 
 
-def _best_run(cmd: list[str], repeat: int) -> tuple[float, dict]:
-    best, out = float("inf"), None
+def _timed(cmd: list[str]) -> tuple[float, float, dict]:
+    """Wall and CPU seconds (user + system, of the child) of one run, and its JSON output."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, json.loads(proc.stdout)
+
+
+def _interleaved(commands: dict[str, list[str]], repeat: int) -> dict[str, tuple]:
+    """Best wall and CPU time of each command, the runs interleaved (a, b, a, b, ...) so that a
+    burst of load on this shared machine hits both alike."""
+    best = {name: (float("inf"), float("inf"), None) for name in commands}
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True, check=True)
-        best = min(best, time.perf_counter() - t0)
-        out = json.loads(proc.stdout)
-    return best, out
+        for name, cmd in commands.items():
+            wall, cpu, out = _timed(cmd)
+            w, c, _ = best[name]
+            best[name] = (min(w, wall), min(c, cpu), out)
+    return best
 
 
 def _paper_way(samples: int) -> float:
@@ -151,14 +166,16 @@ def main(argv=None) -> int:
         with open(script, "w") as fh:
             fh.write(PLAIN_SCRIPT)
         plain_cmd = [sys.executable, script, str(n), str(TOL_DQ), str(TOL_DL)]
-        t_empty, _ = _best_run([sys.executable, "-c", "print('{}')"], args.repeat)
-        t_plain, plain = _best_run(plain_cmd, args.repeat)
-        t_pkg, pkg = _best_run(cli, args.repeat)
+        best = _interleaved({"empty": [sys.executable, "-c", "print('{}')"],
+                             "plain": plain_cmd, "package": cli}, args.repeat)
+    t_empty = best["empty"][0]
+    (t_plain, c_plain, plain), (t_pkg, c_pkg, pkg) = best["plain"], best["package"]
 
     print(f"  interpreter start alone            {t_empty:8.3f} s")
-    print(f"  plain numpy script (whole process) {t_plain:8.3f} s")
-    print(f"  course-kin tolerance (whole)       {t_pkg:8.3f} s   ratio to plain numpy "
-          f"{t_pkg / t_plain:5.2f} (must be <= {MAX_RATIO:g})")
+    print(f"  plain numpy script (whole process) {t_plain:8.3f} s wall, {c_plain:6.3f} s CPU")
+    print(f"  course-kin tolerance (whole)       {t_pkg:8.3f} s wall, {c_pkg:6.3f} s CPU")
+    print(f"  ratio to plain numpy: wall {t_pkg / t_plain:5.2f}, CPU {c_pkg / c_plain:5.2f} "
+          f"(wall must be <= {MAX_RATIO:g})")
 
     worst = 0.0
     for key in ("position_error_mm", "orientation_error_deg"):
