@@ -292,6 +292,8 @@ BAD = {
     "pose takes no errors flag": [*["pose"], *Q5, "--errors"],
     "unknown option": ["--verbose", "paper"],
     "stray positional": ["paper", "extra"],
+    "huge dl overflows": [*["pose"], *Q5, "--dl", "1e308", "0", "0", "0", "0"],
+    "huge q loses every digit": ["pose", "--q", "1e300", "2", "3", "4", "5", "--json"],
 }
 
 

@@ -14,8 +14,9 @@ considering the dimensional and generalized coordinates errors". Conventions, st
 - Errors: ``q_i -> q_i + dq_i``, ``l_i -> l_i + dl_i``; the paper's difference
   ``dT = T_nominal - T_real`` is *nominal minus real*; error vectors are *real minus nominal*.
 
-Modules: rotations, transforms, chain, robots, perturbation, numeric, measures, comparison,
-printing, cli. Importing the package does no work; import the module you need.
+Modules: rotations, transforms, symbols, chain, robots, perturbation, numeric, measures,
+comparison, reports, printing, sensitivity, tolerance, plotting, widgets, checks, cli.
+Importing the package does no work; import the module you need.
 """
 
 __version__ = "0.1.0"

@@ -36,14 +36,23 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+#: No angle (deg) or length (mm) on the command line is meaningful beyond this; larger values
+#: would only overflow or lose every digit in the trigonometric functions.
+MAX_MAGNITUDE = 1e9
+
+
 def finite_float(text: str) -> float:
-    """An argparse type: a finite real number."""
+    """An argparse type: a finite real number of plausible size (at most 1e9 in magnitude)."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    if abs(value) > MAX_MAGNITUDE:
+        raise argparse.ArgumentTypeError(
+            f"expected a number between -{MAX_MAGNITUDE:g} and {MAX_MAGNITUDE:g}, got {text!r}"
+        )
     return value
 
 
@@ -100,45 +109,13 @@ def _lengths(args) -> list[float]:
 def _comparison_report(case, inputs: dict, as_json: bool) -> str:
     import numpy as np
 
-    from course_kin.printing import format_matrix
+    from course_kin.reports import comparison_record, comparison_table
 
+    if not (np.all(np.isfinite(case.nominal)) and np.all(np.isfinite(case.real))):
+        raise UsageError("the pose overflowed to infinity: the values given are far too large")
     if as_json:
-        return json.dumps(
-            {
-                "nominal": case.nominal.tolist(),
-                "real": case.real.tolist(),
-                "delta": case.delta.tolist(),
-                "position_error_mm": {
-                    "vector": case.position_error.tolist(),
-                    "norm": case.position_error_mm,
-                },
-                "orientation_error_deg": {
-                    "vector": case.orientation_error.tolist(),
-                    "angle": case.orientation_error_deg,
-                },
-                "sign": "delta = nominal - real; error vectors = real - nominal",
-                "input": inputs,
-            }
-        )
-    vec = np.array2string(case.position_error, precision=4, suppress_small=True)
-    rot = np.array2string(case.orientation_error, precision=4, suppress_small=True)
-    return "\n".join(
-        [
-            "Nominal situation matrix 0_6T (T60nn):",
-            format_matrix(case.nominal),
-            "",
-            "Real situation matrix 0_6T with errors (T60nr):",
-            format_matrix(case.real),
-            "",
-            "Difference dT60n = nominal - real:",
-            format_matrix(case.delta),
-            "",
-            f"Position error |p_real - p_nominal| = {case.position_error_mm:.4f} mm"
-            f"   (p_real - p_nominal = {vec} mm)",
-            f"Orientation error = {case.orientation_error_deg:.4f} deg"
-            f"   (rotation vector in {{0}}: {rot} deg)",
-        ]
-    )
+        return json.dumps(comparison_record(case, inputs), allow_nan=False)
+    return comparison_table(case, inputs).rstrip("\n")
 
 
 def cmd_paper(args) -> str:

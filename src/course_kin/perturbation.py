@@ -64,7 +64,6 @@ def real_values(scheme: KinematicScheme) -> dict:
     return {s: s + d for s, d in pairs}
 
 
-@lru_cache(maxsize=32)
 def derive(scheme: KinematicScheme, errors: bool = True) -> tuple[sympy.ImmutableMatrix, ...]:
     """Every T_0_i (i = 1 .. n_frames) of ``scheme``, with the error symbols if ``errors``.
 
@@ -73,6 +72,12 @@ def derive(scheme: KinematicScheme, errors: bool = True) -> tuple[sympy.Immutabl
     """
     if not isinstance(scheme, KinematicScheme):
         raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
+    # One cache entry per (scheme, errors), however the caller spells the arguments.
+    return _derive(scheme, bool(errors))
+
+
+@lru_cache(maxsize=32)
+def _derive(scheme: KinematicScheme, errors: bool) -> tuple[sympy.ImmutableMatrix, ...]:
     originals = scheme.q + scheme.l
     stand_ins = tuple(sympy.Dummy(s.name, real=True) for s in originals)
     n = scheme.n_joints
@@ -81,6 +86,10 @@ def derive(scheme: KinematicScheme, errors: bool = True) -> tuple[sympy.Immutabl
     target = real_values(scheme) if errors else {s: s for s in originals}
     back = {stand: target[orig] for stand, orig in zip(stand_ins, originals, strict=True)}
     return tuple(sympy.ImmutableMatrix(T.xreplace(back)) for T in frames)
+
+
+derive.cache_clear = _derive.cache_clear
+derive.cache_info = _derive.cache_info
 
 
 def derive_paper_way(scheme: KinematicScheme, n_frames: int | None = None) -> list[sympy.Matrix]:
