@@ -38,7 +38,6 @@ import pytest
 if not os.environ.get("COURSE_KIN_LAB_URL"):
     pytest.skip("run by tests/browser/run.sh (needs a JupyterLab server)", allow_module_level=True)
 
-from playwright.sync_api import TimeoutError as PlaywrightTimeout  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[2] / "notebooks"
@@ -259,6 +258,32 @@ def _fit_viewport(page, height: int = HEIGHT) -> int:
     return height
 
 
+_ATTACHED = ("() => document.querySelectorAll('.jp-NotebookPanel:not(.lm-mod-hidden) "
+             ".jp-Cell').length")
+
+
+def _wait_attached(page, n_cells: int, timeout_s: float = 20.0) -> int:
+    """Wait until the n cells are in the page; return the viewport height that shows them all.
+
+    JupyterLab attaches cells in batches when idle; in windowing mode 'full' it attaches only the
+    cells in view, so when the count stops growing the viewport grows to the notebook's height.
+    """
+    height, last, still = HEIGHT, -1, 0
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        count = page.evaluate(_ATTACHED)
+        if count >= n_cells:
+            break
+        still = still + 1 if count == last else 0
+        last = count
+        if still >= 4:
+            if height >= MAX_HEIGHT:  # taller than the cap: _read_all scrolls to the rest
+                break
+            height, still = _fit_viewport(page, height), 0
+        page.wait_for_timeout(200)
+    return _fit_viewport(page, height)
+
+
 def _stop_sessions(notebook: str) -> None:
     """Shut the kernel JupyterLab started for the notebook down (2 cores are shared)."""
     url, token = os.environ["COURSE_KIN_LAB_URL"], os.environ["COURSE_KIN_LAB_TOKEN"]
@@ -321,13 +346,7 @@ def test_notebook_renders_its_math_and_plots(notebook, browser, shots):
                                timeout=60_000)
         # Fold the file browser away: the notebook gets the width, the screenshot the notebook.
         page.locator(".jp-SideBar.jp-mod-left .lm-TabBar-tab.lm-mod-current").first.click()
-        try:  # JupyterLab attaches the cells in batches when idle ('defer'-like): wait for all
-            page.wait_for_function(
-                "(n) => document.querySelectorAll('.jp-NotebookPanel:not(.lm-mod-hidden) "
-                ".jp-Cell').length >= n", arg=len(expected), timeout=20_000, polling=200)
-        except PlaywrightTimeout:  # windowing mode 'full': only cells in view are attached
-            pass
-        height = _fit_viewport(page)
+        height = _wait_attached(page, len(expected))
 
         # Wait until what the page shows matches the file, or stops changing, or time is up.
         deadline = time.monotonic() + RENDER_TIMEOUT_S
