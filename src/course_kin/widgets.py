@@ -337,8 +337,15 @@ class Explorer:
                     child.close()
             widget.close()
 
+    #: What a notebook shows where the live widget cannot be drawn (a notebook opened but not run,
+    #: a text-only viewer), instead of the widget tree's repr.
+    PLACEHOLDER = "The error explorer: run this cell to get its sliders and live drawing."
+
     def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
+        bundle = self.widget._repr_mimebundle_(**kwargs)
+        if isinstance(bundle, dict) and "text/plain" in bundle:
+            bundle = {**bundle, "text/plain": self.PLACEHOLDER}
+        return bundle
 
 
 def explore(scheme: KinematicScheme = fanuc.SCHEME, **kwargs) -> Explorer:
@@ -350,5 +357,5 @@ def explore(scheme: KinematicScheme = fanuc.SCHEME, **kwargs) -> Explorer:
     from IPython.display import display
 
     explorer = Explorer(scheme, **kwargs)
-    display(explorer.widget)
+    display(explorer)
     return explorer

@@ -132,5 +132,5 @@ PYEOF
 echo "test-browser: JupyterLab answers on 127.0.0.1:$PORT after $((SECONDS - START)) s"
 
 # Arguments, if any, replace the default selection of tests (e.g. run.sh tests/browser).
-if [ "$#" -eq 0 ]; then set -- tests/browser/test_explorer_browser.py; fi
+if [ "$#" -eq 0 ]; then set -- tests/browser; fi
 "$PY" -m pytest -p no:cacheprovider -q -s "$@"
