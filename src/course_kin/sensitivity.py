@@ -100,9 +100,7 @@ def symbolic_jacobians(scheme: KinematicScheme, simplify: bool = True):
     """
     if not isinstance(scheme, KinematicScheme):
         raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
-    # positional call: the same lru_cache entry as numeric.pose_function's (a keyword call
-    # would be a different cache key and derive again)
-    T = derive(scheme, True)[-1]
+    T = derive(scheme, errors=True)[-1]
     errors = scheme.error_parameters
     at_zero = {e: 0 for e in errors}
     R = sympy.Matrix(T[:3, :3])
