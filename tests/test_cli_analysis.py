@@ -91,6 +91,7 @@ def test_tolerance_table(capsys):
         ["--samples", "0"],
         ["--samples", "-4"],
         ["--samples", "many"],
+        ["--samples", "100000000000"],
         ["--tol-dq", "-0.1"],
         ["--tol-dl", "nan"],
         ["--tol-dl", "0.1", "0.2"],

@@ -95,6 +95,11 @@ def standard_deviations(tol, distribution: str = "uniform") -> np.ndarray:
     return tol / divisor
 
 
+#: The largest Monte Carlo run accepted: two float64 norms per sample are kept (for an exact
+#: p95), so 10^8 samples hold 1.6 GB; beyond that a laptop would run out of memory.
+MAX_SAMPLES = 100_000_000
+
+
 def sample_errors(rng: np.random.Generator, samples: int, tol, distribution: str = "uniform"):
     """Draw ``samples`` error vectors (rows, degrees and mm) within the bands ``tol``.
 
@@ -282,6 +287,11 @@ def monte_carlo(scheme: KinematicScheme, q, tol_dq_deg, tol_dl_mm, *, l=None,  #
     for name, value in (("samples", samples), ("chunk_size", chunk_size)):
         if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
             raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+    if samples > MAX_SAMPLES:
+        raise ValueError(
+            f"samples: expected at most {MAX_SAMPLES:.0e} (16 bytes are kept per sample), "
+            f"got {samples}"
+        )
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int | np.integer)
                              or seed < 0):
         raise ValueError(f"seed: expected a non-negative integer or None, got {seed!r}")
