@@ -161,7 +161,8 @@ def test_pose_function_bad_frame(bad):
         ((np.zeros(5),), {"l": [1, 2, 3, 4]}, ValueError, "l: expected shape"),
         ((np.zeros(5),), {"dq": [0, 0, 0, 0, np.inf]}, ValueError, "dq: expected finite"),
         ((np.zeros(5),), {"dl": [None] * 5}, TypeError, "dl: expected real numbers"),
-        ((np.zeros((3, 5)),), {"l": np.ones((4, 5))}, ValueError, None),
+        ((np.zeros((3, 5)),), {"l": np.ones((4, 5))}, ValueError,
+         r"same number of rows N .*q \(3, 5\), l \(4, 5\)"),
     ],
 )
 def test_pose_function_bad_input(args, kwargs, error, text):

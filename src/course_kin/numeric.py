@@ -112,7 +112,13 @@ def pose_function(scheme: KinematicScheme, frame: int | None = None):
         if has_errors:
             parts.append(np.zeros(n) if dq is None else real_array(dq, (n,), "dq"))
             parts.append(np.zeros(m) if dl is None else real_array(dl, (m,), "dl"))
-        batch = np.broadcast_shapes(*(p.shape[:-1] for p in parts))
+        try:
+            batch = np.broadcast_shapes(*(p.shape[:-1] for p in parts))
+        except ValueError:
+            sizes = ", ".join(f"{name} {p.shape}" for name, p in zip("q l dq dl".split(), parts))
+            raise ValueError(
+                f"expected the same number of rows N in every batched argument, got {sizes}"
+            ) from None
         if len(batch) > 1:
             raise ValueError(
                 f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
