@@ -115,7 +115,8 @@ def pose_function(scheme: KinematicScheme, frame: int | None = None):
         try:
             batch = np.broadcast_shapes(*(p.shape[:-1] for p in parts))
         except ValueError:
-            sizes = ", ".join(f"{name} {p.shape}" for name, p in zip("q l dq dl".split(), parts))
+            names = ("q", "l", "dq", "dl")[: len(parts)]
+            sizes = ", ".join(f"{a} {p.shape}" for a, p in zip(names, parts, strict=True))
             raise ValueError(
                 f"expected the same number of rows N in every batched argument, got {sizes}"
             ) from None
