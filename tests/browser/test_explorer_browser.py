@@ -7,24 +7,17 @@ passes its address and token in ``COURSE_KIN_LAB_URL`` and ``COURSE_KIN_LAB_TOKE
 
 import os
 import re
-import tempfile
 import time
-from pathlib import Path
 
 import pytest
 
 if not os.environ.get("COURSE_KIN_LAB_URL"):
     pytest.skip("run by tests/browser/run.sh (needs a JupyterLab server)", allow_module_level=True)
 
-from playwright.sync_api import expect, sync_playwright  # noqa: E402
+from harness import WIDGET_ERRORS, chromium, screenshot_dir  # noqa: E402
+from playwright.sync_api import expect  # noqa: E402
 
 NOTEBOOK = "09_explorer.ipynb"
-CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--disable-dev-shm-usage",
-]
-WIDGET_ERRORS = ("Error displaying widget", "Failed to load model", "Error creating widget")
 
 
 def _log(message: str) -> None:
@@ -116,14 +109,9 @@ def _menu(page, menu: str, item: str) -> None:
 def test_explorer_renders_and_follows_its_sliders():
     url = os.environ["COURSE_KIN_LAB_URL"]
     token = os.environ["COURSE_KIN_LAB_TOKEN"]
-    shots = Path(os.environ.get("COURSE_KIN_SCREENSHOT_DIR") or tempfile.mkdtemp())
-    shots.mkdir(parents=True, exist_ok=True)
+    shots = screenshot_dir()
     console_errors = []
-    profile_dir = tempfile.TemporaryDirectory(prefix="course-kin-chromium-")
-    with profile_dir as profile, sync_playwright() as p:
-        context = p.chromium.launch_persistent_context(
-            profile, executable_path=os.environ.get("CHROMIUM", "/usr/bin/chromium"),
-            headless=True, args=CHROMIUM_ARGS, viewport={"width": 1400, "height": 1000})
+    with chromium(1400, 1000) as context:
         try:
             page = context.pages[0] if context.pages else context.new_page()
             page.set_default_timeout(60_000)
@@ -198,5 +186,3 @@ def test_explorer_renders_and_follows_its_sliders():
             if console_errors:
                 _log("browser console errors:\n  " + "\n  ".join(console_errors[-10:]))
             raise
-        finally:
-            context.close()

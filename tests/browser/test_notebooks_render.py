@@ -27,7 +27,6 @@ passes ``COURSE_KIN_LAB_URL``, ``COURSE_KIN_LAB_TOKEN`` and ``CHROMIUM``. Withou
 import json
 import os
 import re
-import tempfile
 import time
 import urllib.parse
 import urllib.request
@@ -38,17 +37,11 @@ import pytest
 if not os.environ.get("COURSE_KIN_LAB_URL"):
     pytest.skip("run by tests/browser/run.sh (needs a JupyterLab server)", allow_module_level=True)
 
-from playwright.sync_api import sync_playwright  # noqa: E402
+from harness import WIDGET_ERRORS, chromium, screenshot_dir  # noqa: E402
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[2] / "notebooks"
 NOTEBOOKS = sorted(p.name for p in NOTEBOOK_DIR.glob("[0-9][0-9]_*.ipynb"))
 WIDGET_NOTEBOOK = "09_explorer.ipynb"
-CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--disable-dev-shm-usage",
-]
-WIDGET_ERRORS = ("Error displaying widget", "Failed to load model", "Error creating widget")
 WIDTH, HEIGHT = 1400, 1000
 MAX_HEIGHT = 32_000  # taller notebooks are checked by scrolling; the screenshot shows their top
 RENDER_TIMEOUT_S = 30.0
@@ -304,22 +297,13 @@ def _stop_sessions(notebook: str) -> None:
 
 @pytest.fixture(scope="module")
 def browser():
-    with tempfile.TemporaryDirectory(prefix="course-kin-chromium-") as profile, \
-            sync_playwright() as p:
-        context = p.chromium.launch_persistent_context(
-            profile, executable_path=os.environ.get("CHROMIUM", "/usr/bin/chromium"),
-            headless=True, args=CHROMIUM_ARGS, viewport={"width": WIDTH, "height": HEIGHT})
-        try:
-            yield context
-        finally:
-            context.close()
+    with chromium(WIDTH, HEIGHT) as context:
+        yield context
 
 
 @pytest.fixture(scope="module")
 def shots() -> Path:
-    folder = Path(os.environ.get("COURSE_KIN_SCREENSHOT_DIR") or tempfile.mkdtemp())
-    folder.mkdir(parents=True, exist_ok=True)
-    return folder
+    return screenshot_dir()
 
 
 def test_there_are_notebooks():
