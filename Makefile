@@ -11,7 +11,7 @@ LAB_ARGS ?=
 # Jupyter refuses to run as root unless told; root is what containers and CI machines are.
 ROOT_ARG := $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
-.PHONY: install lab test lint unit doctest notebooks test-browser bench lock clean
+.PHONY: install lab test lint unit doctest notebooks test-browser bench student lock clean
 
 install: $(STAMP)
 
@@ -47,6 +47,18 @@ test-browser: install
 # Speed, as ratios measured in one run (minutes: the paper's way alone takes over a minute).
 bench: install
 	for b in benchmarks/bench_*.py; do nice $(BIN)/python "$$b" || exit 1; done
+
+# The student edition: the notebooks without the reference solutions (cells tagged `solution`)
+# and without stored outputs, in $(STUDENT_DIR)/. The exercises' checks then say "Not yet".
+STUDENT_DIR ?= student
+student: install
+	$(BIN)/jupyter nbconvert --log-level=WARN --to notebook --output-dir $(STUDENT_DIR) \
+		--TagRemovePreprocessor.enabled=True \
+		--TagRemovePreprocessor.remove_cell_tags=solution \
+		--ClearOutputPreprocessor.enabled=True \
+		--ClearMetadataPreprocessor.enabled=True --ClearMetadataPreprocessor.preserve_nb_metadata_mask=kernelspec \
+		notebooks/[0-9][0-9]_*.ipynb
+	@echo "student edition in $(STUDENT_DIR)/"
 
 # Refresh the pinned lock from pyproject.toml (universal: Linux, macOS, Windows).
 lock:
