@@ -258,8 +258,17 @@ def cmd_tolerance(args) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``course-kin`` and its subcommands."""
-    parser = _Parser(prog=PROG,
-                     description="The FANUC LR Mate 100iB geometric model and its errors.")
+    parser = _Parser(
+        prog=PROG,
+        description="The FANUC LR Mate 100iB geometric model and its errors.",
+        epilog="Angles are in degrees, lengths in mm. Examples:\n"
+        "  course-kin paper\n"
+        "  course-kin pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0 --json\n"
+        "  course-kin derive --errors --frame 3 --format latex\n"
+        "  course-kin tolerance --q 45 12 22.5 -15 90 --tol-dq 0.05 --tol-dl 0.1\n"
+        f"Run '{PROG} SUBCOMMAND --help' for the options of each.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_Parser)
 
     p = sub.add_parser("paper", help="the paper's case: nominal, real and their difference")
