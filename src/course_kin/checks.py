@@ -58,9 +58,22 @@ def check_close(what: str, answer, expected, tol: float = 1e-9, hint: str = "") 
 
 
 def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
-    """A sympy expression or matrix equal to ``expected`` (their difference simplifies to 0)."""
+    """A sympy expression or matrix equal to ``expected`` (their difference simplifies to 0).
+
+    >>> q = sympy.Symbol("q", real=True)
+    >>> check_symbolic("cos(-q)", sympy.cos(-q), sympy.cos(q))
+    Correct: cos(-q)
+    True
+    >>> check_symbolic("R", np.eye(3), sympy.eye(3), hint="use rotx(sympy.pi / 2)")
+    Not yet: R: expected a sympy expression or Matrix, got a numpy array. Hint: use rotx(sympy.pi / 2)
+    False
+    """
     if answer is None:
         return _report(False, what, "no answer yet (the value is None)")
+    if isinstance(answer, np.ndarray | np.generic | float):
+        kind = "a numpy array" if isinstance(answer, np.ndarray) else "a float"
+        return _report(False, what, f"expected a sympy expression or Matrix, got {kind}",
+                       hint or "build it from sympy symbols and exact numbers, not floats")
     try:
         diff = sympy.simplify(sympy.sympify(answer) - sympy.sympify(expected))
     except (TypeError, ValueError, sympy.SympifyError, sympy.ShapeError) as exc:
