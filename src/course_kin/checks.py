@@ -64,8 +64,8 @@ def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
     >>> check_symbolic("cos(-q)", sympy.cos(-q), sympy.cos(q))
     Correct: cos(-q)
     True
-    >>> check_symbolic("R", np.eye(3), sympy.eye(3), hint="use rotx(sympy.pi / 2)")
-    Not yet: R: expected a sympy expression or Matrix, got a numpy array. Hint: use rotx(sympy.pi / 2)
+    >>> check_symbolic("R", np.eye(3), sympy.eye(3), hint="use sympy.pi")
+    Not yet: R: expected a sympy expression or Matrix, got a numpy array. Hint: use sympy.pi
     False
     """
     if answer is None:
