@@ -100,6 +100,15 @@ def test_valid_nbformat_and_python3_kernelspec(path):
     )
     language = nb.metadata.get("kernelspec", {}).get("language", "python")
     assert language == "python", f"{path.name}: kernelspec language expected 'python'"
+    # The display name of the kernel the lock installs: any other makes JupyterLab mark the
+    # notebook modified on opening (and autosave rewrite it).
+    from ipykernel.kernelspec import get_kernel_dict
+
+    shown = get_kernel_dict()["display_name"]
+    assert kernelspec.get("display_name") == shown, (
+        f"{path.name}: kernelspec display_name expected {shown!r}, "
+        f"got {kernelspec.get('display_name')!r}"
+    )
 
 
 @pytest.mark.parametrize("path", PATHS, ids=IDS)

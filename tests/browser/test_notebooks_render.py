@@ -366,6 +366,13 @@ def test_notebook_renders_its_math_and_plots(notebook, browser, shots):
              f"screenshot {shot}")
         assert not found, (f"{notebook} does not render as stored ({len(found)} problem(s), "
                            f"screenshot {shot}):\n  " + "\n  ".join(found))
+        # Opening must not modify it: JupyterLab marks a notebook dirty when its stored metadata
+        # (the kernel's display name, say) differs from the running kernel's, and a student's
+        # autosave would then rewrite every notebook she merely opens.
+        page.get_by_text(re.compile(r"\| Idle$")).first.wait_for(timeout=60_000)
+        page.wait_for_timeout(500)
+        dirty = page.locator(".lm-TabBar-tab.jp-mod-dirty").count()
+        assert dirty == 0, f"{notebook}: JupyterLab marks it modified as soon as it is opened"
     except Exception:
         if console_errors:
             _log("browser console errors:\n  " + "\n  ".join(console_errors[-10:]))
