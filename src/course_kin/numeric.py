@@ -75,24 +75,6 @@ def _entry_function(scheme: KinematicScheme, frame: int, errors: bool):
     return sympy.lambdify(_arguments(scheme, errors), entries, modules="numpy", cse=True)
 
 
-def entry_function(scheme: KinematicScheme, frame: int | None = None, errors: bool = True):
-    """The raw compiled function behind :func:`pose_function`, for speed-critical loops.
-
-    Called with one argument per symbol, ``q1..qn, l0.., dq1..dqn, dl0..`` (the last two groups
-    only if ``errors``), each a number or an array (radians, mm), it returns the 12 entries of
-    the top three rows of T_0_frame in row-major order. No validation, no copies.
-
-    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> f = entry_function(SCHEME, errors=False)
-    >>> [round(float(v), 4) for v in f(0, 0, 0, 0, 0, *SCHEME.nominal_lengths)[7::4]]
-    [595.0, 600.0]
-    """
-    frame = scheme.n_frames if frame is None else frame
-    if isinstance(frame, bool) or not isinstance(frame, int) or not 1 <= frame <= scheme.n_frames:
-        raise ValueError(f"frame: expected an integer 1..{scheme.n_frames}, got {frame!r}")
-    return _entry_function(scheme, frame, bool(errors))
-
-
 def pose_function(scheme: KinematicScheme, frame: int | None = None):
     """A numpy function ``fk(q, l=None, dq=None, dl=None)`` giving T_0_frame (default: the last).
 

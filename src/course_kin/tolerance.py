@@ -39,6 +39,7 @@ import numpy as np
 
 from course_kin._validate import real_array, real_scalar
 from course_kin.chain import KinematicScheme
+from course_kin.measures import orientation_error_norm_deg, position_error_norm
 
 DISTRIBUTIONS = ("uniform", "normal")
 #: For the normal distribution the tolerance is this many standard deviations.
@@ -216,31 +217,10 @@ def linear_prediction(scheme: KinematicScheme, q, tol, distribution: str = "unif
     )
 
 
-def _norms(entries, q, l, nominal, errors, n):  # noqa: E741
-    """Position (mm) and orientation (deg) error norms of a chunk of error rows.
-
-    ``entries`` is :func:`course_kin.numeric.entry_function`; only what the norms need is
-    computed: p_real - p_nom, and the trace and skew part of R_real R_nom^T, whose angle is
-    atan2(|skew| / 2, (trace - 1) / 2) (accurate for small and large angles).
-    """
-    e = np.ascontiguousarray(errors.T)
-    e[:n] *= math.pi / 180.0
-    r = entries(*q, *l, *e)
-    Rn = nominal[:3, :3]
-    p = nominal[:3, 3]
-    d0, d1, d2 = r[3] - p[0], r[7] - p[1], r[11] - p[2]
-    position = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-    R = ((r[0], r[1], r[2]), (r[4], r[5], r[6]), (r[8], r[9], r[10]))
-
-    def M(a, b):  # (R_real R_nom^T)[a, b]
-        return R[a][0] * Rn[b, 0] + R[a][1] * Rn[b, 1] + R[a][2] * Rn[b, 2]
-
-    trace = M(0, 0) + M(1, 1) + M(2, 2)
-    s0, s1, s2 = M(2, 1) - M(1, 2), M(0, 2) - M(2, 0), M(1, 0) - M(0, 1)
-    sin_t = 0.5 * np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-    angle = np.arctan2(sin_t, 0.5 * (trace - 1.0))
-    angle *= 180.0 / math.pi
-    return position, angle
+def _norms(fk, q, l, nominal, errors, n):  # noqa: E741
+    """Position (mm) and orientation (deg) error norms of a chunk of error rows (deg, mm)."""
+    T = fk(q, l, np.deg2rad(errors[:, :n]), errors[:, n:])
+    return position_error_norm(nominal, T), orientation_error_norm_deg(nominal, T)
 
 
 @dataclass(frozen=True)
@@ -280,7 +260,7 @@ def monte_carlo(scheme: KinematicScheme, q, tol_dq_deg, tol_dl_mm, *, l=None,  #
     ``distribution`` ("uniform" in +-tol, or "normal" with sigma = tol/3), evaluated
     ``chunk_size`` at a time with the exact model.
     """
-    from course_kin.numeric import entry_function, pose_function
+    from course_kin.numeric import pose_function
 
     if not isinstance(scheme, KinematicScheme):
         raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
@@ -306,14 +286,14 @@ def monte_carlo(scheme: KinematicScheme, q, tol_dq_deg, tol_dl_mm, *, l=None,  #
 
     # the nominal pose from the same compiled model with zero errors (no second derivation)
     nominal = pose_function(scheme)(q, l, np.zeros(n), np.zeros(m))
-    entries = entry_function(scheme)
+    fk = pose_function(scheme)
     rng = np.random.default_rng(seed)
     position = np.empty(samples)
     orientation = np.empty(samples)
     for start in range(0, samples, chunk_size):
         stop = min(start + chunk_size, samples)
         errors = sample_errors(rng, stop - start, tol, distribution)
-        position[start:stop], orientation[start:stop] = _norms(entries, q, l, nominal, errors, n)
+        position[start:stop], orientation[start:stop] = _norms(fk, q, l, nominal, errors, n)
     return ToleranceResult(
         samples=samples, distribution=distribution, seed=None if seed is None else int(seed),
         tolerances=tol, position=Statistics.of(position), orientation=Statistics.of(orientation),
