@@ -1,7 +1,22 @@
 """The ``course-kin`` command: the paper's case, any pose, and the symbolic model, from a shell.
 
-Angles are in degrees and lengths in mm on the command line; everything is converted to radians
-once, here. Bad input gets one line on stderr and exit status 2.
+Angles are in degrees and lengths in mm on the command line; each subcommand converts them to
+radians once, in one small function that calls the package (``_compare``, ``_sensitivity``,
+``_tolerance``). The text tables and JSON records are built in :mod:`course_kin.reports`.
+
+Errors:
+
+- a user mistake (a bad option, a number out of range, a file that cannot be written) is one line
+  on stderr, ``course-kin: error: <what>: expected X, got Y``, and exit status 2 (1 when the
+  output cannot be written);
+- every other exception is a bug: one line ``course-kin: internal error (a bug, please report
+  it): <ExcType: message>`` and exit status 1 (set ``COURSE_KIN_TRACEBACK=1`` to see the
+  traceback instead). The CLI validates all its input itself before calling the package, so a
+  ValueError from deep inside is reported as the bug it is, never as "bad input";
+  only the calls wrapped in :func:`user_input` (pure validation of what the user gave) turn the
+  package's ValueError/TypeError into a user error.
+
+A subcommand is one function ``cmd_x(args) -> str`` and one entry of :data:`SUBCOMMANDS`.
 
 Run ``course-kin --help`` or ``course-kin SUBCOMMAND --help``.
 """
@@ -9,10 +24,14 @@ Run ``course-kin --help`` or ``course-kin SUBCOMMAND --help``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
+import os
 import re
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 
 PROG = "course-kin"
 
@@ -21,28 +40,110 @@ class UsageError(Exception):
     """A user mistake: reported as one line, exit status 2."""
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line (no usage block) and exit status 2.
+class OutputError(Exception):
+    """The result cannot be written (disk full, stdout closed): one line, exit status 1."""
 
-    Negative numbers with an exponent (``-1e-3``) are values, not options (argparse's own test
-    knows only ``-1`` and ``-.5``).
+
+@contextlib.contextmanager
+def user_input():
+    """Inside, the package's ValueError/TypeError is the user's mistake (a UsageError).
+
+    Wrap only calls that validate what the user gave (never a computation), so that a bug deep
+    inside the package still shows as a bug.
+    """
+    try:
+        yield
+    except (ValueError, TypeError) as exc:
+        raise UsageError(str(exc)) from exc
+
+
+# --- parsing ---------------------------------------------------------------------------------
+
+#: Negative numbers, in every spelling ``float`` reads (``-1``, ``-.5``, ``-1e-3``, ``-1_000``,
+#: ``-inf``, ``-NaN``), are values, not options: argparse's own test knows only ``-1`` and
+#: ``-.5``, so ``--q -inf 0 0 0 0`` would say "expected 5 arguments" instead of "finite".
+NEGATIVE_NUMBER = re.compile(
+    r"^-((\d[\d_]*\.?[\d_]*|\.\d[\d_]*)(e[-+]?\d[\d_]*)?|inf|infinity|nan)$", re.IGNORECASE
+)
+
+#: argparse's messages, restyled as "what: expected X, got Y".
+_RESTYLE = (
+    (re.compile(r"^argument (\S+): invalid choice: (.*?) \(choose from (.*)\)$"),
+     lambda m: f"{m[1]}: expected one of {m[3].replace(chr(39), '')}, got {m[2]}"),
+    (re.compile(r"^argument (\S+): expected (\d+) arguments$"),
+     lambda m: f"{m[1]}: expected {m[2]} values, got fewer"),
+    (re.compile(r"^argument (\S+): expected at least one argument$"),
+     lambda m: f"{m[1]}: expected at least one value, got none"),
+    (re.compile(r"^argument (\S+): expected one argument$"),
+     lambda m: f"{m[1]}: expected one value, got none"),
+    (re.compile(r"^the following arguments are required: (.*)$"),
+     lambda m: f"{m[1]}: expected a value (required), got none"),
+    (re.compile(r"^unrecognized arguments: (.*)$"),
+     lambda m: f"command line: expected no more arguments, got {m[1]!r}"),
+    (re.compile(r"^argument (\S+): (.*)$"), lambda m: f"{m[1]}: {m[2]}"),
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (no usage block) raised as :class:`UsageError`,
+    in the style "what: expected X, got Y"; negative numbers (:data:`NEGATIVE_NUMBER`) are values.
     """
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message):
+        for pattern, restyle in _RESTYLE:
+            match = pattern.match(message)
+            if match:
+                message = restyle(match)
+                break
         raise UsageError(message)
+
+
+class _Once(argparse.Action):
+    """Store the option's value(s); an option given twice is refused (not "last one wins")."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = namespace.__dict__.setdefault("_given", set())
+        if self.dest in given:
+            raise argparse.ArgumentError(self, "given twice")
+        given.add(self.dest)
+        setattr(namespace, self.dest, values)
+
+
+class _OnceFlag(_Once):
+    """A ``store_true`` flag that is refused when given twice."""
+
+    def __init__(self, option_strings, dest, default=False, required=False, help=None):  # noqa: A002
+        super().__init__(option_strings, dest, nargs=0, default=default, required=required,
+                         help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        super().__call__(parser, namespace, True, option_string)
 
 
 #: No angle (deg) or length (mm) on the command line is meaningful beyond this; larger values
 #: would only overflow or lose every digit in the trigonometric functions.
 MAX_MAGNITUDE = 1e9
 
+#: The largest joint tolerance (deg) accepted: the first-order model (the "linear" columns) is
+#: off by about the tolerance in radians for the orientation and, measured over 40 random poses
+#: at the corners of the tolerance box, by up to 14 % for the position at 5 deg (50 % at 10 deg).
+MAX_TOL_DQ_DEG = 5.0
+
 
 def finite_float(text: str) -> float:
-    """An argparse type: a finite real number of plausible size (at most 1e9 in magnitude)."""
+    """An argparse type: a finite real number of plausible size (at most 1e9 in magnitude).
+
+    >>> finite_float("-1e-3")
+    -0.001
+    >>> finite_float("-inf")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected a finite number, got '-inf'
+    """
     try:
         value = float(text)
     except ValueError:
@@ -56,23 +157,34 @@ def finite_float(text: str) -> float:
     return value
 
 
-def _integer_at_least(minimum: int, words: str):
-    """An argparse type: an integer >= ``minimum``, described as ``words`` in its error."""
+def _integer_in(minimum: int, maximum: int | None, words: str):
+    """An argparse type: an integer in ``[minimum, maximum]``, described as ``words``."""
 
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             value = None
-        if value is None or value < minimum:
+        if value is None or value < minimum or (maximum is not None and value > maximum):
             raise argparse.ArgumentTypeError(f"expected {words}, got {text!r}")
         return value
 
     return parse
 
 
-positive_int = _integer_at_least(1, "a positive integer")
-non_negative_int = _integer_at_least(0, "a non-negative integer")
+positive_int = _integer_in(1, None, "a positive integer")
+non_negative_int = _integer_in(0, None, "a non-negative integer")
+
+
+def one_of(*choices: str):
+    """An argparse type: one of ``choices``."""
+
+    def parse(text: str) -> str:
+        if text not in choices:
+            raise argparse.ArgumentTypeError(f"expected one of {', '.join(choices)}, got {text!r}")
+        return text
+
+    return parse
 
 
 def _robot():
@@ -81,27 +193,70 @@ def _robot():
     return fanuc_lr_mate_100ib
 
 
-def _add_pose_options(p: argparse.ArgumentParser, q_required: bool, errors: bool = True):
-    n = 5
-    p.add_argument("--q", nargs=n, type=finite_float, metavar="DEG", required=q_required,
-                   help="joint angles q1..q5, degrees")
-    p.add_argument("--l", nargs=n, type=finite_float, metavar="MM",
-                   help="nominal lengths l0..l4, mm (default: the FANUC's 350 150 250 220 225)")
+# --- options, shared by the subcommands --------------------------------------------------------
+
+N_JOINTS = N_LENGTHS = 5
+
+
+def _numbers(p, flag, n, metavar, help, required=False):  # noqa: A002
+    p.add_argument(flag, nargs=n, type=finite_float, metavar=metavar, required=required,
+                   action=_Once, help=help)
+
+
+def _json_option(p, help="print JSON (full precision)"):  # noqa: A002
+    p.add_argument("--json", action=_OnceFlag, help=help)
+
+
+def _pose_options(p, errors: bool = True):
+    _numbers(p, "--q", N_JOINTS, "DEG", "joint angles q1..q5, degrees", required=True)
+    _numbers(p, "--l", N_LENGTHS, "MM",
+             "nominal lengths l0..l4, mm (default: the FANUC's 350 150 250 220 225)")
     if errors:
-        p.add_argument("--dq", nargs=n, type=finite_float, metavar="DEG",
-                       help="joint errors dq1..dq5, degrees (default 0)")
-        p.add_argument("--dl", nargs=n, type=finite_float, metavar="MM",
-                       help="length errors dl0..dl4, mm (default 0)")
+        _numbers(p, "--dq", N_JOINTS, "DEG", "joint errors dq1..dq5, degrees (default 0)")
+        _numbers(p, "--dl", N_LENGTHS, "MM", "length errors dl0..dl4, mm (default 0)")
 
 
 def _lengths(args) -> list[float]:
-    robot = _robot()
-    lengths = list(robot.SCHEME.nominal_lengths) if args.l is None else args.l
+    lengths = list(_robot().SCHEME.nominal_lengths) if args.l is None else args.l
     bad = [f"l{i}={v:g}" for i, v in enumerate(lengths) if v <= 0]
     if bad:
-        raise UsageError(f"--l: nominal lengths must be positive, got {', '.join(bad)}")
+        raise UsageError(f"--l: expected positive lengths, got {', '.join(bad)}")
     return lengths
 
+
+# --- the calls into the package: degrees -> radians here, once ---------------------------------
+
+def _compare(q_deg, l_mm, dq_deg, dl_mm):
+    import numpy as np
+
+    from course_kin.comparison import compare
+
+    return compare(_robot().SCHEME, np.deg2rad(q_deg), l_mm, np.deg2rad(dq_deg), dl_mm)
+
+
+def _sensitivity(q_deg, l_mm):
+    """``(names, units, J_p, J_w, ranking)`` in edge units (mm/deg, mm/mm, deg/deg, deg/mm)."""
+    import numpy as np
+
+    from course_kin.sensitivity import error_jacobians, parameter_names, parameter_units, ranking
+
+    scheme = _robot().SCHEME
+    q = np.deg2rad(q_deg)
+    Jp, Jw = error_jacobians(scheme, q, l_mm)
+    return (parameter_names(scheme), parameter_units(scheme), Jp, Jw,
+            ranking(scheme, q, l_mm))
+
+
+def _tolerance(q_deg, l_mm, tol_dq_deg, tol_dl_mm, samples, seed, distribution):
+    import numpy as np
+
+    from course_kin.tolerance import monte_carlo
+
+    return monte_carlo(_robot().SCHEME, np.deg2rad(q_deg), tol_dq_deg, tol_dl_mm, l=l_mm,
+                       samples=samples, seed=seed, distribution=distribution)
+
+
+# --- the subcommands ---------------------------------------------------------------------------
 
 def _comparison_report(case, inputs: dict, as_json: bool) -> str:
     import numpy as np
@@ -109,10 +264,15 @@ def _comparison_report(case, inputs: dict, as_json: bool) -> str:
     from course_kin.reports import comparison_record, comparison_table
 
     if not (np.all(np.isfinite(case.nominal)) and np.all(np.isfinite(case.real))):
-        raise UsageError("the pose overflowed to infinity: the values given are far too large")
+        raise UsageError("the pose: expected finite numbers, got an overflow to infinity "
+                         "(the values given are far too large)")
     if as_json:
         return json.dumps(comparison_record(case, inputs), allow_nan=False)
     return comparison_table(case, inputs).rstrip("\n")
+
+
+def _paper_arguments(p):
+    _json_option(p)
 
 
 def cmd_paper(args) -> str:
@@ -128,17 +288,30 @@ def cmd_paper(args) -> str:
     return _comparison_report(paper_case(), inputs, args.json)
 
 
+def _pose_arguments(p):
+    _pose_options(p)
+    _json_option(p)
+
+
 def cmd_pose(args) -> str:
-    import numpy as np
-
-    from course_kin.comparison import compare
-
     lengths = _lengths(args)
-    dq = args.dq if args.dq is not None else [0.0] * 5
-    dl = args.dl if args.dl is not None else [0.0] * 5
-    case = compare(_robot().SCHEME, np.deg2rad(args.q), lengths, np.deg2rad(dq), dl)
+    dq = args.dq if args.dq is not None else [0.0] * N_JOINTS
+    dl = args.dl if args.dl is not None else [0.0] * N_LENGTHS
+    case = _compare(args.q, lengths, dq, dl)
     inputs = {"q_deg": args.q, "l_mm": lengths, "dq_deg": dq, "dl_mm": dl}
     return _comparison_report(case, inputs, args.json)
+
+
+N_FRAMES = 6
+
+
+def _derive_arguments(p):
+    p.add_argument("--errors", action=_OnceFlag, help="with the error symbols dq, dl")
+    p.add_argument("--frame", type=_integer_in(1, N_FRAMES, f"1..{N_FRAMES}"), default=N_FRAMES,
+                   action=_Once, metavar="N", help=f"frame N (1..{N_FRAMES}, default {N_FRAMES})")
+    p.add_argument("--format", type=one_of("paper", "latex", "sympy"), default="paper",
+                   action=_Once, metavar="{paper,latex,sympy}",
+                   help="paper: c()/s() notation; latex; sympy: one line sympify reads back")
 
 
 def cmd_derive(args) -> str:
@@ -147,10 +320,7 @@ def cmd_derive(args) -> str:
     from course_kin.perturbation import derive
     from course_kin.printing import latex, paper_str
 
-    scheme = _robot().SCHEME
-    if not 1 <= args.frame <= scheme.n_frames:
-        raise UsageError(f"--frame: expected 1..{scheme.n_frames}, got {args.frame}")
-    T = derive(scheme, errors=args.errors)[args.frame - 1]
+    T = derive(_robot().SCHEME, errors=args.errors)[args.frame - 1]
     if args.format == "sympy":
         return "Matrix(" + sympy.sstr(sympy.Matrix(T).tolist()) + ")"
     if args.format == "latex":
@@ -159,184 +329,188 @@ def cmd_derive(args) -> str:
     return f"T{args.frame}0 = 0_{args.frame}T ({kind}):\n" + paper_str(sympy.Matrix(T))
 
 
-def _tidy_zero(value: float) -> float:
-    """Rounding noise (|v| < 1e-12) printed as 0, so that tables show no '-0.0000'."""
-    return 0.0 if abs(value) < 1e-12 else float(value)
+def _sensitivity_arguments(p):
+    _pose_options(p, errors=False)
+    _json_option(p, "print JSON: parameters, 3x10 position_jacobian (mm/deg, mm/mm) and "
+                    "orientation_jacobian (deg/deg, deg/mm)")
 
 
 def cmd_sensitivity(args) -> str:
-    import numpy as np
+    from course_kin.reports import sensitivity_record, sensitivity_table
 
-    from course_kin.sensitivity import error_jacobians, parameter_names, parameter_units, ranking
-
-    scheme = _robot().SCHEME
     lengths = _lengths(args)
-    q = np.deg2rad(args.q)
-    Jp, Jw = error_jacobians(scheme, q, lengths)
-    names, units = parameter_names(scheme), parameter_units(scheme)
-    ranked = ranking(scheme, q, lengths)
+    names, units, Jp, Jw, ranked = _sensitivity(args.q, lengths)
     if args.json:
-        return json.dumps(
-            {
-                "parameters": list(names),
-                "parameter_units": list(units),
-                "position_jacobian": Jp.tolist(),
-                "orientation_jacobian": Jw.tolist(),
-                "units": {
-                    "position_jacobian": "mm per deg (dq columns), mm per mm (dl columns)",
-                    "orientation_jacobian": "deg per deg (dq columns), deg per mm (dl columns); "
-                                            "rotation vector in the base frame {0}",
-                },
-                "ranking": ranked,
-                "input": {"q_deg": args.q, "l_mm": lengths},
-            }
-        )
-    column = {name: k for k, name in enumerate(names)}
-    q_text = ", ".join(f"{v:g}" for v in args.q)
-    lines = [
-        f"Sensitivity of the tool pose to each error at q = ({q_text}) deg",
-        "Effect of a unit error (1 deg on a joint, 1 mm on a length), ranked by position effect.",
-        "dp = change of the tool point (mm), dw = rotation vector in {0} (deg).",
-        "",
-        f"{'rank':>4}  {'error':<5} {'unit':<4} {'|dp|':>9} {'dp_x':>9} {'dp_y':>9} {'dp_z':>9}"
-        f" {'|dw|':>8} {'dw_x':>8} {'dw_y':>8} {'dw_z':>8}",
-    ]
-    for rank, row in enumerate(ranked, start=1):
-        k = column[row["name"]]
-        dp = " ".join(f"{_tidy_zero(v):9.4f}" for v in Jp[:, k])
-        dw = " ".join(f"{_tidy_zero(v):8.4f}" for v in Jw[:, k])
-        lines.append(f"{rank:>4}  {row['name']:<5} {row['unit']:<4} {row['position']:9.4f} {dp}"
-                     f" {row['orientation']:8.4f} {dw}")
-    return "\n".join(lines)
+        return json.dumps(sensitivity_record(names, units, Jp, Jw, ranked,
+                                             {"q_deg": args.q, "l_mm": lengths}))
+    return sensitivity_table(args.q, names, Jp, Jw, ranked)
+
+
+def _tolerance_arguments(p):
+    _pose_options(p, errors=False)
+    p.add_argument("--tol-dq", nargs="+", type=finite_float, metavar="DEG", required=True,
+                   action=_Once,
+                   help="tolerance on the joints dq1..dq5, degrees: 1 value for all or 5; "
+                        f"0 to {MAX_TOL_DQ_DEG:g} (beyond, the linear columns, the first-order "
+                        "model, can be off by more than 15 %%)")
+    p.add_argument("--tol-dl", nargs="+", type=finite_float, metavar="MM", required=True,
+                   action=_Once,
+                   help="tolerance on the lengths dl0..dl4, mm: 1 value for all or 5; each at "
+                        "least 0 and below its nominal length (the band must leave every "
+                        "length positive)")
+    p.add_argument("--samples", type=_integer_in(1, 100_000_000, "an integer in 1..1e8"),
+                   default=100_000, metavar="N", action=_Once,
+                   help="number of Monte Carlo samples, at most 1e8 (default 100000)")
+    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=_Once,
+                   help="seed of the random generator (default 0)")
+    p.add_argument("--distribution", type=one_of("uniform", "normal"), default="uniform",
+                   metavar="{uniform,normal}", action=_Once,
+                   help="uniform: each error uniform in [-tol, +tol] (default); normal: centred "
+                        "normal with sigma = tol/3 (the band is the 3-sigma band)")
+    _json_option(p, "print JSON: position_error_mm and orientation_error_deg, each "
+                    "{mean, std, p95, max, rms} of the norms, samples, and the linear prediction")
+
+
+def _tolerance_values(option: str, values: list[float], count: int, maximum, unit: str):
+    """Check one --tol-* option: 1 or ``count`` values in ``[0, maximum_k)`` (or ``<= maximum``
+    when ``maximum`` is a number)."""
+    if len(values) not in (1, count):
+        raise UsageError(f"{option}: expected 1 value (for all) or {count}, got {len(values)}")
+    if any(v < 0 for v in values):
+        bad = ", ".join(f"{v:g}" for v in values if v < 0)
+        raise UsageError(f"{option}: expected non-negative tolerances, got {bad}")
+    if isinstance(maximum, int | float):
+        if max(values) > maximum:
+            raise UsageError(f"{option}: expected at most {maximum:g} {unit} (the first-order "
+                             f"model's range), got {max(values):g}")
+    else:
+        full = values * count if len(values) == 1 else values
+        bad = [f"{t:g} for l{k}={m:g}" for k, (t, m) in enumerate(zip(full, maximum, strict=True))
+               if t >= m]
+        if bad:
+            raise UsageError(f"{option}: expected tolerances below the nominal lengths, got "
+                             + ", ".join(bad))
+    return values[0] if len(values) == 1 else values
 
 
 def cmd_tolerance(args) -> str:
-    import numpy as np
+    from course_kin.reports import tolerance_record, tolerance_table
 
-    from course_kin.tolerance import monte_carlo
-
-    scheme = _robot().SCHEME
     lengths = _lengths(args)
-    for option, values in (("--tol-dq", args.tol_dq), ("--tol-dl", args.tol_dl)):
-        if len(values) not in (1, 5):
-            raise UsageError(f"{option}: expected 1 value (for all) or 5, got {len(values)}")
-        if any(v < 0 for v in values):
-            bad = ", ".join(f"{v:g}" for v in values if v < 0)
-            raise UsageError(f"{option}: tolerances must be non-negative, got {bad}")
-    tol_dq = args.tol_dq[0] if len(args.tol_dq) == 1 else args.tol_dq
-    tol_dl = args.tol_dl[0] if len(args.tol_dl) == 1 else args.tol_dl
-    result = monte_carlo(scheme, np.deg2rad(args.q), tol_dq, tol_dl, l=lengths,
-                         samples=args.samples, seed=args.seed, distribution=args.distribution)
+    tol_dq = _tolerance_values("--tol-dq", args.tol_dq, N_JOINTS, MAX_TOL_DQ_DEG, "deg")
+    tol_dl = _tolerance_values("--tol-dl", args.tol_dl, N_LENGTHS, lengths, "mm")
+    result = _tolerance(args.q, lengths, tol_dq, tol_dl, args.samples, args.seed,
+                        args.distribution)
+    inputs = {"q_deg": args.q, "l_mm": lengths, "tol_dq_deg": args.tol_dq,
+              "tol_dl_mm": args.tol_dl}
     if args.json:
-        out = result.as_dict()
-        out["input"] = {"q_deg": args.q, "l_mm": lengths, "tol_dq_deg": args.tol_dq,
-                        "tol_dl_mm": args.tol_dl}
-        return json.dumps(out)
-    band = "uniform in +-tol" if args.distribution == "uniform" else "normal, sigma = tol/3"
-    lin = result.linear
-    rows = [("position error (mm)", result.position, lin.position_rms, lin.position_worst),
-            ("orientation error (deg)", result.orientation, lin.orientation_rms,
-             lin.orientation_worst)]
-    q_text = ", ".join(f"{v:g}" for v in args.q)
-    lines = [
-        f"Monte Carlo at q = ({q_text}) deg: {result.samples} samples, errors {band}, "
-        f"seed {args.seed}",
-        "tol dq (deg): " + " ".join(f"{v:g}" for v in result.tolerances[:5])
-        + "   tol dl (mm): " + " ".join(f"{v:g}" for v in result.tolerances[5:]),
-        "",
-        f"{'':<24} {'mean':>9} {'std':>9} {'p95':>9} {'max':>9} {'rms':>9}"
-        f" | {'linear rms':>10} {'lin. worst':>10}",
-    ]
-    for label, st, rms, worst in rows:
-        lines.append(f"{label:<24} {st.mean:9.4f} {st.std:9.4f} {st.p95:9.4f} {st.max:9.4f}"
-                     f" {st.rms:9.4f} | {rms:10.4f} {worst:10.4f}")
-    lines.append("")
-    lines.append("linear: first-order model, rms = sqrt(trace(J S J^T)); worst = largest |J e| "
-                 "over the corners of the tolerance box")
-    return "\n".join(lines)
+        return json.dumps(tolerance_record(result, inputs))
+    return tolerance_table(result, args.q, args.seed)
+
+
+@dataclass(frozen=True)
+class Subcommand:
+    """One subcommand: its name, one line of help, what adds its options, and what runs it."""
+
+    name: str
+    help: str
+    arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], str]
+    example: str = ""
+
+
+#: Every subcommand, in the order of the help; the help and the error listing come from here.
+SUBCOMMANDS = (
+    Subcommand("paper", "the paper's case: nominal, real and their difference",
+               _paper_arguments, cmd_paper, "paper"),
+    Subcommand("pose", "nominal vs real end-effector pose for any joint values",
+               _pose_arguments, cmd_pose, "pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0 --json"),
+    Subcommand("derive", "the symbolic situation matrix 0_NT", _derive_arguments, cmd_derive,
+               "derive --errors --frame 3 --format latex"),
+    Subcommand("sensitivity",
+               "first-order effect of each error on the tool (Jacobians, ranked)",
+               _sensitivity_arguments, cmd_sensitivity),
+    Subcommand("tolerance", "Monte Carlo of the tool error for tolerance bands",
+               _tolerance_arguments, cmd_tolerance,
+               "tolerance --q 45 12 22.5 -15 90 --tol-dq 0.05 --tol-dl 0.1"),
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``course-kin`` and its subcommands."""
+    """The argument parser of ``course-kin`` and its subcommands (from :data:`SUBCOMMANDS`)."""
+    examples = "".join(f"  {PROG} {s.example}\n" for s in SUBCOMMANDS if s.example)
     parser = _Parser(
         prog=PROG,
         description="The FANUC LR Mate 100iB geometric model and its errors.",
-        epilog="Angles are in degrees, lengths in mm. Examples:\n"
-        "  course-kin paper\n"
-        "  course-kin pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0 --json\n"
-        "  course-kin derive --errors --frame 3 --format latex\n"
-        "  course-kin tolerance --q 45 12 22.5 -15 90 --tol-dq 0.05 --tol-dl 0.1\n"
-        f"Run '{PROG} SUBCOMMAND --help' for the options of each.",
+        epilog="Angles are in degrees, lengths in mm. Examples:\n" + examples
+        + f"Run '{PROG} SUBCOMMAND --help' for the options of each.\n"
+        "Errors: 'course-kin: error: ...' and exit 2 for bad input; an internal error is a bug"
+        " (exit 1; COURSE_KIN_TRACEBACK=1 shows its traceback).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_Parser)
-
-    p = sub.add_parser("paper", help="the paper's case: nominal, real and their difference")
-    p.add_argument("--json", action="store_true", help="print JSON (full precision)")
-    p.set_defaults(run=cmd_paper)
-
-    p = sub.add_parser("pose", help="nominal vs real end-effector pose for any joint values")
-    _add_pose_options(p, q_required=True)
-    p.add_argument("--json", action="store_true", help="print JSON (full precision)")
-    p.set_defaults(run=cmd_pose)
-
-    p = sub.add_parser("derive", help="the symbolic situation matrix 0_NT")
-    p.add_argument("--errors", action="store_true", help="with the error symbols dq, dl")
-    p.add_argument("--frame", type=int, default=6, metavar="N", help="frame N (1..6, default 6)")
-    p.add_argument("--format", choices=("paper", "latex", "sympy"), default="paper",
-                   help="paper: c()/s() notation; latex; sympy: one line sympify reads back")
-    p.set_defaults(run=cmd_derive)
-
-    p = sub.add_parser("sensitivity",
-                       help="first-order effect of each error on the tool (Jacobians, ranked)")
-    _add_pose_options(p, q_required=True, errors=False)
-    p.add_argument("--json", action="store_true",
-                   help="print JSON: parameters, 3x10 position_jacobian (mm/deg, mm/mm) and "
-                        "orientation_jacobian (deg/deg, deg/mm)")
-    p.set_defaults(run=cmd_sensitivity)
-
-    p = sub.add_parser("tolerance", help="Monte Carlo of the tool error for tolerance bands")
-    _add_pose_options(p, q_required=True, errors=False)
-    p.add_argument("--tol-dq", nargs="+", type=finite_float, metavar="DEG", required=True,
-                   help="tolerance on the joints dq1..dq5, degrees: 1 value for all or 5")
-    p.add_argument("--tol-dl", nargs="+", type=finite_float, metavar="MM", required=True,
-                   help="tolerance on the lengths dl0..dl4, mm: 1 value for all or 5")
-    p.add_argument("--samples", type=positive_int, default=100_000, metavar="N",
-                   help="number of Monte Carlo samples (default 100000)")
-    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S",
-                   help="seed of the random generator (default 0)")
-    p.add_argument("--distribution", choices=("uniform", "normal"), default="uniform",
-                   help="uniform: each error uniform in [-tol, +tol] (default); normal: centred "
-                        "normal with sigma = tol/3 (the band is the 3-sigma band)")
-    p.add_argument("--json", action="store_true",
-                   help="print JSON: position_error_mm and orientation_error_deg, each "
-                        "{mean, std, p95, max} of the norms, samples, and the linear prediction")
-    p.set_defaults(run=cmd_tolerance)
+    for s in SUBCOMMANDS:
+        p = sub.add_parser(s.name, help=s.help, description=s.help)
+        s.arguments(p)
+        p.set_defaults(run=s.run)
     return parser
 
 
+def _write(text: str) -> None:
+    """Print ``text`` and flush, so that a full disk or a closed stdout is seen here."""
+    if sys.stdout is None:   # Python sets it to None when started with stdout closed
+        raise OutputError("standard output is closed")
+    try:
+        sys.stdout.write(text + "\n")
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except (OSError, ValueError) as exc:   # ValueError: "I/O operation on closed file"
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise OutputError(reason) from None
+
+
+def _silence_stdout() -> None:
+    """After a failed write, point the real stdout at /dev/null, so that Python's own flush at
+    exit does not fail again (a second message, exit status 120). Only for the process's own
+    stdout, never for a notebook's or a test's replacement."""
+    if sys.stdout is not None and sys.stdout is sys.__stdout__:
+        with contextlib.suppress(OSError, ValueError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+
+
+def _fail(message: str, status: int) -> int:
+    print(f"{PROG}: {message}", file=sys.stderr)
+    return status
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``course-kin``; returns the exit status."""
+    """Entry point of ``course-kin``; returns the exit status (0 ok, 2 bad input, 1 otherwise)."""
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
-            raise UsageError("a subcommand is required: " + ", ".join(
-                ("paper", "pose", "derive", "sensitivity", "tolerance")))
-        print(args.run(args))
+            raise UsageError("SUBCOMMAND: expected one of "
+                             + ", ".join(s.name for s in SUBCOMMANDS) + ", got none")
+        _write(args.run(args))
     except UsageError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except (ValueError, TypeError) as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except MemoryError:
-        print(f"{PROG}: error: not enough memory for this computation", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:
+        return _fail(f"error: {exc}", 2)
+    except OutputError as exc:
+        _silence_stdout()
+        return _fail(f"error: cannot write the output: {exc}", 1)
+    except BrokenPipeError:   # the reader stopped (`| head -1`): nothing to say
+        _silence_stdout()
         return 0
+    except MemoryError:
+        return _fail("error: not enough memory for this computation", 1)
+    except KeyboardInterrupt:
+        return _fail("interrupted", 130)
+    except Exception as exc:
+        if os.environ.get("COURSE_KIN_TRACEBACK"):
+            raise
+        text = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        return _fail(f"internal error (a bug, please report it): {text}", 1)
     return 0
 
 

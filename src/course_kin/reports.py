@@ -1,4 +1,7 @@
-"""Saving a nominal-against-real comparison to files a student can open.
+"""The reports of the course: text tables for a person, JSON-ready records for a program.
+
+A nominal-against-real comparison saved to files a student can open, and the tables and records
+of ``course-kin sensitivity`` and ``course-kin tolerance`` (degrees and mm: reports are an edge).
 
 The paper's MATLAB script kept a record of its session (``diary``) and saved its workspace
 (``save``). Here one comparison (:class:`course_kin.comparison.PoseComparison`) is written twice:
@@ -115,3 +118,116 @@ def save_comparison(case, path, inputs: dict | None = None) -> tuple[Path, Path]
     json_path.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
     text_path.write_text(text, encoding="utf-8")
     return json_path, text_path
+
+
+# --- sensitivity and tolerance (the ``course-kin`` tables and JSON records) -------------------
+
+def _tidy_zero(value: float) -> float:
+    """Rounding noise (|v| < 1e-12) printed as 0, so that tables show no '-0.0000'.
+
+    >>> f"{_tidy_zero(-1e-17):.4f}", f"{_tidy_zero(-0.5):.4f}"
+    ('0.0000', '-0.5000')
+    """
+    return 0.0 if abs(value) < 1e-12 else float(value)
+
+
+def _pose_text(q_deg) -> str:
+    return ", ".join(f"{v:g}" for v in q_deg)
+
+
+def sensitivity_record(names, units, Jp, Jw, ranked, inputs: dict | None = None) -> dict:
+    """The Jacobians and the ranking as plain lists (JSON-ready); all in edge units.
+
+    ``Jp`` (3, k) in mm/deg (joint errors) and mm/mm (length errors), ``Jw`` (3, k) in deg/deg
+    and deg/mm, columns named by ``names`` (units ``units``); ``ranked`` as
+    :func:`course_kin.sensitivity.ranking` returns it.
+
+    >>> import numpy as np
+    >>> record = sensitivity_record(["dq1"], ["deg"], np.ones((3, 1)), np.zeros((3, 1)), [])
+    >>> sorted(record)
+    ['input', 'orientation_jacobian', 'parameter_units', 'parameters', 'position_jacobian', \
+'ranking', 'units']
+    """
+    _check_inputs(inputs)
+    return {
+        "parameters": list(names),
+        "parameter_units": list(units),
+        "position_jacobian": _as_list(Jp),
+        "orientation_jacobian": _as_list(Jw),
+        "units": {
+            "position_jacobian": "mm per deg (dq columns), mm per mm (dl columns)",
+            "orientation_jacobian": "deg per deg (dq columns), deg per mm (dl columns); "
+                                    "rotation vector in the base frame {0}",
+        },
+        "ranking": list(ranked),
+        "input": {} if inputs is None else dict(inputs),
+    }
+
+
+def _as_list(array):
+    return array.tolist() if hasattr(array, "tolist") else [list(row) for row in array]
+
+
+def sensitivity_table(q_deg, names, Jp, Jw, ranked) -> str:
+    """The ranked sensitivity table: one row per error, its unit effect on position and
+    orientation (edge units, as :func:`sensitivity_record`), at joint values ``q_deg``."""
+    column = {name: k for k, name in enumerate(names)}
+    lines = [
+        f"Sensitivity of the tool pose to each error at q = ({_pose_text(q_deg)}) deg",
+        "Effect of a unit error (1 deg on a joint, 1 mm on a length), ranked by position effect.",
+        "dp = change of the tool point (mm), dw = rotation vector in {0} (deg).",
+        "",
+        f"{'rank':>4}  {'error':<5} {'unit':<4} {'|dp|':>9} {'dp_x':>9} {'dp_y':>9} {'dp_z':>9}"
+        f" {'|dw|':>8} {'dw_x':>8} {'dw_y':>8} {'dw_z':>8}",
+    ]
+    for rank, row in enumerate(ranked, start=1):
+        k = column[row["name"]]
+        dp = " ".join(f"{_tidy_zero(Jp[i][k]):9.4f}" for i in range(3))
+        dw = " ".join(f"{_tidy_zero(Jw[i][k]):8.4f}" for i in range(3))
+        lines.append(f"{rank:>4}  {row['name']:<5} {row['unit']:<4} {row['position']:9.4f} {dp}"
+                     f" {row['orientation']:8.4f} {dw}")
+    return "\n".join(lines)
+
+
+def _statistics(st) -> dict:
+    """mean, std, p95, max and rms of a :class:`course_kin.tolerance.Statistics` (the table
+    shows the rms; ``Statistics.as_dict`` leaves it out)."""
+    return {**st.as_dict(), "rms": st.rms}
+
+
+def tolerance_record(result, inputs: dict | None = None) -> dict:
+    """A :class:`course_kin.tolerance.ToleranceResult` as plain lists and floats (JSON-ready):
+    samples, distribution, seed, ``position_error_mm`` and ``orientation_error_deg`` (each
+    ``{mean, std, p95, max, rms}`` of the norms), ``linear_prediction`` and ``input``."""
+    _check_inputs(inputs)
+    out = result.as_dict()
+    out["position_error_mm"] = _statistics(result.position)
+    out["orientation_error_deg"] = _statistics(result.orientation)
+    out["input"] = {} if inputs is None else dict(inputs)
+    return out
+
+
+def tolerance_table(result, q_deg, seed) -> str:
+    """The Monte Carlo statistics beside the first-order prediction, as a text table."""
+    band = "uniform in +-tol" if result.distribution == "uniform" else "normal, sigma = tol/3"
+    lin = result.linear
+    rows = [("position error (mm)", result.position, lin.position_rms, lin.position_worst),
+            ("orientation error (deg)", result.orientation, lin.orientation_rms,
+             lin.orientation_worst)]
+    n = len(q_deg)
+    lines = [
+        f"Monte Carlo at q = ({_pose_text(q_deg)}) deg: {result.samples} samples, errors {band}, "
+        f"seed {seed}",
+        "tol dq (deg): " + " ".join(f"{v:g}" for v in result.tolerances[:n])
+        + "   tol dl (mm): " + " ".join(f"{v:g}" for v in result.tolerances[n:]),
+        "",
+        f"{'':<24} {'mean':>9} {'std':>9} {'p95':>9} {'max':>9} {'rms':>9}"
+        f" | {'linear rms':>10} {'lin. worst':>10}",
+    ]
+    for label, st, rms, worst in rows:
+        lines.append(f"{label:<24} {st.mean:9.4f} {st.std:9.4f} {st.p95:9.4f} {st.max:9.4f}"
+                     f" {st.rms:9.4f} | {rms:10.4f} {worst:10.4f}")
+    lines.append("")
+    lines.append("linear: first-order model, rms = sqrt(trace(J S J^T)); worst = largest |J e| "
+                 "over the corners of the tolerance box")
+    return "\n".join(lines)
