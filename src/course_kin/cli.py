@@ -79,7 +79,8 @@ _RESTYLE = (
     (re.compile(r"^the following arguments are required: (.*)$"),
      lambda m: f"{m[1]}: expected a value (required), got none"),
     (re.compile(r"^unrecognized arguments: (.*)$"),
-     lambda m: f"command line: expected no more arguments, got {m[1]!r}"),
+     lambda m: f"command line: expected only known options and their values (see --help), "
+               f"got {m[1]!r}"),
     (re.compile(r"^argument (\S+): (.*)$"), lambda m: f"{m[1]}: {m[2]}"),
 )
 
