@@ -2,6 +2,7 @@
 repeated option, ``-inf`` taken for an option, tolerances beyond the first-order model, a broken
 pipe, and internal errors shown as bugs (not as bad input); plus the one message style."""
 
+import argparse
 import errno
 import io
 import math
@@ -84,7 +85,8 @@ class _Failing(io.StringIO):
 def test_write_errors_in_process(monkeypatch, capsys, exc, reason):
     monkeypatch.setattr(sys, "stdout", _Failing(exc))
     assert main(["paper"]) == 1
-    assert _one_line(capsys.readouterr().err) == f"course-kin: error: cannot write the output: {reason}"
+    expected = f"course-kin: error: cannot write the output: {reason}"
+    assert _one_line(capsys.readouterr().err) == expected
 
 
 def test_stdout_none_in_process(monkeypatch, capsys):
@@ -163,7 +165,7 @@ def finite_float_equal(a, b):
 @given(st.floats(allow_nan=False, allow_infinity=False).filter(
     lambda v: abs(v) > cli.MAX_MAGNITUDE))
 def test_huge_numbers_are_refused(x):
-    with pytest.raises(Exception, match="expected a number between"):
+    with pytest.raises(argparse.ArgumentTypeError, match="expected a number between"):
         cli.finite_float(repr(x))
 
 
@@ -173,7 +175,7 @@ def test_inf_and_nan_in_any_case_are_refused(word, sign, random):
     text = sign + "".join(c.upper() if random.random() < 0.5 else c for c in word)
     if sign == "-":
         assert cli.NEGATIVE_NUMBER.match(text)
-    with pytest.raises(Exception, match="expected a finite number"):
+    with pytest.raises(argparse.ArgumentTypeError, match="expected a finite number"):
         cli.finite_float(text)
     with pytest.raises(cli.UsageError, match=r"--dq: expected a finite number"):
         cli.build_parser().parse_args(["pose", "--q", *POSE, "--dq", text, "0", "0", "0", "0"])
