@@ -44,3 +44,70 @@ def test_bad_input(tmp_path):
         reports.comparison_table(paper_case(), [1])
     with pytest.raises(TypeError, match="path: expected a file path"):
         reports.save_comparison(paper_case(), 3)
+
+
+# --- sensitivity and tolerance tables ----------------------------------------------------------
+
+NAMES2 = ["dq1", "dl0"]
+JP = np.array([[2.0, 0.0], [0.0, 0.0], [0.0, 1.0]])       # mm/deg, mm/mm
+JW = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, -1e-17]])     # deg/deg, deg/mm (noise in dl0)
+RANKED = [{"name": "dq1", "unit": "deg", "position": 2.0, "orientation": 1.0},
+          {"name": "dl0", "unit": "mm", "position": 1.0, "orientation": 0.0}]
+
+
+def test_sensitivity_record_is_plain_json():
+    record = reports.sensitivity_record(NAMES2, ["deg", "mm"], JP, JW, RANKED, {"q_deg": [0]})
+    again = json.loads(json.dumps(record))
+    assert again["parameters"] == NAMES2 and again["parameter_units"] == ["deg", "mm"]
+    assert again["position_jacobian"] == JP.tolist()
+    assert again["orientation_jacobian"] == JW.tolist()
+    assert again["ranking"] == RANKED and again["input"] == {"q_deg": [0]}
+    assert "mm per deg" in again["units"]["position_jacobian"]
+
+
+def test_sensitivity_table_rows():
+    text = reports.sensitivity_table([10, -2.5], NAMES2, JP, JW, RANKED)
+    lines = text.splitlines()
+    assert lines[0] == "Sensitivity of the tool pose to each error at q = (10, -2.5) deg"
+    rows = [line.split() for line in lines if line[:4].strip().isdigit()]
+    assert rows == [
+        ["1", "dq1", "deg", "2.0000", "2.0000", "0.0000", "0.0000", "1.0000", "0.0000",
+         "0.0000", "1.0000"],
+        ["2", "dl0", "mm", "1.0000", "0.0000", "0.0000", "1.0000", "0.0000", "0.0000",
+         "0.0000", "0.0000"],
+    ]
+    assert "-0.0000" not in text
+
+
+def _result():
+    from course_kin.tolerance import LinearPrediction, Statistics, ToleranceResult
+
+    # norms 3 and 4: mean 3.5, std 0.5, rms sqrt(12.5)
+    pos = Statistics(mean=3.5, std=0.5, p95=3.95, max=4.0, rms=12.5 ** 0.5)
+    ori = Statistics(mean=0.1, std=0.0, p95=0.1, max=0.1, rms=0.1)
+    lin = LinearPrediction(np.eye(3), np.eye(3) * 0.01, 3.6, 0.11, 4.5, 0.2)
+    return ToleranceResult(samples=2, distribution="normal", seed=7,
+                           tolerances=np.array([0.1, 0.2, 1.0, 2.0]), position=pos,
+                           orientation=ori, linear=lin, position_norms=np.array([3.0, 4.0]),
+                           orientation_norms=np.array([0.1, 0.1]))
+
+
+def test_tolerance_record_has_the_rms():
+    record = json.loads(json.dumps(reports.tolerance_record(_result(), {"seed": 7})))
+    assert record["position_error_mm"] == {"mean": 3.5, "std": 0.5, "p95": 3.95, "max": 4.0,
+                                           "rms": pytest.approx(12.5 ** 0.5)}
+    assert record["orientation_error_deg"]["rms"] == 0.1
+    assert record["linear_prediction"]["position_rms_mm"] == 3.6
+    assert (record["samples"], record["distribution"], record["seed"]) == (2, "normal", 7)
+    assert record["input"] == {"seed": 7}
+
+
+def test_tolerance_table_text():
+    lines = reports.tolerance_table(_result(), [1, 2], 7).splitlines()
+    assert lines[0] == ("Monte Carlo at q = (1, 2) deg: 2 samples, errors normal, sigma = tol/3, "
+                        "seed 7")
+    assert lines[1] == "tol dq (deg): 0.1 0.2   tol dl (mm): 1 2"
+    row = next(line for line in lines if line.startswith("position error (mm)"))
+    assert row.split()[3:] == ["3.5000", "0.5000", "3.9500", "4.0000", "3.5355", "|", "3.6000",
+                               "4.5000"]
+    assert lines[-1].startswith("linear: first-order model")
