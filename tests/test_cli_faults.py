@@ -266,3 +266,24 @@ def test_every_usage_error_says_what_expected_got(capsys, argv):
     code, out, err = run_main(capsys, *argv)
     assert code == 2 and out == ""
     assert STYLE.match(_one_line(err)), err
+
+
+# --- the registry ---------------------------------------------------------------------------
+
+def test_a_new_subcommand_is_one_function_and_one_entry(monkeypatch, capsys):
+    def cmd_echo(args):
+        return f"q = {args.q}, json = {args.json}"
+
+    entry = cli.Subcommand("echo", "print the joint values back", cmd_echo,
+                           (cli._pose_options, cli._json_option), "echo --q 1 2 3 4 5")
+    monkeypatch.setattr(cli, "SUBCOMMANDS", (*cli.SUBCOMMANDS, entry))
+    code, out, err = run_main(capsys, "echo", "--q", "1", "2", "3", "4", "5")
+    assert code == 0 and out == "q = [1.0, 2.0, 3.0, 4.0, 5.0], json = False\n"
+    _, _, err = run_main(capsys)
+    assert err.rstrip().endswith("paper, pose, derive, sensitivity, tolerance, echo, got none")
+    with pytest.raises(SystemExit, match="0"):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert "print the joint values back" in out and "course-kin echo --q 1 2 3 4 5" in out
+    code, _, err = run_main(capsys, "echo", "--q", *POSE, "--q", *POSE)
+    assert code == 2 and "--q: given twice" in err

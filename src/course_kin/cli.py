@@ -16,7 +16,8 @@ Errors:
   only the calls wrapped in :func:`user_input` (pure validation of what the user gave) turn the
   package's ValueError/TypeError into a user error.
 
-A subcommand is one function ``cmd_x(args) -> str`` and one entry of :data:`SUBCOMMANDS`.
+A subcommand is one function ``cmd_x(args) -> str`` and one entry of :data:`SUBCOMMANDS` (its
+name, help and option builders).
 
 Run ``course-kin --help`` or ``course-kin SUBCOMMAND --help``.
 """
@@ -32,6 +33,7 @@ import re
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 PROG = "course-kin"
 
@@ -272,10 +274,6 @@ def _comparison_report(case, inputs: dict, as_json: bool) -> str:
     return comparison_table(case, inputs).rstrip("\n")
 
 
-def _paper_arguments(p):
-    _json_option(p)
-
-
 def cmd_paper(args) -> str:
     from course_kin.comparison import paper_case
 
@@ -287,11 +285,6 @@ def cmd_paper(args) -> str:
         "dl_mm": list(robot.PAPER_DL_MM),
     }
     return _comparison_report(paper_case(), inputs, args.json)
-
-
-def _pose_arguments(p):
-    _pose_options(p)
-    _json_option(p)
 
 
 def cmd_pose(args) -> str:
@@ -306,7 +299,7 @@ def cmd_pose(args) -> str:
 N_FRAMES = 6
 
 
-def _derive_arguments(p):
+def _derive_options(p):
     p.add_argument("--errors", action=_OnceFlag, help="with the error symbols dq, dl")
     p.add_argument("--frame", type=_integer_in(1, N_FRAMES, f"1..{N_FRAMES}"), default=N_FRAMES,
                    action=_Once, metavar="N", help=f"frame N (1..{N_FRAMES}, default {N_FRAMES})")
@@ -330,12 +323,6 @@ def cmd_derive(args) -> str:
     return f"T{args.frame}0 = 0_{args.frame}T ({kind}):\n" + paper_str(sympy.Matrix(T))
 
 
-def _sensitivity_arguments(p):
-    _pose_options(p, errors=False)
-    _json_option(p, "print JSON: parameters, 3x10 position_jacobian (mm/deg, mm/mm) and "
-                    "orientation_jacobian (deg/deg, deg/mm)")
-
-
 def cmd_sensitivity(args) -> str:
     from course_kin.reports import sensitivity_record, sensitivity_table
 
@@ -347,8 +334,7 @@ def cmd_sensitivity(args) -> str:
     return sensitivity_table(args.q, names, Jp, Jw, ranked)
 
 
-def _tolerance_arguments(p):
-    _pose_options(p, errors=False)
+def _tolerance_options(p):
     p.add_argument("--tol-dq", nargs="+", type=finite_float, metavar="DEG", required=True,
                    action=_Once,
                    help="tolerance on the joints dq1..dq5, degrees: 1 value for all or 5; "
@@ -368,8 +354,6 @@ def _tolerance_arguments(p):
                    metavar="{uniform,normal}", action=_Once,
                    help="uniform: each error uniform in [-tol, +tol] (default); normal: centred "
                         "normal with sigma = tol/3 (the band is the 3-sigma band)")
-    _json_option(p, "print JSON: position_error_mm and orientation_error_deg, each "
-                    "{mean, std, p95, max, rms} of the norms, samples, and the linear prediction")
 
 
 def _tolerance_values(option: str, values: list[float], count: int, maximum, unit: str):
@@ -411,28 +395,38 @@ def cmd_tolerance(args) -> str:
 
 @dataclass(frozen=True)
 class Subcommand:
-    """One subcommand: its name, one line of help, what adds its options, and what runs it."""
+    """One subcommand: its name, one line of help, what runs it, the functions that add its
+    options (in order; shared ones such as :func:`_pose_options` and :func:`_json_option`), and
+    an example for the main help."""
 
     name: str
     help: str
-    arguments: Callable[[argparse.ArgumentParser], None]
     run: Callable[[argparse.Namespace], str]
+    options: tuple[Callable[[argparse.ArgumentParser], None], ...] = ()
     example: str = ""
 
 
+_NO_ERRORS = partial(_pose_options, errors=False)
+
 #: Every subcommand, in the order of the help; the help and the error listing come from here.
 SUBCOMMANDS = (
-    Subcommand("paper", "the paper's case: nominal, real and their difference",
-               _paper_arguments, cmd_paper, "paper"),
-    Subcommand("pose", "nominal vs real end-effector pose for any joint values",
-               _pose_arguments, cmd_pose, "pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0 --json"),
-    Subcommand("derive", "the symbolic situation matrix 0_NT", _derive_arguments, cmd_derive,
+    Subcommand("paper", "the paper's case: nominal, real and their difference", cmd_paper,
+               (_json_option,), "paper"),
+    Subcommand("pose", "nominal vs real end-effector pose for any joint values", cmd_pose,
+               (_pose_options, _json_option),
+               "pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0 --json"),
+    Subcommand("derive", "the symbolic situation matrix 0_NT", cmd_derive, (_derive_options,),
                "derive --errors --frame 3 --format latex"),
-    Subcommand("sensitivity",
-               "first-order effect of each error on the tool (Jacobians, ranked)",
-               _sensitivity_arguments, cmd_sensitivity),
-    Subcommand("tolerance", "Monte Carlo of the tool error for tolerance bands",
-               _tolerance_arguments, cmd_tolerance,
+    Subcommand("sensitivity", "first-order effect of each error on the tool (Jacobians, ranked)",
+               cmd_sensitivity,
+               (_NO_ERRORS, partial(_json_option, help="print JSON: parameters, 3x10 "
+                                    "position_jacobian (mm/deg, mm/mm) and orientation_jacobian "
+                                    "(deg/deg, deg/mm)"))),
+    Subcommand("tolerance", "Monte Carlo of the tool error for tolerance bands", cmd_tolerance,
+               (_NO_ERRORS, _tolerance_options,
+                partial(_json_option, help="print JSON: position_error_mm and "
+                        "orientation_error_deg, each {mean, std, p95, max, rms} of the norms, "
+                        "samples, and the linear prediction")),
                "tolerance --q 45 12 22.5 -15 90 --tol-dq 0.05 --tol-dl 0.1"),
 )
 
@@ -445,14 +439,15 @@ def build_parser() -> argparse.ArgumentParser:
         description="The FANUC LR Mate 100iB geometric model and its errors.",
         epilog="Angles are in degrees, lengths in mm. Examples:\n" + examples
         + f"Run '{PROG} SUBCOMMAND --help' for the options of each.\n"
-        "Errors: 'course-kin: error: ...' and exit 2 for bad input; an internal error is a bug"
-        " (exit 1; COURSE_KIN_TRACEBACK=1 shows its traceback).",
+        f"Bad input: '{PROG}: error: ...' and exit status 2. An internal error is a bug:\n"
+        "exit status 1; set COURSE_KIN_TRACEBACK=1 to see its traceback.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_Parser)
     for s in SUBCOMMANDS:
         p = sub.add_parser(s.name, help=s.help, description=s.help)
-        s.arguments(p)
+        for add_options in s.options:
+            add_options(p)
         p.set_defaults(run=s.run)
     return parser
 
