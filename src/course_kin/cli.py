@@ -175,7 +175,6 @@ def _integer_in(minimum: int, maximum: int | None, words: str):
     return parse
 
 
-positive_int = _integer_in(1, None, "a positive integer")
 non_negative_int = _integer_in(0, None, "a non-negative integer")
 
 
