@@ -15,7 +15,8 @@ T65   (none)  identity            (0, l4, 0)
 ====  ======  ==================  ===================
 
 Nominal lengths l0..l4 = 350, 150, 250, 220, 225 mm. The paper evaluates the model at a program
-pose and with one set of errors, kept here in degrees and mm as printed.
+pose and with one set of errors, kept here in degrees and mm as printed. The scheme itself is
+read from the robot file ``fanuc_lr_mate_100ib.toml`` beside this module.
 
 >>> SCHEME.n_joints, SCHEME.n_frames
 (5, 6)
@@ -25,21 +26,10 @@ pose and with one set of errors, kept here in degrees and mm as printed.
 
 from __future__ import annotations
 
-from course_kin.chain import KinematicScheme, Link
+from course_kin.robot_files import load_robot, robot_file
 
-SCHEME = KinematicScheme(
-    name="FANUC LR Mate 100iB",
-    links=(
-        Link("z", 1, (0, 0, "l0")),
-        Link("x", 2, (0, "l1", 0)),
-        Link("x", 3, (0, 0, "l2")),
-        Link("x", 4, (0, "l3", 0)),
-        Link("y", 5, (0, 0, 0)),
-        Link(None, None, (0, "l4", 0)),
-    ),
-    lengths=("l0", "l1", "l2", "l3", "l4"),
-    nominal_lengths=(350.0, 150.0, 250.0, 220.0, 225.0),
-)
+#: The paper's kinematic scheme, read from the robot file shipped beside this module.
+SCHEME = load_robot(robot_file("fanuc_lr_mate_100ib"))
 
 #: The program pose q1..q5 of the paper, degrees.
 PAPER_POSE_DEG = (45.0, 12.0, 22.5, -15.0, 90.0)
