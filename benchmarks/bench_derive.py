@@ -8,7 +8,9 @@ in one stand-in symbol while multiplying and contracts angle sums with a cheap r
 Measured here:
 
 1. in-process: wall time (``time.perf_counter``) of ``derive(SCHEME, errors=True)`` with its
-   cache cleared (best of several runs) and of ``derive_paper_way(SCHEME)`` (one run);
+   cache cleared (best of several runs) and of ``derive_paper_way(SCHEME)`` (one run); the same
+   fast path for the six-axis FANUC LR Mate 200iD (robot file ``fanuc_lr_mate_200id``), which
+   must stay under one second;
 2. whole-process: ``python -m course_kin derive --errors --format sympy`` against a process
    that does the paper's way and prints the same matrix (``bench_derive.py --paper-only``),
    imports and interpreter start included;
@@ -23,8 +25,8 @@ Usage::
     python benchmarks/bench_derive.py --quick      # skip the in-process paper's way
     python benchmarks/bench_derive.py --paper-only # print the paper's 0_6T (used by the above)
 
-Exit status 1 if the results disagree or derive --errors is not at least 30x faster
-whole-process.
+Exit status 1 if the results disagree, derive --errors is not at least 30x faster
+whole-process, or the six-axis arm's derive with errors takes a second or more.
 """
 
 from __future__ import annotations
@@ -41,10 +43,12 @@ import sympy
 
 from course_kin.numeric import substitute
 from course_kin.perturbation import derive, derive_paper_way
+from course_kin.robot_files import load_robot, robot_file
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 from course_kin.symbols import symbol
 
 REQUIRED_SPEEDUP = 30.0
+SIX_AXIS_LIMIT_S = 1.0
 SEED = 2024
 NAMES = [s.name for s in SCHEME.q + SCHEME.l + SCHEME.dq + SCHEME.dl]
 
@@ -117,6 +121,16 @@ def main(argv=None) -> int:
     t_fast = min(fast_times)
     print("In-process (time.perf_counter)")
     print(f"  derive(errors=True), cache cleared, best of {args.repeat}: {t_fast:.3f} s")
+    six_axis = load_robot(robot_file("fanuc_lr_mate_200id"))
+    six_times = []
+    for _ in range(args.repeat):
+        derive.cache_clear()
+        t0 = time.perf_counter()
+        derive(six_axis, errors=True)
+        six_times.append(time.perf_counter() - t0)
+    t_six = min(six_times)
+    print(f"  {six_axis.name} ({six_axis.n_joints} joints), derive(errors=True), best of"
+          f" {args.repeat}: {t_six:.3f} s (required: under {SIX_AXIS_LIMIT_S:.0f} s)")
     slow = None
     if not args.quick:
         t0 = time.perf_counter()
@@ -161,7 +175,7 @@ def main(argv=None) -> int:
     scope = "every frame and the printed 0_6T" if slow is not None else "the printed 0_6T"
     print(f"Agreement at {len(points)} seeded random points ({scope}):"
           f" largest difference {worst:.2e}")
-    ok = worst < 1e-9 and ratio >= REQUIRED_SPEEDUP
+    ok = worst < 1e-9 and ratio >= REQUIRED_SPEEDUP and t_six < SIX_AXIS_LIMIT_S
     print("OK" if ok else "FAILED")
     return 0 if ok else 1
 

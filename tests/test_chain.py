@@ -151,6 +151,29 @@ def test_generic_planar_arm():
                                            + arm.l[1] * sp.sin(arm.q[0] + arm.q[1]))) == 0
 
 
+def test_old_links_are_revolute_or_fixed():
+    assert Link("z", 1, (0, 0, 0)).kind == "revolute"
+    assert Link(None, None, (0, 0, 0)).kind == "fixed"
+    assert Link("z", 1, (0, 0, 0)) == Link("z", 1, (0, 0, 0), "revolute", None)
+    assert SCHEME.joint_kinds == ("revolute",) * 5 and SCHEME.prismatic == (False,) * 5
+
+
+def test_prismatic_link_and_fixed_rotation():
+    """Trans(offset) . Motion . Rot: the slide adds to the offset, the rotation comes last."""
+    arm = KinematicScheme(
+        name="slide", lengths=("h",), nominal_lengths=(5.0,),
+        links=(Link("y", 1, ("h", 0, 0), "prismatic", ("z", 90)),
+               Link("x", 2, (1, 0, 0), "revolute", ("x", -90))),
+    )
+    T1, T2 = link_matrices(arm)
+    q1, q2 = arm.q
+    assert T1 == situation(rotz(sp.pi / 2), [arm.l[0], q1, 0])
+    assert T2 == situation(rotx(q2) @ rotx(-sp.pi / 2), [1, 0, 0])
+    frames = chain_numeric(arm, [2.0, 0.3], dq=[0.5, 0.0])
+    np.testing.assert_allclose(frames[0][:3, 3], [5.0, 2.5, 0.0], atol=1e-12)
+    np.testing.assert_allclose(frames[1][:3, 3], [5.0, 3.5, 0.0], atol=1e-12)  # {1}'s x is y
+
+
 def test_negative_length_offset():
     arm = KinematicScheme(
         name="neg", links=(Link("x", 1, (0, "-a", 0)),), lengths=("a",), nominal_lengths=(3.0,)
@@ -169,6 +192,16 @@ def test_negative_length_offset():
         (("x", 1.0, (0, 0, 0)), "Link joint: expected a joint number"),
         (("x", 1, (0, 0)), "Link offset: expected a tuple of 3 entries"),
         (("x", 1, [0, 0, 0]), "Link offset: expected a tuple of 3 entries"),
+        (("x", 1, (0, float("nan"), 0)), "Link offset: expected finite numbers"),
+        (("x", 1, (0, True, 0)), "Link offset: expected finite numbers"),
+        (("x", True, (0, 0, 0)), "Link joint: expected a joint number"),
+        (("x", 1, (0, 0, 0), "spherical"), "Link kind: expected 'revolute', 'prismatic' or"),
+        (("x", 1, (0, 0, 0), "fixed"), "a fixed link needs no axis and no joint number"),
+        ((None, None, (0, 0, 0), "prismatic"), "a prismatic link needs an axis and a joint"),
+        ((None, None, (0, 0, 0), "fixed", ("w", 90)), "Link rotation_deg: expected"),
+        ((None, None, (0, 0, 0), "fixed", ("x", "90")), "Link rotation_deg: expected"),
+        ((None, None, (0, 0, 0), "fixed", ("x", float("inf"))), "Link rotation_deg: expected"),
+        ((None, None, (0, 0, 0), "fixed", "x"), "Link rotation_deg: expected"),
     ],
 )
 def test_bad_link(args, text):
@@ -185,10 +218,14 @@ def test_bad_link(args, text):
         ({"lengths": ("a",), "nominal_lengths": (float("nan"),)}, "must be positive"),
         ({"links": (Link("x", 2, (0, 0, 0)),)}, r"joints must be numbered 1, 2, \.\.\. in order"),
         ({"links": (Link("x", 1, (0, "b", 0)),)}, "offset 'b' names no length"),
+        ({"lengths": ("a", "a"), "nominal_lengths": (1.0, 1.0)}, "length names must differ"),
+        ({"lengths": ("q1",)}, "length name 'q1' clashes with a joint or error symbol"),
+        ({"lengths": ("dq1",)}, "length name 'dq1' clashes"),
+        ({"lengths": ("a", "da"), "nominal_lengths": (1.0, 1.0)}, "length name 'da' clashes"),
     ],
 )
 def test_bad_scheme(kwargs, text):
-    base = {"name": "bad", "links": (Link("x", 1, (0, "a", 0)),), "lengths": ("a",),
+    base = {"name": "bad", "links": (Link("x", 1, (0, 0, 0)),), "lengths": ("a",),
             "nominal_lengths": (1.0,)}
     base.update(kwargs)
     with pytest.raises(ValueError, match=text):

@@ -1,0 +1,196 @@
+"""Robot files: the shipped ones, and every kind of bad file refused in one line."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from course_kin.chain import Link, chain_numeric
+from course_kin.dh import dh_links, dh_scheme
+from course_kin.robot_files import (
+    RobotFileError,
+    load_robot,
+    read_robot,
+    robot_file,
+    shipped_robots,
+)
+
+GOOD = """\
+name = "test arm"
+lengths = { l0 = 100, l1 = 50 }
+[[links]]
+joint = "revolute"
+axis = "z"
+offset = [0, 0, "l0"]
+[[links]]
+joint = "prismatic"
+axis = "x"
+offset = [0, "-l1", 2.5]
+rotation = { axis = "y", deg = 90 }
+[[links]]
+joint = "fixed"
+offset = [0, 0, 0]
+"""
+
+DH = """\
+name = "dh arm"
+lengths = { d1 = 300, a2 = 200 }
+convention = "modified"
+[[dh]]
+joint = "revolute"
+theta = 0
+d = "d1"
+a = 0
+alpha = 0
+[[dh]]
+joint = "prismatic"
+theta = 90
+d = 0
+a = "a2"
+alpha = -90
+"""
+
+
+def test_shipped_robots():
+    assert shipped_robots() == ("fanuc_lr_mate_100ib", "fanuc_lr_mate_200id", "puma560")
+    for name in shipped_robots():
+        path = robot_file(name)
+        assert path.is_file() and path.suffix == ".toml"
+        assert "source" in path.read_text(encoding="utf-8")
+        scheme = load_robot(path)
+        assert scheme.n_joints in (5, 6)
+    with pytest.raises(ValueError, match="robot: expected one of fanuc_lr_mate_100ib, .*got"):
+        robot_file("kuka")
+
+
+def test_good_file_links(tmp_path):
+    path = tmp_path / "arm.toml"
+    path.write_text(GOOD, encoding="utf-8")
+    scheme = load_robot(path)
+    assert scheme.name == "test arm"
+    assert scheme.lengths == ("l0", "l1") and scheme.nominal_lengths == (100.0, 50.0)
+    assert scheme.links == (
+        Link("z", 1, (0, 0, "l0")),
+        Link("x", 2, (0, "-l1", 2.5), "prismatic", ("y", 90)),
+        Link(None, None, (0, 0, 0)),
+    )
+    assert scheme.joint_kinds == ("revolute", "prismatic")
+    assert load_robot(str(path)) == scheme
+
+
+def test_good_file_dh():
+    scheme = read_robot(DH)
+    rows = [("revolute", 0, "d1", 0, 0), ("prismatic", 90, 0, "a2", -90)]
+    assert scheme.links == dh_links(rows, "modified")
+    assert scheme == dh_scheme("dh arm", {"d1": 300, "a2": 200}, rows, "modified")
+
+
+def _replace(text, old, new):
+    assert old in text
+    return text.replace(old, new, 1)
+
+
+BAD = [
+    # (text, the one line expected: file, link, field, what)
+    ("name = \"x\"\n[[links]\n", r"^bad\.toml: not valid TOML \("),
+    (_replace(GOOD, 'name = "test arm"', 'name = "test arm"\ncolor = "red"'),
+     r"^bad\.toml, 'color': unknown key, expected one of "),
+    (_replace(GOOD, 'axis = "z"', 'axis = "z"\nspeed = 3'),
+     r"^bad\.toml, link 1, 'speed': unknown key"),
+    (_replace(GOOD, 'rotation = { axis = "y", deg = 90 }', 'rotation = { axis = "y", rad = 1 }'),
+     r"^bad\.toml, link 2, rotation, 'rad': unknown key"),
+    (_replace(GOOD, 'joint = "prismatic"', 'joint = "spherical"'),
+     r"^bad\.toml, link 2, 'joint': expected one of 'revolute', 'prismatic', 'fixed', "
+     r"got 'spherical'$"),
+    (_replace(GOOD, 'axis = "x"', 'axis = "w"'),
+     r"^bad\.toml, link 2, 'axis': expected one of 'x', 'y', 'z', got 'w'$"),
+    (_replace(GOOD, 'rotation = { axis = "y"', 'rotation = { axis = "q"'),
+     r"^bad\.toml, link 2, rotation, 'axis': expected one of 'x', 'y', 'z', got 'q'$"),
+    (_replace(GOOD, '"-l1"', '"-l7"'),
+     r"^bad\.toml, link 2, 'offset': length name '-l7' is not in lengths \(l0, l1\)$"),
+    (_replace(DH, 'a = "a2"', 'a = "a3"'),
+     r"^bad\.toml, dh row 2, 'a': length name 'a3' is not in lengths \(d1, a2\)$"),
+    (_replace(GOOD, 'axis = "z"\n', ''), r"^bad\.toml, link 1, 'axis': missing field$"),
+    (_replace(GOOD, 'offset = [0, 0, "l0"]\n', ''),
+     r"^bad\.toml, link 1, 'offset': missing field$"),
+    (_replace(GOOD, 'joint = "fixed"\n', ''), r"^bad\.toml, link 3, 'joint': missing field$"),
+    (_replace(GOOD, 'name = "test arm"\n', ''), r"^bad\.toml, 'name': missing field$"),
+    (_replace(DH, 'theta = 90\n', ''), r"^bad\.toml, dh row 2, 'theta': missing field$"),
+    (_replace(DH, 'convention = "modified"\n', ''), r"^bad\.toml, 'convention': missing field"),
+    (_replace(DH, '"modified"', '"craig"'),
+     r"^bad\.toml, 'convention': expected one of 'standard', 'modified', got 'craig'$"),
+    (_replace(GOOD, 'offset = [0, 0, 0]', 'offset = [0, 0]'),
+     r"^bad\.toml, link 3, 'offset': expected 3 entries"),
+    (_replace(GOOD, '2.5]', 'true]'),
+     r"^bad\.toml, link 2, 'offset': expected a number \(mm\) or a length name, got True$"),
+    (_replace(GOOD, 'deg = 90', 'deg = "90"'),
+     r"^bad\.toml, link 2, rotation, 'deg': expected a number \(degrees\), got '90'$"),
+    (_replace(GOOD, 'l1 = 50', 'l1 = "50"'),
+     r"^bad\.toml, lengths, 'l1': expected a number \(mm\), got '50'$"),
+    (_replace(GOOD, 'name = "test arm"', 'name = 7'), r"^bad\.toml, 'name': expected a string"),
+    (_replace(DH, 'alpha = -90', 'alpha = [1]'),
+     r"^bad\.toml, dh row 2, 'alpha': expected a number \(degrees\), got \[1\]$"),
+    (_replace(GOOD, 'joint = "fixed"', 'joint = "fixed"\naxis = "x"'),
+     r"^bad\.toml, link 3, 'axis': a fixed link has no axis$"),
+    (_replace(GOOD, '2.5]', 'nan]'),
+     r"^bad\.toml, link 2, 'offset': expected a finite number \(mm\), got nan$"),
+    (_replace(GOOD, 'deg = 90', 'deg = inf'),
+     r"^bad\.toml, link 2, rotation, 'deg': expected a finite number \(degrees\), got inf$"),
+    (_replace(DH, 'theta = 90', 'theta = -inf'),
+     r"^bad\.toml, dh row 2, 'theta': expected a finite number"),
+    (_replace(GOOD, 'l0 = 100', 'l0 = 0'),
+     r"^bad\.toml, lengths, 'l0': expected a positive length \(mm\), got 0$"),
+    (GOOD.split("[[links]]")[0] + "links = []\n",
+     r"^bad\.toml, 'links': expected at least one \[\[links\]\] table, got \[\]$"),
+    ('name = "nothing"\n', r"^bad\.toml, 'links': expected either \[\[links\]\] or \[\[dh\]\]"),
+    (GOOD + DH.split("\n", 2)[2].replace('convention = "modified"\n', ""),
+     r"^bad\.toml, 'links': expected either \[\[links\]\] or \[\[dh\]\]"),
+    (_replace(GOOD, "l1 = 50", "q1 = 50").replace("l1", "q1"),
+     r"^bad\.toml: .*length name 'q1' clashes with a joint or error symbol"),
+]
+
+
+@pytest.mark.parametrize("text, message", BAD)
+def test_bad_file_one_line(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(RobotFileError, match=message) as info:
+        load_robot(path)
+    assert "\n" not in str(info.value)
+    assert isinstance(info.value, ValueError) and info.value.path == str(path)
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(RobotFileError, match=r"^missing\.toml: cannot be read \(FileNotFoundError"):
+        load_robot(tmp_path / "missing.toml")
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(RobotFileError, match=r"^binary\.toml: cannot be read \(UnicodeDecodeError"):
+        load_robot(binary)
+    with pytest.raises(TypeError, match="path: expected a file path, got 3"):
+        load_robot(3)
+
+
+def test_error_names_the_place():
+    with pytest.raises(RobotFileError, match="link 2") as info:
+        read_robot(_replace(GOOD, 'axis = "x"', 'axis = "w"'), Path("/some/dir/arm.toml"))
+    assert (info.value.where, info.value.field) == ("link 2", "axis")
+    assert str(info.value).startswith("arm.toml, link 2, 'axis'")
+
+
+def test_dh_tables_refused():
+    with pytest.raises(ValueError, match="convention: expected 'standard' or 'modified', got 'x'"):
+        dh_links([("revolute", 0, 0, 0, 0)], "x")
+    with pytest.raises(ValueError, match="DH table: expected at least one row, got none"):
+        dh_links([], "standard")
+    with pytest.raises(ValueError, match=r"DH row 1: expected \(joint, theta_deg, d, a"):
+        dh_links([("revolute", 0, 0)])
+    with pytest.raises(ValueError, match="DH row 2 joint: expected 'revolute', 'prismatic' or "):
+        dh_links([("revolute", 0, 0, 0, 0), ("ball", 0, 0, 0, 0)])
+
+
+def test_dh_fixed_row_has_no_joint():
+    scheme = dh_scheme("f", {"a": 10.0}, [("fixed", 90, 0, "a", 0), ("revolute", 0, 0, 0, 0)])
+    assert scheme.n_joints == 1 and scheme.n_frames == 4
+    T = chain_numeric(scheme, [0.0])[-1]  # Rz(90 deg) then 10 mm along the turned x
+    np.testing.assert_allclose(T[:3, 3], [0, 10, 0], atol=1e-12)
