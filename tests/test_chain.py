@@ -221,6 +221,9 @@ def test_bad_link(args, text):
         ({"lengths": ("a", "a"), "nominal_lengths": (1.0, 1.0)}, "length names must differ"),
         ({"lengths": ("q1",)}, "length name 'q1' clashes with a joint or error symbol"),
         ({"lengths": ("dq1",)}, "length name 'dq1' clashes"),
+        ({"lengths": ("sin",)}, "length name 'sin' is a Python or numpy name"),
+        ({"lengths": ("sum",)}, "length name 'sum' is a Python or numpy name"),
+        ({"lengths": ("lambda",)}, "length name 'lambda' is a Python or numpy name"),
         ({"lengths": ("a", "da"), "nominal_lengths": (1.0, 1.0)}, "length name 'da' clashes"),
     ],
 )

@@ -146,7 +146,11 @@ BAD = [
     (GOOD + DH.split("\n", 2)[2].replace('convention = "modified"\n', ""),
      r"^bad\.toml, 'links': expected either \[\[links\]\] or \[\[dh\]\]"),
     (_replace(GOOD, "l1 = 50", "q1 = 50").replace("l1", "q1"),
-     r"^bad\.toml: .*length name 'q1' clashes with a joint or error symbol"),
+     r"^bad\.toml, lengths: .*length name 'q1' clashes with a joint or error symbol"),
+    (_replace(GOOD, "l1 = 50", "cos = 50").replace("l1", "cos"),
+     r"^bad\.toml, lengths: .*length name 'cos' is a Python or numpy name"),
+    (_replace(GOOD, "l1 = 50", '"l 1" = 50'),
+     r"^bad\.toml, lengths, 'l 1': expected a name of letters, digits or _$"),
 ]
 
 

@@ -48,10 +48,12 @@ Matrix([
 
 from __future__ import annotations
 
+import builtins
+import keyword
 import math
 import numbers
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy
 
@@ -63,6 +65,12 @@ from course_kin.transforms import situation
 KINDS = ("revolute", "prismatic", "fixed")
 #: The unit of a joint coordinate at the human edges (CLI, widgets), by kind.
 JOINT_UNITS = {"revolute": "deg", "prismatic": "mm"}
+
+
+@lru_cache(maxsize=1)
+def _reserved_names() -> frozenset:
+    """Names a length may not take: numpy's, Python's builtins and keywords (``sin``, ``sum``)."""
+    return frozenset(dir(numpy)) | frozenset(dir(builtins)) | frozenset(keyword.kwlist)
 
 
 def _is_number(value) -> bool:
@@ -156,6 +164,11 @@ class KinematicScheme:
             if name in taken:
                 raise ValueError(
                     f"{self.name}: length name {name!r} clashes with a joint or error symbol"
+                )
+            if name in _reserved_names():
+                raise ValueError(
+                    f"{self.name}: length name {name!r} is a Python or numpy name (it would "
+                    "shadow a function in the numeric model), expected another name"
                 )
         joints = [link.joint for link in self.links if link.joint is not None]
         if joints != list(range(1, len(joints) + 1)):

@@ -197,8 +197,8 @@ class _Reader:
         try:
             return KinematicScheme(name=data["name"], links=links, lengths=tuple(lengths),
                                    nominal_lengths=tuple(float(v) for v in lengths.values()))
-        except ValueError as exc:  # e.g. a length name clashing with q1
-            self.fail("", "", str(exc))
+        except ValueError as exc:  # a length name clashing with q1 or shadowing numpy's sin
+            self.fail("lengths", "", str(exc))
 
 
 def read_robot(text: str, path="<string>") -> KinematicScheme:
