@@ -6,6 +6,7 @@ written below with plain numpy, from the same description the package is given.
 """
 
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -297,3 +298,34 @@ def test_lr_mate_200id_home_and_derive_time():
     t0 = time.perf_counter()
     derive(scheme, errors=True)
     assert time.perf_counter() - t0 < 1.0
+
+
+@pytest.mark.slow
+def test_paper_way_agrees_on_a_slide_with_a_fixed_rotation():
+    """derive_paper_way (simplify everything) and derive give the same model for a prismatic
+    joint and a quarter-turn fixed rotation."""
+    from course_kin.perturbation import derive_paper_way
+
+    scheme = KinematicScheme("slide arm", (
+        Link("z", 1, (0, 0, "h")),
+        Link("x", 2, (0, "-a", 0), "prismatic", ("y", 90)),
+        Link(None, None, ("a", 0, 0), "fixed", ("z", -90)),
+    ), ("h", "a"), (300.0, 50.0))
+    for slow, fast in zip(derive_paper_way(scheme), derive(scheme), strict=True):
+        assert sp.simplify(sp.Matrix(slow) - fast) == sp.zeros(4, 4)
+
+
+def test_no_sympy_at_module_level():
+    """chain, dh, robot_files and the robots' modules import sympy only inside functions."""
+    import ast
+    import importlib
+
+    names = ["course_kin.chain", "course_kin.dh", "course_kin.robot_files",
+             "course_kin.robots", "course_kin.robots.fanuc_lr_mate_100ib"]
+    for name in names:
+        tree = ast.parse(Path(importlib.import_module(name).__file__).read_text("utf-8"))
+        for node in tree.body:
+            if isinstance(node, ast.Import):
+                assert all(not a.name.startswith("sympy") for a in node.names), name
+            if isinstance(node, ast.ImportFrom):
+                assert not (node.module or "").startswith("sympy"), name
