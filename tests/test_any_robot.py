@@ -329,3 +329,28 @@ def test_no_sympy_at_module_level():
                 assert all(not a.name.startswith("sympy") for a in node.names), name
             if isinstance(node, ast.ImportFrom):
                 assert not (node.module or "").startswith("sympy"), name
+
+
+def _urdf_tool_point(q):
+    """The LR Mate 200iD's flange centre from the ROS-Industrial description, written apart.
+
+    ros-industrial/fanuc, fanuc_lrmate200id_support/urdf/lrmate200id_macro.xacro: joint origins
+    (m) 0.330 z, 0.050 x, 0.330 z, 0.035 z, 0.335 x, 0.080 x, axes z, y, -y, -x, -y, -x; ROS's x
+    points forward (our y), its y to the left (our -x).
+    """
+    steps = [((0, 0, 330), "z", 1), ((50, 0, 0), "y", 1), ((0, 0, 330), "y", -1),
+             ((0, 0, 35), "x", -1), ((335, 0, 0), "y", -1), ((80, 0, 0), "x", -1)]
+    T = np.eye(4)
+    for (offset, axis, sign), angle in zip(steps, q, strict=True):
+        T = T @ _P(*offset) @ _R(axis, sign * angle)
+    return _R("z", np.pi / 2) @ T  # ROS base axes expressed in ours
+
+
+def test_lr_mate_200id_against_the_ros_description(rng):
+    scheme = load_robot(robot_file("fanuc_lr_mate_200id"))
+    for _ in range(20):
+        q = rng.uniform(-np.pi, np.pi, 6)
+        ours = chain_numeric(scheme, q)[-1][:3, 3]
+        # our q2, q4, q6 turn about +x, +y, +y: the ROS axes y, -x, -x are our -x, -y, -y
+        ros = _urdf_tool_point(q * np.array([1, -1, 1, -1, 1, -1]))
+        np.testing.assert_allclose(ours, ros[:3, 3], rtol=0, atol=1e-9)
