@@ -131,9 +131,10 @@ class _Reader:
         if not isinstance(rows, list) or not rows:
             self.fail("", key, f"expected at least one [[{key}]] table, got "
                                f"{'none' if rows is None else _describe(rows)}")
+        label = "link" if key == "links" else "dh row"
         for i, row in enumerate(rows, start=1):
             if not isinstance(row, dict):
-                self.fail(f"{key} {i}", "", f"expected a table, got {_describe(row)}")
+                self.fail(f"{label} {i}", "", f"expected a table, got {_describe(row)}")
         return rows
 
     def link(self, row, lengths, where, joint_number):
