@@ -146,7 +146,7 @@ BAD = [
      r"^bad\.toml, 'lengths': expected a table, got 5$"),
     (_replace(GOOD, 'rotation = { axis = "y", deg = 90 }', 'rotation = 90'),
      r"^bad\.toml, link 2, 'rotation': expected a table, got 90$"),
-    ('name = "x"\nlinks = [1, 2]\n', r"^bad\.toml, links 1: expected a table, got 1$"),
+    ('name = "x"\nlinks = [1, 2]\n', r"^bad\.toml, link 1: expected a table, got 1$"),
     ('name = "x"\nlinks = 3\n',
      r"^bad\.toml, 'links': expected at least one \[\[links\]\] table, got 3$"),
     (_replace(GOOD, 'name = "test arm"', 'name = "a"\nname = "b"'), r"^bad\.toml: not valid TOML"),
