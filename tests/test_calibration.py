@@ -173,7 +173,7 @@ def test_selected_poses_identify_as_well_as_many_random_ones(fanuc_reference):
 def test_refusals():
     m = simulate(SCHEME, np.zeros(5), np.zeros(5), poses=3, seed=0)
     assert minimum_poses(SCHEME, False) == 4
-    with pytest.raises(ValueError, match=r"poses: expected at least 4 to identify 10 errors, got 3"):
+    with pytest.raises(ValueError, match=r"expected at least 4 to identify 10 errors, got 3"):
         identify(SCHEME, m)
     with pytest.raises(ValueError, match=r"orientation: expected measured rotations"):
         identify(SCHEME, simulate(SCHEME, np.zeros(5), np.zeros(5), poses=5), orientation=True)
