@@ -196,7 +196,7 @@ def _observability(J, poses) -> tuple[float, float, float]:
 def _identifiability(scheme, J, poses) -> Identifiability:
     names = tuple(s.name for s in scheme.error_parameters)
     k = len(names)
-    _, s, Vt = np.linalg.svd(J, full_matrices=True)
+    _, s, Vt = np.linalg.svd(J, full_matrices=J.shape[0] < J.shape[1])
     s_all = np.zeros(k)
     s_all[: s.size] = s
     tol = RANK_RTOL * (s_all[0] if s_all[0] > 0 else 1.0)

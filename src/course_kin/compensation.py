@@ -93,9 +93,14 @@ class CompensationResult:
                  " " * 6 + " " * (10 * n) + f"{'mm':>11} {'mm':>10} {'deg':>10} {'deg':>10}"]
         for i in range(q.shape[0]):
             cmd = " ".join(f"{v:9.4f}" for v in c[i])
-            lines.append(f"{i + 1:>4}  {cmd}  {cols[0][i]:10.4f} {cols[1][i]:10.2e}"
-                         f" {cols[2][i]:10.4f} {cols[3][i]:10.2e}")
+            lines.append(f"{i + 1:>4}  {cmd}  {cols[0][i]:10.4f} {_small(cols[1][i]):>10}"
+                         f" {cols[2][i]:10.4f} {_small(cols[3][i]):>10}")
         return "\n".join(lines)
+
+
+def _small(value: float) -> str:
+    """An error after compensation: rounding-level values shown as '< 1e-9', not as noise."""
+    return "< 1e-9" if value < 1e-9 else f"{value:.2e}"
 
 
 def _one(fk, scheme, q, dq, dl, l):  # noqa: E741
