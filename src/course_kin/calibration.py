@@ -88,9 +88,19 @@ def error_jacobian(scheme, q, l=None):  # noqa: E741
 
 
 def _rotvec(R):
-    from scipy.spatial.transform import Rotation
+    """Rotation vectors (radians) of rotation matrices (..., 3, 3): the axis times the angle.
 
-    return Rotation.from_matrix(R).as_rotvec()
+    From the skew part ``vee(R - R^T) / 2 = sin(angle) axis`` and ``(trace - 1) / 2 = cos(angle)``
+    with ``atan2``: accurate for small angles, which is what residuals are (it loses the axis only
+    near 180 degrees).
+    """
+    v = 0.5 * np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0],
+                        R[..., 1, 0] - R[..., 0, 1]], axis=-1)
+    sin = np.linalg.norm(v, axis=-1)
+    cos = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)
+    angle = np.arctan2(sin, cos)
+    factor = np.where(sin > 1e-300, angle / np.where(sin > 1e-300, sin, 1.0), 1.0)
+    return v * factor[..., None]
 
 
 def _edge_columns(scheme) -> np.ndarray:
@@ -185,8 +195,17 @@ def _name_combination(v, names) -> str:
     return text
 
 
+def _svd(J):
+    """Singular values and right singular vectors of a tall J, through the R of its QR
+    decomposition (same values and vectors, much cheaper for thousands of rows)."""
+    if J.shape[0] > J.shape[1]:
+        J = np.linalg.qr(J, mode="r")
+    _, s, Vt = np.linalg.svd(J, full_matrices=True)
+    return s, Vt
+
+
 def _observability(J, poses) -> tuple[float, float, float]:
-    s = np.linalg.svd(J, compute_uv=False)
+    s = _svd(J)[0]
     if s.size == 0 or s[-1] <= 0.0:
         return math.inf, 0.0, 0.0
     o1 = float(np.exp(np.mean(np.log(s))) / math.sqrt(poses))
@@ -196,7 +215,7 @@ def _observability(J, poses) -> tuple[float, float, float]:
 def _identifiability(scheme, J, poses) -> Identifiability:
     names = tuple(s.name for s in scheme.error_parameters)
     k = len(names)
-    _, s, Vt = np.linalg.svd(J, full_matrices=J.shape[0] < J.shape[1])
+    s, Vt = _svd(J)
     s_all = np.zeros(k)
     s_all[: s.size] = s
     tol = RANK_RTOL * (s_all[0] if s_all[0] > 0 else 1.0)
