@@ -63,7 +63,8 @@ def main(argv=None) -> int:
     print(f"course_kin calibration benchmark, {time.strftime('%Y-%m-%d %H:%M')}")
     print(f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__},"
           f" {platform.machine()}")
-    print("load average " + " ".join(f"{v:.1f}" for v in os.getloadavg()))
+    print("load average " + " ".join(f"{v:.1f}" for v in os.getloadavg())
+          + f"; OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
     what = "positions" if args.positions_only else "positions and orientations"
     print(f"{len(m)} poses ({what}), best of {args.repeat}; first call "
           f"(derivation + compilation + fit): {warm:.3f} s")
