@@ -256,6 +256,12 @@ def identifiability(scheme, q, l=None, orientation=False, mm_per_deg=1.0) -> Ide
 
 # --- identification ------------------------------------------------------------------------------
 
+def _finite(value: float) -> float | None:
+    """A number for JSON: None instead of inf or NaN (which json.dumps would write as invalid
+    JSON)."""
+    return float(value) if math.isfinite(value) else None
+
+
 def minimum_poses(scheme, orientation: bool) -> int:
     """The fewest poses with more residuals than errors: ``ceil((k + 1) / (3 or 6))``.
 
@@ -319,8 +325,8 @@ class CalibrationResult:
             "null_space": list(ident.null_space),
             "singular_values": [float(v) for v in ident.singular_values],
             "rank": ident.rank,
-            "condition_number": float(ident.condition_number),
-            "observability_index": float(ident.observability_index),
+            "condition_number": _finite(ident.condition_number),
+            "observability_index": _finite(ident.observability_index),
             "rms_residual_mm": {"before": self.rms_before, "after": self.rms_after},
             "poses": self.poses,
             "orientation_used": self.used_orientation,
