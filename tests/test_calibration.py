@@ -193,3 +193,25 @@ def test_report_table_names_the_unidentifiable():
     m = simulate(SCHEME, np.deg2rad([0.1] * 5), [0.1] * 5, poses=10, noise_mm=0.001, seed=4)
     text = identify(SCHEME, m).table()
     assert "dq5" in text and "unidentifiable, held at 0" in text and "null space: dq5" in text
+
+
+def test_csv_campaign_end_to_end_and_json_is_strict(tmp_path, fanuc_reference):
+    """simulate -> CSV -> read -> identify -> JSON: what `course-kin calibrate` will do."""
+    import json
+
+    from course_kin.measurements import read_measurements, write_measurements
+
+    dq, dl = np.deg2rad([0.2, -0.3, 0.1, 0.4, -0.25]), np.array([0.5, -0.6, 0.2, 0.1, -0.3])
+    path = tmp_path / "campaign.csv"
+    write_measurements(path, SCHEME, simulate(SCHEME, dq, dl, poses=20, noise_mm=0.001,
+                                              noise_deg=0.001, orientation=True, seed=9))
+    m = read_measurements(path, SCHEME)
+    T = fanuc_reference(m.q[0], L, dq, dl)[-1]
+    assert np.max(np.abs(m.position[0] - T[:3, 3])) < 0.01
+    record = json.loads(json.dumps(identify(SCHEME, m).as_dict(), allow_nan=False))
+    truth = np.concatenate([np.rad2deg(dq), dl])
+    assert np.max(np.abs(np.array(record["estimate"]) - truth)) < 0.01
+    assert len(record["singular_values"]) == 10 and record["poses"] == 20
+    positions = json.dumps(identify(SCHEME, Measurements(m.q, m.position)).as_dict(),
+                           allow_nan=False)
+    assert json.loads(positions)["estimate"][4] is None

@@ -71,3 +71,14 @@ def test_refusals():
         compensate(SCHEME, np.zeros(5), np.zeros(4), np.zeros(5))
     with pytest.raises(TypeError, match=r"scheme: expected a KinematicScheme"):
         compensate(None, np.zeros(5), np.zeros(5), np.zeros(5))
+
+
+def test_batch_json_record_is_strict():
+    import json
+
+    q = np.deg2rad([[45.0, 12.0, 22.5, -15.0, 90.0], [0.0, 30.0, 45.0, -30.0, 0.0]])
+    record = json.loads(json.dumps(
+        compensate(SCHEME, q, np.deg2rad(PAPER_DQ_DEG), PAPER_DL_MM).as_dict(), allow_nan=False))
+    assert np.array(record["command_deg"]).shape == (2, 5)
+    assert len(record["position_error_mm"]["after"]) == 2
+    assert max(record["orientation_error_deg"]["after"]) < 1e-6
