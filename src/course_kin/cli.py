@@ -34,6 +34,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
+from pathlib import Path
 
 PROG = "course-kin"
 
@@ -392,6 +393,103 @@ def cmd_tolerance(args) -> str:
     return tolerance_table(result, args.q, args.seed)
 
 
+# --- calibration: identify, simulate a campaign, compensate -------------------------------------
+
+def _calibrate_options(p):
+    p.add_argument("file", metavar="FILE.csv",
+                   help="measurements: columns q1..q5 (deg), x, y, z (mm), optionally all nine "
+                        "r11..r33 (the measured rotation, row-major), in any order")
+    p.add_argument("--positions-only", action=_OnceFlag,
+                   help="ignore measured orientations (identify from positions alone)")
+
+
+def cmd_calibrate(args) -> str:
+    from course_kin.calibration import identify, minimum_poses
+    from course_kin.measurements import read_measurements
+
+    scheme = _robot().SCHEME
+    with user_input():
+        measured = read_measurements(args.file, scheme, min_poses=1)
+    orientation = measured.rotation is not None and not args.positions_only
+    need = minimum_poses(scheme, orientation)
+    if len(measured) < need:
+        raise UsageError(f"{args.file}: expected at least {need} poses to identify "
+                         f"{len(scheme.error_parameters)} errors, got {len(measured)}")
+    result = identify(scheme, measured, orientation=orientation)
+    if args.json:
+        return json.dumps(result.as_dict(), allow_nan=False)
+    return result.table()
+
+
+def _simulate_options(p):
+    _numbers(p, "--dq", N_JOINTS, "DEG", "the hidden joint errors dq1..dq5, degrees (default 0)")
+    _numbers(p, "--dl", N_LENGTHS, "MM", "the hidden length errors dl0..dl4, mm (default 0)")
+    p.add_argument("--poses", type=_integer_in(1, 1_000_000, "an integer in 1..1000000"),
+                   default=40, metavar="N", action=_Once,
+                   help="number of random poses, each joint uniform in -180..180 deg (default 40)")
+    p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=_Once,
+                   help="standard deviation of the position noise, mm (default 0)")
+    p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=_Once,
+                   help="standard deviation of the orientation noise per axis, deg (default 0; "
+                        "with --orientation)")
+    p.add_argument("--orientation", action=_OnceFlag,
+                   help="also write the measured rotations r11..r33")
+    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=_Once,
+                   help="seed of the random generator (default 0)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.csv", action=_Once,
+                   help="the CSV file to write (refused if it exists, unless --force)")
+    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
+
+
+def cmd_simulate(args) -> str:
+    import numpy as np
+
+    from course_kin.calibration import simulate
+    from course_kin.measurements import write_measurements
+
+    for option, value in (("--noise", args.noise), ("--noise-deg", args.noise_deg)):
+        if value < 0:
+            raise UsageError(f"{option}: expected a non-negative number, got {value:g}")
+    if args.noise_deg and not args.orientation:
+        raise UsageError("--noise-deg: expected --orientation as well (without it no "
+                         "orientation is written), got --noise-deg alone")
+    path = Path(args.output)
+    if path.exists() and not args.force:
+        raise UsageError(f"-o: expected a new file (or --force to overwrite), got {str(path)!r}, "
+                         "which exists")
+    scheme = _robot().SCHEME
+    dq = args.dq if args.dq is not None else [0.0] * N_JOINTS
+    dl = args.dl if args.dl is not None else [0.0] * N_LENGTHS
+    campaign = simulate(scheme, np.deg2rad(dq), dl, poses=args.poses, noise_mm=args.noise,
+                        noise_deg=args.noise_deg, orientation=args.orientation, seed=args.seed)
+    try:
+        write_measurements(path, scheme, campaign)
+    except OSError as exc:
+        raise UsageError(f"-o: expected a writable file, got {str(path)!r} "
+                         f"({exc.strerror or exc})") from None
+    kind = "positions and orientations" if args.orientation else "positions"
+    return f"wrote {len(campaign)} poses ({kind}) to {path}"
+
+
+def _compensate_options(p):
+    _numbers(p, "--q", N_JOINTS, "DEG", "the program pose q1..q5, degrees", required=True)
+    _numbers(p, "--dq", N_JOINTS, "DEG", "the robot's joint errors dq1..dq5, degrees",
+             required=True)
+    _numbers(p, "--dl", N_LENGTHS, "MM", "the robot's length errors dl0..dl4, mm",
+             required=True)
+
+
+def cmd_compensate(args) -> str:
+    import numpy as np
+
+    from course_kin.compensation import compensate
+
+    result = compensate(_robot().SCHEME, np.deg2rad(args.q), np.deg2rad(args.dq), args.dl)
+    if args.json:
+        return json.dumps(result.as_dict(), allow_nan=False)
+    return result.table()
+
+
 @dataclass(frozen=True)
 class Subcommand:
     """One subcommand: its name, one line of help, what runs it, the functions that add its
@@ -427,6 +525,21 @@ SUBCOMMANDS = (
                         "orientation_error_deg, each {mean, std, p95, max, rms} of the norms, "
                         "samples, and the linear prediction")),
                "tolerance --q 45 12 22.5 -15 90 --tol-dq 0.05 --tol-dl 0.1"),
+    Subcommand("calibrate", "identify the errors dq, dl from measured tool poses (CSV)",
+               cmd_calibrate,
+               (_calibrate_options, partial(_json_option, help="print JSON: parameters, units, "
+                "identifiable, estimate and std_error (null where unidentifiable), "
+                "singular_values, condition_number, rms_residual_mm {before, after}, poses"))),
+    Subcommand("simulate", "a simulated measurement campaign with hidden errors, to CSV",
+               cmd_simulate, (_simulate_options,),
+               "simulate --dq 0.3 -0.2 0.1 0.2 0.4 --dl 0.5 -0.3 0.2 0.1 -0.4 --noise 0.005 "
+               "-o campaign.csv"),
+    Subcommand("compensate", "the corrected joint command that cancels known errors",
+               cmd_compensate,
+               (_compensate_options, partial(_json_option, help="print JSON: command_deg, "
+                "position_error_mm and orientation_error_deg, each {before, after}")),
+               "compensate --q 45 12 22.5 -15 90 --dq 0.35 0.151 0.255 0.009 0.425 "
+               "--dl 0.5 0.3 0.4 0.2 0.1"),
 )
 
 
