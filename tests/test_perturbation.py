@@ -6,7 +6,7 @@ import sympy as sp
 
 from course_kin.chain import chain_numeric, compose, link_matrices
 from course_kin.numeric import substitute
-from course_kin.perturbation import contract, derive, derive_paper_way, real_values
+from course_kin.perturbation import contract, derive, derive_paper_way, perturbation_map
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
 SCHEME = fanuc.SCHEME
@@ -55,7 +55,7 @@ def test_derive_errors_is_nominal_with_sums():
     nominal = derive(SCHEME, errors=False)
     real = derive(SCHEME, errors=True)
     for Tn, Tr in zip(nominal, real, strict=True):
-        assert Tn.xreplace(real_values(SCHEME)) == Tr
+        assert Tn.xreplace(perturbation_map(SCHEME)) == Tr
 
 
 @pytest.mark.parametrize("errors", [True, False])
@@ -134,7 +134,7 @@ def test_contract():
 
 
 def test_real_values():
-    rv = real_values(SCHEME)
+    rv = perturbation_map(SCHEME)
     assert len(rv) == 10
     assert rv[SCHEME.q[2]] == SCHEME.q[2] + SCHEME.dq[2]
     assert rv[SCHEME.l[4]] == SCHEME.l[4] + SCHEME.dl[4]

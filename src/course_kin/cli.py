@@ -167,14 +167,19 @@ def _tidy_zero(value: float) -> float:
 def cmd_sensitivity(args) -> str:
     import numpy as np
 
-    from course_kin.sensitivity import error_jacobians, parameter_names, parameter_units, ranking
+    from course_kin.sensitivity import (
+        error_jacobians_deg,
+        parameter_names,
+        parameter_units_deg,
+        ranking_deg,
+    )
 
     scheme = _robot().SCHEME
     lengths = _lengths(args)
     q = np.deg2rad(args.q)
-    Jp, Jw = error_jacobians(scheme, q, lengths)
-    names, units = parameter_names(scheme), parameter_units(scheme)
-    ranked = ranking(scheme, q, lengths)
+    Jp, Jw = error_jacobians_deg(scheme, q, lengths)
+    names, units = parameter_names(scheme), parameter_units_deg(scheme)
+    ranked = ranking_deg(scheme, q, lengths)
     if args.json:
         return json.dumps(
             {
@@ -213,7 +218,7 @@ def cmd_sensitivity(args) -> str:
 def cmd_tolerance(args) -> str:
     import numpy as np
 
-    from course_kin.tolerance import monte_carlo
+    from course_kin.linear_tolerance import analyse
 
     scheme = _robot().SCHEME
     lengths = _lengths(args)
@@ -225,23 +230,23 @@ def cmd_tolerance(args) -> str:
             raise UsageError(f"{option}: tolerances must be non-negative, got {bad}")
     tol_dq = args.tol_dq[0] if len(args.tol_dq) == 1 else args.tol_dq
     tol_dl = args.tol_dl[0] if len(args.tol_dl) == 1 else args.tol_dl
-    result = monte_carlo(scheme, np.deg2rad(args.q), tol_dq, tol_dl, l=lengths,
-                         samples=args.samples, seed=args.seed, distribution=args.distribution)
+    analysis = analyse(scheme, np.deg2rad(args.q), np.deg2rad(tol_dq), tol_dl, l=lengths,
+                       samples=args.samples, seed=args.seed, distribution=args.distribution)
+    result, lin = analysis.monte_carlo, analysis.linear
     if args.json:
-        out = result.as_dict()
+        out = analysis.as_dict()
         out["input"] = {"q_deg": args.q, "l_mm": lengths, "tol_dq_deg": args.tol_dq,
                         "tol_dl_mm": args.tol_dl}
         return json.dumps(out)
     band = "uniform in +-tol" if args.distribution == "uniform" else "normal, sigma = tol/3"
-    lin = result.linear
     rows = [("position error (mm)", result.position, lin.position_rms, lin.position_worst),
-            ("orientation error (deg)", result.orientation, lin.orientation_rms,
-             lin.orientation_worst)]
+            ("orientation error (deg)", result.orientation_deg, math.degrees(lin.orientation_rms),
+             math.degrees(lin.orientation_worst))]
     q_text = ", ".join(f"{v:g}" for v in args.q)
     lines = [
         f"Monte Carlo at q = ({q_text}) deg: {result.samples} samples, errors {band}, "
         f"seed {args.seed}",
-        "tol dq (deg): " + " ".join(f"{v:g}" for v in result.tolerances[:5])
+        "tol dq (deg): " + " ".join(f"{v:g}" for v in np.rad2deg(result.tolerances[:5]))
         + "   tol dl (mm): " + " ".join(f"{v:g}" for v in result.tolerances[5:]),
         "",
         f"{'':<24} {'mean':>9} {'std':>9} {'p95':>9} {'max':>9} {'rms':>9}"
@@ -253,6 +258,8 @@ def cmd_tolerance(args) -> str:
     lines.append("")
     lines.append("linear: first-order model, rms = sqrt(trace(J S J^T)); worst = largest |J e| "
                  "over the corners of the tolerance box")
+    if lin.note:
+        lines.append("warning: linear prediction " + lin.note)
     return "\n".join(lines)
 
 

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from course_kin._validate import check_scheme
 from course_kin.chain import KinematicScheme
-from course_kin.measures import orientation_error_deg, position_error
+from course_kin.measures import orientation_error, position_error
 from course_kin.numeric import pose_function
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
@@ -27,7 +28,9 @@ class PoseComparison:
 
     ``delta`` is nominal minus real, the paper's sign (dT60n = T60nn - T60nr). The error
     vectors point from nominal to real: ``position_error = p_real - p_nominal`` (mm) and the
-    base-frame rotation vector ``orientation_error`` (degrees).
+    base-frame rotation vector ``orientation_error`` (radians, :mod:`course_kin.measures`). The
+    properties ending ``_mm`` and ``_deg`` are what a person reads: the distance in mm, the rotation
+    vector and its angle in degrees.
     """
 
     nominal: np.ndarray
@@ -50,13 +53,18 @@ class PoseComparison:
 
     @property
     def orientation_error(self) -> np.ndarray:
-        """Rotation vector from nominal to real orientation, degrees, base frame."""
-        return orientation_error_deg(self.nominal, self.real)
+        """Rotation vector from nominal to real orientation, radians, base frame."""
+        return orientation_error(self.nominal, self.real)
+
+    @property
+    def orientation_error_vector_deg(self) -> np.ndarray:
+        """The rotation vector :attr:`orientation_error` in degrees (axis times angle in deg)."""
+        return np.rad2deg(self.orientation_error)
 
     @property
     def orientation_error_deg(self) -> float:
-        """Angle between the real and the nominal orientation, degrees."""
-        return float(np.linalg.norm(self.orientation_error))
+        """Angle between the real and the nominal orientation, degrees (a scalar)."""
+        return float(np.rad2deg(np.linalg.norm(self.orientation_error)))
 
 
 def compare(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> PoseComparison:  # noqa: E741
@@ -64,7 +72,7 @@ def compare(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> PoseCompari
 
     ``l`` defaults to the nominal lengths; the real lengths are ``l + dl``.
     """
-    fk = pose_function(scheme)
+    fk = pose_function(check_scheme(scheme))
     return PoseComparison(nominal=fk(q, l), real=fk(q, l, dq, dl))
 
 

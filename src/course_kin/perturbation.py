@@ -53,11 +53,11 @@ def contract(expr):
     return TR10i(sympy.factor_terms(sympy.expand(expr)))
 
 
-def real_values(scheme: KinematicScheme) -> dict:
+def perturbation_map(scheme: KinematicScheme) -> dict:
     """The perturbation ``q_i -> q_i + dq_i``, ``l_i -> l_i + dl_i`` as one substitution map.
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> real_values(SCHEME)[SCHEME.q[0]]
+    >>> perturbation_map(SCHEME)[SCHEME.q[0]]
     dq1 + q1
     """
     pairs = zip(scheme.q + scheme.l, scheme.dq + scheme.dl, strict=True)
@@ -83,7 +83,7 @@ def _derive(scheme: KinematicScheme, errors: bool) -> tuple[sympy.ImmutableMatri
     n = scheme.n_joints
     links = link_matrices(scheme, q=stand_ins[:n], l=stand_ins[n:])
     frames = compose(links, simplify=lambda T: T.applyfunc(contract))
-    target = real_values(scheme) if errors else {s: s for s in originals}
+    target = perturbation_map(scheme) if errors else {s: s for s in originals}
     back = {stand: target[orig] for stand, orig in zip(stand_ins, originals, strict=True)}
     return tuple(sympy.ImmutableMatrix(T.xreplace(back)) for T in frames)
 
@@ -101,7 +101,7 @@ def derive_paper_way(scheme: KinematicScheme, n_frames: int | None = None) -> li
     n_frames = scheme.n_frames if n_frames is None else n_frames
     if not 1 <= n_frames <= scheme.n_frames:
         raise ValueError(f"n_frames: expected 1..{scheme.n_frames}, got {n_frames}")
-    real = real_values(scheme)
+    real = perturbation_map(scheme)
     q_real = [real[s] for s in scheme.q]
     l_real = [real[s] for s in scheme.l]
     links = [sympy.simplify(T) for T in link_matrices(scheme, q=q_real, l=l_real)[:n_frames]]

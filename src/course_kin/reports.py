@@ -60,7 +60,7 @@ def comparison_record(case, inputs: dict | None = None) -> dict:
             "norm": case.position_error_mm,
         },
         "orientation_error_deg": {
-            "vector": case.orientation_error.tolist(),
+            "vector": case.orientation_error_vector_deg.tolist(),
             "angle": case.orientation_error_deg,
         },
         "sign": SIGN_NOTE,
@@ -89,7 +89,7 @@ def comparison_table(case, inputs: dict | None = None, decimals: int = 4) -> str
         "",
         f"Position error p_real - p_nominal = {vector(case.position_error)} mm,"
         f" length {case.position_error_mm:{fmt}} mm",
-        f"Orientation error (rotation vector in frame 0) = {vector(case.orientation_error)} deg,"
+        f"Orientation error (rotation vector in frame 0) = {vector(case.orientation_error_vector_deg)} deg,"
         f" angle {case.orientation_error_deg:{fmt}} deg",
         f"Sign: {SIGN_NOTE}",
     ]

@@ -14,10 +14,12 @@ derived symbolically from the error model of :func:`course_kin.perturbation.deri
 - for a small rotation ``[delta w]x = dR R^T``, so column k of ``J_w`` is
   ``vee(dR/de_k R^T)`` at ``e = 0``.
 
-Inside, angles are radians (``J_p`` in mm/rad and mm/mm, ``J_w`` in rad/rad and rad/mm). At the
-edge, :func:`error_jacobians` gives what a person reads: mm per degree and mm per mm for the
-position, degrees per degree and degrees per mm for the orientation, with the errors in the order
-of ``scheme.error_parameters`` (joints first).
+Units, as everywhere in the package: radians and mm (``J_p`` in mm/rad and mm/mm, ``J_w`` in
+rad/rad and rad/mm; errors ``dq`` in radians, ``dl`` in mm; rotation vectors in radians). Only the
+functions named ``*_deg`` speak degrees, for the tables a person reads:
+:func:`error_jacobians_deg` gives mm per degree and mm per mm for the position, degrees per degree
+and degrees per mm for the orientation, and :func:`ranking_deg` ranks by a unit error of 1 deg or
+1 mm. Errors are in the order of ``scheme.error_parameters`` (joints first).
 
 >>> import numpy as np
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_POSE_DEG
@@ -26,7 +28,7 @@ of ``scheme.error_parameters`` (joints first).
 ((3, 10), (3, 10))
 >>> parameter_names(SCHEME)[5], Jp[:, 5].round(6).tolist()     # dl0 lifts the tool 1 mm per mm
 ('dl0', [0.0, 0.0, 1.0])
->>> Jw[:, 0].round(6).tolist()                                 # dq1 turns it about z, 1 deg per deg
+>>> Jw[:, 0].round(6).tolist()                                 # dq1 turns it about z, 1 rad per rad
 [0.0, 0.0, 1.0]
 """
 
@@ -39,7 +41,7 @@ import numpy as np
 import sympy
 from sympy.simplify.fu import TR5
 
-from course_kin._validate import real_array
+from course_kin._validate import check_scheme, lengths_or_nominal, real_array
 from course_kin.chain import KinematicScheme
 from course_kin.perturbation import contract, derive
 
@@ -55,10 +57,22 @@ def parameter_names(scheme: KinematicScheme) -> tuple[str, ...]:
 
 
 def parameter_units(scheme: KinematicScheme) -> tuple[str, ...]:
-    """The unit of each error parameter at the edge: ``'deg'`` for joints, ``'mm'`` for lengths.
+    """The unit of each error parameter inside the package: ``'rad'`` for joints, ``'mm'`` for
+    lengths (the units of :func:`error_jacobians` and :func:`ranking`).
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> parameter_units(SCHEME)[:6]
+    >>> parameter_units(SCHEME)[4:6]
+    ('rad', 'mm')
+    """
+    return ("rad",) * len(scheme.dq) + ("mm",) * len(scheme.dl)
+
+
+def parameter_units_deg(scheme: KinematicScheme) -> tuple[str, ...]:
+    """The unit of each error parameter at the edge: ``'deg'`` for joints, ``'mm'`` for lengths
+    (the units of :func:`error_jacobians_deg` and :func:`ranking_deg`).
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> parameter_units_deg(SCHEME)[:6]
     ('deg', 'deg', 'deg', 'deg', 'deg', 'mm')
     """
     return ("deg",) * len(scheme.dq) + ("mm",) * len(scheme.dl)
@@ -98,8 +112,7 @@ def symbolic_jacobians(scheme: KinematicScheme, simplify: bool = True):
     >>> Jw[:, 4].T
     Matrix([[-sin(q1)*cos(q2 + q3 + q4), cos(q1)*cos(q2 + q3 + q4), sin(q2 + q3 + q4)]])
     """
-    if not isinstance(scheme, KinematicScheme):
-        raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
+    check_scheme(scheme)
     T = derive(scheme, errors=True)[-1]
     errors = scheme.error_parameters
     at_zero = {e: 0 for e in errors}
@@ -146,110 +159,139 @@ def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
     """Position and orientation Jacobians w.r.t. the errors at joint values ``q`` (radians).
 
     ``q`` of shape (n,) or (N, n); ``l`` (mm, default nominal) one vector or one per pose.
-    Returns ``(J_p, J_w)``, each (3, k) or (N, 3, k), in edge units: ``J_p`` in mm/deg (joint
-    errors) and mm/mm (length errors), ``J_w`` in deg/deg and deg/mm. Columns follow
-    :func:`parameter_names`.
+    Returns ``(J_p, J_w)``, each (3, k) or (N, 3, k): ``J_p`` in mm/rad (joint errors) and
+    mm/mm (length errors), ``J_w`` in rad/rad and rad/mm. Columns follow :func:`parameter_names`.
     """
-    if not isinstance(scheme, KinematicScheme):
-        raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
-    n, m = scheme.n_joints, len(scheme.lengths)
+    check_scheme(scheme)
+    n = scheme.n_joints
     q = real_array(q, (n,), "q")
-    l = real_array(scheme.nominal_lengths if l is None else l, (m,), "l")  # noqa: E741
+    l = lengths_or_nominal(scheme, l)  # noqa: E741
     batch = np.broadcast_shapes(q.shape[:-1], l.shape[:-1])
     if len(batch) > 1:
         raise ValueError(f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
     columns = [c for p in (q, l) for c in np.moveaxis(p, -1, 0)]
     entries = _jacobian_function(scheme)(*columns)
-    k = n + m
+    k = len(scheme.error_parameters)
     out = np.empty((2, 3, k) + batch)
     for idx, value in enumerate(entries):
         out[idx // (3 * k), (idx // k) % 3, idx % k] = value
-    tail = (1,) * len(batch)
-    for part, scale in zip(out, edge_scales(scheme), strict=True):
-        part *= scale.reshape((1, k) + tail)
     out = np.moveaxis(out, (1, 2), (-2, -1))
     return out[0], out[1]
 
 
-def error_vector(scheme: KinematicScheme, dq_deg=None, dl_mm=None) -> np.ndarray:
-    """The errors as one vector (or rows) in Jacobian order, degrees and mm; missing parts 0.
+def error_jacobians_deg(scheme: KinematicScheme, q, l=None):  # noqa: E741
+    """:func:`error_jacobians` in the units of the tables: ``J_p`` in mm/deg and mm/mm, ``J_w``
+    in deg/deg and deg/mm (``q`` still in radians, ``l`` in mm).
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> Jp, Jw = error_jacobians_deg(SCHEME, np.zeros(5))
+    >>> Jw[:, 0].round(12).tolist()                   # dq1 turns the tool 1 deg per deg about z
+    [0.0, 0.0, 1.0]
+    """
+    Jp, Jw = error_jacobians(scheme, q, l)
+    sp, sw = edge_scales(scheme)
+    return Jp * sp, Jw * sw
+
+
+def error_vector(scheme: KinematicScheme, dq=None, dl=None) -> np.ndarray:
+    """The errors as one vector (or rows) in Jacobian order, radians and mm; missing parts 0.
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> error_vector(SCHEME, dl_mm=[1, 0, 0, 0, 0]).tolist()
+    >>> error_vector(SCHEME, dl=[1, 0, 0, 0, 0]).tolist()
     [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]
     """
+    check_scheme(scheme)
     n, m = len(scheme.dq), len(scheme.dl)
-    dq = np.zeros(n) if dq_deg is None else real_array(dq_deg, (n,), "dq")
-    dl = np.zeros(m) if dl_mm is None else real_array(dl_mm, (m,), "dl")
+    dq = np.zeros(n) if dq is None else real_array(dq, (n,), "dq")
+    dl = np.zeros(m) if dl is None else real_array(dl, (m,), "dl")
     batch = np.broadcast_shapes(dq.shape[:-1], dl.shape[:-1])
     return np.concatenate([np.broadcast_to(dq, batch + (n,)), np.broadcast_to(dl, batch + (m,))],
                           axis=-1)
 
 
 def _errors(scheme: KinematicScheme, errors) -> np.ndarray:
-    return real_array(errors, (len(scheme.error_parameters),), "errors")
+    return real_array(errors, (len(check_scheme(scheme).error_parameters),), "errors")
 
 
 def linear_pose_error(scheme: KinematicScheme, q, errors, l=None):  # noqa: E741
-    """The first-order prediction ``(J_p e, J_w e)``: position (mm) and rotation vector (deg).
+    """The first-order prediction ``(J_p e, J_w e)``: position (mm) and rotation vector (rad).
 
-    ``errors`` in Jacobian order, degrees and mm, shape (k,) or (N, k) (see
+    ``errors`` in Jacobian order, radians and mm, shape (k,) or (N, k) (see
     :func:`error_vector`); ``q`` in radians, one pose.
     """
     e = _errors(scheme, errors)
     Jp, Jw = error_jacobians(scheme, q, l)
     if Jp.ndim != 2:
-        raise ValueError("linear_pose_error: expected one pose q of shape (n,)")
+        raise ValueError("q: expected one pose of shape (n,), got a batch")
     return e @ Jp.T, e @ Jw.T
 
 
 def exact_pose_error(scheme: KinematicScheme, q, errors, l=None):  # noqa: E741
     """The exact pose error of the full model: ``p_real - p_nominal`` (mm) and the base-frame
-    rotation vector from nominal to real (deg), for errors in Jacobian order (deg, mm).
+    rotation vector from nominal to real (rad), for errors in Jacobian order (rad, mm).
 
     ``errors`` of shape (k,) or (N, k); ``q`` in radians, one pose (or a batch matching N).
+    The measures are :func:`course_kin.measures.position_error` and
+    :func:`course_kin.measures.orientation_error`.
 
     >>> import numpy as np
     >>> from course_kin.robots import fanuc_lr_mate_100ib as fanuc
-    >>> e = error_vector(fanuc.SCHEME, fanuc.PAPER_DQ_DEG, fanuc.PAPER_DL_MM)
-    >>> dp, dw = exact_pose_error(fanuc.SCHEME, np.deg2rad(fanuc.PAPER_POSE_DEG), e)
-    >>> round(float(np.linalg.norm(dp)), 4)
-    4.5847
+    >>> dq5 = error_vector(fanuc.SCHEME, dq=[0, 0, 0, 0, 0.01])  # the last joint turns 0.01 rad
+    >>> dp, dw = exact_pose_error(fanuc.SCHEME, np.zeros(5), dq5)
+    >>> round(float(np.linalg.norm(dp)), 12), round(float(np.linalg.norm(dw)), 12)
+    (0.0, 0.01)
     """
-    from course_kin.measures import rotation_vector
+    from course_kin.measures import orientation_error, position_error
     from course_kin.numeric import pose_function
 
     e = _errors(scheme, errors)
     n = len(scheme.dq)
     fk = pose_function(scheme)
     nominal = fk(q, l, np.zeros(n), np.zeros(e.shape[-1] - n))  # one compiled model for both
-    real = fk(q, l, np.deg2rad(e[..., :n]), e[..., n:])
-    dp = real[..., :3, 3] - nominal[..., :3, 3]
-    R_delta = real[..., :3, :3] @ np.swapaxes(nominal[..., :3, :3], -1, -2)
-    return dp, np.rad2deg(rotation_vector(R_delta))
+    real = fk(q, l, e[..., :n], e[..., n:])
+    return position_error(nominal, real), orientation_error(nominal, real)
 
 
-def ranking(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
-    """The error parameters ranked by how far a unit error (1 deg or 1 mm) moves the tool.
-
-    Each entry: ``name``, ``unit``, ``position`` (mm per unit, the length of the J_p column) and
-    ``orientation`` (deg per unit, the length of the J_w column). Sorted by ``position``, then
-    ``orientation``, largest first.
-
-    >>> import numpy as np
-    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_POSE_DEG
-    >>> top = ranking(SCHEME, np.deg2rad(PAPER_POSE_DEG))[0]
-    >>> top["name"], top["unit"], round(top["position"], 3)
-    ('dq2', 'deg', 9.779)
-    """
-    Jp, Jw = error_jacobians(scheme, q, l)
+def _ranked(scheme, Jp, Jw, units) -> list[dict]:
     if Jp.ndim != 2:
-        raise ValueError("ranking: expected one pose q of shape (n,)")
+        raise ValueError("q: expected one pose of shape (n,), got a batch")
     pos = np.linalg.norm(Jp, axis=0)
     rot = np.linalg.norm(Jw, axis=0)
     rows = [
         {"name": name, "unit": unit, "position": float(a), "orientation": float(b)}
-        for name, unit, a, b in zip(parameter_names(scheme), parameter_units(scheme), pos, rot,
-                                    strict=True)
+        for name, unit, a, b in zip(parameter_names(scheme), units, pos, rot, strict=True)
     ]
     return sorted(rows, key=lambda r: (-round(r["position"], 12), -round(r["orientation"], 12)))
+
+
+def ranking(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
+    """The error parameters ranked by how far a unit error (1 rad or 1 mm) moves the tool.
+
+    Each entry: ``name``, ``unit`` (``'rad'`` or ``'mm'``), ``position`` (mm per unit, the length
+    of the J_p column) and ``orientation`` (rad per unit, the length of the J_w column). Sorted by
+    ``position``, then ``orientation``, largest first. A radian is a large joint error: for the
+    ranking a person reads (per degree) see :func:`ranking_deg`.
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> top = ranking(SCHEME, np.zeros(5))[0]      # stretched out: l1 + l3 + l4 = 595 mm lever
+    >>> top["name"], top["unit"], round(top["position"], 9)
+    ('dq1', 'rad', 595.0)
+    """
+    Jp, Jw = error_jacobians(scheme, q, l)
+    return _ranked(scheme, Jp, Jw, parameter_units(scheme))
+
+
+def ranking_deg(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
+    """:func:`ranking` per 1 deg (joints) or 1 mm (lengths): ``position`` in mm per deg or mm per
+    mm, ``orientation`` in deg per deg or deg per mm; ``unit`` is ``'deg'`` or ``'mm'``.
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> top = ranking_deg(SCHEME, np.zeros(5))[0]  # 595 mm lever: 595 * pi / 180 mm per degree
+    >>> top["name"], top["unit"], round(top["position"] - 595 * np.pi / 180, 12)
+    ('dq1', 'deg', 0.0)
+    """
+    Jp, Jw = error_jacobians_deg(scheme, q, l)
+    return _ranked(scheme, Jp, Jw, parameter_units_deg(scheme))

@@ -1,45 +1,47 @@
 """Monte Carlo tolerance analysis: what tolerance bands on the joints and lengths do to the tool.
 
-Each of the k error parameters (``dq1..dq5`` in degrees, ``dl0..dl4`` in mm, the order of
-``scheme.error_parameters``) is drawn independently:
+Units: radians and mm, like the whole package. Each of the k error parameters (``dq1..dq5`` in
+radians, ``dl0..dl4`` in mm, the order of ``scheme.error_parameters``) is drawn independently:
 
 - ``uniform`` (default): uniform in ``[-tol, +tol]``, standard deviation ``tol / sqrt(3)``;
 - ``normal``: centred normal with ``sigma = tol / 3``, so that the band ``+-tol`` is the
   3-sigma band (99.7 % of the draws inside).
 
 For every draw the exact model gives the position error ``|p_real - p_nominal|`` (mm) and the
-orientation error, the angle of the rotation from the nominal to the real orientation (deg).
-:func:`monte_carlo` reports their mean, standard deviation, 95th percentile and maximum. It works
-in chunks (a few MB at a time) with one seeded generator (``numpy.random.default_rng(seed)``);
-the draws are the same whatever the chunk size. Only the two norms of every sample are kept
-(16 bytes a sample: 160 MB for 10^7 samples, plus one temporary copy for the percentile; about
-330 MB peak for the whole ``course-kin`` process), so the 95th percentile is exact.
+orientation error, the angle of the rotation from the nominal to the real orientation (rad),
+both from :func:`course_kin.measures.error_norms`. :func:`monte_carlo` reports their mean,
+standard deviation, 95th percentile, maximum and root mean square. It works in chunks with one
+seeded generator (``numpy.random.default_rng(seed)``); the draws are the same whatever the chunk
+size. Only the two norms of every sample are kept (16 bytes a sample: 160 MB for 10^7 samples,
+plus one temporary copy for the percentile), so the 95th percentile is exact.
 
-Beside it, :func:`linear_prediction` gives the first-order answer without sampling: the
-covariance ``J S J^T`` of the pose error, with ``S`` the diagonal covariance of the errors and
-``J`` the Jacobians of :mod:`course_kin.sensitivity`.
+The first-order prediction (no sampling, ``J S J^T``) is a separate call,
+:func:`course_kin.linear_tolerance.linear_prediction`; :func:`course_kin.linear_tolerance.analyse`
+runs both, as the command line does. This module derives no Jacobian.
 
 >>> import numpy as np
->>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_POSE_DEG
->>> result = monte_carlo(SCHEME, np.deg2rad(PAPER_POSE_DEG), tol_dq_deg=0.1, tol_dl_mm=0.1,
-...                      samples=20_000, seed=1)
->>> result.samples, round(result.position.mean, 2), round(result.position.p95, 2)
-(20000, 0.84, 1.51)
->>> round(result.linear.position_rms, 2), round(result.position.rms, 2)
-(0.91, 0.91)
+>>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+>>> result = monte_carlo(SCHEME, np.zeros(5), tol_dq=[0.001, 0, 0, 0, 0], tol_dl=0.0,
+...                      samples=1000, seed=1)
+>>> # only q1 errs, uniform in +-1 mrad, on a 595 mm lever: |dp| = 595 |dq1| <= 0.595 mm
+>>> result.samples, bool(result.position.max <= 0.595), bool(result.position.max > 0.59)
+(1000, True, True)
+>>> # and the tool turns by |dq1| about z: the angles lie in [0, 0.001] rad
+>>> bool(0.00099 < result.orientation.max <= 0.001)
+True
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from itertools import product
 
 import numpy as np
 
-from course_kin._validate import real_array, real_scalar
+from course_kin._validate import real_array
 from course_kin.chain import KinematicScheme
-from course_kin.measures import orientation_error_norm_deg, position_error_norm
+from course_kin._validate import check_scheme, lengths_or_nominal
+from course_kin.measures import _error_norms, error_norms_operator
 
 DISTRIBUTIONS = ("uniform", "normal")
 #: For the normal distribution the tolerance is this many standard deviations.
@@ -48,29 +50,29 @@ NORMAL_SIGMAS = 3.0
 CHUNK_SIZE = 1 << 15
 
 
-def tolerances(scheme: KinematicScheme, tol_dq_deg, tol_dl_mm) -> np.ndarray:
-    """The half-widths of the tolerance bands in Jacobian order (degrees, mm).
+def tolerances(scheme: KinematicScheme, tol_dq, tol_dl) -> np.ndarray:
+    """The half-widths of the tolerance bands in Jacobian order (radians, mm).
 
-    Each of ``tol_dq_deg`` and ``tol_dl_mm`` is one number for all, or one per parameter;
-    all must be finite and non-negative.
+    Each of ``tol_dq`` (radians) and ``tol_dl`` (mm) is one number for all, or one per
+    parameter; all must be finite and non-negative real numbers.
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> tolerances(SCHEME, 0.1, [0.1, 0.2, 0.3, 0.4, 0.5]).tolist()
-    [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.2, 0.3, 0.4, 0.5]
+    >>> tolerances(SCHEME, 0.001, [0.1, 0.2, 0.3, 0.4, 0.5]).tolist()
+    [0.001, 0.001, 0.001, 0.001, 0.001, 0.1, 0.2, 0.3, 0.4, 0.5]
     >>> tolerances(SCHEME, -0.1, 0.1)
     Traceback (most recent call last):
     ...
-    ValueError: tol_dq_deg: expected non-negative tolerances, got -0.1
+    ValueError: tol_dq: expected non-negative tolerances, got -0.1
     """
+    check_scheme(scheme)
     parts = []
-    for name, value, count in (("tol_dq_deg", tol_dq_deg, len(scheme.dq)),
-                               ("tol_dl_mm", tol_dl_mm, len(scheme.dl))):
-        if np.ndim(value) == 0:
-            arr = np.full(count, real_scalar(value, name))
-        else:
-            arr = real_array(value, (count,), name)
-            if arr.ndim != 1:
-                raise ValueError(f"{name}: expected one number or {count}, got shape {arr.shape}")
+    for name, value, count in (("tol_dq", tol_dq, len(scheme.dq)),
+                               ("tol_dl", tol_dl, len(scheme.dl))):
+        arr = real_array(value, (), name)      # refuses sympy, text, NaN and infinity
+        if arr.ndim == 0:
+            arr = np.full(count, float(arr))
+        elif arr.shape != (count,):
+            raise ValueError(f"{name}: expected one number or {count}, got shape {arr.shape}")
         if np.any(arr < 0):
             bad = ", ".join(f"{v:g}" for v in np.unique(arr[arr < 0]))
             raise ValueError(f"{name}: expected non-negative tolerances, got {bad}")
@@ -101,11 +103,13 @@ def standard_deviations(tol, distribution: str = "uniform") -> np.ndarray:
 MAX_SAMPLES = 100_000_000
 
 
-def sample_errors(rng: np.random.Generator, samples: int, tol, distribution: str = "uniform"):
-    """Draw ``samples`` error vectors (rows, degrees and mm) within the bands ``tol``.
+def sample_errors(rng: np.random.Generator, samples: int, tol, distribution: str = "uniform",
+                  out: np.ndarray | None = None):
+    """Draw ``samples`` error vectors (rows, in the units of ``tol``: radians and mm) within the
+    bands ``tol``.
 
     Successive calls continue the generator's stream, so drawing in chunks gives the same rows
-    as one draw.
+    as one draw. ``out`` (shape (samples, k)) is filled and returned instead of a new array.
 
     >>> rng = np.random.default_rng(0)
     >>> errors = sample_errors(rng, 1000, [0.5, 2.0])
@@ -113,12 +117,14 @@ def sample_errors(rng: np.random.Generator, samples: int, tol, distribution: str
     ((1000, 2), True)
     """
     tol = np.asarray(tol, dtype=float)
+    shape = (samples, tol.size)
+    u = np.empty(shape) if out is None else out
     if _distribution(distribution) == "uniform":
-        u = rng.random((samples, tol.size))
+        rng.random(out=u)
         u *= 2.0
         u -= 1.0
     else:
-        u = rng.standard_normal((samples, tol.size))
+        rng.standard_normal(out=u)
         u *= 1.0 / NORMAL_SIGMAS
     u *= tol
     return u
@@ -126,7 +132,7 @@ def sample_errors(rng: np.random.Generator, samples: int, tol, distribution: str
 
 @dataclass(frozen=True)
 class Statistics:
-    """Mean, standard deviation, 95th percentile and maximum of a set of error norms."""
+    """Mean, standard deviation, 95th percentile, maximum and root mean square of error norms."""
 
     mean: float
     std: float
@@ -136,97 +142,44 @@ class Statistics:
 
     @classmethod
     def of(cls, values) -> Statistics:
-        """The statistics of a 1-D array of values.
+        """The statistics of a 1-D array of values; ValueError if any of them is not finite.
 
-        >>> Statistics.of(np.arange(101.0)).as_dict()
-        {'mean': 50.0, 'std': 29.154759474226502, 'p95': 95.0, 'max': 100.0}
+        >>> Statistics.of(np.arange(101.0)).as_dict()["p95"]       # the 95th of 0, 1, .., 100
+        95.0
+        >>> round(Statistics.of([3.0, 4.0]).rms ** 2, 12)            # (9 + 16) / 2
+        12.5
         """
         v = np.asarray(values, dtype=float)
-        mean = float(v.mean())
-        rms = float(np.sqrt(np.dot(v, v) / v.size))      # no temporary array
-        return cls(mean=mean, std=float(v.std()), p95=float(np.percentile(v, 95)),
-                   max=float(v.max()), rms=rms)
+        with np.errstate(all="ignore"):
+            mean = float(v.mean())
+            rms = float(np.sqrt(np.dot(v, v) / v.size))      # no temporary array
+            std = float(v.std())
+            stats = cls(mean=mean, std=std, p95=float(np.percentile(v, 95)),
+                        max=float(v.max()), rms=rms)
+        if not all(math.isfinite(x) for x in (mean, rms, std, stats.max)):
+            raise ValueError("statistics: expected finite values, got an overflow (inf or NaN): "
+                             "are the tolerances far too large?")
+        return stats
+
+    def scaled(self, factor: float) -> Statistics:
+        """The same statistics of ``factor`` times the values (e.g. ``180 / pi``: rad -> deg)."""
+        return Statistics(mean=self.mean * factor, std=self.std * factor, p95=self.p95 * factor,
+                          max=self.max * factor, rms=self.rms * factor)
 
     def as_dict(self) -> dict:
-        """``{"mean", "std", "p95", "max"}`` as plain floats."""
-        return {"mean": self.mean, "std": self.std, "p95": self.p95, "max": self.max}
-
-
-@dataclass(frozen=True)
-class LinearPrediction:
-    """The first-order prediction of the pose error for independent errors.
-
-    ``position_covariance`` (mm^2) and ``orientation_covariance`` (deg^2) are ``J S J^T``;
-    ``*_rms`` the predicted root mean square of the norms (square root of the trace);
-    ``*_worst`` the largest linear norm over the corners of the tolerance box (the bound for the
-    uniform bands; for the normal distribution the corners are the 3-sigma points).
-    """
-
-    position_covariance: np.ndarray
-    orientation_covariance: np.ndarray
-    position_rms: float
-    orientation_rms: float
-    position_worst: float
-    orientation_worst: float
-
-    def as_dict(self) -> dict:
-        """Plain lists and floats (JSON-ready)."""
-        return {
-            "position_covariance_mm2": self.position_covariance.tolist(),
-            "orientation_covariance_deg2": self.orientation_covariance.tolist(),
-            "position_rms_mm": self.position_rms,
-            "orientation_rms_deg": self.orientation_rms,
-            "position_worst_case_mm": self.position_worst,
-            "orientation_worst_case_deg": self.orientation_worst,
-        }
-
-
-def _corner_worst(J: np.ndarray, tol: np.ndarray) -> float:
-    """max |J v| over the corners v of the box |v_k| <= tol_k (a convex maximum)."""
-    active = np.flatnonzero((tol > 0) & np.any(J != 0, axis=0))
-    if active.size == 0:
-        return 0.0
-    signs = np.array(list(product((-1.0, 1.0), repeat=active.size)))
-    corners = signs * tol[active]
-    return float(np.max(np.linalg.norm(corners @ J[:, active].T, axis=1)))
-
-
-def linear_prediction(scheme: KinematicScheme, q, tol, distribution: str = "uniform",
-                      l=None) -> LinearPrediction:  # noqa: E741
-    """First-order covariance ``J S J^T`` of the pose error at joint values ``q`` (radians).
-
-    ``tol`` in Jacobian order (see :func:`tolerances`); ``S = diag(sigma^2)`` with the sigmas of
-    :func:`standard_deviations`.
-    """
-    from course_kin.sensitivity import error_jacobians
-
-    Jp, Jw = error_jacobians(scheme, q, l)
-    if Jp.ndim != 2:
-        raise ValueError("linear_prediction: expected one pose q of shape (n,)")
-    tol = real_array(tol, (Jp.shape[1],), "tol")
-    var = standard_deviations(tol, distribution) ** 2
-    Cp = (Jp * var) @ Jp.T
-    Cw = (Jw * var) @ Jw.T
-    return LinearPrediction(
-        position_covariance=Cp,
-        orientation_covariance=Cw,
-        position_rms=float(np.sqrt(np.trace(Cp))),
-        orientation_rms=float(np.sqrt(np.trace(Cw))),
-        position_worst=_corner_worst(Jp, tol),
-        orientation_worst=_corner_worst(Jw, tol),
-    )
-
-
-def _norms(fk, q, l, nominal, errors, n):  # noqa: E741
-    """Position (mm) and orientation (deg) error norms of a chunk of error rows (deg, mm)."""
-    T = fk(q, l, np.deg2rad(errors[:, :n]), errors[:, n:])
-    return position_error_norm(nominal, T), orientation_error_norm_deg(nominal, T)
+        """``{"mean", "std", "p95", "max", "rms"}`` as plain floats."""
+        return {"mean": self.mean, "std": self.std, "p95": self.p95, "max": self.max,
+                "rms": self.rms}
 
 
 @dataclass(frozen=True)
 class ToleranceResult:
-    """The outcome of :func:`monte_carlo`: statistics of the error norms and the linear
-    prediction. ``position_norms`` (mm) and ``orientation_norms`` (deg) hold every sample."""
+    """The outcome of :func:`monte_carlo`: statistics of the error norms.
+
+    ``tolerances`` (rad, mm) as drawn; ``position`` (mm) and ``orientation`` (rad) the
+    statistics, ``orientation_deg`` the latter in degrees; ``position_norms`` (mm) and
+    ``orientation_norms`` (rad) hold every sample.
+    """
 
     samples: int
     distribution: str
@@ -234,39 +187,47 @@ class ToleranceResult:
     tolerances: np.ndarray
     position: Statistics
     orientation: Statistics
-    linear: LinearPrediction
     position_norms: np.ndarray = field(repr=False)
     orientation_norms: np.ndarray = field(repr=False)
 
+    @property
+    def orientation_deg(self) -> Statistics:
+        """The orientation statistics in degrees."""
+        return self.orientation.scaled(180.0 / math.pi)
+
     def as_dict(self) -> dict:
-        """The JSON-ready summary (without the per-sample norms)."""
+        """The JSON-ready summary (without the per-sample norms), at the edge: the keys
+        ``position_error_mm`` (mm) and ``orientation_error_deg`` (degrees)."""
         return {
             "samples": self.samples,
             "distribution": self.distribution,
             "seed": self.seed,
             "position_error_mm": self.position.as_dict(),
-            "orientation_error_deg": self.orientation.as_dict(),
-            "linear_prediction": self.linear.as_dict(),
+            "orientation_error_deg": self.orientation_deg.as_dict(),
         }
 
 
-def monte_carlo(scheme: KinematicScheme, q, tol_dq_deg, tol_dl_mm, *, l=None,  # noqa: E741
+def _check_count(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+    return int(value)
+
+
+def monte_carlo(scheme: KinematicScheme, q, tol_dq, tol_dl, *, l=None,  # noqa: E741
                 samples: int = 100_000, seed: int | None = 0, distribution: str = "uniform",
                 chunk_size: int = CHUNK_SIZE) -> ToleranceResult:
     """Monte Carlo of the pose error at joint values ``q`` (radians) for tolerance bands.
 
-    ``tol_dq_deg`` (degrees) and ``tol_dl_mm`` (mm): one number for all joints / lengths or one
-    per parameter. ``samples`` draws, seeded by ``seed`` (``None``: fresh entropy), from
-    ``distribution`` ("uniform" in +-tol, or "normal" with sigma = tol/3), evaluated
-    ``chunk_size`` at a time with the exact model.
+    ``tol_dq`` (radians) and ``tol_dl`` (mm): one number for all joints / lengths or one
+    per parameter (see :func:`tolerances`). ``samples`` draws, seeded by ``seed`` (``None``:
+    fresh entropy), from ``distribution`` ("uniform" in +-tol, or "normal" with sigma = tol/3),
+    evaluated ``chunk_size`` at a time with the exact model. Refuses (ValueError) a run whose
+    errors are not finite numbers (an overflow from absurd tolerances).
     """
     from course_kin.numeric import pose_function
 
-    if not isinstance(scheme, KinematicScheme):
-        raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
-    for name, value in (("samples", samples), ("chunk_size", chunk_size)):
-        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-            raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+    check_scheme(scheme)
+    samples, chunk_size = _check_count("samples", samples), _check_count("chunk_size", chunk_size)
     if samples > MAX_SAMPLES:
         raise ValueError(
             f"samples: expected at most {MAX_SAMPLES:.0e} (16 bytes are kept per sample), "
@@ -276,50 +237,33 @@ def monte_carlo(scheme: KinematicScheme, q, tol_dq_deg, tol_dl_mm, *, l=None,  #
                              or seed < 0):
         raise ValueError(f"seed: expected a non-negative integer or None, got {seed!r}")
     distribution = _distribution(distribution)
-    tol = tolerances(scheme, tol_dq_deg, tol_dl_mm)
-    n, m = scheme.n_joints, len(scheme.lengths)
+    tol = tolerances(scheme, tol_dq, tol_dl)
+    n = scheme.n_joints
     q = real_array(q, (n,), "q")
-    l = real_array(scheme.nominal_lengths if l is None else l, (m,), "l")  # noqa: E741
+    l = lengths_or_nominal(scheme, l)  # noqa: E741
     if q.ndim != 1 or l.ndim != 1:
         raise ValueError("monte_carlo: expected one pose (q of shape (n,), l of shape (m,))")
-    linear = linear_prediction(scheme, q, tol, distribution, l)
 
-    # the nominal pose from the same compiled model with zero errors (no second derivation)
-    nominal = pose_function(scheme)(q, l, np.zeros(n), np.zeros(m))
     fk = pose_function(scheme)
+    k = tol.size
+    # the nominal pose from the same compiled model with zero errors (no second derivation)
+    operator = error_norms_operator(fk(q, l, np.zeros(n), np.zeros(k - n)))
     rng = np.random.default_rng(seed)
     position = np.empty(samples)
     orientation = np.empty(samples)
-    for start in range(0, samples, chunk_size):
-        stop = min(start + chunk_size, samples)
-        errors = sample_errors(rng, stop - start, tol, distribution)
-        position[start:stop], orientation[start:stop] = _norms(fk, q, l, nominal, errors, n)
+    buffer = np.empty((min(chunk_size, samples), k))
+    with np.errstate(over="ignore", invalid="ignore"):
+        for start in range(0, samples, chunk_size):
+            stop = min(start + chunk_size, samples)
+            errors = sample_errors(rng, stop - start, tol, distribution, out=buffer[:stop - start])
+            T = fk(q, l, errors[:, :n], errors[:, n:])
+            position[start:stop], orientation[start:stop] = _error_norms(operator, T)
+    for what, values in (("position", position), ("orientation", orientation)):
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"monte_carlo: expected finite {what} errors, got inf or NaN "
+                             "(an overflow: the tolerances are far too large)")
     return ToleranceResult(
         samples=samples, distribution=distribution, seed=None if seed is None else int(seed),
         tolerances=tol, position=Statistics.of(position), orientation=Statistics.of(orientation),
-        linear=linear, position_norms=position, orientation_norms=orientation,
+        position_norms=position, orientation_norms=orientation,
     )
-
-
-def tightening_gains(scheme: KinematicScheme, q, tol, distribution: str = "uniform",
-                     l=None, factor: float = 0.5) -> list[dict]:  # noqa: E741
-    """Which tolerance to tighten first: the linear RMS position and orientation errors when
-    each band alone is multiplied by ``factor``, best (lowest position RMS) first.
-
-    >>> import numpy as np
-    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_POSE_DEG
-    >>> tol = tolerances(SCHEME, 0.05, 0.1)
-    >>> tightening_gains(SCHEME, np.deg2rad(PAPER_POSE_DEG), tol)[0]["name"]
-    'dq2'
-    """
-    from course_kin.sensitivity import parameter_names
-
-    tol = real_array(tol, (len(scheme.error_parameters),), "tol")
-    rows = []
-    for k, name in enumerate(parameter_names(scheme)):
-        t = tol.copy()
-        t[k] *= factor
-        pred = linear_prediction(scheme, q, t, distribution, l)
-        rows.append({"name": name, "position_rms": pred.position_rms,
-                     "orientation_rms": pred.orientation_rms})
-    return sorted(rows, key=lambda r: (round(r["position_rms"], 12), r["orientation_rms"]))

@@ -9,7 +9,8 @@ errors multiplied by the magnification factor; the *readout* always gives the er
 unmagnified.
 
 The module holds no kinematics of its own: the readout comes from
-:func:`course_kin.numeric.pose_function` and :mod:`course_kin.measures`, the drawing from
+:func:`course_kin.numeric.pose_function` and :class:`course_kin.comparison.PoseComparison`
+(whose errors come from :mod:`course_kin.measures`), the drawing from
 :func:`course_kin.chain.chain_numeric` and :mod:`course_kin.plotting`. The figure is a plain Agg
 figure rendered to PNG bytes and shown in an ``ipywidgets.Image``: it needs no matplotlib
 backend in the browser (no ipympl) and works the same in JupyterLab, Notebook 7 and VS Code.
@@ -36,9 +37,9 @@ import io
 
 import numpy as np
 
-from course_kin._validate import describe, real_scalar
+from course_kin._validate import check_scheme, describe, real_scalar
 from course_kin.chain import KinematicScheme, chain_numeric
-from course_kin.measures import orientation_error_deg, position_error
+from course_kin.comparison import PoseComparison
 from course_kin.numeric import pose_function
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
@@ -111,21 +112,9 @@ class Explorer:
     def __init__(self, scheme: KinematicScheme = fanuc.SCHEME, preset: str | None = None,
                  magnification: float = 30.0, figsize=(5.6, 5.0), dpi: int = 80,
                  presets: dict | None = None):
-        import ipywidgets as w
-        import matplotlib.pyplot as plt
-        from matplotlib.ticker import MaxNLocator
-
-        from course_kin import plotting
-
-        if not isinstance(scheme, KinematicScheme):
-            raise TypeError(f"scheme: expected a KinematicScheme, got {describe(scheme)}")
-        self.scheme = scheme
+        self.scheme = check_scheme(scheme)
         self.presets = paper_presets(scheme) if presets is None else dict(presets)
-        if preset is None:
-            preset = next(iter(k for k in self.presets if k.startswith("paper pose and")),
-                          next(iter(self.presets)))
-        if preset not in self.presets:
-            raise ValueError(f"preset: expected one of {sorted(self.presets)}, got {preset!r}")
+        preset = self._starting_preset(preset)
         if isinstance(dpi, bool) or not isinstance(dpi, int) or dpi < 20:
             raise ValueError(f"dpi: expected an integer >= 20, got {describe(dpi)}")
         self.dpi = dpi
@@ -135,31 +124,53 @@ class Explorer:
         self._dl_names = [s.name for s in scheme.dl]
         self._holding = False
         self.updates = 0
+        self._make_sliders(magnification, preset)
+        self._make_buttons()
+        self._make_drawing(figsize)
+        self._make_layout()
+        for s in self.sliders.values():
+            s.observe(self._on_change, names="value")
+        self.update()
 
-        def slider(name, unit, spec):
-            lo, hi, step, fmt = spec
-            s = w.FloatSlider(value=0.0, min=lo, max=hi, step=step, description=f"{name} {unit}",
-                              readout_format=fmt, continuous_update=False,
-                              style={"description_width": "80px"},
-                              layout=w.Layout(width="330px"))
-            s.add_class("course-kin-slider")
-            s.add_class(f"course-kin-{name}")
-            return s
+    # -- building ----------------------------------------------------------------------------
 
+    def _starting_preset(self, preset: str | None) -> str:
+        if preset is None:
+            preset = next(iter(k for k in self.presets if k.startswith("paper pose and")),
+                          next(iter(self.presets)))
+        if preset not in self.presets:
+            raise ValueError(f"preset: expected one of {sorted(self.presets)}, got {preset!r}")
+        return preset
+
+    @staticmethod
+    def _slider(name: str, unit: str, spec):
+        import ipywidgets as w
+
+        lo, hi, step, fmt = spec
+        s = w.FloatSlider(value=0.0, min=lo, max=hi, step=step, description=f"{name} {unit}",
+                          readout_format=fmt, continuous_update=False,
+                          style={"description_width": "80px"}, layout=w.Layout(width="330px"))
+        s.add_class("course-kin-slider")
+        s.add_class(f"course-kin-{name}")
+        return s
+
+    def _make_sliders(self, magnification: float, preset: str) -> None:
         self.sliders = {}
-        for name in self._q_names:
-            self.sliders[name] = slider(name, "(deg)", JOINT_RANGE)
-        for name in self._dq_names:
-            self.sliders[name] = slider(name, "(deg)", JOINT_ERROR_RANGE)
-        for name in self._dl_names:
-            self.sliders[name] = slider(name, "(mm)", LENGTH_ERROR_RANGE)
-        self.sliders["magnification"] = slider("magnification", "(x)", MAGNIFICATION_RANGE)
+        for names, unit, spec in ((self._q_names, "(deg)", JOINT_RANGE),
+                                  (self._dq_names, "(deg)", JOINT_ERROR_RANGE),
+                                  (self._dl_names, "(mm)", LENGTH_ERROR_RANGE)):
+            for name in names:
+                self.sliders[name] = self._slider(name, unit, spec)
+        self.sliders["magnification"] = self._slider("magnification", "(x)", MAGNIFICATION_RANGE)
         self.sliders["magnification"].description = "drawing x"
         self.sliders["magnification"].value = real_scalar(magnification, "magnification")
         for name, values in self.presets.items():
             self._check_values(values, f"presets[{name!r}]")
         for name, value in self.presets[preset].items():
             self.sliders[name].value = value
+
+    def _make_buttons(self) -> None:
+        import ipywidgets as w
 
         self.buttons = {}
         for name in self.presets:
@@ -168,8 +179,14 @@ class Explorer:
             button.on_click(lambda _b, name=name: self.apply_preset(name))
             self.buttons[name] = button
 
-        # The drawing: a figure that pyplot forgets at once (so the inline backend never shows
-        # it by itself), rendered to PNG by Agg on each update.
+    def _make_drawing(self, figsize) -> None:
+        """The drawing: a figure that pyplot forgets at once (so the inline backend never shows
+        it by itself), rendered to PNG by Agg on each update."""
+        import matplotlib.pyplot as plt
+        from matplotlib.ticker import MaxNLocator
+
+        from course_kin import plotting
+
         self.figure, self.axes = plotting.new_axes_3d(figsize=figsize,
                                                       title="nominal (grey) and real (orange)")
         plt.close(self.figure)
@@ -179,16 +196,21 @@ class Explorer:
         q, dq, dl, k = self._arrays()
         # Every frame on the nominal robot; on the real one the links and the tool frame, enough
         # to see both the position and the orientation error without doubling every label.
-        self._nominal = plotting.draw_robot(self.axes, chain_numeric(scheme, q),
+        self._nominal = plotting.draw_robot(self.axes, chain_numeric(self.scheme, q),
                                             color="0.45", label="nominal", frame_length=60.0)
-        frames_real = chain_numeric(scheme, q, dq=k * dq, dl=k * dl)
+        frames_real = chain_numeric(self.scheme, q, dq=k * dq, dl=k * dl)
         self._real = plotting.draw_robot(self.axes, frames_real, color="tab:orange",
                                          label="real, errors magnified", show_frames=False,
                                          linestyle="--", linewidth=2.5)
         self._real_tool = plotting.draw_frame(self.axes, frames_real[-1], length=90.0,
                                               label="real tool", alpha=0.8)
         self.axes.legend(loc="upper left", fontsize=8)
-        self.image = w.Image(format="png", layout=w.Layout(width=f"{figsize[0] * dpi:.0f}px"))
+
+    def _make_layout(self) -> None:
+        import ipywidgets as w
+
+        width = self.figure.get_figwidth() * self.dpi
+        self.image = w.Image(format="png", layout=w.Layout(width=f"{width:.0f}px"))
         self.image.add_class("course-kin-figure")
         self.readout_widget = w.HTML()
         self.readout_widget.add_class("course-kin-readout")
@@ -205,9 +227,6 @@ class Explorer:
         )
         self.widget = w.HBox([controls, w.VBox([self.image, self.readout_widget])])
         self.widget.add_class("course-kin-explorer")
-        for s in self.sliders.values():
-            s.observe(self._on_change, names="value")
-        self.update()
 
     # -- state -------------------------------------------------------------------------------
 
@@ -278,9 +297,7 @@ class Explorer:
         # Readout: the vectorised model, nominal and real in one call, errors NOT magnified.
         T = self._fk(np.stack([q, q]), dq=np.stack([np.zeros_like(dq), dq]),
                      dl=np.stack([np.zeros_like(dl), dl]))
-        self.T_nominal, self.T_real = T[0], T[1]
-        self.position_error = position_error(self.T_nominal, self.T_real)
-        self.orientation_error = orientation_error_deg(self.T_nominal, self.T_real)
+        self.comparison = PoseComparison(nominal=T[0], real=T[1])
         # Drawing: every frame, the real robot with magnified errors.
         frames_nominal = chain_numeric(self.scheme, q)
         frames_real = chain_numeric(self.scheme, q, dq=k * dq, dl=k * dl)
@@ -297,14 +314,34 @@ class Explorer:
         self.updates += 1
 
     @property
+    def T_nominal(self) -> np.ndarray:
+        """The nominal T_0_n of the current pose."""
+        return self.comparison.nominal
+
+    @property
+    def T_real(self) -> np.ndarray:
+        """The real T_0_n of the current pose, errors as set (not magnified)."""
+        return self.comparison.real
+
+    @property
+    def position_error(self) -> np.ndarray:
+        """``p_real - p_nominal`` (mm), errors not magnified."""
+        return self.comparison.position_error
+
+    @property
     def position_error_mm(self) -> float:
         """Distance between the real and the nominal tool point (mm), errors not magnified."""
-        return float(np.linalg.norm(self.position_error))
+        return self.comparison.position_error_mm
+
+    @property
+    def orientation_error_vector_deg(self) -> np.ndarray:
+        """Rotation vector from the nominal to the real orientation (deg), not magnified."""
+        return self.comparison.orientation_error_vector_deg
 
     @property
     def orientation_error_deg(self) -> float:
         """Angle between the real and the nominal tool orientation (deg), errors not magnified."""
-        return float(np.linalg.norm(self.orientation_error))
+        return self.comparison.orientation_error_deg
 
     @property
     def drawn_tool_gap_mm(self) -> float:
@@ -320,7 +357,7 @@ class Explorer:
             _vector("tool point, real     p = ", self.T_real[:3, 3]) + " mm",
             _vector("position error  p_real - p_nom = ", self.position_error) + " mm",
             f"position error    |dp| = {self.position_error_mm:.3f} mm",
-            _vector("orientation error  w = ", self.orientation_error) + " deg",
+            _vector("orientation error  w = ", self.orientation_error_vector_deg) + " deg",
             f"orientation error |w|  = {self.orientation_error_deg:.4f} deg",
             f"(errors as set, not magnified; the drawing magnifies them x{k:g})",
         ])
