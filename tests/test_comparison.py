@@ -28,8 +28,17 @@ def test_paper_case_signs_and_sizes():
     assert case.position_error_mm == pytest.approx(np.linalg.norm(case.delta[:3, 3]), abs=1e-12)
     assert case.position_error_mm == pytest.approx(4.5847, abs=1e-4)
     assert case.orientation_error.shape == (3,)
-    assert case.orientation_error_deg == pytest.approx(np.linalg.norm(case.orientation_error))
+    np.testing.assert_allclose(case.orientation_error_vector_deg,
+                               np.degrees(case.orientation_error), rtol=1e-15)
+    assert case.orientation_error_deg == pytest.approx(
+        np.degrees(np.linalg.norm(case.orientation_error)), rel=1e-14)
     assert 0 < case.orientation_error_deg < 2
+
+
+def test_orientation_angle_against_the_independent_formula(rotation_angle):
+    case = paper_case()
+    assert case.orientation_error_deg == pytest.approx(
+        rotation_angle(case.nominal[:3, :3], case.real[:3, :3]), abs=1e-9)
 
 
 def test_compare_against_independent_model(fanuc_reference, rng):
@@ -53,6 +62,11 @@ def test_compare_batch(rng):
     q = rng.uniform(-1, 1, (8, 5))
     case = compare(SCHEME, q, None, np.full(5, 0.01), np.zeros(5))
     assert case.nominal.shape == (8, 4, 4) and case.position_error.shape == (8, 3)
+
+
+def test_compare_bad_scheme():
+    with pytest.raises(TypeError, match="scheme: expected a KinematicScheme, got str"):
+        compare("fanuc", np.zeros(5))
 
 
 def test_compare_bad_input():

@@ -50,12 +50,20 @@ def test_derive_is_cached():
     assert derive(SCHEME, True) is not derive(SCHEME, False)
 
 
-def test_derive_errors_is_nominal_with_sums():
-    """With errors = the nominal model with q -> q + dq, l -> l + dl substituted at once."""
-    nominal = derive(SCHEME, errors=False)
-    real = derive(SCHEME, errors=True)
-    for Tn, Tr in zip(nominal, real, strict=True):
-        assert Tn.xreplace(perturbation_map(SCHEME)) == Tr
+def test_error_model_equals_the_independent_model_at_random_errors(fanuc_reference):
+    """Every frame of the error model, evaluated at random poses, lengths and errors, equals
+    the plain-numpy model of tests/conftest.py (typed from the paper's scheme)."""
+    rng = np.random.default_rng(2025)
+    frames = derive(SCHEME, errors=True)
+    for _ in range(3):
+        q = rng.uniform(-np.pi, np.pi, 5)
+        lengths = np.array(SCHEME.nominal_lengths) * rng.uniform(0.5, 1.5, 5)
+        dq = rng.uniform(-0.05, 0.05, 5)
+        dl = rng.uniform(-2.0, 2.0, 5)
+        expected = fanuc_reference(q, lengths, dq, dl)
+        values = _values(q, lengths, dq, dl)
+        for T, E in zip(frames, expected, strict=True):
+            np.testing.assert_allclose(_evaluate(T, values), E, atol=1e-10)
 
 
 @pytest.mark.parametrize("errors", [True, False])
@@ -133,7 +141,7 @@ def test_contract():
     assert contract(sp.Integer(0)) == 0
 
 
-def test_real_values():
+def test_perturbation_map():
     rv = perturbation_map(SCHEME)
     assert len(rv) == 10
     assert rv[SCHEME.q[2]] == SCHEME.q[2] + SCHEME.dq[2]

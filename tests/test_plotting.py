@@ -83,7 +83,7 @@ def test_draw_frame_accepts_a_numeric_sympy_matrix(ax):
     ],
 )
 def test_draw_frame_rejects_bad_input(ax, bad, error):
-    with pytest.raises(error) as info:
+    with pytest.raises(error, match=r"^T: expected ") as info:
         plotting.draw_frame(ax, bad)
     assert "\n" not in str(info.value)
 
