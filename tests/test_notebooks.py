@@ -33,7 +33,9 @@ CLOSING = re.compile(
 )
 CHECK_CALL = re.compile(r"\bcheck_\w+\s*\(")
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
-WIDGET_SOURCE = re.compile(r"\b(interact|interactive|interact_manual)\s*\(|\.explorer\s*\(")
+# A cell that makes a live widget: ipywidgets' interact family, or the course's explorer
+# (``explore()`` / ``widgets.explore()`` / ``Explorer(...)``; not ``explorer.apply_preset(...)``).
+WIDGET_SOURCE = re.compile(r"\b(interact|interactive|interact_manual|explore|Explorer)\s*\(")
 IGNORE_OUTPUT = "# NBVAL_IGNORE_OUTPUT"
 
 
@@ -228,9 +230,25 @@ def test_at_least_two_exercises_stub_solution_check(path):
     _report(problems)
 
 
+def test_widget_source_pattern_finds_the_explorer_call():
+    """The pattern matches notebook 09's explorer cell, and nothing that only uses the explorer."""
+    sources = [c.source for c in _read(NOTEBOOKS / "09_explorer.ipynb").cells
+               if c.cell_type == "code"]
+    makers = [s for s in sources if WIDGET_SOURCE.search(s)]
+    assert makers and all("explore(" in s for s in makers), makers
+    for source in ("explorer = explore()", "e = widgets.explore(SCHEME)", "Explorer(SCHEME)",
+                   "interact(f, x=1)"):
+        assert WIDGET_SOURCE.search(source), source
+    for source in ("explorer.apply_preset('x')", "print(explorer.readout)", "explored(1)"):
+        assert not WIDGET_SOURCE.search(source), source
+
+
 @pytest.mark.parametrize("path", PATHS, ids=IDS)
 def test_live_widget_cells_are_ignored_by_nbval(path):
-    nb = _read(path)
+    _report(_live_widget_problems(_read(path), path))
+
+
+def _live_widget_problems(nb, path):
     problems = []
     for i, cell in enumerate(nb.cells):
         if cell.cell_type != "code":
@@ -242,7 +260,18 @@ def test_live_widget_cells_are_ignored_by_nbval(path):
             problems.append(
                 f"{_where(path, i)}: a live widget cell must start with '{IGNORE_OUTPUT}'"
             )
-    _report(problems)
+    return problems
+
+
+def test_an_unmarked_explorer_cell_is_caught():
+    path = NOTEBOOKS / "09_explorer.ipynb"
+    nb = _read(path)
+    assert _live_widget_problems(nb, path) == []
+    for cell in nb.cells:
+        if cell.cell_type == "code":     # unmarked, and no stored widget output to give it away
+            cell.outputs = []
+            cell.source = cell.source.replace(IGNORE_OUTPUT + "\n", "")
+    assert any("live widget cell" in p for p in _live_widget_problems(nb, path))
 
 
 @pytest.mark.parametrize("path", PATHS, ids=IDS)

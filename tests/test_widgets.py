@@ -121,3 +121,30 @@ def test_close_closes_every_widget():
     explorer.close()
     assert all(w.comm is None for w in widgets)
     assert all(w.layout.comm is None for w in widgets[1:])
+
+
+def test_readout_against_the_independent_model(explorer, fanuc_reference, rotation_angle):
+    """The paper's case through the sliders (degrees) equals the plain-numpy model's errors."""
+    explorer.apply_preset("paper pose and errors")
+    q = np.deg2rad([45.0, 12.0, 22.5, -15.0, 90.0])
+    dq = np.deg2rad([0.35, 0.151, 0.255, 0.009, 0.425])
+    dl = [0.235, 0.12, -0.07, 0.115, -0.089]
+    lengths = [350.0, 150.0, 250.0, 220.0, 225.0]
+    nominal, real = fanuc_reference(q, lengths)[-1], fanuc_reference(q, lengths, dq, dl)[-1]
+    np.testing.assert_allclose(explorer.position_error, real[:3, 3] - nominal[:3, 3], atol=1e-9)
+    assert explorer.orientation_error_deg == pytest.approx(
+        rotation_angle(nominal[:3, :3], real[:3, :3]), abs=1e-7)
+    assert np.linalg.norm(explorer.orientation_error_vector_deg) == pytest.approx(
+        explorer.orientation_error_deg, rel=1e-12)
+
+
+def test_the_readout_is_a_pose_comparison(explorer):
+    from course_kin.comparison import PoseComparison
+
+    assert isinstance(explorer.comparison, PoseComparison)
+    assert explorer.T_nominal is explorer.comparison.nominal
+
+
+def test_bad_scheme():
+    with pytest.raises(TypeError, match="scheme: expected a KinematicScheme, got str"):
+        Explorer("fanuc")
