@@ -13,6 +13,10 @@ coordinates errors") evaluates its symbolic model by substituting numbers and ev
    a few samples and extrapolated to 10^6 (in-process, the derivation not counted);
 4. Robotics Toolbox for Python (``ETS.eval``), only if it is importable (it is not a dependency).
 
+5. in-process (``--repeat`` but at least 5 interleaved runs, best kept): the same plain numpy
+   Monte Carlo as a function against ``tolerance.monte_carlo`` with its model compiled; the
+   ratio must be at most 1.2.
+
 Each subprocess is run ``--repeat`` times, the runs of the two interleaved, and the best wall
 and CPU times kept (the machine is shared: a burst of load should not hit one side only). The
 ratios are printed; exit status 1 if the package takes more than 3 times the plain script, or if
@@ -39,43 +43,77 @@ MAX_RATIO = 3.0
 POSE = ["45", "12", "22.5", "-15", "90"]
 TOL_DQ, TOL_DL = 0.05, 0.1
 
-PLAIN_SCRIPT = r'''
-import json, sys
+PLAIN_MC = r'''
 import numpy as np
 
-N = int(sys.argv[1])
-tol_dq, tol_dl = float(sys.argv[2]), float(sys.argv[3])
-q = np.deg2rad([45.0, 12.0, 22.5, -15.0, 90.0])
-l = np.array([350.0, 150.0, 250.0, 220.0, 225.0])
-rng = np.random.default_rng(12345)
-tol = np.array([tol_dq] * 5 + [tol_dl] * 5)
-e = rng.uniform(-tol, tol, (N, 10))
 
-def pose(q1, q2, q3, q4, q5, l0, l1, l2, l3, l4):
-    """FANUC LR Mate 100iB: R = Rz(q1) Rx(q2+q3+q4) Ry(q5), tool point p."""
-    a = q2 + q3 + q4
-    c1, s1, c5, s5, ca, sa = np.cos(q1), np.sin(q1), np.cos(q5), np.sin(q5), np.cos(a), np.sin(a)
-    y = l1 - l2 * np.sin(q2) + l3 * np.cos(q2 + q3) + l4 * ca
-    z = l0 + l2 * np.cos(q2) + l3 * np.sin(q2 + q3) + l4 * sa
-    R = [[c1 * c5 - s1 * sa * s5, -s1 * ca, c1 * s5 + s1 * sa * c5],
-         [s1 * c5 + c1 * sa * s5, c1 * ca, s1 * s5 - c1 * sa * c5],
-         [-ca * s5, sa, ca * c5]]
-    return R, (-s1 * y, c1 * y, z)
+def plain_mc(N, tol_dq, tol_dl):
+    """The whole Monte Carlo in plain numpy: tol_dq in degrees, tol_dl in mm."""
+    q = np.deg2rad([45.0, 12.0, 22.5, -15.0, 90.0])
+    l = np.array([350.0, 150.0, 250.0, 220.0, 225.0])
+    rng = np.random.default_rng(12345)
+    tol = np.array([tol_dq] * 5 + [tol_dl] * 5)
+    e = rng.uniform(-tol, tol, (N, 10))
 
-Rn, pn = pose(*q, *l)
-dq = np.deg2rad(e[:, :5])
-R, p = pose(*(q[i] + dq[:, i] for i in range(5)), *(l[i] + e[:, 5 + i] for i in range(5)))
-pos = np.sqrt(sum((p[i] - pn[i]) ** 2 for i in range(3)))
-trace = sum(R[i][j] * Rn[i][j] for i in range(3) for j in range(3))
-ang = np.degrees(np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0)))
+    def pose(q1, q2, q3, q4, q5, l0, l1, l2, l3, l4):
+        """FANUC LR Mate 100iB: R = Rz(q1) Rx(q2+q3+q4) Ry(q5), tool point p."""
+        a = q2 + q3 + q4
+        c1, s1, c5, s5 = np.cos(q1), np.sin(q1), np.cos(q5), np.sin(q5)
+        ca, sa = np.cos(a), np.sin(a)
+        y = l1 - l2 * np.sin(q2) + l3 * np.cos(q2 + q3) + l4 * ca
+        z = l0 + l2 * np.cos(q2) + l3 * np.sin(q2 + q3) + l4 * sa
+        R = [[c1 * c5 - s1 * sa * s5, -s1 * ca, c1 * s5 + s1 * sa * c5],
+             [s1 * c5 + c1 * sa * s5, c1 * ca, s1 * s5 - c1 * sa * c5],
+             [-ca * s5, sa, ca * c5]]
+        return R, (-s1 * y, c1 * y, z)
 
-def stats(x):
-    return {"mean": float(x.mean()), "std": float(x.std()),
-            "p95": float(np.percentile(x, 95)), "max": float(x.max())}
+    Rn, pn = pose(*q, *l)
+    dq = np.deg2rad(e[:, :5])
+    R, p = pose(*(q[i] + dq[:, i] for i in range(5)), *(l[i] + e[:, 5 + i] for i in range(5)))
+    pos = np.sqrt(sum((p[i] - pn[i]) ** 2 for i in range(3)))
+    trace = sum(R[i][j] * Rn[i][j] for i in range(3) for j in range(3))
+    ang = np.degrees(np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0)))
 
-print(json.dumps({"samples": N, "position_error_mm": stats(pos),
-                  "orientation_error_deg": stats(ang)}))
+    def stats(x):
+        return {"mean": float(x.mean()), "std": float(x.std()),
+                "p95": float(np.percentile(x, 95)), "max": float(x.max())}
+
+    return {"samples": N, "position_error_mm": stats(pos), "orientation_error_deg": stats(ang)}
 '''
+
+PLAIN_SCRIPT = PLAIN_MC + r'''
+import json, sys
+
+print(json.dumps(plain_mc(int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]))))
+'''
+
+#: In-process, the package's Monte Carlo (model compiled beforehand) against ``plain_mc``.
+MAX_INPROCESS_RATIO = 1.2
+
+
+def _in_process(n: int, repeat: int) -> tuple[float, float]:
+    """Best seconds of ``plain_mc`` and of ``tolerance.monte_carlo`` in this process, the runs
+    interleaved; the package's model is compiled (one warm-up call) before timing, as the plain
+    script has nothing to compile."""
+    import numpy as np
+
+    from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    from course_kin.tolerance import monte_carlo
+
+    namespace: dict = {}
+    exec(PLAIN_MC, namespace)  # noqa: S102 - our own source text, above
+    plain_mc = namespace["plain_mc"]
+    q = np.deg2rad([float(v) for v in POSE])
+    monte_carlo(SCHEME, q, np.deg2rad(TOL_DQ), TOL_DL, samples=1000)       # compile the model
+    best = {"plain": float("inf"), "package": float("inf")}
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        plain_mc(n, TOL_DQ, TOL_DL)
+        best["plain"] = min(best["plain"], time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        monte_carlo(SCHEME, q, np.deg2rad(TOL_DQ), TOL_DL, samples=n)
+        best["package"] = min(best["package"], time.perf_counter() - t0)
+    return best["plain"], best["package"]
 
 
 def _timed(cmd: list[str]) -> tuple[float, float, dict]:
@@ -177,6 +215,10 @@ def main(argv=None) -> int:
     print(f"  ratio to plain numpy: wall {t_pkg / t_plain:5.2f}, CPU {c_pkg / c_plain:5.2f} "
           f"(wall must be <= {MAX_RATIO:g})")
 
+    p_in, k_in = _in_process(n, max(args.repeat, 5))
+    print(f"  in-process, model compiled: plain {p_in:.3f} s, tolerance.monte_carlo {k_in:.3f} s, "
+          f"ratio {k_in / p_in:5.2f} (must be <= {MAX_INPROCESS_RATIO:g})")
+
     worst = 0.0
     for key in ("position_error_mm", "orientation_error_deg"):
         for stat in ("mean", "std", "p95"):
@@ -195,7 +237,7 @@ def main(argv=None) -> int:
         print(f"  Robotics Toolbox ETS.eval          {t_rtb * n / 1000:8.1f} s extrapolated "
               f"from 1000 poses (poses only, no statistics)")
 
-    ok = t_pkg / t_plain <= MAX_RATIO and worst <= 0.01
+    ok = t_pkg / t_plain <= MAX_RATIO and worst <= 0.01 and k_in / p_in <= MAX_INPROCESS_RATIO
     print("OK" if ok else "FAILED")
     return 0 if ok else 1
 

@@ -193,8 +193,18 @@ def _error_norms(M, T):
     """:func:`error_norms` without the checks (the Monte Carlo's inner loop)."""
     # (16, N): a view when T is the (N, 4, 4) view of a (4, 4, N) buffer, as pose_function gives
     flat = np.moveaxis(T, 0, -1).reshape(16, -1)
-    v = M @ flat
+    # M is sparse (45 of 112 entries): row by row on contiguous rows, no BLAS call (on a
+    # shared machine a threaded gemm for a 7 x 16 matrix costs more than it saves)
+    v = np.empty((7, flat.shape[1]))
+    for row, out in zip(M, v, strict=True):
+        out.fill(row[15])                          # the constant T[3, 3] = 1
+        for j in np.flatnonzero(row[:15]):
+            out += row[j] * flat[j]
     np.square(v[1:], out=v[1:])
-    position = np.sqrt(v[4] + v[5] + v[6])
-    angle = np.arctan2(np.sqrt(v[1] + v[2] + v[3]), v[0])
-    return position, angle
+    position = v[4] + v[5]
+    position += v[6]
+    np.sqrt(position, out=position)
+    sin_a = v[1] + v[2]
+    sin_a += v[3]
+    np.sqrt(sin_a, out=sin_a)
+    return position, np.arctan2(sin_a, v[0], out=sin_a)
