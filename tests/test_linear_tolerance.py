@@ -1,4 +1,4 @@
-"""The first-order tolerance prediction (rad, mm) against the Monte Carlo and hand-checkable cases."""
+"""The first-order tolerance prediction (rad, mm) against the Monte Carlo and cases by hand."""
 
 import re
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import sympy
 
-from course_kin.perturbation import derive
 from course_kin import paper_listing as listing
+from course_kin.perturbation import derive
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 from course_kin.symbols import symbol
 

@@ -38,7 +38,7 @@ import numpy as np
 
 from course_kin._validate import check_scheme, lengths_or_nominal, real_array
 from course_kin.chain import KinematicScheme
-from course_kin.tolerance import ToleranceResult, monte_carlo, standard_deviations, tolerances
+from course_kin.tolerance import ToleranceResult, monte_carlo, standard_deviations
 
 #: The largest joint band (radians, 10 deg) for which the first-order model is trusted: the
 #: second-order terms are ``O(tol^2)``, about 9 % of the first-order ones at 10 deg.
@@ -152,6 +152,7 @@ def tightening_gains(scheme: KinematicScheme, q, tol, distribution: str = "unifo
 
     >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> from course_kin.tolerance import tolerances
     >>> # stretched out, equal bands: halving dq1 (595 mm lever, the longest) gains most
     >>> tol = tolerances(SCHEME, 0.001, 0.0)
     >>> tightening_gains(SCHEME, np.zeros(5), tol)[0]["name"]

@@ -89,7 +89,8 @@ def comparison_table(case, inputs: dict | None = None, decimals: int = 4) -> str
         "",
         f"Position error p_real - p_nominal = {vector(case.position_error)} mm,"
         f" length {case.position_error_mm:{fmt}} mm",
-        f"Orientation error (rotation vector in frame 0) = {vector(case.orientation_error_vector_deg)} deg,"
+        "Orientation error (rotation vector in frame 0) = "
+        f"{vector(case.orientation_error_vector_deg)} deg,"
         f" angle {case.orientation_error_deg:{fmt}} deg",
         f"Sign: {SIGN_NOTE}",
     ]

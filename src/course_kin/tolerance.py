@@ -38,9 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from course_kin._validate import real_array
+from course_kin._validate import check_scheme, lengths_or_nominal, real_array
 from course_kin.chain import KinematicScheme
-from course_kin._validate import check_scheme, lengths_or_nominal
 from course_kin.measures import _error_norms, error_norms_operator
 
 DISTRIBUTIONS = ("uniform", "normal")
