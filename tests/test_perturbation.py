@@ -147,3 +147,8 @@ def test_perturbation_map():
     assert rv[SCHEME.q[2]] == SCHEME.q[2] + SCHEME.dq[2]
     assert rv[SCHEME.l[4]] == SCHEME.l[4] + SCHEME.dl[4]
     assert set(rv) == set(SCHEME.q + SCHEME.l)
+
+
+def test_perturbation_map_bad_scheme():
+    with pytest.raises(TypeError, match="scheme: expected a KinematicScheme, got str 'FANUC'"):
+        perturbation_map("FANUC")

@@ -40,6 +40,7 @@ from functools import lru_cache
 import sympy
 from sympy.simplify.fu import TR10i
 
+from course_kin._validate import check_scheme
 from course_kin.chain import KinematicScheme, compose, link_matrices
 
 
@@ -60,6 +61,7 @@ def perturbation_map(scheme: KinematicScheme) -> dict:
     >>> perturbation_map(SCHEME)[SCHEME.q[0]]
     dq1 + q1
     """
+    check_scheme(scheme)
     pairs = zip(scheme.q + scheme.l, scheme.dq + scheme.dl, strict=True)
     return {s: s + d for s, d in pairs}
 
@@ -70,8 +72,7 @@ def derive(scheme: KinematicScheme, errors: bool = True) -> tuple[sympy.Immutabl
     Returned as immutable matrices (they are cached and shared); ``sympy.Matrix(T)`` gives an
     editable copy.
     """
-    if not isinstance(scheme, KinematicScheme):
-        raise TypeError(f"scheme: expected a KinematicScheme, got {type(scheme).__name__}")
+    check_scheme(scheme)
     # One cache entry per (scheme, errors), however the caller spells the arguments.
     return _derive(scheme, bool(errors))
 
@@ -98,7 +99,7 @@ def derive_paper_way(scheme: KinematicScheme, n_frames: int | None = None) -> li
     Slow (about a minute for the whole FANUC): kept to compare against, in the benchmark and,
     for the first frames only, in the notebooks.
     """
-    n_frames = scheme.n_frames if n_frames is None else n_frames
+    n_frames = check_scheme(scheme).n_frames if n_frames is None else n_frames
     if not 1 <= n_frames <= scheme.n_frames:
         raise ValueError(f"n_frames: expected 1..{scheme.n_frames}, got {n_frames}")
     real = perturbation_map(scheme)
