@@ -80,23 +80,29 @@ def test_sensitivity_table_rows():
 
 
 def _result():
-    from course_kin.tolerance import LinearPrediction, Statistics, ToleranceResult
+    """A hand-built analysis: position in mm, orientation and joint bands in radians."""
+    from math import radians
+
+    from course_kin.linear_tolerance import LinearPrediction, ToleranceAnalysis
+    from course_kin.tolerance import Statistics, ToleranceResult
 
     # norms 3 and 4: mean 3.5, std 0.5, rms sqrt(12.5)
     pos = Statistics(mean=3.5, std=0.5, p95=3.95, max=4.0, rms=12.5 ** 0.5)
-    ori = Statistics(mean=0.1, std=0.0, p95=0.1, max=0.1, rms=0.1)
-    lin = LinearPrediction(np.eye(3), np.eye(3) * 0.01, 3.6, 0.11, 4.5, 0.2)
-    return ToleranceResult(samples=2, distribution="normal", seed=7,
-                           tolerances=np.array([0.1, 0.2, 1.0, 2.0]), position=pos,
-                           orientation=ori, linear=lin, position_norms=np.array([3.0, 4.0]),
-                           orientation_norms=np.array([0.1, 0.1]))
+    r = radians(0.1)
+    ori = Statistics(mean=r, std=0.0, p95=r, max=r, rms=r)
+    lin = LinearPrediction(np.eye(3), np.eye(3) * 0.01, 3.6, radians(0.11), 4.5, radians(0.2))
+    mc = ToleranceResult(samples=2, distribution="normal", seed=7,
+                         tolerances=np.array([radians(0.1), radians(0.2), 1.0, 2.0]),
+                         position=pos, orientation=ori, position_norms=np.array([3.0, 4.0]),
+                         orientation_norms=np.array([r, r]))
+    return ToleranceAnalysis(monte_carlo=mc, linear=lin)
 
 
 def test_tolerance_record_has_the_rms():
     record = json.loads(json.dumps(reports.tolerance_record(_result(), {"seed": 7})))
     assert record["position_error_mm"] == {"mean": 3.5, "std": 0.5, "p95": 3.95, "max": 4.0,
                                            "rms": pytest.approx(12.5 ** 0.5)}
-    assert record["orientation_error_deg"]["rms"] == 0.1
+    assert record["orientation_error_deg"]["rms"] == pytest.approx(0.1)
     assert record["linear_prediction"]["position_rms_mm"] == 3.6
     assert (record["samples"], record["distribution"], record["seed"]) == (2, "normal", 7)
     assert record["input"] == {"seed": 7}

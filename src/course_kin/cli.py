@@ -241,22 +241,28 @@ def _sensitivity(q_deg, l_mm):
     """``(names, units, J_p, J_w, ranking)`` in edge units (mm/deg, mm/mm, deg/deg, deg/mm)."""
     import numpy as np
 
-    from course_kin.sensitivity import error_jacobians, parameter_names, parameter_units, ranking
+    from course_kin.sensitivity import (
+        error_jacobians_deg,
+        parameter_names,
+        parameter_units_deg,
+        ranking_deg,
+    )
 
     scheme = _robot().SCHEME
     q = np.deg2rad(q_deg)
-    Jp, Jw = error_jacobians(scheme, q, l_mm)
-    return (parameter_names(scheme), parameter_units(scheme), Jp, Jw,
-            ranking(scheme, q, l_mm))
+    Jp, Jw = error_jacobians_deg(scheme, q, l_mm)
+    return (parameter_names(scheme), parameter_units_deg(scheme), Jp, Jw,
+            ranking_deg(scheme, q, l_mm))
 
 
 def _tolerance(q_deg, l_mm, tol_dq_deg, tol_dl_mm, samples, seed, distribution):
+    """The Monte Carlo and the first-order prediction (a ``ToleranceAnalysis``)."""
     import numpy as np
 
-    from course_kin.tolerance import monte_carlo
+    from course_kin.linear_tolerance import analyse
 
-    return monte_carlo(_robot().SCHEME, np.deg2rad(q_deg), tol_dq_deg, tol_dl_mm, l=l_mm,
-                       samples=samples, seed=seed, distribution=distribution)
+    return analyse(_robot().SCHEME, np.deg2rad(q_deg), np.deg2rad(tol_dq_deg), tol_dl_mm,
+                   l=l_mm, samples=samples, seed=seed, distribution=distribution)
 
 
 # --- the subcommands ---------------------------------------------------------------------------

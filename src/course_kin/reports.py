@@ -63,7 +63,7 @@ def comparison_record(case, inputs: dict | None = None) -> dict:
             "norm": case.position_error_mm,
         },
         "orientation_error_deg": {
-            "vector": case.orientation_error.tolist(),
+            "vector": case.orientation_error_vector_deg.tolist(),
             "angle": case.orientation_error_deg,
         },
         "sign": SIGN_NOTE,
@@ -92,7 +92,8 @@ def comparison_table(case, inputs: dict | None = None, decimals: int = 4) -> str
         "",
         f"Position error p_real - p_nominal = {vector(case.position_error)} mm,"
         f" length {case.position_error_mm:{fmt}} mm",
-        f"Orientation error (rotation vector in frame 0) = {vector(case.orientation_error)} deg,"
+        "Orientation error (rotation vector in frame 0) = "
+        f"{vector(case.orientation_error_vector_deg)} deg,"
         f" angle {case.orientation_error_deg:{fmt}} deg",
         f"Sign: {SIGN_NOTE}",
     ]
@@ -189,36 +190,31 @@ def sensitivity_table(q_deg, names, Jp, Jw, ranked) -> str:
     return "\n".join(lines)
 
 
-def _statistics(st) -> dict:
-    """mean, std, p95, max and rms of a :class:`course_kin.tolerance.Statistics` (the table
-    shows the rms; ``Statistics.as_dict`` leaves it out)."""
-    return {**st.as_dict(), "rms": st.rms}
-
-
-def tolerance_record(result, inputs: dict | None = None) -> dict:
-    """A :class:`course_kin.tolerance.ToleranceResult` as plain lists and floats (JSON-ready):
-    samples, distribution, seed, ``position_error_mm`` and ``orientation_error_deg`` (each
-    ``{mean, std, p95, max, rms}`` of the norms), ``linear_prediction`` and ``input``."""
+def tolerance_record(analysis, inputs: dict | None = None) -> dict:
+    """A :class:`course_kin.linear_tolerance.ToleranceAnalysis` as plain lists and floats
+    (JSON-ready): samples, distribution, seed, ``position_error_mm`` and
+    ``orientation_error_deg`` (each ``{mean, std, p95, max, rms}`` of the norms),
+    ``linear_prediction`` and ``input``."""
     _check_inputs(inputs)
-    out = result.as_dict()
-    out["position_error_mm"] = _statistics(result.position)
-    out["orientation_error_deg"] = _statistics(result.orientation)
+    out = analysis.as_dict()
     out["input"] = {} if inputs is None else dict(inputs)
     return out
 
 
-def tolerance_table(result, q_deg, seed) -> str:
-    """The Monte Carlo statistics beside the first-order prediction, as a text table."""
+def tolerance_table(analysis, q_deg, seed) -> str:
+    """The Monte Carlo statistics beside the first-order prediction, as a text table (mm, deg)."""
+    import math
+
+    result, lin = analysis.monte_carlo, analysis.linear
     band = "uniform in +-tol" if result.distribution == "uniform" else "normal, sigma = tol/3"
-    lin = result.linear
     rows = [("position error (mm)", result.position, lin.position_rms, lin.position_worst),
-            ("orientation error (deg)", result.orientation, lin.orientation_rms,
-             lin.orientation_worst)]
+            ("orientation error (deg)", result.orientation_deg,
+             math.degrees(lin.orientation_rms), math.degrees(lin.orientation_worst))]
     n = len(q_deg)
     lines = [
         f"Monte Carlo at q = ({_pose_text(q_deg)}) deg: {result.samples} samples, errors {band}, "
         f"seed {seed}",
-        "tol dq (deg): " + " ".join(f"{v:g}" for v in result.tolerances[:n])
+        "tol dq (deg): " + " ".join(f"{math.degrees(v):g}" for v in result.tolerances[:n])
         + "   tol dl (mm): " + " ".join(f"{v:g}" for v in result.tolerances[n:]),
         "",
         f"{'':<24} {'mean':>9} {'std':>9} {'p95':>9} {'max':>9} {'rms':>9}"
@@ -230,4 +226,6 @@ def tolerance_table(result, q_deg, seed) -> str:
     lines.append("")
     lines.append("linear: first-order model, rms = sqrt(trace(J S J^T)); worst = largest |J e| "
                  "over the corners of the tolerance box")
+    if lin.note:
+        lines.append(f"warning: linear prediction {lin.note}")
     return "\n".join(lines)
