@@ -11,7 +11,7 @@ LAB_ARGS ?=
 # Jupyter refuses to run as root unless told; root is what containers and CI machines are.
 ROOT_ARG := $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
-.PHONY: install lab test lint unit doctest notebooks test-browser bench student lock clean
+.PHONY: install lab test lint unit doctest notebooks test-browser bench student book lock clean
 
 install: $(STAMP)
 
@@ -41,8 +41,9 @@ doctest: install
 notebooks: install
 	$(BIN)/pytest -q -p no:cacheprovider $(NBVAL) -n 2 --dist loadfile notebooks
 
-test-browser: install
-	bash tests/browser/run.sh
+# The browser tests: the notebooks in JupyterLab, and the course website (built first).
+test-browser: install book
+	COURSE_KIN_BOOK_DIR=$(BOOK_DIR) bash tests/browser/run.sh
 
 # Speed, as ratios measured in one run (minutes: the paper's way alone takes over a minute).
 bench: install
@@ -60,11 +61,27 @@ student: install
 		notebooks/[0-9][0-9]_*.ipynb
 	@echo "student edition in $(STUDENT_DIR)/"
 
+# The course as a static website in $(BOOK_DIR)/, from the stored notebooks (nothing is run);
+# `make book STUDENT=1` leaves the reference solutions out (in build/book-student/). Its tools
+# (Sphinx, myst-nb; pyproject's `book` extra) are pinned in requirements-book.lock, constrained to
+# requirements.lock, and installed into .venv only by this target, not by `make install`.
+STUDENT ?=
+BOOK_DIR ?= build/book$(if $(filter 1 yes true,$(STUDENT)),-student)
+BOOK_STAMP := $(VENV)/.book-installed
+book: $(BOOK_STAMP)
+	$(BIN)/python book/build.py --out $(BOOK_DIR) $(if $(filter 1 yes true,$(STUDENT)),--student)
+
+$(BOOK_STAMP): $(STAMP) requirements-book.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements-book.lock
+	@touch $@
+
 # Refresh the pinned lock from pyproject.toml (universal: Linux, macOS, Windows).
 lock:
 	$(PYTHON) -m pip install --quiet uv
 	$(PYTHON) -m uv pip compile pyproject.toml --extra test --universal --python-version 3.11 \
 		--upgrade -o requirements.lock
+	$(PYTHON) -m uv pip compile pyproject.toml --extra book --universal --python-version 3.11 \
+		-c requirements.lock -o requirements-book.lock
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis src/*.egg-info
+	rm -rf $(VENV) build .pytest_cache .ruff_cache .hypothesis src/*.egg-info

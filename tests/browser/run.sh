@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The explorer of notebook 09 in a real browser (make test-browser).
+# The explorer of notebook 09 in a real browser (make test-browser), and the course website.
 #
 # Starts JupyterLab from .venv on 127.0.0.1 (random free port, random token, throw-away config,
 # runtime, data and settings directories, so nobody's own Jupyter settings interfere), opens
 # notebooks/09_explorer.ipynb in headless Chromium through Playwright's Python package, runs all
 # cells, checks that the widget rendered without error, moves sliders and checks that the readout
 # follows (tests/browser/test_explorer_browser.py). The server and its kernels are stopped on exit,
-# also on failure. Exits non-zero on any failure.
+# also on failure. The website of `make book` (COURSE_KIN_BOOK_DIR, default build/book, built here
+# if missing) is served and crawled by tests/browser/test_book.py. Exits non-zero on any failure.
 #
 # Needs Debian's chromium package (installed here with apt-get if /usr/bin/chromium is missing;
 # Playwright's own browser download is never used) and the venv of `make install`.
@@ -37,6 +38,13 @@ fi
     echo "test-browser: Playwright's Python package is missing from $VENV (make install)" >&2
     exit 1
 }
+
+# The course website for test_book.py: built by `make book` (make test-browser builds it first).
+export COURSE_KIN_BOOK_DIR="${COURSE_KIN_BOOK_DIR:-$ROOT/build/book}"
+if [ ! -f "$COURSE_KIN_BOOK_DIR/index.html" ]; then
+    echo "test-browser: no $COURSE_KIN_BOOK_DIR/index.html, building the book"
+    make -C "$ROOT" book BOOK_DIR="$COURSE_KIN_BOOK_DIR"
+fi
 
 WORK="$(mktemp -d -t course-kin-browser.XXXXXX)"
 export COURSE_KIN_SCREENSHOT_DIR="${COURSE_KIN_SCREENSHOT_DIR:-$(mktemp -d -t course-kin-shots.XXXXXX)}"

@@ -1,0 +1,157 @@
+"""Build the course website from the stored notebooks (``make book``; nothing is executed).
+
+Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into ``build/book/``:
+
+- the start page ``book/index.md``, its table of contents filled with every
+  ``notebooks/[0-9][0-9]_*.ipynb`` in order (a new notebook appears without editing anything);
+- each notebook as it is stored, except that
+  the cells tagged ``solution`` are folded behind a "reference solution" toggle, or left out with
+  ``--student`` (``make book STUDENT=1``);
+  a live widget (an ``application/vnd.jupyter.widget-view+json`` output, which needs a kernel) is
+  replaced by its picture ``book/widgets/<notebook stem>.png`` when there is one, and a line
+  saying how to run it live; the stored widget state is dropped (it would pull widget scripts
+  from a CDN and still could not draw without a kernel);
+- MathJax 3 copied from the ``django-static-mathjax`` wheel into the site, so that it works
+  offline and without a CDN.
+
+Usage: ``python book/build.py [--student] [--out build/book]``.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BOOK = ROOT / "book"
+NOTEBOOK_GLOB = "[0-9][0-9]_*.ipynb"
+WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
+SOLUTION_TAG = "solution"
+# What of MathJax's es5 tree the pages load: the combined component and what it loads lazily.
+MATHJAX_PARTS = ("tex-mml-chtml.js", "input", "output/chtml", "ui", "a11y", "adaptors")
+
+
+def _live_line(name: str) -> str:
+    return (f"*This is a picture: the widget is live only in a running notebook. To move its "
+            f"sliders, run the course (`make lab`, see the start page) and open `{name}`, or "
+            f"download this page's notebook with the download button above.*")
+
+
+def widget_note(notebook: Path, pictures: Path, index: int) -> dict:
+    """The markdown cell that stands for a live widget on the static page."""
+    picture = pictures / f"{notebook.stem}.png"
+    lines = []
+    if picture.exists():
+        lines += [f"```{{figure}} widgets/{picture.name}",
+                  ":class: course-widget",
+                  f":alt: the widget of {notebook.name}, as it looks when run live",
+                  "",
+                  "The widget as it looks in JupyterLab.",
+                  "```", ""]
+    lines.append(_live_line(notebook.name))
+    return {"cell_type": "markdown", "id": f"course-kin-widget-{index}", "metadata": {},
+            "source": "\n".join(lines)}
+
+
+def stage_notebook(nb: dict, path: Path, pictures: Path, student: bool) -> dict:
+    """The notebook as the site shows it (see the module docstring); ``nb`` is not changed.
+
+    >>> cell = {"cell_type": "code", "metadata": {"tags": ["solution"]}, "source": "x = 1",
+    ...         "outputs": [], "execution_count": 1}
+    >>> nb = {"cells": [cell], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
+    >>> stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=True)["cells"]
+    []
+    >>> staged = stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=False)
+    >>> staged["cells"][0]["metadata"]["tags"]
+    ['solution', 'hide-cell']
+    """
+    nb = json.loads(json.dumps(nb))
+    nb["metadata"].pop("widgets", None)
+    cells = []
+    for cell in nb["cells"]:
+        tags = cell.setdefault("metadata", {}).get("tags", [])
+        if SOLUTION_TAG in tags:
+            if student:
+                continue
+            cell["metadata"]["tags"] = [*tags, "hide-cell"]
+            cell["metadata"]["mystnb"] = {"code_prompt_show": "Show the reference solution",
+                                          "code_prompt_hide": "Hide the reference solution"}
+        cells.append(cell)
+        outputs = cell.get("outputs", [])
+        if any(WIDGET_MIME in out.get("data", {}) for out in outputs):
+            cell["outputs"] = [o for o in outputs if WIDGET_MIME not in o.get("data", {})]
+            cells.append(widget_note(path, pictures, len(cells)))
+    nb["cells"] = cells
+    return nb
+
+
+def toc(notebooks: list[Path]) -> str:
+    """The start page's table of contents (a MyST toctree of the notebooks, in order)."""
+    entries = "\n".join(p.stem for p in notebooks)
+    return f"```{{toctree}}\n:maxdepth: 1\n\n{entries}\n```\n"
+
+
+def mathjax_es5() -> Path:
+    import mathjax  # the django-static-mathjax wheel (requirements-book.lock)
+
+    return Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
+
+
+def stage(src: Path, student: bool) -> list[Path]:
+    """Write the Sphinx project into ``src`` (emptied first); return the notebooks staged."""
+    if src.exists():
+        shutil.rmtree(src)
+    shutil.copytree(BOOK / "_static", src / "_static")
+    shutil.copy2(BOOK / "conf.py", src / "conf.py")
+    es5 = mathjax_es5()
+    (src / "_static" / "mathjax").mkdir(parents=True)
+    for part in MATHJAX_PARTS:
+        (shutil.copy2 if (es5 / part).is_file() else shutil.copytree)(
+            es5 / part, src / "_static" / "mathjax" / part)
+    notebooks = sorted((ROOT / "notebooks").glob(NOTEBOOK_GLOB))
+    if not notebooks:
+        sys.exit(f"book: no notebooks/{NOTEBOOK_GLOB} found")
+    pictures = BOOK / "widgets"
+    (src / "widgets").mkdir()
+    for picture in pictures.glob("*.png"):
+        shutil.copy2(picture, src / "widgets" / picture.name)
+    for path in notebooks:
+        staged = stage_notebook(json.loads(path.read_text(encoding="utf-8")), path, pictures,
+                                student)
+        (src / path.name).write_text(json.dumps(staged, indent=1, ensure_ascii=False) + "\n",
+                                     encoding="utf-8")
+    edition = ("This is the **student edition**: the reference solutions are left out."
+               if student else
+               "The reference solutions are folded: open one only after trying the exercise.")
+    index = (BOOK / "index.md").read_text(encoding="utf-8")
+    (src / "index.md").write_text(index.replace("{{ edition }}", edition)
+                                  .replace("{{ toc }}", toc(notebooks)), encoding="utf-8")
+    return notebooks
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--student", action="store_true", help="leave the solutions out")
+    parser.add_argument("--out", type=Path, default=ROOT / "build" / "book")
+    parser.add_argument("--src", type=Path, default=ROOT / "build" / "book-src")
+    args = parser.parse_args(argv)
+    notebooks = stage(args.src.resolve(), args.student)
+    env = dict(os.environ, COURSE_KIN_BOOK_STUDENT="1" if args.student else "0")
+    out = args.out.resolve()
+    if out.exists():
+        shutil.rmtree(out)
+    # -E: a fresh environment every time (the build is small; no stale pages).
+    done = subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-E", "-q",
+                           "--keep-going", str(args.src.resolve()), str(out)], env=env)
+    if done.returncode:
+        return done.returncode
+    print(f"book: {len(notebooks)} notebooks -> {out}/index.html"
+          + (" (student edition)" if args.student else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

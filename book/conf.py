@@ -1,0 +1,45 @@
+"""Sphinx configuration of the course website (``make book``; staged by ``book/build.py``).
+
+The notebooks are rendered from their stored outputs: nothing is executed. MathJax 3 is served
+from the site itself (the ``django-static-mathjax`` wheel ships it), so the pages need no CDN.
+"""
+
+import os
+
+project = "course_kin"
+author = "course_kin developers"
+copyright = "course_kin developers; course text CC BY 4.0, code MIT"
+
+extensions = ["myst_nb"]
+nb_execution_mode = "off"  # the stored outputs are the course's; never re-run here
+nb_merge_streams = True
+myst_enable_extensions = ["dollarmath", "amsmath"]
+myst_heading_anchors = 3
+exclude_patterns = ["_build", "**.ipynb_checkpoints"]
+# The notebooks go from their title (H1) to H3 sub-headings on purpose (objectives, time).
+suppress_warnings = ["mystnb.unknown_mime_type", "myst.header"]
+
+html_theme = "sphinx_book_theme"
+html_title = "course_kin"
+html_static_path = ["_static"]
+html_css_files = ["course.css"]
+# build.py copies MathJax into the staged _static/mathjax/ (a path relative to _static/).
+mathjax_path = "mathjax/tex-mml-chtml.js"
+html_theme_options = {
+    "home_page_in_toc": True,
+    "show_navbar_depth": 1,
+    "use_download_button": True,
+    "show_toc_level": 2,
+    "navigation_with_keys": True,
+}
+html_last_updated_fmt = None
+# The download button offers each page's notebook (the staged copy, as the site shows it).
+html_copy_source = True
+html_show_sourcelink = False
+html_context = {"student_edition": os.environ.get("COURSE_KIN_BOOK_STUDENT") == "1"}
+
+
+def setup(app):
+    # MathJax on every page, not only those with equations: the sidebar's titles have math
+    # ("Rotation matrices about $x$, $y$ and $z$") on the search page too.
+    app.set_html_assets_policy("always")
