@@ -64,15 +64,20 @@ student: install
 # The course as a static website in $(BOOK_DIR)/, from the stored notebooks (nothing is run);
 # `make book STUDENT=1` leaves the reference solutions out (in build/book-student/). Its tools
 # (Sphinx, myst-nb; pyproject's `book` extra) are pinned in requirements-book.lock, constrained to
-# requirements.lock, and installed into .venv only by this target, not by `make install`.
+# requirements.lock, and live in their own venv, $(BOOK_VENV)/ (installed with uv: seconds, not
+# minutes), so `make install` and what a student installs to run the course do not change.
 STUDENT ?=
 BOOK_DIR ?= build/book$(if $(filter 1 yes true,$(STUDENT)),-student)
-BOOK_STAMP := $(VENV)/.book-installed
+BOOK_VENV := .venv-book
+BOOK_STAMP := $(BOOK_VENV)/.installed
+UV_VERSION := 0.13.15
 book: $(BOOK_STAMP)
-	$(BIN)/python book/build.py --out $(BOOK_DIR) $(if $(filter 1 yes true,$(STUDENT)),--student)
+	$(BOOK_VENV)/bin/python book/build.py --out $(BOOK_DIR) $(if $(filter 1 yes true,$(STUDENT)),--student)
 
-$(BOOK_STAMP): $(STAMP) requirements-book.lock
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements-book.lock
+$(BOOK_STAMP): requirements-book.lock
+	$(PYTHON) -m venv $(BOOK_VENV)
+	$(BOOK_VENV)/bin/python -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION)
+	$(BOOK_VENV)/bin/python -m uv pip install --quiet --python $(BOOK_VENV)/bin/python -r requirements-book.lock
 	@touch $@
 
 # Refresh the pinned lock from pyproject.toml (universal: Linux, macOS, Windows).
@@ -84,4 +89,4 @@ lock:
 		-c requirements.lock -o requirements-book.lock
 
 clean:
-	rm -rf $(VENV) build .pytest_cache .ruff_cache .hypothesis src/*.egg-info
+	rm -rf $(VENV) $(BOOK_VENV) build .pytest_cache .ruff_cache .hypothesis src/*.egg-info

@@ -4,7 +4,7 @@ Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into 
 
 - the start page ``book/index.md``, its table of contents filled with every
   ``notebooks/[0-9][0-9]_*.ipynb`` in order (a new notebook appears without editing anything);
-- each notebook as it is stored, except that
+- each notebook as it is stored, except that nbval's ``# NBVAL_...`` marker lines are dropped,
   the cells tagged ``solution`` are folded behind a "reference solution" toggle, or left out with
   ``--student`` (``make book STUDENT=1``);
   a live widget (an ``application/vnd.jupyter.widget-view+json`` output, which needs a kernel) is
@@ -46,7 +46,7 @@ def widget_note(notebook: Path, pictures: Path, index: int) -> dict:
     lines = []
     if picture.exists():
         lines += [f"```{{figure}} widgets/{picture.name}",
-                  ":class: course-widget",
+                  ":figclass: course-widget",
                   f":alt: the widget of {notebook.name}, as it looks when run live",
                   "",
                   "The widget as it looks in JupyterLab.",
@@ -79,6 +79,9 @@ def stage_notebook(nb: dict, path: Path, pictures: Path, student: bool) -> dict:
             cell["metadata"]["tags"] = [*tags, "hide-cell"]
             cell["metadata"]["mystnb"] = {"code_prompt_show": "Show the reference solution",
                                           "code_prompt_hide": "Hide the reference solution"}
+        if cell["cell_type"] == "code":  # nbval's markers are for the tests, not for readers
+            source = "".join(cell["source"]).splitlines(keepends=True)
+            cell["source"] = "".join(x for x in source if not x.startswith("# NBVAL_"))
         cells.append(cell)
         outputs = cell.get("outputs", [])
         if any(WIDGET_MIME in out.get("data", {}) for out in outputs):

@@ -10,7 +10,8 @@ project = "course_kin"
 author = "course_kin developers"
 copyright = "course_kin developers; course text CC BY 4.0, code MIT"
 
-extensions = ["myst_nb"]
+# githubpages writes .nojekyll, so a Pages branch publishes _static/ too.
+extensions = ["myst_nb", "sphinx.ext.githubpages"]
 nb_execution_mode = "off"  # the stored outputs are the course's; never re-run here
 nb_merge_streams = True
 myst_enable_extensions = ["dollarmath", "amsmath"]

@@ -75,3 +75,26 @@ def test_readme_quickstart_and_ci_use_the_same_commands():
     for target in ("install:", "lab:", "test:", "test-browser:", "lock:"):
         assert target in makefile
     assert "--ServerApp.ip=127.0.0.1" in makefile
+
+
+def _pins(lock: str) -> dict[str, set[str]]:
+    pins: dict[str, set[str]] = {}
+    for line in (ROOT / lock).read_text().splitlines():
+        if line and not line.startswith((" ", "#")):
+            name, _, version = line.split(";")[0].strip().partition("==")
+            pins.setdefault(name.lower().replace("_", "-"), set()).add(version)
+    return pins
+
+
+def test_book_tools_have_their_own_lock_that_agrees_with_the_main_one():
+    project = _pyproject()["project"]
+    book = project["optional-dependencies"]["book"]
+    main, book_lock = _pins("requirements.lock"), _pins("requirements-book.lock")
+    assert not [r for r in book if _name(r) in main], "the book tools must stay out of the main lock"
+    missing = [r for r in book + project["dependencies"] if _name(r) not in book_lock]
+    assert not missing, f"not in requirements-book.lock (run `make lock`): {missing}"
+    moved = {n: (main[n], v) for n, v in book_lock.items() if n in main and v != main[n]}
+    assert not moved, f"requirements-book.lock moves pins of requirements.lock: {moved}"
+    head = (ROOT / "requirements-book.lock").read_text().splitlines()[1]
+    assert "--extra book" in head and "-c requirements.lock" in head and "--universal" in head
+    assert "book:" in (ROOT / "Makefile").read_text()
