@@ -90,7 +90,7 @@ def test_book_tools_have_their_own_lock_that_agrees_with_the_main_one():
     project = _pyproject()["project"]
     book = project["optional-dependencies"]["book"]
     main, book_lock = _pins("requirements.lock"), _pins("requirements-book.lock")
-    assert not [r for r in book if _name(r) in main], "the book tools must stay out of the main lock"
+    assert not [r for r in book if _name(r) in main], "book tools must stay out of the main lock"
     missing = [r for r in book + project["dependencies"] if _name(r) not in book_lock]
     assert not missing, f"not in requirements-book.lock (run `make lock`): {missing}"
     moved = {n: (main[n], v) for n, v in book_lock.items() if n in main and v != main[n]}
