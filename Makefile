@@ -86,7 +86,7 @@ lock:
 	$(PYTHON) -m uv pip compile pyproject.toml --extra test --universal --python-version 3.11 \
 		--upgrade -o requirements.lock
 	$(PYTHON) -m uv pip compile pyproject.toml --extra book --universal --python-version 3.11 \
-		-c requirements.lock -o requirements-book.lock
+		-c requirements.lock --upgrade -o requirements-book.lock
 
 clean:
 	rm -rf $(VENV) $(BOOK_VENV) build .pytest_cache .ruff_cache .hypothesis src/*.egg-info
