@@ -34,10 +34,11 @@ SOLUTION_TAG = "solution"
 MATHJAX_PARTS = ("tex-mml-chtml.js", "input", "output/chtml", "ui", "a11y", "adaptors")
 
 
-def _live_line(name: str) -> str:
-    return (f"*This is a picture: the widget is live only in a running notebook. To move its "
-            f"sliders, run the course (`make lab`, see the start page) and open `{name}`, or "
-            f"download this page's notebook with the download button above.*")
+def _live_line(name: str, picture: bool) -> str:
+    what = "This is a picture: the" if picture else "The"
+    return (f"*{what} widget is live only in a running notebook. To use it, run the course "
+            f"(`make lab`, see the start page) and open `{name}`, or download this page's "
+            f"notebook with the download button above.*")
 
 
 def widget_note(notebook: Path, pictures: Path, index: int) -> dict:
@@ -51,7 +52,7 @@ def widget_note(notebook: Path, pictures: Path, index: int) -> dict:
                   "",
                   "The widget as it looks in JupyterLab.",
                   "```", ""]
-    lines.append(_live_line(notebook.name))
+    lines.append(_live_line(notebook.name, picture.exists()))
     return {"cell_type": "markdown", "id": f"course-kin-widget-{index}", "metadata": {},
             "source": "\n".join(lines)}
 
