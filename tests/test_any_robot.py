@@ -5,7 +5,6 @@ The reference here does not use the package's chain: it multiplies the elementar
 written below with plain numpy, from the same description the package is given.
 """
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -287,17 +286,22 @@ def test_puma560_against_robotics_toolbox(q_deg, R, p):
         np.testing.assert_allclose(T[:3, 3], p, rtol=0, atol=1e-9)
 
 
-def test_lr_mate_200id_home_and_derive_time():
-    """The six-axis arm: home pose from its dimensions, derive with errors under one second."""
+def test_lr_mate_200id_home_and_derive():
+    """The six-axis arm: home pose from its dimensions; derive with errors agrees with the
+    numeric chain (its time, under one second, is measured in benchmarks/bench_derive.py)."""
     scheme = load_robot(robot_file("fanuc_lr_mate_200id"))
     assert scheme.n_joints == 6 and scheme.n_frames == 7
     T = chain_numeric(scheme, np.zeros(6))[-1]
     np.testing.assert_allclose(T[:3, 3], [0, 50 + 335 + 80, 330 + 330 + 35], atol=1e-12)
     np.testing.assert_allclose(T[:3, 2], [0, 1, 0], atol=1e-15)  # z out of the flange
-    derive.cache_clear()
-    t0 = time.perf_counter()
-    derive(scheme, errors=True)
-    assert time.perf_counter() - t0 < 1.0
+    T_sym = derive(scheme, errors=True)[-1]
+    values = dict(zip(scheme.q + scheme.l + scheme.dq + scheme.dl,
+                      [0.1, -0.2, 0.3, 0.4, -0.5, 0.6, *scheme.nominal_lengths,
+                       *([0.01] * 6), *([0.2] * len(scheme.lengths))], strict=True))
+    numeric = np.array(T_sym.xreplace(values).evalf(), dtype=float)
+    expected = chain_numeric(scheme, [0.1, -0.2, 0.3, 0.4, -0.5, 0.6],
+                             dq=[0.01] * 6, dl=[0.2] * len(scheme.lengths))[-1]
+    np.testing.assert_allclose(numeric, expected, rtol=0, atol=1e-9)
 
 
 @pytest.mark.slow
