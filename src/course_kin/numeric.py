@@ -3,8 +3,10 @@
 :func:`substitute` puts values into an expression all at once (``xreplace``) and refuses, by
 name, any symbol left without a value, so a forgotten parameter can never pass as a number.
 
-:func:`pose_function` turns the derived model into a numpy function of whole batches of poses
-(``sympy.lambdify`` with common subexpressions), millions of poses per second.
+:func:`pose_function` turns the derived model into a numpy function of whole batches of poses,
+millions of poses per second: its code is generated from the model (:mod:`course_kin.codegen`:
+common subexpressions once, every entry written straight into the result) and cached on disk, so
+that once the cache is warm the numeric path does not even import sympy.
 
 >>> import numpy as np
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
@@ -18,15 +20,12 @@ name, any symbol left without a value, so a forgotten parameter can never pass a
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
-import sympy
 
-from course_kin._validate import real_array, real_scalar
-from course_kin.chain import KinematicScheme
-from course_kin.perturbation import derive
-from course_kin.symbols import symbol
+from course_kin._validate import check_scheme, describe, real_array, real_scalar
 
 
 class MissingValueError(ValueError):
@@ -36,9 +35,11 @@ class MissingValueError(ValueError):
 def substitute(expr, values: dict, *, allow_free: bool = False):
     """Replace symbols by values all at once; refuse, naming them, symbols left over.
 
-    ``values`` maps symbols or symbol names to numbers or expressions. Numbers are checked to be
-    finite reals. With ``allow_free=True`` a partial substitution is allowed.
+    ``expr`` is a sympy expression or matrix (text is refused, never parsed). ``values`` maps
+    symbols or symbol names to numbers or sympy expressions. Numbers are checked to be finite
+    reals. With ``allow_free=True`` a partial substitution is allowed.
 
+    >>> import sympy
     >>> q1, l0 = sympy.symbols("q1 l0", real=True)
     >>> substitute(l0 * sympy.cos(q1), {"q1": 0, "l0": 350})
     350
@@ -46,7 +47,20 @@ def substitute(expr, values: dict, *, allow_free: bool = False):
     Traceback (most recent call last):
     ...
     course_kin.numeric.MissingValueError: no value given for: l0
+    >>> substitute("l0", {"l0": 1})
+    Traceback (most recent call last):
+    ...
+    TypeError: expr: expected a sympy expression, got str 'l0' (text is never evaluated)
     """
+    import sympy
+
+    from course_kin.symbols import symbol
+
+    if not isinstance(expr, sympy.Basic | sympy.MatrixBase):
+        if isinstance(expr, bool) or not isinstance(expr, int | float | np.integer | np.floating):
+            extra = " (text is never evaluated)" if isinstance(expr, str | bytes) else ""
+            raise TypeError(f"expr: expected a sympy expression, got {describe(expr)}{extra}")
+        expr = sympy.sympify(real_scalar(expr, "expr"))
     if not isinstance(values, dict):
         raise TypeError(f"values: expected a dict of symbol -> value, got {type(values).__name__}")
     mapping = {}
@@ -56,39 +70,71 @@ def substitute(expr, values: dict, *, allow_free: bool = False):
             raise TypeError(f"values: expected symbols or names as keys, got {key!r}")
         if isinstance(value, int) and not isinstance(value, bool):
             value = sympy.Integer(value)
-        mapping[sym] = sympy.sympify(real_scalar(value, sym.name))
-    result = sympy.sympify(expr).xreplace(mapping)
+        value = real_scalar(value, sym.name)  # a string is refused here, never parsed
+        mapping[sym] = value if isinstance(value, sympy.Basic) else sympy.Float(value)
+    result = expr.xreplace(mapping)
     left = sorted(result.free_symbols, key=lambda s: s.name)
     if left and not allow_free:
         raise MissingValueError("no value given for: " + ", ".join(s.name for s in left))
     return result
 
 
-def _arguments(scheme: KinematicScheme, errors: bool):
-    return scheme.q + scheme.l + ((scheme.dq + scheme.dl) if errors else ())
+def fill_entries(entries, shape: tuple[int, ...], batch: tuple[int, ...] = ()) -> np.ndarray:
+    """An array of shape ``shape + batch`` filled with ``entries`` (C order of ``shape``).
+
+    The one place where a list of results (numbers or arrays of the batch, as ``lambdify``
+    returns them) becomes an array: each entry is written into its contiguous slot.
+
+    >>> fill_entries([1, np.arange(3.0), 2, 3], (2, 2), (3,))[:, :, 1].tolist()
+    [[1.0, 1.0], [2.0, 3.0]]
+    """
+    shape, batch = tuple(shape), tuple(batch)
+    size = math.prod(shape)
+    entries = list(entries)
+    if len(entries) != size:
+        raise ValueError(f"entries: expected {size} for shape {shape}, got {len(entries)}")
+    out = np.empty(shape + batch)
+    flat = out.reshape((size,) + batch)
+    for k, value in enumerate(entries):
+        flat[k] = value
+    return out
+
+
+def _pose_source(scheme, frame: int, errors: bool) -> str:
+    """The generated source of ``fill(out, q..., l..., [dq..., dl...])`` for T_0_frame."""
+    from course_kin.codegen import fill_source
+    from course_kin.perturbation import derive
+
+    T = derive(scheme, errors)[frame - 1]
+    arguments = scheme.q + scheme.l + ((scheme.dq + scheme.dl) if errors else ())
+    return fill_source(list(T), (4, 4), arguments)
 
 
 @lru_cache(maxsize=32)
-def _entry_function(scheme: KinematicScheme, frame: int, errors: bool):
-    T = derive(scheme, errors)[frame - 1]
-    entries = list(T[:3, :])
-    return sympy.lambdify(_arguments(scheme, errors), entries, modules="numpy", cse=True)
+def _pose_filler(scheme, frame: int, errors: bool):
+    from course_kin.codegen import code_key, load_or_build
+
+    key = code_key("pose", repr(scheme), frame, errors)
+    return load_or_build(key, lambda: _pose_source(scheme, frame, errors))
 
 
-def pose_function(scheme: KinematicScheme, frame: int | None = None):
+def pose_function(scheme, frame: int | None = None):
     """A numpy function ``fk(q, l=None, dq=None, dl=None)`` giving T_0_frame (default: the last).
 
     ``q`` (radians) of shape (n,) or (N, n); ``l`` (mm, default nominal), ``dq`` (radians) and
     ``dl`` (mm) either one vector for all or one row per pose. Returns (4, 4) or (N, 4, 4).
+    A result that overflows (absurdly large inputs) is refused with ValueError, never returned.
     """
+    check_scheme(scheme)
     frame = scheme.n_frames if frame is None else frame
     if isinstance(frame, bool) or not isinstance(frame, int) or not 1 <= frame <= scheme.n_frames:
         raise ValueError(f"frame: expected an integer 1..{scheme.n_frames}, got {frame!r}")
     n, m = scheme.n_joints, len(scheme.lengths)
+    nominal = np.asarray(scheme.nominal_lengths, dtype=np.float64)
 
     def fk(q, l=None, dq=None, dl=None):  # noqa: E741
         q = real_array(q, (n,), "q")
-        l = real_array(scheme.nominal_lengths if l is None else l, (m,), "l")  # noqa: E741
+        l = nominal if l is None else real_array(l, (m,), "l")  # noqa: E741
         has_errors = dq is not None or dl is not None
         parts = [q, l]
         if has_errors:
@@ -105,16 +151,18 @@ def pose_function(scheme: KinematicScheme, frame: int | None = None):
         if len(batch) > 1:
             raise ValueError(
                 f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
-        columns = [np.ascontiguousarray(c) if p.ndim > 1 else c
-                   for p in parts for c in np.moveaxis(p, -1, 0)]
-        entries = _entry_function(scheme, frame, has_errors)(*columns)
+        # one column per argument: views (a single vector gives numbers, broadcast by numpy)
+        columns = [c for p in parts for c in (p.T if p.ndim > 1 else p)]
         # Filled entry by entry in a (4, 4, N) buffer: each write is contiguous, about 10x
         # faster for large N than strided writes into (N, 4, 4). The result is a (N, 4, 4) view.
         out = np.empty((4, 4) + batch)
-        for k, value in enumerate(entries):
-            out[k // 4, k % 4] = value
-        out[3, :3] = 0.0
-        out[3, 3] = 1.0
+        with np.errstate(over="ignore", invalid="ignore"):
+            _pose_filler(scheme, frame, has_errors)(out, *columns)
+            total = out[:3].sum()
+        if not math.isfinite(total) and not np.isfinite(out[:3]).all():
+            raise ValueError(
+                f"T_0_{frame}: expected a finite result, got infinity or NaN "
+                "(the inputs are too large for float64)")
         return np.moveaxis(out, (0, 1), (-2, -1))
 
     fk.__doc__ = f"T_0_{frame} of the {scheme.name} for q, l, dq, dl (radians, mm)."
