@@ -21,7 +21,7 @@ report = {{"modules": sorted(m for m in ("sympy", "numpy", "matplotlib", "matplo
 if "course_kin.perturbation" in sys.modules:
     report["derived"] = sys.modules["course_kin.perturbation"].derive.cache_info().currsize
 if "course_kin.numeric" in sys.modules:
-    report["lambdified"] = sys.modules["course_kin.numeric"]._entry_function.cache_info().currsize
+    report["compiled"] = sys.modules["course_kin.numeric"]._pose_filler.cache_info().currsize
 print(json.dumps(report))
 """
 
@@ -55,4 +55,4 @@ def test_importing_every_module_does_no_work():
     assert "ipywidgets" not in report["modules"]
     assert "IPython" not in report["modules"]
     assert report.get("derived", 0) == 0
-    assert report.get("lambdified", 0) == 0
+    assert report.get("compiled", 0) == 0

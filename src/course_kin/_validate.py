@@ -8,20 +8,28 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 
 import numpy as np
-import sympy as sp
+
+
+def _sympy():
+    """The sympy module if it is already imported, else None: when sympy was never imported,
+    no value can be a sympy object, and the numeric path need not pay for importing it."""
+    return sys.modules.get("sympy")
 
 
 def is_symbolic(*values) -> bool:
     """True when any argument is a sympy object (the result should then be exact).
 
-    >>> is_symbolic(1.0, sp.Symbol("q"))
+    >>> import sympy
+    >>> is_symbolic(1.0, sympy.Symbol("q"))
     True
     >>> is_symbolic(1.0, 2)
     False
     """
-    return any(isinstance(v, sp.Basic | sp.MatrixBase) for v in values)
+    sp = _sympy()
+    return sp is not None and any(isinstance(v, sp.Basic | sp.MatrixBase) for v in values)
 
 
 def describe(value) -> str:
@@ -52,7 +60,8 @@ def real_scalar(value, name: str = "value"):
     ...
     ValueError: q1: expected a finite real number, got float inf
     """
-    if isinstance(value, sp.Basic):
+    sp = _sympy()
+    if sp is not None and isinstance(value, sp.Basic):
         if value.is_real is False or value.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
             raise ValueError(f"{name}: expected a real sympy expression, got {value}")
         return value
@@ -92,9 +101,25 @@ def real_array(values, shape_tail: tuple[int, ...], name: str = "values") -> np.
     if arr.ndim < k or arr.shape[arr.ndim - k :] != tuple(shape_tail):
         tail = ", ".join(str(s) for s in shape_tail)
         raise ValueError(f"{name}: expected shape (..., {tail}), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not all_finite(arr):
         raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
     return arr
+
+
+def all_finite(arr: np.ndarray) -> bool:
+    """True when every entry of the float array ``arr`` is finite (no NaN, no infinity).
+
+    A sum is finite when every term is (one fast pass, no temporary array); only when it is not
+    (a NaN, an infinity, or a finite overflow) are the entries checked one by one.
+
+    >>> all_finite(np.array([1.0, 2.0])), all_finite(np.array([1e308, 1e308]))
+    (True, True)
+    >>> all_finite(np.array([1.0, np.inf])), all_finite(np.array([[np.nan]]))
+    (False, False)
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = float(np.add.reduce(arr, axis=None))
+    return math.isfinite(total) or bool(np.isfinite(arr).all())
 
 
 def check_scheme(scheme, name: str = "scheme"):

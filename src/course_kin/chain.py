@@ -12,6 +12,7 @@ The same generic code serves every robot: the FANUC LR Mate 100iB is just one sc
 ...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
 ...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)), Link(None, None, ("l2", 0, 0))))
 >>> frames = compose(link_matrices(arm))
+>>> import sympy
 >>> sympy.simplify(frames[-1][0, 3])
 l1*cos(q1) + l2*cos(q1 + q2)
 >>> [T[:3, 3].round(6).tolist() for T in chain_numeric(arm, [0.0, numpy.pi / 2])]
@@ -22,14 +23,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy
-import sympy
 
 from course_kin._validate import real_array
 from course_kin.rotations import AXES, rot
 from course_kin.symbols import error_symbols, joint_symbols, symbol
 from course_kin.transforms import situation
+
+if TYPE_CHECKING:  # sympy is imported where symbols are made, not on import
+    import sympy
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,8 @@ class KinematicScheme:
 
 
 def _offset_entry(entry, lengths: dict):
+    import sympy
+
     if isinstance(entry, str):
         sign = -1 if entry.startswith("-") else 1
         return sign * lengths[entry.lstrip("-")]
@@ -141,6 +147,8 @@ def link_matrices(scheme: KinematicScheme, q=None, l=None) -> list[sympy.Matrix]
     ``q`` and ``l`` replace the joint and length symbols (e.g. ``q1 + dq1``); by default they are
     the scheme's own symbols.
     """
+    import sympy
+
     q = scheme.q if q is None else tuple(q)
     l = scheme.l if l is None else tuple(l)  # noqa: E741
     if len(q) != scheme.n_joints or len(l) != len(scheme.lengths):

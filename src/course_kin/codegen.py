@@ -16,7 +16,7 @@ The folder is ``$COURSE_KIN_CACHE``, else ``$XDG_CACHE_HOME/course_kin``, else
 
 >>> import sympy
 >>> x, y = sympy.symbols("x y", real=True)
->>> print(fill_source([x * y, sympy.cos(x) - y, sympy.Integer(1)], (3,), (x, y)))
+>>> print(fill_source([x * y, sympy.cos(x) - y, sympy.Integer(1)], (3,), (x, y)), end="")
 import numpy
 <BLANKLINE>
 def fill(out, v_x, v_y):
@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
 from pathlib import Path
 
 #: Bump when the generated code changes: old cache files then stop matching.
@@ -51,6 +50,24 @@ def cache_folder() -> Path:
 
 
 def _sympy_version() -> str:
+    """The installed sympy's version, without importing sympy.
+
+    Read from the ``sympy-<version>.dist-info`` folder beside the package (one directory
+    listing); :mod:`importlib.metadata`, which does the same, costs more to import than the
+    whole numeric path, so it is only the fallback.
+    """
+    from importlib.util import find_spec
+
+    spec = find_spec("sympy")
+    if spec is not None and spec.origin:
+        site = os.path.dirname(os.path.dirname(spec.origin))
+        try:
+            found = [name for name in os.listdir(site)
+                     if name.startswith("sympy-") and name.endswith(".dist-info")]
+        except OSError:
+            found = []
+        if len(found) == 1:
+            return found[0][len("sympy-"):-len(".dist-info")]
     from importlib.metadata import PackageNotFoundError, version
 
     try:
@@ -187,6 +204,8 @@ def _compile(source: str, filename: str, name: str):
 
 def _save(path: Path, text: str) -> bool:
     """Write ``text`` to ``path`` atomically (temporary file + os.replace); False if it cannot."""
+    import tempfile
+
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")

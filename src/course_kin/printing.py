@@ -16,10 +16,10 @@ from __future__ import annotations
 import re
 
 import numpy as np
-import sympy
-from sympy.printing.latex import greek_letters_set
 
-from course_kin._validate import real_array
+from course_kin._validate import describe, real_array
+
+# sympy is imported by the functions that print expressions, not on import
 
 _TRIG = re.compile(r"\b(cos|sin)\(")
 
@@ -29,6 +29,8 @@ def paper_str(expr) -> str:
 
     A matrix is printed one row per line, like the paper's listings.
     """
+    import sympy
+
     if isinstance(expr, sympy.MatrixBase):
         return "\n".join(
             "[" + ", ".join(paper_str(e) for e in expr.row(i)) + "]" for i in range(expr.rows)
@@ -38,6 +40,9 @@ def paper_str(expr) -> str:
 
 def _symbol_latex(sym) -> str:
     """``dq1 -> \\Delta q_{1}``; any other name as sympy writes it (``alpha -> \\alpha``)."""
+    import sympy
+    from sympy.printing.latex import greek_letters_set
+
     name = sym.name
     m = re.fullmatch(r"d([A-Za-z]+\d*)", name)
     word = re.match(r"[A-Za-z]+", name).group(0) if name[:1].isalpha() else ""
@@ -48,7 +53,12 @@ def _symbol_latex(sym) -> str:
 
 def latex(expr) -> str:
     """LaTeX with the errors written ``\\Delta q_{1}``, ``\\Delta l_{0}``."""
-    expr = sympy.sympify(expr)
+    import sympy
+
+    if not isinstance(expr, sympy.Basic | sympy.MatrixBase):
+        if isinstance(expr, bool) or not isinstance(expr, int | float | np.integer | np.floating):
+            raise TypeError(f"expr: expected a sympy expression, got {describe(expr)}")
+        expr = sympy.sympify(expr)  # a plain number, never text
     names = {s: _symbol_latex(s) for s in expr.free_symbols if isinstance(s, sympy.Symbol)}
     return sympy.latex(expr, symbol_names=names)
 

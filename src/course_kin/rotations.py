@@ -25,7 +25,6 @@ True
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 
 from course_kin._validate import is_symbolic, real_scalar
 
@@ -47,7 +46,9 @@ def deg(angle):
     3.14159265359
     """
     value = real_scalar(angle, "angle in degrees")
-    if isinstance(value, sp.Basic):
+    if is_symbolic(value):
+        import sympy as sp
+
         return value * sp.pi / 180
     return float(np.deg2rad(value))
 
@@ -62,7 +63,9 @@ def to_degrees(angle):
     180.0
     """
     value = real_scalar(angle, "angle in radians")
-    if isinstance(value, sp.Basic):
+    if is_symbolic(value):
+        import sympy as sp
+
         return value * 180 / sp.pi
     return float(np.rad2deg(value))
 
@@ -86,6 +89,8 @@ def rot(axis: str, q):
     _check_axis(axis)
     q = real_scalar(q, "angle q (radians)")
     if is_symbolic(q):
+        import sympy as sp
+
         c, s, one, zero = sp.cos(q), sp.sin(q), sp.Integer(1), sp.Integer(0)
         build = sp.Matrix
     else:
@@ -159,8 +164,12 @@ def direction_angles(axis: str, q):
     """
     _check_axis(axis)
     q = real_scalar(q, "angle q (radians)")
-    h = sp.pi / 2 if is_symbolic(q) else np.pi / 2
-    zero = sp.Integer(0) if is_symbolic(q) else 0.0
+    if is_symbolic(q):
+        import sympy as sp
+
+        h, zero = sp.pi / 2, sp.Integer(0)
+    else:
+        h, zero = np.pi / 2, 0.0
     if axis == "x":
         rows = [[zero, h, h], [h, q, h + q], [h, h - q, q]]
     elif axis == "y":
@@ -182,6 +191,8 @@ def rot_direction_cosines(axis: str, q):
     np.float64(6.123233995736766e-17)
     """
     angles = direction_angles(axis, q)
-    if isinstance(angles, sp.MatrixBase):
+    if is_symbolic(angles):
+        import sympy as sp
+
         return angles.applyfunc(sp.cos)
     return np.cos(angles)

@@ -15,8 +15,10 @@ True
 from __future__ import annotations
 
 import re
+from typing import TYPE_CHECKING
 
-import sympy as sp
+if TYPE_CHECKING:  # sympy is imported by the functions that make symbols, not on import
+    import sympy as sp
 
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
@@ -33,7 +35,9 @@ def symbol(name: str) -> sp.Symbol:
         raise ValueError(
             f"symbol name: expected letters, digits or _, starting with a letter, got {name!r}"
         )
-    return sp.Symbol(name, real=True)
+    import sympy
+
+    return sympy.Symbol(name, real=True)
 
 
 def joint_symbols(n: int) -> tuple[sp.Symbol, ...]:

@@ -19,7 +19,6 @@ True
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 
 from course_kin._validate import describe, is_symbolic, real_array
 
@@ -31,6 +30,8 @@ def _has_symbols(value) -> bool:
 
 
 def _sympy_matrix(value, name: str):
+    import sympy as sp
+
     if isinstance(value, sp.MatrixBase):
         return value
     try:
@@ -43,7 +44,9 @@ def _sympy_matrix(value, name: str):
 def _as_matrix(value, shape: tuple[int, int], name: str):
     """A sympy Matrix or a float64 array of ``shape``; a vector (shape (n, 1)) may be flat."""
     rows, cols = shape
-    if isinstance(value, sp.MatrixBase) or _has_symbols(value):
+    if _has_symbols(value):  # a sympy Matrix or anything holding sympy objects
+        import sympy as sp
+
         m = sp.Matrix(value)
         if cols == 1 and m.shape in ((rows, 1), (1, rows)):
             return m.reshape(rows, 1)
@@ -82,7 +85,9 @@ def situation(R, p):
         R, p = _sympy_matrix(R, "R"), _sympy_matrix(p, "p")
     R = _as_matrix(R, (3, 3), "R")
     p = _as_matrix(p, (3, 1), "p")
-    if isinstance(R, sp.MatrixBase) or isinstance(p, sp.MatrixBase):
+    if is_symbolic(R, p):
+        import sympy as sp
+
         R, p = sp.Matrix(R), sp.Matrix(p).reshape(3, 1)
         return sp.Matrix.vstack(sp.Matrix.hstack(R, p), sp.Matrix([[0, 0, 0, 1]]))
     T = np.eye(4)
@@ -101,7 +106,7 @@ def split(T):
     [1.0, 2.0, 3.0]
     """
     T = _as_matrix(T, (4, 4), "T")
-    if isinstance(T, sp.MatrixBase):
+    if is_symbolic(T):
         return T[:3, :3], T[:3, 3]
     return T[:3, :3].copy(), T[:3, 3].copy()
 
@@ -117,7 +122,7 @@ def inverse(T):
     True
     """
     R, p = split(T)
-    if isinstance(R, sp.MatrixBase):
+    if is_symbolic(R):
         return situation(R.T, -R.T * p)
     return situation(R.T, -R.T @ p)
 
@@ -129,13 +134,17 @@ def transform_point(T, point):
     [1.0, 0.0, 1.0]
     """
     R, p = split(T)
-    if isinstance(R, sp.MatrixBase):
+    if is_symbolic(R):
+        import sympy as sp
+
         return R * sp.Matrix(point).reshape(3, 1) + p
     x = real_array(point, (3,), "point")
     return x @ R.T + p
 
 
 def _check_symbolic_rotation(R) -> None:
+    import sympy as sp
+
     free = sorted(R.free_symbols, key=lambda s: s.name)
     if not free:
         if sp.simplify(R.T * R - sp.eye(3)) != sp.zeros(3):
@@ -187,7 +196,7 @@ def check_situation(T, tol: float = 1e-9):
     ValueError: T: the rotation block is not orthonormal (R^T R != I)
     """
     T = _as_matrix(T, (4, 4), "T")
-    if isinstance(T, sp.MatrixBase):
+    if is_symbolic(T):
         if list(T[3, :]) != [0, 0, 0, 1]:
             raise ValueError(f"T: expected bottom row [0, 0, 0, 1], got {list(T[3, :])}")
         _check_symbolic_rotation(T[:3, :3])
