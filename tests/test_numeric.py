@@ -1,11 +1,15 @@
 """Substitution that refuses gaps, and vectorised pose functions against the plain chain."""
 
+import warnings
+
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from course_kin.chain import chain_numeric
-from course_kin.numeric import MissingValueError, pose_function, substitute
+from course_kin.numeric import MissingValueError, fill_entries, pose_function, substitute
 from course_kin.perturbation import derive
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
@@ -41,9 +45,8 @@ def test_substitute_refuses_missing_error_symbols_of_the_model():
     T = derive(SCHEME, errors=True)[5]
     nominal_only = {s: 0.1 for s in SCHEME.q + SCHEME.l}
     names = ", ".join(sorted(s.name for s in SCHEME.dq + SCHEME.dl))
-    with pytest.raises(MissingValueError) as info:
+    with pytest.raises(MissingValueError, match=f"^no value given for: {names}$"):
         substitute(T, nominal_only)
-    assert str(info.value) == f"no value given for: {names}"
     partial = substitute(T, nominal_only, allow_free=True)
     assert partial.free_symbols == set(SCHEME.dq + SCHEME.dl)
 
@@ -168,3 +171,99 @@ def test_pose_function_bad_frame(bad):
 def test_pose_function_bad_input(args, kwargs, error, text):
     with pytest.raises(error, match=text):
         pose_function(SCHEME)(*args, **kwargs)
+
+
+CODE = "__import__('pathlib').Path({path!r}).touch() or l0"
+
+
+@pytest.mark.parametrize("expr", [CODE, CODE.encode(), ["l0"], None, True])
+def test_substitute_never_evaluates_text(expr, tmp_path):
+    marker = tmp_path / "ran"
+    if isinstance(expr, str | bytes):
+        expr = type(expr)(CODE.format(path=str(marker)), *(("ascii",) if isinstance(expr, bytes)
+                                                            else ()))
+    with pytest.raises(TypeError, match="^expr: expected a sympy expression, got "):
+        substitute(expr, {"l0": 1})
+    assert not marker.exists()
+
+
+def test_substitute_refuses_code_in_keys_and_values(tmp_path):
+    marker = tmp_path / "ran"
+    code = CODE.format(path=str(marker))
+    with pytest.raises(ValueError, match="^symbol name: expected letters, digits or _"):
+        substitute(l0, {code: 1})
+    with pytest.raises(TypeError, match="^l0: expected a real number, got str"):
+        substitute(l0, {"l0": code})
+    with pytest.raises(TypeError, match="^l0: expected a real number, got str"):
+        substitute(l0, {l0: code})
+    assert not marker.exists()
+
+
+def test_substitute_plain_numbers_as_expr():
+    assert substitute(2, {}) == 2
+    assert substitute(0.5, {"q1": 1}) == sp.Float(0.5)
+
+
+def test_pose_function_refuses_a_non_scheme():
+    with pytest.raises(TypeError, match="^scheme: expected a KinematicScheme, got str 'fanuc'$"):
+        pose_function("fanuc")
+    with pytest.raises(TypeError, match="^scheme: expected a KinematicScheme, got NoneType"):
+        pose_function(None, 6)
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"l": [1e308] * 5},
+    {"l": [1e308] * 5, "dq": np.zeros(5)},
+    {"dl": [1.7e308] * 5},
+])
+def test_pose_function_refuses_a_non_finite_result(kwargs):
+    fk = pose_function(SCHEME)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning leaks out either
+        with pytest.raises(ValueError, match=r"^T_0_6: expected a finite result, got infinity"):
+            fk(np.deg2rad(fanuc.PAPER_POSE_DEG), **kwargs)
+        with pytest.raises(ValueError, match=r"^T_0_6: expected a finite result"):
+            fk(np.zeros((3, 5)), **kwargs)
+
+
+def test_pose_function_large_but_finite_is_returned():
+    big = pose_function(SCHEME)(np.zeros(5), [1e300] * 5)
+    assert np.all(np.isfinite(big)) and big[2, 3] == pytest.approx(2e300)
+
+
+def test_pose_function_single_pose_matches_independent_model(fanuc_reference):
+    q = np.deg2rad(fanuc.PAPER_POSE_DEG)
+    dq, dl = np.deg2rad(fanuc.PAPER_DQ_DEG), np.array(fanuc.PAPER_DL_MM)
+    fk = pose_function(SCHEME)
+    for frame in range(1, 7):
+        ref = fanuc_reference(q, SCHEME.nominal_lengths, dq, dl)[frame - 1]
+        np.testing.assert_allclose(pose_function(SCHEME, frame)(q, None, dq, dl), ref,
+                                   rtol=0, atol=1e-12)
+    assert fk(q).shape == (4, 4)
+
+
+poses = st.lists(st.floats(-2 * np.pi, 2 * np.pi, allow_nan=False), min_size=5, max_size=5)
+small = st.lists(st.floats(-0.05, 0.05, allow_nan=False), min_size=5, max_size=5)
+lengths = st.lists(st.floats(10.0, 1000.0, allow_nan=False), min_size=5, max_size=5)
+
+
+@settings(max_examples=30, deadline=None)
+@given(poses, small, small, lengths, st.integers(0, 6))
+def test_one_pose_equals_the_same_pose_in_a_batch(q, dq, dl, l, row):  # noqa: E741
+    fk = pose_function(SCHEME)
+    rng = np.random.default_rng(row)
+    qs, dqs, dls = (rng.uniform(-1, 1, (7, 5)) for _ in range(3))
+    qs[row], dqs[row], dls[row] = q, dq, dl
+    np.testing.assert_allclose(fk(qs, l, dqs, dls)[row], fk(q, l, dq, dl), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fk(qs, l)[row], fk(q, l), rtol=0, atol=1e-9)
+
+
+def test_fill_entries():
+    out = fill_entries([np.arange(3.0), 1.0, 2.0, np.ones(3)], (2, 2), (3,))
+    assert out.shape == (2, 2, 3)
+    np.testing.assert_array_equal(out[0, 0], [0, 1, 2])
+    np.testing.assert_array_equal(out[0, 1], 1.0)
+    np.testing.assert_array_equal(out[1], [[2, 2, 2], [1, 1, 1]])
+    assert fill_entries([1, 2], (2,)).tolist() == [1.0, 2.0]
+    with pytest.raises(ValueError, match=r"^entries: expected 4 for shape \(2, 2\), got 3$"):
+        fill_entries([1, 2, 3], (2, 2))

@@ -60,7 +60,8 @@ def substitute(expr, values: dict, *, allow_free: bool = False):
         if isinstance(expr, bool) or not isinstance(expr, int | float | np.integer | np.floating):
             extra = " (text is never evaluated)" if isinstance(expr, str | bytes) else ""
             raise TypeError(f"expr: expected a sympy expression, got {describe(expr)}{extra}")
-        expr = sympy.sympify(real_scalar(expr, "expr"))
+        value = real_scalar(expr, "expr")
+        expr = sympy.Integer(expr) if isinstance(expr, int | np.integer) else sympy.Float(value)
     if not isinstance(values, dict):
         raise TypeError(f"values: expected a dict of symbol -> value, got {type(values).__name__}")
     mapping = {}

@@ -1,0 +1,208 @@
+"""Generated numeric code and its cache: right numbers, no sympy on a warm cache, safe folders."""
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from course_kin import codegen
+from course_kin.codegen import code_key, fill_source, load_or_build
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+
+x, y = sp.symbols("x y", real=True)
+SOURCE = fill_source([x * y, sp.cos(x) - 2 * y, -x * sp.sin(y), sp.Integer(1)], (2, 2), (x, y))
+
+
+def _builder(calls):
+    def build():
+        calls.append(1)
+        return SOURCE
+    return build
+
+
+def _check_fill(fill):
+    out = np.empty((2, 2, 3))
+    xs, ys = np.array([0.0, 1.0, 2.0]), np.array([0.5, -1.0, 3.0])
+    fill(out, xs, ys)
+    np.testing.assert_allclose(out[0, 0], xs * ys, rtol=1e-15)
+    np.testing.assert_allclose(out[0, 1], np.cos(xs) - 2 * ys, rtol=1e-15)
+    np.testing.assert_allclose(out[1, 0], -xs * np.sin(ys), rtol=1e-15)
+    np.testing.assert_array_equal(out[1, 1], 1.0)
+
+
+def test_fill_source_writes_every_entry_and_broadcasts_numbers():
+    fill = codegen._compile(SOURCE, "<test>", "fill")
+    _check_fill(fill)
+    one = np.empty((2, 2))  # a single point: numbers in, slots of a (2, 2) array out
+    fill(one, 1.0, 0.5)
+    np.testing.assert_allclose(one, [[0.5, np.cos(1.0) - 1.0], [-np.sin(0.5), 1.0]], rtol=1e-15)
+    assert "out=" in SOURCE and "return" not in SOURCE  # written in place, nothing returned
+
+
+def test_fill_source_refuses_a_wrong_count():
+    with pytest.raises(ValueError, match=r"entries: expected 4 for shape \(2, 2\), got 3"):
+        fill_source([x, y, x], (2, 2), (x, y))
+
+
+def test_arguments_cannot_clash_with_generated_names():
+    odd = sp.symbols("out numpy t0", real=True)
+    source = fill_source([odd[0] + odd[1] * odd[2]], (1,), odd)
+    fill = codegen._compile(source, "<test>", "fill")
+    out = np.empty((1,))
+    fill(out, 1.0, 2.0, 3.0)
+    assert out[0] == 7.0
+
+
+def test_miss_then_hit_from_the_file(tmp_path):
+    calls = []
+    key = code_key("test", 1)
+    _check_fill(load_or_build(key, _builder(calls), folder=tmp_path))
+    path = tmp_path / f"{key}.py"
+    assert path.is_file() and path.read_text().startswith(f"# course_kin generated code: key {key}")
+    _check_fill(load_or_build(key, _builder(calls), folder=tmp_path))
+    assert calls == [1]  # built once, then read back
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]  # no temporary file left
+
+
+@pytest.mark.parametrize("damage", [
+    lambda text: text.replace("multiply", "multiplx"),  # body changed: hash differs
+    lambda text: text[: len(text) // 2],  # truncated
+    lambda text: "garbage\n",  # no header
+    lambda text: "\xff\xfe not text",
+])
+def test_a_corrupted_file_is_rebuilt_not_run(tmp_path, damage):
+    calls = []
+    key = code_key("test", 2)
+    load_or_build(key, _builder(calls), folder=tmp_path)
+    path = tmp_path / f"{key}.py"
+    path.write_text(damage(path.read_text()), encoding="latin-1")
+    _check_fill(load_or_build(key, _builder(calls), folder=tmp_path))
+    assert calls == [1, 1]
+    assert path.read_text() == codegen._with_header(key, SOURCE)  # repaired
+
+
+def test_a_file_with_the_right_hash_but_broken_code_is_rebuilt(tmp_path):
+    calls = []
+    key = code_key("test", 3)
+    (tmp_path / f"{key}.py").write_text(codegen._with_header(key, "def fill(:\n"))
+    _check_fill(load_or_build(key, _builder(calls), folder=tmp_path))
+    assert calls == [1]
+
+
+def test_a_foreign_file_is_never_executed(tmp_path):
+    key = code_key("test", 4)
+    marker = tmp_path / "ran"
+    foreign = f"open({str(marker)!r}, 'w').close()\ndef fill(out, x, y):\n    pass\n"
+    (tmp_path / f"{key}.py").write_text(f"# course_kin generated code: key {key} sha256 0\n"
+                                         + foreign)
+    _check_fill(load_or_build(key, _builder([]), folder=tmp_path))
+    assert not marker.exists()
+
+
+def _quietly(key, folder, calls):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        return load_or_build(key, _builder(calls), folder=folder)
+
+
+def test_absent_and_uncreatable_folder_works_in_memory(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    calls = []
+    fill = _quietly(code_key("test", 5), blocker / "cache", calls)  # mkdir fails, even for root
+    _check_fill(fill)
+    assert calls == [1] and blocker.read_text() == "not a folder"
+
+
+def test_absent_folder_is_created(tmp_path):
+    folder = tmp_path / "new" / "deeper"
+    _check_fill(_quietly(code_key("test", 6), folder, []))
+    assert len(list(folder.iterdir())) == 1
+
+
+def test_read_only_folder_works_in_memory(tmp_path, monkeypatch):
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    calls = []
+    monkeypatch.setattr(os, "replace", refuse)  # what a read-only folder does to the write
+    _check_fill(_quietly(code_key("test", 7), tmp_path, calls))
+    monkeypatch.undo()
+    assert calls == [1] and list(tmp_path.iterdir()) == []  # temporary file removed
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0,
+                    reason="permissions do not stop root")
+def test_read_only_folder_by_permissions(tmp_path):
+    tmp_path.chmod(0o500)
+    try:
+        _check_fill(_quietly(code_key("test", 8), tmp_path, []))
+    finally:
+        tmp_path.chmod(0o700)
+
+
+def test_key_changes_with_every_part():
+    base = code_key("pose", repr(SCHEME), 6, True)
+    other = dataclasses.replace(SCHEME, nominal_lengths=(350.0, 150.0, 250.0, 220.0, 226.0))
+    renamed = dataclasses.replace(SCHEME, name="another robot")
+    keys = {base, code_key("pose", repr(other), 6, True), code_key("pose", repr(renamed), 6, True),
+            code_key("pose", repr(SCHEME), 5, True), code_key("pose", repr(SCHEME), 6, False)}
+    assert len(keys) == 5
+    assert code_key("pose", repr(SCHEME), 6, True) == base
+
+
+def test_key_changes_with_the_versions(monkeypatch):
+    base = code_key("pose", 1)
+    monkeypatch.setattr(codegen, "_sympy_version", lambda: "0.0.1")
+    assert code_key("pose", 1) != base
+    monkeypatch.setattr(codegen, "GENERATOR_VERSION", "test")
+    assert code_key("pose", 1) != base
+
+
+def test_sympy_version_matches_the_installed_one():
+    from importlib.metadata import version
+
+    assert codegen._sympy_version() == version("sympy") == sp.__version__
+
+
+def test_cache_folder_from_the_environment(monkeypatch, tmp_path):
+    monkeypatch.setenv("COURSE_KIN_CACHE", str(tmp_path / "c"))
+    assert codegen.cache_folder() == tmp_path / "c"
+    monkeypatch.delenv("COURSE_KIN_CACHE")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "x"))
+    assert codegen.cache_folder() == tmp_path / "x" / "course_kin"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    monkeypatch.setenv("HOME", str(tmp_path / "h"))
+    assert codegen.cache_folder() == tmp_path / "h" / ".cache" / "course_kin"
+
+
+WARM = """
+import json, sys
+import numpy as np
+from course_kin.numeric import pose_function
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+fk = pose_function(SCHEME)
+T = fk(np.deg2rad([45, 12, 22.5, -15, 90]))
+R = fk(np.deg2rad([45, 12, 22.5, -15, 90]), dq=np.zeros(5))
+print(json.dumps({"p": T[:3, 3].tolist(), "real": R[:3, 3].tolist(),
+                  "sympy": "sympy" in sys.modules}))
+"""
+
+
+def test_warm_cache_needs_no_sympy(tmp_path):
+    env = dict(os.environ, COURSE_KIN_CACHE=str(tmp_path))  # the child's environment only
+    runs = [json.loads(subprocess.run([sys.executable, "-c", WARM], env=env, check=True,
+                                      capture_output=True, text=True, timeout=120).stdout)
+            for _ in range(2)]
+    assert runs[0]["sympy"] is True  # cold: derived and generated with sympy
+    assert runs[1]["sympy"] is False  # warm: read from the cache folder
+    assert len(list(tmp_path.iterdir())) == 2  # nominal and with errors
+    for run in runs:  # the paper's printed nominal position (mm)
+        np.testing.assert_allclose(run["p"], [-347.4894, 347.4894, 794.2528], atol=6e-5)
+        np.testing.assert_allclose(run["real"], run["p"], atol=1e-9)
