@@ -56,3 +56,15 @@ def test_importing_every_module_does_no_work():
     assert "IPython" not in report["modules"]
     assert report.get("derived", 0) == 0
     assert report.get("compiled", 0) == 0
+
+
+NUMERIC_PATH = ["course_kin._validate", "course_kin.rotations", "course_kin.transforms",
+                "course_kin.symbols", "course_kin.printing", "course_kin.chain",
+                "course_kin.robots.fanuc_lr_mate_100ib", "course_kin.measures",
+                "course_kin.codegen", "course_kin.numeric", "course_kin.comparison",
+                "course_kin.reports"]
+
+
+def test_the_numeric_path_imports_no_sympy():
+    """What ``course-kin pose`` imports needs numpy only (sympy only on a cold code cache)."""
+    assert _probe(NUMERIC_PATH)["modules"] == ["numpy"]

@@ -71,3 +71,20 @@ def test_format_matrix():
 def test_format_matrix_bad(A, decimals, error, text):
     with pytest.raises(error, match=text):
         format_matrix(A, decimals=decimals)
+
+
+@pytest.mark.parametrize("bad", ["__import__('os').getcwd()", b"q1", None, [q1]])
+def test_latex_never_evaluates_text(bad):
+    with pytest.raises(TypeError, match="^expr: expected a sympy expression, got "):
+        latex(bad)
+
+
+def test_printing_needs_no_sympy_at_import():
+    import subprocess
+    import sys
+
+    code = ("import sys, course_kin.printing as p; "
+            "print(p.format_matrix([[1.0]]), 'sympy' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, timeout=60)
+    assert done.stdout.split() == ["[1.0000]", "False"]

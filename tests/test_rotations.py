@@ -68,10 +68,27 @@ def test_matches_textbook_and_fixes_its_axis(axis, t):
 
 @FAST
 @given(angles)
-def test_rotx_roty_rotz_are_rot(t):
-    np.testing.assert_array_equal(rotx(t), rot("x", t))
-    np.testing.assert_array_equal(roty(t), rot("y", t))
-    np.testing.assert_array_equal(rotz(t), rot("z", t))
+def test_rotx_roty_rotz_turn_the_next_axis_towards_the_one_after(t):
+    """x turns y towards z, y turns z towards x, z turns x towards y, each by t."""
+    c, s = np.cos(t), np.sin(t)
+    np.testing.assert_allclose(rotx(t) @ [0, 1, 0], [0, c, s], atol=1e-15)
+    np.testing.assert_allclose(roty(t) @ [0, 0, 1], [s, 0, c], atol=1e-15)
+    np.testing.assert_allclose(rotz(t) @ [1, 0, 0], [c, s, 0], atol=1e-15)
+    np.testing.assert_allclose(rotx(t) @ [1, 0, 0], [1, 0, 0], atol=0)
+    np.testing.assert_allclose(roty(t) @ [0, 1, 0], [0, 1, 0], atol=0)
+    np.testing.assert_allclose(rotz(t) @ [0, 0, 1], [0, 0, 1], atol=0)
+
+
+def test_rotx_roty_rotz_explicit_at_30_degrees():
+    h = np.sqrt(3.0) / 2
+    t = np.pi / 6
+    np.testing.assert_allclose(rotx(t), [[1, 0, 0], [0, h, -0.5], [0, 0.5, h]], atol=1e-15)
+    np.testing.assert_allclose(roty(t), [[h, 0, 0.5], [0, 1, 0], [-0.5, 0, h]], atol=1e-15)
+    np.testing.assert_allclose(rotz(t), [[h, -0.5, 0], [0.5, h, 0], [0, 0, 1]], atol=1e-15)
+    half, r3 = sp.Rational(1, 2), sp.sqrt(3) / 2
+    assert rotx(sp.pi / 6) == sp.Matrix([[1, 0, 0], [0, r3, -half], [0, half, r3]])
+    assert roty(sp.pi / 6) == sp.Matrix([[r3, 0, half], [0, 1, 0], [-half, 0, r3]])
+    assert rotz(sp.pi / 6) == sp.Matrix([[r3, -half, 0], [half, r3, 0], [0, 0, 1]])
 
 
 def test_active_right_handed():
@@ -175,7 +192,7 @@ def test_degree_round_trip_float(x):
 def test_unknown_axis(bad):
     with pytest.raises(ValueError, match="axis: expected one of 'x', 'y', 'z'"):
         rot(bad, 0.0)
-    with pytest.raises(ValueError, match="axis"):
+    with pytest.raises(ValueError, match="^axis: expected one of 'x', 'y', 'z', got "):
         direction_angles(bad, 0.0)
 
 

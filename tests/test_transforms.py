@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from course_kin.rotations import rotx, roty, rotz
 from course_kin.transforms import check_situation, inverse, situation, split, transform_point
@@ -58,7 +60,7 @@ def test_build_bad_shapes(R, p, text):
 
 @pytest.mark.parametrize("bad", ["abc", [["a", "b", "c"]] * 3, None, [[1, 2], [3]]])
 def test_build_bad_types(bad):
-    with pytest.raises((TypeError, ValueError), match="R"):
+    with pytest.raises((TypeError, ValueError), match="^R: expected "):
         situation(bad, [0, 0, 0])
 
 
@@ -93,6 +95,25 @@ def test_inverse_numeric_random():
         np.testing.assert_allclose(T @ Ti, np.eye(4), atol=1e-12)
         np.testing.assert_allclose(Ti, np.linalg.inv(T), atol=1e-10)
         check_situation(Ti)
+
+
+angle = st.floats(-np.pi, np.pi, allow_nan=False)
+coordinate = st.floats(-1e3, 1e3, allow_nan=False)
+
+
+@settings(max_examples=50, deadline=None)
+@given(angle, angle, angle, st.tuples(coordinate, coordinate, coordinate))
+def test_inverse_property(a, b, c, p):
+    """inverse(T) undoes T on both sides, is a situation matrix, and inverting twice gives T."""
+    T = situation(rotz(a) @ rotx(b) @ roty(c), list(p))
+    Ti = inverse(T)
+    np.testing.assert_allclose(Ti @ T, np.eye(4), atol=1e-12)
+    np.testing.assert_allclose(T @ Ti, np.eye(4), atol=1e-12)
+    np.testing.assert_allclose(inverse(Ti), T, atol=1e-12)
+    np.testing.assert_allclose(Ti[:3, :3], T[:3, :3].T, atol=0)  # the rotation is transposed
+    np.testing.assert_allclose(transform_point(Ti, transform_point(T, [1.0, -2.0, 3.0])),
+                               [1.0, -2.0, 3.0], atol=1e-9)
+    check_situation(Ti)
 
 
 def test_inverse_symbolic():
@@ -186,7 +207,7 @@ def test_check_situation_bad_symbolic():
     [(np.eye(3), ValueError), ("T", TypeError), (np.full((4, 4), np.nan), ValueError)],
 )
 def test_check_situation_bad_input(bad, error):
-    with pytest.raises(error, match="T"):
+    with pytest.raises(error, match="^T: expected "):
         check_situation(bad)
 
 

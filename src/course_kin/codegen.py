@@ -6,10 +6,11 @@ subexpressions computed once, the last operation of each entry writing into its 
 ``out=``), so that no result is made as a temporary and copied afterwards.
 
 :func:`load_or_build` keeps that source in a cache folder, one file per key (:func:`code_key`:
-the model's data, the sympy version, the package and generator versions, the derivation's source). A cache hit
-compiles the file and needs no sympy; a miss builds the source (with sympy) and tries to save it
-atomically. A read-only or missing folder only means the code lives in memory; a file that is
-corrupted (its first line does not carry the key and the hash of the rest) is rebuilt, never run.
+the model's data, the sympy version, the package and generator versions, the derivation's
+source). A cache hit compiles the file and needs no sympy; a miss builds the source (with sympy)
+and tries to save it atomically. A read-only or missing folder only means the code lives in
+memory; a file that is corrupted (its first line does not carry the key and the hash of the
+rest) is rebuilt, never run.
 
 The folder is ``$COURSE_KIN_CACHE``, else ``$XDG_CACHE_HOME/course_kin``, else
 ``~/.cache/course_kin``.
