@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from course_kin._validate import check_scheme, describe, real_array, real_scalar
+from course_kin._validate import all_finite, check_scheme, describe, real_array, real_scalar
 
 
 class MissingValueError(ValueError):
@@ -159,8 +159,9 @@ def pose_function(scheme, frame: int | None = None):
         out = np.empty((4, 4) + batch)
         with np.errstate(over="ignore", invalid="ignore"):
             _pose_filler(scheme, frame, has_errors)(out, *columns)
-            total = out[:3].sum()
-        if not math.isfinite(total) and not np.isfinite(out[:3]).all():
+        # The inputs are finite, so the rotation block (sines and cosines) is too: only the
+        # position can overflow.
+        if not all_finite(out[:3, 3]):
             raise ValueError(
                 f"T_0_{frame}: expected a finite result, got infinity or NaN "
                 "(the inputs are too large for float64)")
