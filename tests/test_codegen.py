@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -173,13 +174,13 @@ def test_sympy_version_matches_the_installed_one():
 
 def test_cache_folder_from_the_environment(monkeypatch, tmp_path):
     monkeypatch.setenv("COURSE_KIN_CACHE", str(tmp_path / "c"))
-    assert codegen.cache_folder() == tmp_path / "c"
+    assert Path(codegen.cache_folder()) == tmp_path / "c"
     monkeypatch.delenv("COURSE_KIN_CACHE")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "x"))
-    assert codegen.cache_folder() == tmp_path / "x" / "course_kin"
+    assert Path(codegen.cache_folder()) == tmp_path / "x" / "course_kin"
     monkeypatch.delenv("XDG_CACHE_HOME")
     monkeypatch.setenv("HOME", str(tmp_path / "h"))
-    assert codegen.cache_folder() == tmp_path / "h" / ".cache" / "course_kin"
+    assert Path(codegen.cache_folder()) == tmp_path / "h" / ".cache" / "course_kin"
 
 
 WARM = """

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-from pathlib import Path
 
 #: Bump when the generated code changes: old cache files then stop matching.
 GENERATOR_VERSION = "1"
@@ -40,14 +39,15 @@ _HEADER = "# course_kin generated code: key {key} sha256 {digest}\n"
 _UFUNCS = {"cos", "sin", "tan", "exp", "log", "sqrt", "arctan", "arcsin", "arccos"}
 
 
-def cache_folder() -> Path:
+def cache_folder() -> str:
     """The cache folder: ``$COURSE_KIN_CACHE``, ``$XDG_CACHE_HOME/course_kin`` or
-    ``~/.cache/course_kin`` (it need not exist)."""
+    ``~/.cache/course_kin`` (it need not exist). A plain path string: ``pathlib`` alone would
+    cost the numeric path a tenth of its start-up."""
     explicit = os.environ.get("COURSE_KIN_CACHE")
     if explicit:
-        return Path(explicit)
+        return explicit
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "course_kin"
+    return os.path.join(base, "course_kin")
 
 
 def _sympy_version() -> str:
@@ -222,13 +222,14 @@ def _compile(source: str, filename: str, name: str):
     return namespace[name]
 
 
-def _save(path: Path, text: str) -> bool:
+def _save(path: str, text: str) -> bool:
     """Write ``text`` to ``path`` atomically (temporary file + os.replace); False if it cannot."""
     import tempfile
 
+    folder = os.path.dirname(path)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
+        os.makedirs(folder, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=os.path.basename(path), suffix=".tmp")
     except OSError:
         return False
     try:
@@ -250,18 +251,19 @@ def load_or_build(key: str, build_source, name: str = "fill", folder=None):
 
     ``folder`` defaults to :func:`cache_folder`.
     """
-    folder = cache_folder() if folder is None else Path(folder)
-    path = folder / f"{key}.py"
+    folder = cache_folder() if folder is None else os.fspath(folder)
+    path = os.path.join(folder, f"{key}.py")
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, encoding="utf-8") as handle:
+            text = handle.read()
     except (OSError, UnicodeDecodeError):
         text = None
     body = None if text is None else _checked_source(text, key)
     if body is not None:
         try:
-            return _compile(text, str(path), name)
+            return _compile(text, path, name)
         except Exception:  # a damaged file with a matching hash is unlikely; rebuild anyway
             pass
     text = _with_header(key, build_source())
     saved = _save(path, text)
-    return _compile(text, str(path) if saved else f"<generated {key}>", name)
+    return _compile(text, path if saved else f"<generated {key}>", name)
