@@ -4,7 +4,7 @@
    FANUC LR Mate 100iB's T_0_6 (written below, independently of the package: the same formulas
    entry by entry into a preallocated (4, 4, N) buffer with ufunc ``out=``), for N = 10^5 and
    10^6 poses, without errors (q per pose, nominal l) and with errors (q, dq, dl per pose). The
-   two are run interleaved, best of ``--repeat``; they must agree to 1e-9.
+   two are run interleaved, best CPU time of ``--repeat``; they must agree to 1e-9.
 2. Whole process, warm cache: ``course-kin pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0``
    against ``python -c "import numpy"``, best of ``--repeat``, interleaved (subprocess timing).
 
@@ -81,12 +81,16 @@ def closed_form(q, l, dq=None, dl=None):  # noqa: E741
 
 
 def _best_interleaved(functions: dict, repeat: int) -> dict:
+    """Best CPU time (``time.process_time``) of each function, runs interleaved (a, b, a, b):
+    on a shared machine the CPU time of this one thread is steadier than the wall time, and the
+    work (numpy ufuncs) is single-threaded, so both measure the same thing when the machine idles.
+    """
     best = dict.fromkeys(functions, float("inf"))
     for _ in range(repeat):
         for name, f in functions.items():
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             f()
-            best[name] = min(best[name], time.perf_counter() - t0)
+            best[name] = min(best[name], time.process_time() - t0)
     return best
 
 
@@ -97,7 +101,8 @@ def in_process(repeat: int) -> bool:
     fk = pose_function(SCHEME)
     l = np.array(SCHEME.nominal_lengths)  # noqa: E741
     ok = True
-    print("In-process, best of", repeat, "interleaved (speed = hand-written time / package time)")
+    print(f"In-process CPU time, best of {repeat} interleaved"
+          " (speed = hand-written time / package time)")
     for n in (10**5, 10**6):
         rng = np.random.default_rng(n)
         q = rng.uniform(-np.pi, np.pi, (n, 5))
