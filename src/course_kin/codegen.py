@@ -31,11 +31,13 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 
 #: Bump when the generated code changes: old cache files then stop matching.
 GENERATOR_VERSION = "1"
 _HEADER = "# course_kin generated code: key {key} sha256 {digest}\n"
 #: numpy ufuncs that can write a one-argument function straight into the output buffer.
+_TEMPORARY = re.compile(r"\bt\d+\b")
 _UFUNCS = {"cos", "sin", "tan", "exp", "log", "sqrt", "arctan", "arcsin", "arccos"}
 
 
@@ -192,8 +194,24 @@ def fill_source(entries, shape: tuple[int, ...], arguments, name: str = "fill") 
         if home.get(e) != k:
             lines += _emit(e, slots[k], show)
     args = ", ".join(["out"] + [str(renamed[a]) for a in arguments])
-    body = "\n".join("    " + line for line in lines)
+    body = "\n".join("    " + line for line in _free_temporaries(lines))
     return f"import numpy\n\ndef {name}({args}):\n{body}\n"
+
+
+def _free_temporaries(lines: list[str]) -> list[str]:
+    """``lines`` with ``del t3, t5`` after the last use of temporaries, so that their memory is
+    handed back (and reused, still in cache) while the rest is computed."""
+    last = {}
+    for i, line in enumerate(lines):
+        for name in _TEMPORARY.findall(line):
+            last[name] = i
+    out = []
+    for i, line in enumerate(lines):
+        out.append(line)
+        done = [name for name, j in last.items() if j == i and i < len(lines) - 1]
+        if done:
+            out.append("del " + ", ".join(sorted(done, key=lambda n: int(n[1:]))))
+    return out
 
 
 def _indices(shape):
