@@ -172,15 +172,16 @@ def test_sympy_version_matches_the_installed_one():
     assert codegen._sympy_version() == version("sympy") == sp.__version__
 
 
-def test_cache_folder_from_the_environment(monkeypatch, tmp_path):
-    monkeypatch.setenv("COURSE_KIN_CACHE", str(tmp_path / "c"))
-    assert Path(codegen.cache_folder()) == tmp_path / "c"
-    monkeypatch.delenv("COURSE_KIN_CACHE")
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "x"))
-    assert Path(codegen.cache_folder()) == tmp_path / "x" / "course_kin"
-    monkeypatch.delenv("XDG_CACHE_HOME")
-    monkeypatch.setenv("HOME", str(tmp_path / "h"))
-    assert Path(codegen.cache_folder()) == tmp_path / "h" / ".cache" / "course_kin"
+def test_cache_folder_from_the_environment(tmp_path):
+    """Read from a mapping given here: the test process's own environment is left alone."""
+    c, x, h = str(tmp_path / "c"), str(tmp_path / "x"), str(tmp_path / "h")
+    environ = {"COURSE_KIN_CACHE": c, "XDG_CACHE_HOME": x, "HOME": h}
+    assert Path(codegen.cache_folder(environ)) == tmp_path / "c"
+    del environ["COURSE_KIN_CACHE"]
+    assert Path(codegen.cache_folder(environ)) == tmp_path / "x" / "course_kin"
+    environ["XDG_CACHE_HOME"] = ""
+    assert Path(codegen.cache_folder(environ)) == tmp_path / "h" / ".cache" / "course_kin"
+    assert codegen.cache_folder() == codegen.cache_folder(dict(os.environ))
 
 
 WARM = """

@@ -41,14 +41,27 @@ _TEMPORARY = re.compile(r"\bt\d+\b")
 _UFUNCS = {"cos", "sin", "tan", "exp", "log", "sqrt", "arctan", "arcsin", "arccos"}
 
 
-def cache_folder() -> str:
+def cache_folder(environ=None) -> str:
     """The cache folder: ``$COURSE_KIN_CACHE``, ``$XDG_CACHE_HOME/course_kin`` or
-    ``~/.cache/course_kin`` (it need not exist). A plain path string: ``pathlib`` alone would
-    cost the numeric path a tenth of its start-up."""
-    explicit = os.environ.get("COURSE_KIN_CACHE")
+    ``$HOME/.cache/course_kin`` (it need not exist), read from ``environ`` (default
+    ``os.environ``). A plain path string: ``pathlib`` alone would cost the numeric path a tenth
+    of its start-up.
+
+    >>> cache_folder({"COURSE_KIN_CACHE": "/tmp/ck", "XDG_CACHE_HOME": "/x"})
+    '/tmp/ck'
+    >>> cache_folder({"XDG_CACHE_HOME": "/x", "HOME": "/home/me"})
+    '/x/course_kin'
+    >>> cache_folder({"HOME": "/home/me"})
+    '/home/me/.cache/course_kin'
+    """
+    environ = os.environ if environ is None else environ
+    explicit = environ.get("COURSE_KIN_CACHE")
     if explicit:
         return explicit
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    base = environ.get("XDG_CACHE_HOME")
+    if not base:
+        home = environ.get("HOME") or os.path.expanduser("~")
+        base = os.path.join(home, ".cache")
     return os.path.join(base, "course_kin")
 
 
