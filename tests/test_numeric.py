@@ -267,3 +267,24 @@ def test_fill_entries():
     assert fill_entries([1, 2], (2,)).tolist() == [1.0, 2.0]
     with pytest.raises(ValueError, match=r"^entries: expected 4 for shape \(2, 2\), got 3$"):
         fill_entries([1, 2, 3], (2, 2))
+
+
+@pytest.mark.parametrize("frame", [1, 2, 3, 4, 5, 6])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_pose_function_names_a_non_finite_input_for_every_frame(frame, bad):
+    """Whether or not T_0_frame depends on it, a NaN or infinity is refused by name."""
+    fk = pose_function(SCHEME, frame)
+    good = {"q": np.full((3, 5), 0.1), "l": np.full(5, 100.0), "dq": np.zeros((3, 5)),
+            "dl": np.zeros(5)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for name in good:
+            for k in range(5):
+                args = {key: value.copy() for key, value in good.items()}
+                args[name][..., k] = bad
+                with pytest.raises(ValueError, match=f"^{name}: expected finite numbers"):
+                    fk(**args)
+                if name in ("q", "l"):
+                    nominal = {key: args[key] for key in ("q", "l")}
+                    with pytest.raises(ValueError, match=f"^{name}: expected finite numbers"):
+                        fk(**nominal)

@@ -76,10 +76,12 @@ def real_scalar(value, name: str = "value"):
     return x
 
 
-def real_array(values, shape_tail: tuple[int, ...], name: str = "values") -> np.ndarray:
+def real_array(values, shape_tail: tuple[int, ...], name: str = "values", *,
+               finite: bool = True) -> np.ndarray:
     """Return ``values`` as a finite float64 array whose trailing shape is ``shape_tail``.
 
     Leading dimensions (a batch) are allowed: ``(5,)`` and ``(N, 5)`` both pass for ``(5,)``.
+    ``finite=False`` leaves the finiteness check to the caller (who must then do it).
 
     >>> real_array([1, 2, 3], (3,)).dtype
     dtype('float64')
@@ -101,7 +103,7 @@ def real_array(values, shape_tail: tuple[int, ...], name: str = "values") -> np.
     if arr.ndim < k or arr.shape[arr.ndim - k :] != tuple(shape_tail):
         tail = ", ".join(str(s) for s in shape_tail)
         raise ValueError(f"{name}: expected shape (..., {tail}), got shape {arr.shape}")
-    if not all_finite(arr):
+    if finite and not all_finite(arr):
         raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
     return arr
 

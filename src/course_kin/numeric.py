@@ -119,6 +119,16 @@ def _pose_filler(scheme, frame: int, errors: bool):
     return load_or_build(key, lambda: _pose_source(scheme, frame, errors))
 
 
+def _unused_inputs(scheme, frame: int) -> tuple[list[int], list[int]]:
+    """The joints and lengths (indices) that T_0_frame does not depend on: the links after
+    ``frame``'s, and lengths named in no offset up to it. Their finiteness is checked apart."""
+    links = scheme.links[:frame]
+    joints = {link.joint for link in links if link.joint is not None}
+    named = {e.lstrip("-") for link in links for e in link.offset if isinstance(e, str)}
+    return ([i for i in range(scheme.n_joints) if i + 1 not in joints],
+            [k for k, name in enumerate(scheme.lengths) if name not in named])
+
+
 def pose_function(scheme, frame: int | None = None):
     """A numpy function ``fk(q, l=None, dq=None, dl=None)`` giving T_0_frame (default: the last).
 
@@ -132,19 +142,24 @@ def pose_function(scheme, frame: int | None = None):
         raise ValueError(f"frame: expected an integer 1..{scheme.n_frames}, got {frame!r}")
     n, m = scheme.n_joints, len(scheme.lengths)
     nominal = np.asarray(scheme.nominal_lengths, dtype=np.float64)
+    unused_q, unused_l = _unused_inputs(scheme, frame)
 
     def fk(q, l=None, dq=None, dl=None):  # noqa: E741
-        q = real_array(q, (n,), "q")
-        l = nominal if l is None else real_array(l, (m,), "l")  # noqa: E741
+        # Finiteness is checked on the result, in one pass (see below), not on every input.
+        q = real_array(q, (n,), "q", finite=False)
+        l = nominal if l is None else real_array(l, (m,), "l", finite=False)  # noqa: E741
         has_errors = dq is not None or dl is not None
         parts = [q, l]
         if has_errors:
-            parts.append(np.zeros(n) if dq is None else real_array(dq, (n,), "dq"))
-            parts.append(np.zeros(m) if dl is None else real_array(dl, (m,), "dl"))
+            parts.append(np.zeros(n) if dq is None else real_array(dq, (n,), "dq", finite=False))
+            parts.append(np.zeros(m) if dl is None else real_array(dl, (m,), "dl", finite=False))
+        names = ("q", "l", "dq", "dl")[: len(parts)]
+        for name, p, unused in zip(names, parts, (unused_q, unused_l) * 2, strict=False):
+            if unused and not all_finite(p[..., unused]):  # inputs the result cannot show
+                raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
         try:
             batch = np.broadcast_shapes(*(p.shape[:-1] for p in parts))
         except ValueError:
-            names = ("q", "l", "dq", "dl")[: len(parts)]
             sizes = ", ".join(f"{a} {p.shape}" for a, p in zip(names, parts, strict=True))
             raise ValueError(
                 f"expected the same number of rows N in every batched argument, got {sizes}"
@@ -159,9 +174,13 @@ def pose_function(scheme, frame: int | None = None):
         out = np.empty((4, 4) + batch)
         with np.errstate(over="ignore", invalid="ignore"):
             _pose_filler(scheme, frame, has_errors)(out, *columns)
-        # The inputs are finite, so the rotation block (sines and cosines) is too: only the
-        # position can overflow.
-        if not all_finite(out[:3, 3]):
+        # The entries are sums and products of the inputs and of their sines and cosines: a NaN
+        # or an infinity in any input they use makes some entry non-finite. So one check of
+        # the result covers the inputs too; only when it fails is the culprit looked for.
+        if not all_finite(out[:3]):
+            for name, p in zip(names, parts, strict=True):
+                if not all_finite(p):
+                    raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
             raise ValueError(
                 f"T_0_{frame}: expected a finite result, got infinity or NaN "
                 "(the inputs are too large for float64)")
