@@ -119,6 +119,12 @@ def _pose_filler(scheme, frame: int, errors: bool):
     return load_or_build(key, lambda: _pose_source(scheme, frame, errors))
 
 
+def _check_finite(names, parts) -> None:
+    for name, p in zip(names, parts, strict=True):
+        if not all_finite(p):
+            raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
+
+
 def _unused_inputs(scheme, frame: int) -> tuple[list[int], list[int]]:
     """The joints and lengths (indices) that T_0_frame does not depend on: the links after
     ``frame``'s, and lengths named in no offset up to it. Their finiteness is checked apart."""
@@ -154,9 +160,6 @@ def pose_function(scheme, frame: int | None = None):
             parts.append(np.zeros(n) if dq is None else real_array(dq, (n,), "dq", finite=False))
             parts.append(np.zeros(m) if dl is None else real_array(dl, (m,), "dl", finite=False))
         names = ("q", "l", "dq", "dl")[: len(parts)]
-        for name, p, unused in zip(names, parts, (unused_q, unused_l) * 2, strict=False):
-            if unused and not all_finite(p[..., unused]):  # inputs the result cannot show
-                raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
         try:
             batch = np.broadcast_shapes(*(p.shape[:-1] for p in parts))
         except ValueError:
@@ -171,16 +174,23 @@ def pose_function(scheme, frame: int | None = None):
         columns = [c for p in parts for c in (p.T if p.ndim > 1 else p)]
         # Filled entry by entry in a (4, 4, N) buffer: each write is contiguous, about 10x
         # faster for large N than strided writes into (N, 4, 4). The result is a (N, 4, 4) view.
+        # Non-finite inputs are refused by name and a result that overflows by frame, checked
+        # in the fewer passes: the entries are sums and products of the inputs and of their
+        # sines and cosines, so a NaN or an infinity in an input they use makes an entry
+        # non-finite, and with finite inputs only the position column can overflow.
+        rows = math.prod(batch)
+        inputs_first = sum(p.size for p in parts) < 9 * rows
+        if inputs_first:
+            _check_finite(names, parts)
+        else:
+            for name, p, unused in zip(names, parts, (unused_q, unused_l) * 2, strict=False):
+                if unused and not all_finite(p[..., unused]):  # inputs the result cannot show
+                    raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
         out = np.empty((4, 4) + batch)
         with np.errstate(over="ignore", invalid="ignore"):
             _pose_filler(scheme, frame, has_errors)(out, *columns)
-        # The entries are sums and products of the inputs and of their sines and cosines: a NaN
-        # or an infinity in any input they use makes some entry non-finite. So one check of
-        # the result covers the inputs too; only when it fails is the culprit looked for.
-        if not all_finite(out[:3]):
-            for name, p in zip(names, parts, strict=True):
-                if not all_finite(p):
-                    raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
+        if not all_finite(out[:3, 3] if inputs_first else out[:3]):
+            _check_finite(names, parts)
             raise ValueError(
                 f"T_0_{frame}: expected a finite result, got infinity or NaN "
                 "(the inputs are too large for float64)")
