@@ -81,13 +81,15 @@ def closed_form(q, l, dq=None, dl=None):  # noqa: E741
 
 
 def _best_interleaved(functions: dict, repeat: int) -> dict:
-    """Best CPU time (``time.process_time``) of each function, runs interleaved (a, b, a, b):
+    """Best CPU time (``time.process_time``) of each function, runs interleaved (a, b, b, a):
     on a shared machine the CPU time of this one thread is steadier than the wall time, and the
     work (numpy ufuncs) is single-threaded, so both measure the same thing when the machine idles.
     """
     best = dict.fromkeys(functions, float("inf"))
+    order = list(functions.items())
     for _ in range(repeat):
-        for name, f in functions.items():
+        order.reverse()  # a, b, then b, a: whichever runs first in a round is not always the same
+        for name, f in order:
             t0 = time.process_time()
             f()
             best[name] = min(best[name], time.process_time() - t0)
