@@ -151,7 +151,7 @@ def pose_function(scheme, frame: int | None = None):
     unused_q, unused_l = _unused_inputs(scheme, frame)
 
     def fk(q, l=None, dq=None, dl=None):  # noqa: E741
-        # Finiteness is checked on the result, in one pass (see below), not on every input.
+        # finiteness is checked below, on the inputs or on the result (whichever costs less)
         q = real_array(q, (n,), "q", finite=False)
         l = nominal if l is None else real_array(l, (m,), "l", finite=False)  # noqa: E741
         has_errors = dq is not None or dl is not None
@@ -172,8 +172,6 @@ def pose_function(scheme, frame: int | None = None):
                 f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
         # one column per argument: views (a single vector gives numbers, broadcast by numpy)
         columns = [c for p in parts for c in (p.T if p.ndim > 1 else p)]
-        # Filled entry by entry in a (4, 4, N) buffer: each write is contiguous, about 10x
-        # faster for large N than strided writes into (N, 4, 4). The result is a (N, 4, 4) view.
         # Non-finite inputs are refused by name and a result that overflows by frame, checked
         # in the fewer passes: the entries are sums and products of the inputs and of their
         # sines and cosines, so a NaN or an infinity in an input they use makes an entry
@@ -186,6 +184,8 @@ def pose_function(scheme, frame: int | None = None):
             for name, p, unused in zip(names, parts, (unused_q, unused_l) * 2, strict=False):
                 if unused and not all_finite(p[..., unused]):  # inputs the result cannot show
                     raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
+        # Filled entry by entry in a (4, 4, N) buffer: each write is contiguous, about 10x
+        # faster for large N than strided writes into (N, 4, 4). The result is a (N, 4, 4) view.
         out = np.empty((4, 4) + batch)
         with np.errstate(over="ignore", invalid="ignore"):
             _pose_filler(scheme, frame, has_errors)(out, *columns)
