@@ -166,7 +166,7 @@ def test_bad_input(kwargs, error, match):
 
 
 def test_a_symbolic_tolerance_is_one_line():
-    with pytest.raises(TypeError) as info:
+    with pytest.raises(TypeError, match=r"tol_dq: expected numbers, got Symbol t") as info:
         tl.monte_carlo(SCHEME, Q, sympy.Symbol("t"), 0.1, samples=10)
     assert "\n" not in str(info.value) and "Relational" not in str(info.value)
 
