@@ -1,17 +1,36 @@
-"""Exercise checks: one line of feedback, a bool, never an exception on a wrong answer."""
+"""Exercise checks: one line of feedback, a bool, never an exception, within a time cap.
+
+Every exercise of the answer key is fed the reference value (it passes) and a dozen kinds of wrong
+answer (each gets "Not yet" or "no answer yet", no exception, in under 5 s).
+"""
+
+import re
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin.checks import check_close, check_equal, check_symbolic
+from course_kin import checks, exercises
+from course_kin.checks import (
+    check_answer,
+    check_close,
+    check_equal,
+    check_function,
+    check_symbolic,
+)
+from course_kin.perturbation import derive
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
 q = sp.Symbol("q", real=True)
+CAP = 5.0
+CHECK = re.compile(r"\bcheck_(answer|close|symbolic|equal|function|verify)\s*\(")
 
 
 def _line(capsys):
     out = capsys.readouterr().out
-    assert out.count("\n") == 1
+    assert out.count("\n") == 1, out
     return out.rstrip("\n")
 
 
@@ -21,6 +40,7 @@ def test_check_close_correct(capsys):
     assert check_close("a number", 1.0 + 1e-12, 1.0) is True
     assert check_close("sympy", sp.Matrix([[sp.pi]]), [[np.pi]]) is True
     assert check_close("loose", 1.001, 1.0, tol=1e-2) is True
+    assert check_close("a tuple", (0.0, 0.425), np.array([0.0, 0.425])) is True
     capsys.readouterr()
 
 
@@ -29,10 +49,18 @@ def test_check_close_correct(capsys):
     [
         (None, 1.0, "no answer yet (the value is None)"),
         (np.zeros(3), np.zeros(4), "expected shape (4,), got shape (3,)"),
+        (np.zeros(3), 1.0, "expected a single number, got shape (3,)"),
         ([np.nan], [1.0], "the answer contains NaN or infinity"),
         (2.0, 1.0, "largest difference 1 (tolerance 1e-09)"),
-        ("abc", 1.0, "expected numbers, could not read the answer"),
+        ("abc", 1.0, "got a string"),
         (sp.Matrix([[q]]), [[1.0]], "expected numbers, could not read the answer"),
+        (True, 1.0, "True/False are not numbers"),
+        ([True, False], [1.0, 0.0], "True/False are not numbers"),
+        (10**400, 1.0, "could not read the answer (OverflowError)"),
+        ([1 + 5j], [1.0], "complex"),
+        (np.array([1 + 5j]), [1.0], "complex"),
+        ({1, 2}, [1.0, 2.0], "got a set"),
+        ({"a": 1.0}, 1.0, "got a dict"),
     ],
 )
 def test_check_close_not_yet(capsys, answer, expected, detail):
@@ -46,6 +74,18 @@ def test_check_close_hint(capsys):
     assert _line(capsys).endswith(". Hint: look at the sign")
 
 
+def test_a_3000_deep_list_is_refused_quickly(capsys):
+    deep = [1.0]
+    for _ in range(3000):
+        deep = [deep]
+    t0 = time.monotonic()
+    assert check_close("x", deep, 1.0) is False
+    assert check_symbolic("x", deep, sp.Matrix([1])) is False
+    assert check_equal("x", deep, {1}) is False
+    assert time.monotonic() - t0 < 1.0
+    capsys.readouterr()
+
+
 def test_check_symbolic(capsys):
     assert check_symbolic("identity", sp.sin(q) ** 2 + sp.cos(q) ** 2, 1) is True
     assert _line(capsys) == "Correct: identity"
@@ -53,11 +93,55 @@ def test_check_symbolic(capsys):
                           sp.Matrix([sp.cos(q) ** 2 - sp.sin(q) ** 2])) is True
     capsys.readouterr()
     assert check_symbolic("wrong", sp.sin(q), sp.cos(q), hint="h") is False
-    assert _line(capsys) == "Not yet: wrong: the difference does not simplify to 0. Hint: h"
+    assert _line(capsys) == ("Not yet: wrong: the difference is not 0 at random values of the "
+                             "symbols. Hint: h")
     assert check_symbolic("none", None, q) is False
     assert "no answer yet" in _line(capsys)
     assert check_symbolic("shapes", sp.Matrix([1, 2]), sp.Matrix([1, 2, 3])) is False
-    assert _line(capsys).startswith("Not yet: shapes: could not compare")
+    assert "expected shape (3, 1), got shape (2, 1)" in _line(capsys)
+
+
+def test_symbols_without_real_true_pass_by_name(capsys):
+    l1 = sp.Symbol("l1")     # made with sympy.symbols, no assumptions
+    q1 = sp.Symbol("q1")
+    assert check_symbolic("x", l1 * sp.cos(q1), SCHEME.l[1] * sp.cos(SCHEME.q[0])) is True
+    capsys.readouterr()
+
+
+def test_strings_are_never_evaluated(capsys, tmp_path):
+    marker = tmp_path / "ran"
+    attack = f"__import__('pathlib').Path({str(marker)!r}).touch() or -pi/12"
+    assert check_symbolic("x", attack, -sp.pi / 12) is False
+    assert check_symbolic("x", "l1*cos(q1)", SCHEME.l[1] * sp.cos(SCHEME.q[0])) is False
+    assert check_close("x", attack, 1.0) is False
+    assert check_equal("x", attack, 0) is False
+    assert not marker.exists()
+    assert "text is not evaluated" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("slow", [
+    pytest.param(lambda: sp.Pow(9, sp.Pow(9, 9, evaluate=False), evaluate=False), id="9**9**9"),
+    pytest.param(lambda: sp.factorial(10**7, evaluate=False), id="factorial(10**7)"),
+    pytest.param(lambda: sp.Integer(7) ** 30000, id="a 25000-digit integer"),
+])
+def test_huge_expressions_get_not_yet_quickly(capsys, slow):
+    t0 = time.monotonic()
+    assert check_symbolic("x", slow(), -sp.pi / 12) is False
+    assert check_close("x", slow(), 1.0) is False
+    assert time.monotonic() - t0 < 2.0
+    assert capsys.readouterr().out.count("Not yet") == 2
+
+
+@pytest.mark.slow
+def test_a_realistic_wrong_matrix_is_refused_within_the_cap(capsys):
+    """0_6T with errors against 0_6T without (38 s with simplify): refused at random points."""
+    t0 = time.monotonic()
+    assert check_symbolic("T", derive(SCHEME, errors=True)[-1], derive(SCHEME, errors=False)[-1]
+                          ) is False
+    assert check_symbolic("p", derive(SCHEME, errors=True)[-1][:3, 3],
+                          derive(SCHEME, errors=False)[-1][:3, 3]) is False
+    assert time.monotonic() - t0 < CAP
+    capsys.readouterr()
 
 
 def test_check_equal(capsys):
@@ -67,4 +151,168 @@ def test_check_equal(capsys):
     assert _line(capsys) == "Not yet: count: got 5. Hint: count the joints"
     assert check_equal("set", {q}, {q}) is True
     assert check_equal("none", None, 1) is False
+    capsys.readouterr()
+
+
+def test_check_equal_accepts_equivalent_forms_and_refuses_bools(capsys):
+    assert check_equal("set as list", [4, 3, 2], {2, 3, 4}) is True
+    assert check_equal("set as array", np.array([2, 3, 4]), {2, 3, 4}) is True
+    assert check_equal("tuple as array", np.array([4, 5]), (4, 5)) is True
+    assert check_equal("tuple as list", [4, 5], (4, 5)) is True
+    assert check_equal("symbols by name", [sp.Symbol("q2"), sp.Symbol("l0")],
+                       {SCHEME.q[1], SCHEME.l[0]}) is True
+    capsys.readouterr()
+    assert check_equal("bool", False, 0) is False
+    assert "True/False are not numbers" in _line(capsys)
+    assert check_equal("tuple order", (5, 4), (4, 5)) is False
+    assert check_equal("set missing", [2, 3], {2, 3, 4}) is False
+    assert check_equal("set repeated", [2, 3, 3], {2, 3, 4}) is False
+    capsys.readouterr()
+
+
+def test_check_function(capsys):
+    def verify(r):
+        return "" if r == 6 else "not 6"
+    assert check_function("f", lambda x: 2 * x, [((3,), verify)]) is True
+    capsys.readouterr()
+    assert check_function("f", lambda x: 1 / 0, [((3,), verify)]) is False
+    assert "raised ZeroDivisionError" in _line(capsys)
+    t0 = time.monotonic()
+    assert check_function("f", lambda x: time.sleep(8), [((3,), verify)]) is False
+    assert time.monotonic() - t0 < CAP
+    assert "took more than" in _line(capsys)
+    assert check_function("f", 12, [((3,), verify)]) is False
+    assert "expected a function" in _line(capsys)
+
+
+def test_the_inverse_exercise_forbids_the_general_inverse(capsys):
+    from course_kin.transforms import inverse
+
+    def short(T):
+        R, p = T[:3, :3], T[:3, 3]
+        out = np.eye(4)
+        out[:3, :3], out[:3, 3] = R.T, -R.T @ p
+        return out
+    assert check_answer("02-inverse", short) is True
+    assert check_answer("02-inverse", np.linalg.inv) is False
+    assert "np.linalg.inv" in capsys.readouterr().out
+    from numpy.linalg import inv as imported_inv
+    assert check_answer("02-inverse", lambda T: imported_inv(T)) is False
+    assert "np.linalg.inv" in capsys.readouterr().out
+    assert check_answer("02-inverse", lambda T: inverse(T)) is False
+    assert "write your own" in capsys.readouterr().out
+    T = np.eye(4)
+    assert np.allclose(inverse(T), T) and np.allclose(np.linalg.inv(T), T)   # restored
+
+
+def test_the_rotation_product_exercise_refuses_the_shortcut(capsys):
+    from course_kin.rotations import rotx
+    a, b = sp.symbols("a b", real=True)
+    assert check_answer("01-rx-product", lambda A, B: sp.simplify(A @ B)) is True
+    assert check_answer("01-rx-product", lambda A, B: rotx(a + b)) is False
+    capsys.readouterr()
+
+
+# -- every exercise of the key ------------------------------------------------------------------
+
+def _slow_symbolic():
+    return derive(SCHEME, errors=True)[-1]
+
+
+def _deep():
+    deep = [1]
+    for _ in range(3000):
+        deep = [deep]
+    return deep
+
+
+WRONG = {
+    "None": lambda: None,
+    "wrong type (dict)": lambda: {"answer": 1},
+    "wrong shape": lambda: np.zeros((2, 7)),
+    "negative": lambda: -12345.678,
+    "bool": lambda: True,
+    "string": lambda: "__import__('os').getcwd()",
+    "nested list": lambda: [[[1, 2], [3]], [[4]]],
+    "3000-deep list": _deep,
+    "complex": lambda: 1 + 5j,
+    "10**400": lambda: 10**400,
+    "slow symbolic": _slow_symbolic,
+    "9**9**9 unevaluated": lambda: sp.Pow(9, sp.Pow(9, 9, evaluate=False), evaluate=False),
+    "a function that raises": lambda: (lambda *a: 1 / 0),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("exercise", sorted(exercises.EXERCISES))
+def test_every_exercise_says_not_yet_to_every_kind_of_wrong_answer(capsys, exercise):
+    for kind, make in WRONG.items():
+        answer = make()
+        t0 = time.monotonic()
+        assert check_answer(exercise, answer) is False, (exercise, kind)
+        took = time.monotonic() - t0
+        line = _line(capsys)
+        assert line.startswith("Not yet: "), (exercise, kind, line)
+        if kind == "None":
+            assert "no answer yet" in line
+        assert took < CAP, (exercise, kind, took)
+        assert checks.RESULTS[exercise] is False
+
+
+REFERENCE = {   # the reference answer of each exercise, in a form a student would give
+    "01-rx-product": lambda: (lambda A, B: sp.simplify(A @ B)),
+    "02-inverse": lambda: (lambda T: np.block([[T[:3, :3].T, -T[:3, :3].T @ T[:3, 3:]],
+                                              [np.zeros((1, 3)), np.ones((1, 1))]])),
+    "09-on-axis": lambda: 65.07,
+}
+
+
+@pytest.mark.parametrize("exercise", sorted(exercises.EXERCISES))
+def test_every_exercise_passes_its_reference_answer(capsys, exercise):
+    answer = REFERENCE[exercise]() if exercise in REFERENCE else exercises.expected(exercise)
+    t0 = time.monotonic()
+    assert check_answer(exercise, answer) is True, capsys.readouterr().out
+    assert time.monotonic() - t0 < CAP
+    assert _line(capsys) == f"Correct: {exercises.EXERCISES[exercise].what}"
+    assert checks.RESULTS[exercise] is True
+
+
+def test_every_check_cell_names_a_key_exercise_and_holds_no_expected_value():
+    import json
+    seen = set()
+    for path in sorted(Path(__file__).resolve().parents[1].glob("notebooks/0[0-9]_*.ipynb")):
+        for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]:
+            source = "".join(cell["source"])
+            if not CHECK.search(source) or cell["cell_type"] != "code":
+                continue
+            if "solution" in cell["metadata"].get("tags", []):
+                continue
+            ex = cell["metadata"].get("course_kin", {}).get("exercise")
+            assert ex in exercises.EXERCISES, (path.name, source)
+            assert f'check_answer("{ex}", ' in source
+            assert "check_close" not in source and "check_symbolic" not in source
+            assert exercises.EXERCISES[ex].notebook == path.name[:2]
+            seen.add(ex)
+    assert seen == set(exercises.EXERCISES)
+    per_notebook = {}
+    for ex in exercises.EXERCISES.values():
+        per_notebook[ex.notebook] = per_notebook.get(ex.notebook, 0) + 1
+    assert all(per_notebook[f"{n:02d}"] >= 3 for n in range(10)), per_notebook
+
+
+def test_per_student_numbers_follow_the_seed(monkeypatch, tmp_path, capsys):
+    paper = exercises.expected("06-joints-only", seed=None)
+    mine = exercises.expected("06-joints-only", seed=12)
+    assert abs(paper - mine) > 1e-3
+    monkeypatch.setenv(exercises.SEED_ENV, "12")
+    assert check_answer("06-joints-only", mine) is True
+    assert check_answer("06-joints-only", paper) is False
+    monkeypatch.delenv(exercises.SEED_ENV)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "student.toml").write_text("seed = 12\n")
+    assert exercises.seed() == 12
+    assert check_answer("06-joints-only", mine) is True
+    (tmp_path / "student.toml").write_text('seed = "twelve"\n')
+    with pytest.raises(ValueError, match="seed: expected an integer"):
+        exercises.seed()
     capsys.readouterr()
