@@ -302,11 +302,11 @@ def _e08_tq(_):
     return float(np.sqrt((0.2**2 - length_part) * 3 / np.sum(J[:, :5] ** 2)))
 
 
-def _e08_halve(_):
+def _e08_halve_dq1(_):
     J = _jp_edge(PAPER_POSE_DEG)
-    sigma2 = np.array([0.1**2 / 3] * 10)
-    names = [str(s) for s in SCHEME.error_parameters]
-    return names[int(np.argmax(sigma2 * np.sum(J**2, axis=0)))]
+    t = np.full(10, 0.1)
+    t[0] = 0.05
+    return float(np.sqrt(np.sum((t / np.sqrt(3)) ** 2 * np.sum(J**2, axis=0))))
 
 
 def _e09_chord(nums):
@@ -394,9 +394,9 @@ EXERCISES: dict[str, Exercise] = {
                                    "tolerance", "close", _e08_tq,
                                    "0.2**2 = (length part) + t_q**2 / 3 * sum of |J_p,k|**2 over "
                                    "the 5 joint columns of Jp (mm per degree); solve for t_q"),
-    "08-halve-which": Exercise("08", "the tolerance worth halving first", "equal", _e08_halve,
-                               "halving a band removes 3/4 of that error's share "
-                               "sigma_k**2 |J_p,k|**2 of the variance: find the largest share"),
+    "08-halve-dq1": Exercise("08", "the linear rms with the dq1 band halved", "close",
+                             _e08_halve_dq1, "sigma_k = t_k / sqrt(3); only the dq1 term changes, "
+                             "to a quarter"),
     "09-dq1-chord": Exercise("09", "the displacement caused by dq1 alone", "close", _e09_chord,
                              "r is the distance of the tool point from the z0 axis: hypot(x, y)",
                              1e-6, True),
