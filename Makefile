@@ -50,13 +50,18 @@ bench: install
 
 # The student edition: the notebooks without the reference solutions (cells tagged `solution`)
 # and without stored outputs, in $(STUDENT_DIR)/. The exercises' checks then say "Not yet".
+# The cells keep their exercise ids (metadata `course_kin`), which grading uses. It never writes
+# into an existing folder (a student's work may be there) unless FORCE=1.
 STUDENT_DIR ?= student
+FORCE ?=
 student: install
+	$(if $(and $(wildcard $(STUDENT_DIR)),$(if $(filter 1,$(FORCE)),,refuse)),$(error $(STUDENT_DIR)/ exists and may hold a student's work; choose another STUDENT_DIR=... or add FORCE=1 to overwrite it))
 	$(BIN)/jupyter nbconvert --log-level=WARN --to notebook --output-dir $(STUDENT_DIR) \
 		--TagRemovePreprocessor.enabled=True \
 		--TagRemovePreprocessor.remove_cell_tags=solution \
 		--ClearOutputPreprocessor.enabled=True \
 		--ClearMetadataPreprocessor.enabled=True --ClearMetadataPreprocessor.preserve_nb_metadata_mask=kernelspec \
+		--ClearMetadataPreprocessor.preserve_cell_metadata_mask=course_kin \
 		notebooks/[0-9][0-9]_*.ipynb
 	@echo "student edition in $(STUDENT_DIR)/"
 
