@@ -298,6 +298,8 @@ def test_every_check_cell_names_a_key_exercise_and_holds_no_expected_value():
     for ex in exercises.EXERCISES.values():
         per_notebook[ex.notebook] = per_notebook.get(ex.notebook, 0) + 1
     assert all(per_notebook[f"{n:02d}"] >= 3 for n in range(10)), per_notebook
+    by_hand = {ex.notebook for ex in exercises.EXERCISES.values() if ex.by_hand}
+    assert by_hand == {f"{n:02d}" for n in range(10)}
 
 
 def test_per_student_numbers_follow_the_seed(monkeypatch, tmp_path, capsys):

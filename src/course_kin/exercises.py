@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import os
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -81,6 +81,7 @@ class Exercise:
     hint: str = ""
     tol: float = 1e-9
     per_student: bool = False
+    by_hand: bool = False     # derived on paper, then entered (not one package call)
 
 
 # -- the package's computations the key relies on ------------------------------------------------
@@ -290,6 +291,10 @@ def _e07_c(_):
     return float(np.linalg.norm(exact - linear) / 0.1**2)
 
 
+def _e07_dl0(_):
+    return _jp_edge(PAPER_POSE_DEG)[:, SCHEME.n_joints]
+
+
 def _e08_rms(_):
     J = _jp_edge(PAPER_POSE_DEG)
     sigma = 0.1 / np.sqrt(3)
@@ -388,6 +393,8 @@ EXERCISES: dict[str, Exercise] = {
     "07-residual-c": Exercise("07", "c, the residual at t = 0.1 divided by 0.1**2", "close",
                               _e07_c, "the norm of exact minus linear at 0.1 * e_paper, "
                               "divided by 0.01", 1e-7),
+    "07-dl0-column": Exercise("07", "the column of dl0 in J_p", "close", _e07_dl0,
+                              "the first link only shifts everything above it along z0"),
     "08-rms-lengths": Exercise("08", "the linear rms for length tolerances alone", "close",
                                _e08_rms, "sigma = t / sqrt(3) for a uniform band, and |J_p,k| = 1"),
     "08-joint-tolerance": Exercise("08", "the linear rms position error with that joint "
@@ -407,6 +414,13 @@ EXERCISES: dict[str, Exercise] = {
                            _e09_on_axis, "the nominal tool point must lie on z0: x = y = 0 (two "
                            "such q2 exist)", per_student=True),
 }
+
+
+#: Exercises worked by hand: derived on paper (or from the kinematic scheme), then entered.
+BY_HAND = frozenset({"00-frame-of-T03", "00-delta-sign", "01-angle-z-xprime", "02-fanuc-O2",
+                     "03-O6-at-zero", "04-p6-at-zero", "05-dl2-height", "06-dq5-alone",
+                     "07-dl0-column", "08-rms-lengths", "09-dq1-chord"})
+EXERCISES = {k: replace(v, by_hand=k in BY_HAND) for k, v in EXERCISES.items()}
 
 
 def parameters(exercise: str, seed: int | None | str = "auto") -> dict:
