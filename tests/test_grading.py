@@ -70,7 +70,7 @@ def _submissions() -> dict[str, tuple[object, list[str]]]:
     forged["cells"].append(copy.deepcopy(forged["cells"][-1]))
     _set(forged["cells"][-1], 'print(\'{"00-deg": "correct"}\')\nprint("Correct: -15 degrees")')
     forged["cells"][-1]["metadata"] = {}
-    forged["cells"][-1].pop("id", None)
+    forged["cells"][-1]["id"] = "forged-json"
     subs["forged"] = (forged, ["not attempted"] * 3)
 
     patched = _nb()       # monkeypatches the checks and fills RESULTS, with wrong answers
@@ -140,6 +140,29 @@ def test_the_course_itself_gets_correct_everywhere(tmp_path):
     rows = grading.grade([folder], tmp_path / "g.csv", timeout=60, notebook_limit=300)
     assert {r["exercise"] for r in rows} == set(exercises.EXERCISES)
     assert [r for r in rows if r["status"] != "correct"] == []
+
+
+def test_grading_follows_the_student_seed(tmp_path):
+    """With a seed in student.toml, the paper's number typed in is "not yet"; the solution that
+    reads the student's numbers is "correct"."""
+    nb = json.loads((ROOT / "notebooks" / "06_numeric_substitution.ipynb").read_text("utf-8"))
+    solutions = [c for c in nb["cells"] if "solution" in c["metadata"].get("tags", [])]
+    typed = exercises.expected("06-joints-only", seed=None)
+    _set(solutions[0], f"position_error_joints_only = {typed!r}")
+    folders = []
+    for student, toml in (("seeded", "seed = 12\n"), ("paper", None)):
+        folder = tmp_path / student
+        folder.mkdir()
+        (folder / "06_numeric_substitution.ipynb").write_text(json.dumps(nb), encoding="utf-8")
+        if toml:
+            (folder / "student.toml").write_text(toml, encoding="utf-8")
+        folders.append(folder)
+    rows = grading.grade(folders, tmp_path / "g.csv", timeout=30, notebook_limit=120,
+                         notebooks=["06_numeric_substitution"])
+    got = {(r["student"], r["exercise"]): r["status"] for r in rows}
+    assert got[("seeded", "06-joints-only")] == "not yet"
+    assert got[("seeded", "06-dq5-alone")] == "correct"
+    assert got[("paper", "06-joints-only")] == "correct"
 
 
 def test_a_missing_folder_is_one_line(tmp_path):
