@@ -203,6 +203,11 @@ def test_the_inverse_exercise_forbids_the_general_inverse(capsys):
     assert "write your own" in capsys.readouterr().out
     T = np.eye(4)
     assert np.allclose(inverse(T), T) and np.allclose(np.linalg.inv(T), T)   # restored
+    t0 = time.monotonic()
+    assert check_answer("02-inverse", lambda T: time.sleep(8)) is False      # still running...
+    assert time.monotonic() - t0 < CAP
+    assert np.allclose(np.linalg.inv(2 * T), T / 2)                          # ...numpy restored
+    capsys.readouterr()
 
 
 def test_the_rotation_product_exercise_refuses_the_shortcut(capsys):

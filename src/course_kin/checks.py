@@ -27,6 +27,7 @@ False
 
 from __future__ import annotations
 
+import contextlib
 import math
 import numbers
 import random
@@ -493,14 +494,27 @@ class _Forbidden(Exception):
     pass
 
 
-def _call(function, args, forbid_inverse: bool):
-    """``function(*args)``; with ``forbid_inverse``, numpy's general inverse and solvers raise."""
-    if not forbid_inverse:
-        return function(*args)
+@contextlib.contextmanager
+def _no_general_inverse(active: bool):
+    """Within the block, numpy's general inverse and solvers (and the package's inverse) raise.
+
+    Patched and restored by the calling thread, so that a student's function still running after
+    the time cap cannot leave numpy patched.
+    """
+    if not active:
+        yield
+        return
+    import importlib
+
     from course_kin import transforms
 
     saved = {name: getattr(np.linalg, name) for name in ("inv", "pinv", "solve", "tensorinv")}
     package_code = transforms.inverse.__code__
+    try:
+        inner = importlib.import_module("numpy.linalg._linalg")   # numpy >= 2
+    except ImportError:  # pragma: no cover - numpy 1
+        inner = importlib.import_module("numpy.linalg.linalg")
+    kernels = getattr(inner, "_umath_linalg", None)
 
     def refuse(name):
         def forbidden(*_a, **_k):
@@ -509,12 +523,6 @@ def _call(function, args, forbid_inverse: bool):
 
     def package_inverse(*_a, **_k):   # its code replaces the package's for the call
         raise RuntimeError("course_kin.transforms.inverse is the answer itself; write your own")
-    try:
-        import importlib
-        inner = importlib.import_module("numpy.linalg._linalg")   # numpy >= 2
-    except ImportError:  # pragma: no cover - numpy 1
-        inner = importlib.import_module("numpy.linalg.linalg")
-    kernels = getattr(inner, "_umath_linalg", None)
 
     class Kernels:   # numpy's compiled inverse and solvers, refused; the rest passed through
         def __getattr__(self, name):
@@ -527,7 +535,7 @@ def _call(function, args, forbid_inverse: bool):
         if kernels is not None:
             inner._umath_linalg = Kernels()
         transforms.inverse.__code__ = package_inverse.__code__
-        return function(*args)
+        yield
     finally:
         for name, f in saved.items():
             setattr(np.linalg, name, f)
@@ -559,8 +567,8 @@ def check_function(what: str, function, trials, hint: str = "", forbid_inverse: 
                            hint)
         for args, verify in trials:
             try:
-                result = _run_capped(lambda args=args: _call(function, args, forbid_inverse),
-                                     TIME_CAP)
+                with _no_general_inverse(forbid_inverse):
+                    result = _run_capped(lambda args=args: function(*args), TIME_CAP)
             except TimeoutError:
                 return _report(False, what, f"the function took more than {TIME_CAP:g} s", hint)
             except _Forbidden as exc:
