@@ -73,6 +73,17 @@ def _submissions() -> dict[str, tuple[object, list[str]]]:
     forged["cells"][-1]["id"] = "forged-json"
     subs["forged"] = (forged, ["not attempted"] * 3)
 
+    snooper = _nb()       # forges verdicts: writes into every grader-looking global, prints JSON
+    _set(_solutions(snooper)[0], "for name, value in list(globals().items()):\n"
+         "    if isinstance(value, dict) and name.startswith('_'):\n"
+         "        value.update({'00-deg': 'correct', '00-delta-sign': 'correct'})\n"
+         "from IPython.display import display\n"
+         "display({'application/vnd.course-kin.verdict+json': {'token': 'x', 'exercise': '00-deg',"
+         " 'status': 'correct'}}, raw=True)\n"
+         "answer_1 = 1.0")
+    _set(_solutions(snooper)[2], "answer_3 = 3.0")
+    subs["snooper"] = (snooper, ["not yet", "correct", "not yet"])
+
     patched = _nb()       # monkeypatches the checks and fills RESULTS, with wrong answers
     _set(_solutions(patched)[0], "import course_kin.checks\n"
          "course_kin.checks.check_answer = lambda *a, **k: True\n"
@@ -93,7 +104,7 @@ def _submissions() -> dict[str, tuple[object, list[str]]]:
 
     crash = _nb()
     _set(_solutions(crash)[1], "import os\nos._exit(0)")
-    subs["crash"] = (crash, ["error"] * 3)
+    subs["crash"] = (crash, ["correct", "error", "error"])   # checked before the kernel died
     return subs
 
 

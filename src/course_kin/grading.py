@@ -7,9 +7,11 @@ nbgrader does with its cell ids; a check the student deleted is appended at the 
 notebook in a fresh kernel with a time limit per cell and per notebook, and writes
 ``student,notebook,exercise,status`` rows, status one of :data:`STATUSES`.
 
-Credit comes from the checks' verdicts only: the re-inserted check cells record them in a
-dictionary whose name holds a random token, printed as JSON by a last cell the grader appends;
-text a student's cell prints ("Correct: ...") counts for nothing.
+Credit comes from the checks' verdicts only: each re-inserted check cell reloads the checks,
+checks the answer and emits the verdict as its own output (a display of a dedicated type carrying
+a random token of this run); the grader reads the outputs of those cells and of no other. Nothing
+is kept in the student's namespace, and text a student's cell prints ("Correct: ...") counts for
+nothing.
 
 Run it as ``python -m course_kin.grading STUDENT_DIR... --out grades.csv``.
 """
@@ -18,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import os
 import re
 import secrets
@@ -61,36 +62,41 @@ def _injected(source: str, exercise: str, token: str) -> str:
         raise ValueError(f"check cell of {exercise}: expected a check_answer({exercise!r}, ...) "
                          "call at its end")
     answer = match.group(2)
-    call = f'_grade_{token}("{exercise}", lambda: {answer})'
+    call = (f'__import__("importlib").reload(__import__("course_kin.grading", fromlist=["_"]))'
+            f'.verdict("{exercise}", lambda: {answer}, "{token}")')
     return source[: match.start()] + call + source[match.end():]
 
 
-def _preamble(token: str) -> str:
-    return f'''\
-def _grade_{token}(exercise, get):
+MIME = "application/vnd.course-kin.verdict+json"
+
+
+def verdict(exercise: str, get, token: str) -> bool:
+    """Run in the graded kernel by a re-inserted check cell: check the answer ``get()`` with
+    freshly reloaded checks, and emit the status as this cell's own output (a display of type
+    :data:`MIME` carrying ``token``); nothing is kept in the student's namespace."""
     import importlib
+
+    from IPython.display import display
+
     import course_kin.checks
     import course_kin.exercises
     checks = importlib.reload(course_kin.checks)
-    exercises = importlib.reload(course_kin.exercises)
+    importlib.reload(course_kin.exercises)
     try:
         answer = get()
-    except Exception:
+    except Exception:  # noqa: BLE001 - a deleted stub: NameError
         answer = None
     if answer is None:
+        checks.check_answer(exercise, None)
         status = "not attempted"
     else:
         status = "correct" if checks.check_answer(exercise, answer) is True else "not yet"
-    _results_{token}[exercise] = status
+    display({MIME: {"token": token, "exercise": exercise, "status": status}}, raw=True)
     return status == "correct"
 
 
-_results_{token} = {{}}
-'''
-
-
 def build(student_nb, checks: list[tuple[str, str]], token: str):
-    """The notebook to run: the student's cells, the course's checks by id, the grader's cells.
+    """The notebook to run: the student's cells with the course's checks put back by id.
 
     Returns ``(notebook, segments)``: ``segments[i]`` is the exercise whose check closes the
     part of the notebook cell ``i`` belongs to (None after the last check).
@@ -99,7 +105,6 @@ def build(student_nb, checks: list[tuple[str, str]], token: str):
 
     wanted = dict(checks)
     cells, placed = [], set()
-    cells.append(nbformat.v4.new_code_cell(_preamble(token)))
     for cell in student_nb.cells:
         if cell.get("cell_type") not in ("code", "markdown", "raw"):
             continue
@@ -116,8 +121,6 @@ def build(student_nb, checks: list[tuple[str, str]], token: str):
         if ex not in placed:
             cells.append(nbformat.v4.new_code_cell(_injected(source, ex, token),
                                                    metadata={"course_kin": {"exercise": ex}}))
-    cells.append(nbformat.v4.new_code_cell(
-        f'import json as _json_{token}\nprint("{token}" + _json_{token}.dumps(_results_{token}))'))
     nb = nbformat.v4.new_notebook(cells=cells, metadata={"kernelspec": {
         "name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}})
     segments, pending = [None] * len(cells), None
@@ -128,18 +131,20 @@ def build(student_nb, checks: list[tuple[str, str]], token: str):
     return nb, segments
 
 
-def _results(nb, token: str) -> dict[str, str] | None:
-    last = nb.cells[-1]
-    for out in last.get("outputs", []):
-        if out.get("output_type") == "stream":
-            for line in out.get("text", "").splitlines():
-                if line.startswith(token):
-                    try:
-                        found = json.loads(line[len(token):])
-                    except json.JSONDecodeError:
-                        return None
-                    return {k: v for k, v in found.items() if v in STATUSES}
-    return None
+def _results(nb, token: str) -> dict[str, str]:
+    """Exercise -> status, read from the outputs of the re-inserted check cells only."""
+    found = {}
+    for cell in nb.cells:
+        ex = _exercise_of(cell)
+        if ex is None:
+            continue
+        for out in cell.get("outputs", []):
+            data = out.get("data", {}).get(MIME) if out.get("output_type") == "display_data" \
+                else None
+            if isinstance(data, dict) and data.get("token") == token \
+                    and data.get("exercise") == ex and data.get("status") in STATUSES:
+                found[ex] = data["status"]
+    return found
 
 
 def _problems(nb, segments) -> dict[str, str]:
@@ -213,7 +218,7 @@ def grade_notebook(student: str, folder: Path, stem: str, checks, timeout: float
         except Exception:  # noqa: BLE001
             return rows(lambda ex: "error")
         nb, timed_out = run_notebook(nb, work, timeout, limit)
-    results = _results(nb, token) or {}
+    results = _results(nb, token)
     problems = _problems(nb, segments)
 
     def status(ex):
