@@ -180,3 +180,8 @@ def test_a_missing_folder_is_one_line(tmp_path):
     with pytest.raises(ValueError, match="student folder: expected a directory"):
         grading.grade([tmp_path / "nobody"], tmp_path / "g.csv")
     assert grading.main([str(tmp_path / "nobody"), "--out", str(tmp_path / "g.csv")]) == 2
+    tmp_path.joinpath("ana").mkdir()
+    with pytest.raises(ValueError, match="timeout: expected a positive number of seconds, got 0"):
+        grading.grade([tmp_path / "ana"], tmp_path / "g.csv", timeout=0)
+    with pytest.raises(ValueError, match="notebooks: expected names among 00_start_here"):
+        grading.grade([tmp_path / "ana"], tmp_path / "g.csv", notebooks=["99_nothing"])

@@ -240,14 +240,22 @@ def grade(dirs, out_csv, timeout: float = 30.0, notebook_limit: float = 300.0,
     ``timeout`` limits each cell (seconds; an endless loop is interrupted), ``notebook_limit``
     each notebook (its kernel is killed). ``notebooks`` (stems) restricts the course's notebooks.
     """
+    for name, value in (("timeout", timeout), ("notebook_limit", notebook_limit)):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+            raise ValueError(f"{name}: expected a positive number of seconds, got {value!r}")
     checks = course_checks(Path(course))
     if notebooks is not None:
+        unknown = sorted(set(notebooks) - set(checks))
+        if unknown:
+            raise ValueError(f"notebooks: expected names among {', '.join(checks)}, got "
+                             f"{', '.join(unknown)}")
         checks = {stem: checks[stem] for stem in notebooks}
-    rows = []
-    for folder in dirs:
-        folder = Path(folder)
+    folders = [Path(folder) for folder in dirs]
+    for folder in folders:   # every folder checked before the first kernel starts
         if not folder.is_dir():
             raise ValueError(f"student folder: expected a directory, got {str(folder)!r}")
+    rows = []
+    for folder in folders:
         for stem, cell_checks in checks.items():
             rows.extend(grade_notebook(folder.name, folder, stem, cell_checks, timeout,
                                        notebook_limit))
