@@ -179,9 +179,53 @@ def test_grading_follows_the_student_seed(tmp_path):
 def test_a_missing_folder_is_one_line(tmp_path):
     with pytest.raises(ValueError, match="student folder: expected a directory"):
         grading.grade([tmp_path / "nobody"], tmp_path / "g.csv")
-    assert grading.main([str(tmp_path / "nobody"), "--out", str(tmp_path / "g.csv")]) == 2
     tmp_path.joinpath("ana").mkdir()
     with pytest.raises(ValueError, match="timeout: expected a positive number of seconds, got 0"):
         grading.grade([tmp_path / "ana"], tmp_path / "g.csv", timeout=0)
     with pytest.raises(ValueError, match="notebooks: expected names among 00_start_here"):
         grading.grade([tmp_path / "ana"], tmp_path / "g.csv", notebooks=["99_nothing"])
+
+
+# --- through the command line -----------------------------------------------------------------
+
+def test_cli_grade_refuses_bad_arguments_in_one_line(tmp_path, capsys):
+    from course_kin.cli import main
+
+    (tmp_path / "ana").mkdir()
+    out = tmp_path / "g.csv"
+    cases = [
+        ([str(tmp_path / "nobody"), "--out", str(out)], "student folder: expected a directory"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--timeout", "0"],
+         "--timeout: expected a positive number of seconds, got 0"),
+        ([str(tmp_path / "ana"), "--out", str(tmp_path / "no" / "g.csv")],
+         "--out: expected a file in an existing folder"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--course", str(tmp_path / "none")],
+         "--course: expected the folder of the course's notebooks"),
+    ]
+    for argv, message in cases:
+        assert main(["grade", *argv]) == 2
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err
+    out.write_text("earlier grades\n")
+    assert main(["grade", str(tmp_path / "ana"), "--out", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert out.read_text() == "earlier grades\n"          # never overwritten unasked
+
+
+@pytest.mark.slow
+def test_cli_grade_writes_the_csv_and_the_summary(tmp_path, capsys):
+    from course_kin.cli import main
+
+    folder = tmp_path / "ana"
+    folder.mkdir()
+    (folder / NB00.name).write_bytes(NB00.read_bytes())
+    before = (folder / "00_start_here.ipynb").read_bytes()
+    out = tmp_path / "grades.csv"
+    assert main(["grade", str(folder), "--out", str(out), "--timeout", "60"]) == 0
+    summary = capsys.readouterr().out
+    assert summary.splitlines()[0].split()[:2] == ["student", "correct"]
+    rows = list(csv.DictReader(out.open()))
+    mine = [r for r in rows if r["notebook"] == "00_start_here"]
+    assert mine and all(r["status"] == "correct" for r in mine)
+    assert {r["status"] for r in rows if r["notebook"] != "00_start_here"} == {"not attempted"}
+    assert (folder / "00_start_here.ipynb").read_bytes() == before

@@ -13,21 +13,18 @@ a random token of this run); the grader reads the outputs of those cells and of 
 is kept in the student's namespace, and text a student's cell prints ("Correct: ...") counts for
 nothing.
 
-Run it as ``python -m course_kin.grading STUDENT_DIR... --out grades.csv``.
+Run it as ``course-kin grade STUDENT_DIR... --out grades.csv`` (see ``course-kin grade --help``).
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import os
 import re
 import secrets
 import shutil
-import sys
 import tempfile
 import threading
-import time
 from collections import Counter
 from pathlib import Path
 
@@ -284,27 +281,3 @@ def summary_table(rows) -> str:
         lines.append(student.ljust(width) + "".join(f"  {c[s]:>{len(s)}}" for s in STATUSES)
                      + f"  {sum(c.values()):>5}")
     return "\n".join(lines)
-
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m course_kin.grading",
-                                     description="grade students' notebook folders")
-    parser.add_argument("dirs", nargs="+", help="one folder per student, named after them")
-    parser.add_argument("--out", default="grades.csv", help="CSV file to write")
-    parser.add_argument("--timeout", type=float, default=30.0, help="seconds per cell")
-    parser.add_argument("--notebook-limit", type=float, default=300.0,
-                        help="seconds per notebook")
-    args = parser.parse_args(argv)
-    try:
-        t0 = time.monotonic()
-        rows = grade(args.dirs, args.out, args.timeout, args.notebook_limit)
-    except ValueError as exc:
-        print(f"course_kin.grading: {exc}", file=sys.stderr)
-        return 2
-    print(summary_table(rows))
-    print(f"{len(rows)} rows in {args.out} ({time.monotonic() - t0:.0f} s)")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
