@@ -35,7 +35,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
 from course_kin.chain import chain_numeric  # noqa: E402
-from course_kin.measures import orientation_error_deg, position_error  # noqa: E402
+from course_kin.measures import orientation_error, position_error  # noqa: E402
 from course_kin.widgets import Explorer  # noqa: E402
 
 BUDGET_S = 0.100
@@ -84,7 +84,7 @@ def main(argv=None) -> int:
         T = explorer._fk(np.stack([q, q]), dq=np.stack([np.zeros(5), dq]),
                          dl=np.stack([np.zeros(5), dl]))
         position_error(T[0], T[1])
-        orientation_error_deg(T[0], T[1])
+        orientation_error(T[0], T[1])
         chain_numeric(explorer.scheme, q)
         chain_numeric(explorer.scheme, q, dq=k * dq, dl=k * dl)
         compute.append(time.perf_counter() - t)
