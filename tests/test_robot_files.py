@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from course_kin.chain import Link, chain_numeric
+from course_kin.chain import KinematicScheme, Link, Preset, chain_numeric, preset, preset_values
 from course_kin.dh import dh_links, dh_scheme
 from course_kin.robot_files import (
     RobotFileError,
@@ -206,3 +206,98 @@ def test_dh_fixed_row_has_no_joint():
     assert scheme.n_joints == 1 and scheme.n_frames == 4
     T = chain_numeric(scheme, [0.0])[-1]  # Rz(90 deg) then 10 mm along the turned x
     np.testing.assert_allclose(T[:3, 3], [0, 10, 0], atol=1e-12)
+
+
+PRESETS = GOOD + """\
+[[presets]]
+name = "rest"
+q = [90, 12.5]
+[[presets]]
+name = "worn"
+q = [0, 0]
+dq = [0.5, -2]
+dl = [0.25, 0]
+"""
+
+
+def test_presets_read_in_edge_units_and_converted_per_joint_kind():
+    scheme = read_robot(PRESETS)
+    assert [p.name for p in scheme.presets] == ["rest", "worn"]
+    rest = preset(scheme, "rest")
+    assert rest == Preset("rest", (90.0, 12.5), (0.0, 0.0), (0.0, 0.0))
+    q, dq, dl = preset_values(scheme, "rest")
+    # joint 1 revolute (degrees -> radians), joint 2 prismatic (mm stay mm)
+    np.testing.assert_allclose(q, [np.pi / 2, 12.5], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(dq, [0, 0])
+    _, dq, dl = preset_values(scheme, "worn")
+    np.testing.assert_allclose(dq, [0.5 * np.pi / 180, -2.0], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(dl, [0.25, 0])
+    # presets take no part in comparing or hashing schemes
+    assert scheme == read_robot(GOOD) and hash(scheme) == hash(read_robot(GOOD))
+    with pytest.raises(ValueError, match=r"preset: expected one of 'rest', 'worn' for test arm, "
+                                         r"got 'nope'"):
+        preset(scheme, "nope")
+    with pytest.raises(ValueError, match="preset: expected one of none for test arm"):
+        preset(read_robot(GOOD), "home")
+
+
+def test_shipped_presets():
+    fanuc = load_robot(robot_file("fanuc_lr_mate_100ib"))
+    paper = preset(fanuc, "paper")
+    # the paper's printed pose and errors (deg, deg, mm)
+    assert paper.q == (45, 12, 22.5, -15, 90)
+    assert paper.dq == (0.35, 0.151, 0.255, 0.009, 0.425)
+    assert paper.dl == (0.235, 0.12, -0.07, 0.115, -0.089)
+    for name in shipped_robots():
+        scheme = load_robot(robot_file(name))
+        assert scheme.presets, name
+        for p in scheme.presets:
+            assert len(p.q) == scheme.n_joints and len(p.dl) == len(scheme.lengths)
+
+
+BAD_PRESETS = [
+    ('[[presets]]\nq = [0, 0]\n', r"^bad\.toml, preset 1, 'name': missing field$"),
+    ('[[presets]]\nname = 3\nq = [0, 0]\n',
+     r"^bad\.toml, preset 1, 'name': expected a non-empty string, got 3$"),
+    ('[[presets]]\nname = "a"\n', r"^bad\.toml, preset 'a', 'q': missing field$"),
+    ('[[presets]]\nname = "a"\nq = [0, 0, 0]\n',
+     r"^bad\.toml, preset 'a', 'q': expected 2 numbers \(deg/mm, one per joint\), "
+     r"got \[0, 0, 0\]$"),
+    ('[[presets]]\nname = "a"\nq = [0, "x"]\n',
+     r"^bad\.toml, preset 'a', 'q': expected a number \(deg/mm, one per joint\), got 'x'$"),
+    ('[[presets]]\nname = "a"\nq = [0, nan]\n',
+     r"^bad\.toml, preset 'a', 'q': expected a finite number"),
+    ('[[presets]]\nname = "a"\nq = [0, 0]\ndq = [1]\n',
+     r"^bad\.toml, preset 'a', 'dq': expected 2 numbers"),
+    ('[[presets]]\nname = "a"\nq = [0, 0]\ndl = [1, 2, 3]\n',
+     r"^bad\.toml, preset 'a', 'dl': expected 2 numbers \(mm, one per length\)"),
+    ('[[presets]]\nname = "a"\nq = [0, 0]\nspeed = 1\n',
+     r"^bad\.toml, preset 'a', 'speed': unknown key, expected one of dl, dq, name, q$"),
+    ('[[presets]]\nname = "a"\nq = [0, 0]\n[[presets]]\nname = "a"\nq = [1, 1]\n',
+     r"^bad\.toml, preset 'a', 'name': another preset has this name$"),
+    ('presets = 3\n', r"^bad\.toml, 'presets': expected \[\[presets\]\] tables, got 3$"),
+    ('presets = [3]\n', r"^bad\.toml, preset 1: expected a table, got 3$"),
+]
+
+
+@pytest.mark.parametrize("extra, message", BAD_PRESETS)
+def test_bad_presets_one_line(tmp_path, extra, message):
+    path = tmp_path / "bad.toml"
+    text = GOOD.replace('name = "test arm"\n', 'name = "test arm"\n' + extra
+                        if extra.startswith("presets") else 'name = "test arm"\n', 1)
+    if not extra.startswith("presets"):
+        text += extra
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(RobotFileError, match=message) as info:
+        load_robot(path)
+    assert "\n" not in str(info.value)
+
+
+def test_preset_in_code_checked_against_the_scheme():
+    links = (Link("z", 1, (0, 0, 0)),)
+    with pytest.raises(ValueError, match=r"arm: preset 'a' q: expected 1 values, got 2"):
+        KinematicScheme("arm", links, (), (), presets=(Preset("a", (1.0, 2.0)),))
+    with pytest.raises(ValueError, match=r"preset 'a' q: expected a tuple of finite numbers"):
+        Preset("a", (float("nan"),))
+    with pytest.raises(ValueError, match=r"arm: preset names must differ"):
+        KinematicScheme("arm", links, (), (), presets=(Preset("a", (1.0,)),) * 2)

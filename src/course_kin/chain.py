@@ -52,7 +52,7 @@ import builtins
 import keyword
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 
 import numpy
@@ -137,13 +137,48 @@ class Link:
 
 
 @dataclass(frozen=True)
+class Preset:
+    """A named pose and set of errors of a robot file, in the file's (edge) units.
+
+    name: a short name such as "home" or "paper".
+    q:    one value per joint, degrees for a revolute joint, mm for a prismatic one.
+    dq:   the joint errors, same units as ``q`` (default zeros).
+    dl:   the length errors, mm, one per length (default zeros).
+
+    :func:`preset_values` turns it into the package's internal units (radians and mm).
+    """
+
+    name: str
+    q: tuple[float, ...]
+    dq: tuple[float, ...] = ()
+    dl: tuple[float, ...] = ()
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"Preset name: expected a non-empty string, got {self.name!r}")
+        for key in ("q", "dq", "dl"):
+            values = getattr(self, key)
+            if not isinstance(values, tuple) or not all(_is_number(v) for v in values):
+                raise ValueError(
+                    f"preset {self.name!r} {key}: expected a tuple of finite numbers, "
+                    f"got {values!r}"
+                )
+            object.__setattr__(self, key, tuple(float(v) for v in values))
+
+
+@dataclass(frozen=True)
 class KinematicScheme:
-    """A serial robot: its links in order, its length names and their nominal values (mm)."""
+    """A serial robot: its links in order, its length names and their nominal values (mm).
+
+    ``presets`` are named poses and errors (:class:`Preset`, edge units: degrees or mm) read
+    from its robot file; they take no part in comparing or hashing schemes.
+    """
 
     name: str
     links: tuple[Link, ...]
     lengths: tuple[str, ...]
     nominal_lengths: tuple[float, ...]
+    presets: tuple[Preset, ...] = field(default=(), compare=False, repr=False)
 
     def __post_init__(self):
         if len(self.lengths) != len(self.nominal_lengths):
@@ -181,6 +216,26 @@ class KinematicScheme:
                     raise ValueError(
                         f"{self.name}: offset {entry!r} names no length of {self.lengths}"
                     )
+        self._check_presets()
+
+    def _check_presets(self):
+        if not isinstance(self.presets, tuple) or not all(isinstance(p, Preset)
+                                                          for p in self.presets):
+            raise ValueError(f"{self.name}: presets: expected a tuple of Preset, "
+                             f"got {self.presets!r}")
+        names = [p.name for p in self.presets]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{self.name}: preset names must differ, got {names}")
+        n, m = self.n_joints, len(self.lengths)
+        filled = []
+        for p in self.presets:
+            for key, count in (("q", n), ("dq", n), ("dl", m)):
+                got = len(getattr(p, key))
+                if got != count and not (key != "q" and got == 0):
+                    raise ValueError(f"{self.name}: preset {p.name!r} {key}: expected {count} "
+                                     f"values, got {got}")
+            filled.append(replace(p, dq=p.dq or (0.0,) * n, dl=p.dl or (0.0,) * m))
+        object.__setattr__(self, "presets", tuple(filled))
 
     @property
     def n_joints(self) -> int:
@@ -244,6 +299,55 @@ class KinematicScheme:
 
         The order used everywhere a vector of errors is meant (Jacobians, samples, CLI)."""
         return self.dq + self.dl
+
+
+def joints_from_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
+    """Joint values (or errors) from the edge units to the internal ones, per joint kind.
+
+    Degrees become radians for a revolute joint; mm stay mm for a prismatic one. The last axis
+    of ``values`` runs over the joints (a batch of rows is allowed). The one place for this
+    conversion: nothing converts all joints with ``deg2rad``.
+
+    >>> slide_turn = KinematicScheme("RP", (Link("z", 1, (0, 0, 0)),
+    ...     Link("x", 2, (0, 0, 0), kind="prismatic")), (), ())
+    >>> joints_from_edge(slide_turn, [180, 12.5]).round(6).tolist()
+    [3.141593, 12.5]
+    """
+    values = real_array(values, (scheme.n_joints,), "joint values")
+    turns = ~numpy.array(scheme.prismatic, dtype=bool)
+    return numpy.where(turns, numpy.deg2rad(values), values)
+
+
+def joints_to_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
+    """Joint values (or errors) from radians/mm to the edge units: degrees or mm, per kind.
+
+    The inverse of :func:`joints_from_edge`.
+    """
+    values = real_array(values, (scheme.n_joints,), "joint values")
+    turns = ~numpy.array(scheme.prismatic, dtype=bool)
+    return numpy.where(turns, numpy.rad2deg(values), values)
+
+
+def preset(scheme: KinematicScheme, name: str) -> Preset:
+    """The preset called ``name`` of ``scheme`` (edge units), or a one-line ValueError."""
+    for p in scheme.presets:
+        if p.name == name:
+            return p
+    names = ", ".join(repr(p.name) for p in scheme.presets) or "none"
+    raise ValueError(f"preset: expected one of {names} for {scheme.name}, got {name!r}")
+
+
+def preset_values(scheme: KinematicScheme, name: str):
+    """The preset ``name`` in internal units: ``(q, dq, dl)``, radians or mm per joint, mm.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> q, dq, dl = preset_values(SCHEME, "paper")
+    >>> numpy.rad2deg(q).round(3).tolist()
+    [45.0, 12.0, 22.5, -15.0, 90.0]
+    """
+    p = preset(scheme, name)
+    return (joints_from_edge(scheme, p.q), joints_from_edge(scheme, p.dq),
+            numpy.array(p.dl, dtype=float))
 
 
 def _exact_degrees(angle):

@@ -1,6 +1,7 @@
-"""Nominal against real: one pose evaluated with and without errors, and the paper's case.
+"""Nominal against real: one pose evaluated with and without errors, for any robot's preset.
 
->>> case = paper_case()
+>>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+>>> case = preset_case(SCHEME, "paper")
 >>> case.nominal[:3, 3].round(4).tolist()
 [-347.4894, 347.4894, 794.2528]
 >>> case.delta[:3, 3].round(4).tolist()
@@ -16,10 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from course_kin._validate import check_scheme
-from course_kin.chain import KinematicScheme
+from course_kin.chain import KinematicScheme, preset_values
 from course_kin.measures import orientation_error, position_error
 from course_kin.numeric import pose_function
-from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
 
 @dataclass(frozen=True)
@@ -76,12 +76,21 @@ def compare(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> PoseCompari
     return PoseComparison(nominal=fk(q, l), real=fk(q, l, dq, dl))
 
 
+def preset_case(scheme: KinematicScheme, name: str) -> PoseComparison:
+    """The nominal and real pose of the preset ``name`` of ``scheme`` (its pose and errors).
+
+    The preset's values are in the robot file's units (degrees or mm per joint kind); they are
+    converted to radians and mm by :func:`course_kin.chain.preset_values`.
+    """
+    q, dq, dl = preset_values(check_scheme(scheme), name)
+    return compare(scheme, q, scheme.nominal_lengths, dq, dl)
+
+
 def paper_case() -> PoseComparison:
-    """The paper's numeric example: the program pose with its dimensional and joint errors."""
-    return compare(
-        fanuc.SCHEME,
-        np.deg2rad(fanuc.PAPER_POSE_DEG),
-        fanuc.SCHEME.nominal_lengths,
-        np.deg2rad(fanuc.PAPER_DQ_DEG),
-        fanuc.PAPER_DL_MM,
-    )
+    """The paper's numeric example (:func:`course_kin.robots.fanuc_lr_mate_100ib.paper_case`).
+
+    Kept for the notebooks; the robot is imported only when this is called.
+    """
+    from course_kin.robots.fanuc_lr_mate_100ib import paper_case as fanuc_paper_case
+
+    return fanuc_paper_case()

@@ -22,6 +22,15 @@ or a Denavit-Hartenberg table (:mod:`course_kin.dh`)::
     a = 0                                 # mm or a length name
     alpha = 90                            # degrees
 
+Named poses and errors may follow, as ``[[presets]]`` tables (edge units: degrees for a revolute
+joint, mm for a prismatic one; ``dq`` and ``dl`` default to zeros)::
+
+    [[presets]]
+    name = "home"
+    q = [0, 0, 0, 0, 0]                   # one per joint
+    dq = [0.1, 0, 0, 0, 0]                # optional, one per joint
+    dl = [0.2, 0, 0, 0, 0]                # optional, mm, one per length
+
 An optional ``source`` string may say where the numbers come from. Anything else is refused with
 one line naming the file, the link and the field (:class:`RobotFileError`).
 
@@ -40,10 +49,11 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from course_kin.chain import KinematicScheme, Link
+from course_kin.chain import JOINT_UNITS, KinematicScheme, Link, Preset
 from course_kin.dh import CONVENTIONS, dh_links
 
-_TOP = {"name", "source", "lengths", "links", "convention", "dh"}
+_TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets"}
+_PRESET = {"name": True, "q": True, "dq": False, "dl": False}
 _LINK = {"joint": True, "axis": False, "offset": True, "rotation": False}
 _DH = {"joint": True, "theta": True, "d": True, "a": True, "alpha": True}
 _ROTATION = {"axis": True, "deg": True}
@@ -169,6 +179,43 @@ class _Reader:
                 self.length(row["a"], lengths, where, "a"),
                 self.number(row["alpha"], where, "alpha", "degrees"))
 
+    def values(self, row, key, count, units, where):
+        """A list of ``count`` finite numbers (``units`` names each entry's unit)."""
+        values = row[key]
+        if not isinstance(values, list) or len(values) != count:
+            self.fail(where, key, f"expected {count} numbers ({units}), got {_describe(values)}")
+        return tuple(float(self.number(v, where, key, units)) for v in values)
+
+    def presets(self, data, links, lengths):
+        rows = data.get("presets", [])
+        if not isinstance(rows, list):
+            self.fail("", "presets", f"expected [[presets]] tables, got {_describe(rows)}")
+        kinds = [link.kind for link in links if link.joint is not None]
+        units = "/".join(sorted({JOINT_UNITS[k] for k in kinds})) or "none"
+        out, names = [], set()
+        for i, row in enumerate(rows, start=1):
+            where = f"preset {i}"
+            if not isinstance(row, dict):
+                self.fail(where, "", f"expected a table, got {_describe(row)}")
+            if "name" not in row:
+                self.fail(where, "name", "missing field")
+            if not isinstance(row["name"], str) or not row["name"]:
+                self.fail(where, "name", f"expected a non-empty string, got "
+                                         f"{_describe(row['name'])}")
+            where = f"preset {row['name']!r}"
+            self.keys(row, _PRESET, where)
+            if row["name"] in names:
+                self.fail(where, "name", "another preset has this name")
+            names.add(row["name"])
+            joint_units = f"{units}, one per joint"
+            q = self.values(row, "q", len(kinds), joint_units, where)
+            dq = (self.values(row, "dq", len(kinds), joint_units, where) if "dq" in row
+                  else ())
+            dl = (self.values(row, "dl", len(lengths), "mm, one per length", where)
+                  if "dl" in row else ())
+            out.append(Preset(row["name"], q, dq, dl))
+        return tuple(out)
+
     def scheme(self, data) -> KinematicScheme:
         self.keys(data, _TOP, "")
         for key in ("name", "source"):
@@ -195,9 +242,11 @@ class _Reader:
             rows = [self.dh_row(row, lengths, f"dh row {i}")
                     for i, row in enumerate(self.rows(data, "dh"), start=1)]
             links = dh_links(rows, convention)
+        presets = self.presets(data, links, lengths)
         try:
             return KinematicScheme(name=data["name"], links=links, lengths=tuple(lengths),
-                                   nominal_lengths=tuple(float(v) for v in lengths.values()))
+                                   nominal_lengths=tuple(float(v) for v in lengths.values()),
+                                   presets=presets)
         except ValueError as exc:  # a length name clashing with q1 or shadowing numpy's sin
             self.fail("lengths", "", str(exc))
 

@@ -15,28 +15,32 @@ T65   (none)  identity            (0, l4, 0)
 ====  ======  ==================  ===================
 
 Nominal lengths l0..l4 = 350, 150, 250, 220, 225 mm. The paper evaluates the model at a program
-pose and with one set of errors, kept here in degrees and mm as printed. The scheme itself is
-read from the robot file ``fanuc_lr_mate_100ib.toml`` beside this module.
+pose and with one set of errors, kept in degrees and mm as printed, as the preset "paper" of the
+robot file ``fanuc_lr_mate_100ib.toml`` beside this module, from which the scheme is read.
 
 >>> SCHEME.n_joints, SCHEME.n_frames
 (5, 6)
 >>> PAPER_POSE_DEG
 (45.0, 12.0, 22.5, -15.0, 90.0)
+>>> paper_case().delta[:3, 3].round(4).tolist()
+[0.7389, 3.4897, -2.8801]
 """
 
 from __future__ import annotations
 
+from course_kin.chain import preset
 from course_kin.robot_files import load_robot, robot_file
 
 #: The paper's kinematic scheme, read from the robot file shipped beside this module.
 SCHEME = load_robot(robot_file("fanuc_lr_mate_100ib"))
 
-#: The program pose q1..q5 of the paper, degrees.
-PAPER_POSE_DEG = (45.0, 12.0, 22.5, -15.0, 90.0)
+_PAPER = preset(SCHEME, "paper")
+#: The program pose q1..q5 of the paper, degrees (the file's preset "paper").
+PAPER_POSE_DEG = _PAPER.q
 #: The paper's joint errors dq1..dq5, degrees.
-PAPER_DQ_DEG = (0.35, 0.151, 0.255, 0.009, 0.425)
+PAPER_DQ_DEG = _PAPER.dq
 #: The paper's length errors dl0..dl4, mm.
-PAPER_DL_MM = (0.235, 0.12, -0.07, 0.115, -0.089)
+PAPER_DL_MM = _PAPER.dl
 
 #: The paper's printed results (4 decimals): nominal T60nn, real T60nr, and dT60n = nominal - real.
 PAPER_T60_NOMINAL = (
@@ -57,3 +61,13 @@ PAPER_T60_DELTA = (
     (-0.0025, -0.0068, 0.0070, -2.8801),
     (0.0, 0.0, 0.0, 0.0),
 )
+
+
+def paper_case():
+    """The paper's numeric example: the program pose with its dimensional and joint errors.
+
+    A :class:`course_kin.comparison.PoseComparison` of the preset "paper".
+    """
+    from course_kin.comparison import preset_case
+
+    return preset_case(SCHEME, "paper")
