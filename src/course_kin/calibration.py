@@ -44,7 +44,9 @@ from functools import lru_cache
 import numpy as np
 
 from course_kin._validate import check_scheme, lengths_or_nominal, real_array
+from course_kin.chain import joints_from_edge
 from course_kin.measurements import Measurements
+from course_kin.measures import rotation_vector
 
 #: Singular values below this fraction of the largest count as zero (rank tolerance).
 RANK_RTOL = 1e-8
@@ -87,26 +89,10 @@ def error_jacobian(scheme, q, l=None):  # noqa: E741
     return out.reshape(6, k, N).transpose(2, 0, 1)
 
 
-def _rotvec(R):
-    """Rotation vectors (radians) of rotation matrices (..., 3, 3): the axis times the angle.
-
-    From the skew part ``vee(R - R^T) / 2 = sin(angle) axis`` and ``(trace - 1) / 2 = cos(angle)``
-    with ``atan2``: accurate for small angles, which is what residuals are (it loses the axis only
-    near 180 degrees).
-    """
-    v = 0.5 * np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0],
-                        R[..., 1, 0] - R[..., 0, 1]], axis=-1)
-    sin = np.linalg.norm(v, axis=-1)
-    cos = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)
-    angle = np.arctan2(sin, cos)
-    factor = np.where(sin > 1e-300, angle / np.where(sin > 1e-300, sin, 1.0), 1.0)
-    return v * factor[..., None]
-
-
 def _edge_columns(scheme) -> np.ndarray:
-    """Per-parameter factor from edge units (deg, mm) to internal (rad, mm)."""
-    n, m = scheme.n_joints, len(scheme.lengths)
-    return np.concatenate([np.full(n, math.pi / 180.0), np.ones(m)])
+    """Per-parameter factor from edge units (deg or mm per joint kind, mm) to internal (rad, mm)."""
+    return np.concatenate([joints_from_edge(scheme, np.ones(scheme.n_joints)),
+                           np.ones(len(scheme.lengths))])
 
 
 def _split(scheme, e):
@@ -136,7 +122,8 @@ class _Problem:
         T = self.fk(self.m.q, self.l, dq, dl)
         r = [(T[:, :3, 3] - self.m.position).ravel()]
         if self.orient:
-            r.append(self.w * _rotvec(T[:, :3, :3] @ np.swapaxes(self.m.rotation, 1, 2)).ravel())
+            turn = T[:, :3, :3] @ np.swapaxes(self.m.rotation, 1, 2)
+            r.append(self.w * rotation_vector(turn).ravel())
         return np.concatenate(r)
 
     def jacobian(self, x_edge):
@@ -154,7 +141,8 @@ class _Problem:
         pos = float(np.sqrt(np.mean(np.sum((T[:, :3, 3] - self.m.position) ** 2, axis=1))))
         if self.m.rotation is None:
             return pos, None
-        angles = np.linalg.norm(_rotvec(T[:, :3, :3] @ np.swapaxes(self.m.rotation, 1, 2)), axis=1)
+        turn = T[:, :3, :3] @ np.swapaxes(self.m.rotation, 1, 2)
+        angles = np.linalg.norm(rotation_vector(turn), axis=1)
         return pos, float(np.degrees(np.sqrt(np.mean(angles**2))))
 
 
@@ -415,7 +403,7 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     after = problem.rms(estimate)
     dq, dl = problem.internal(estimate)
     names = ident.parameters
-    units = ("deg",) * scheme.n_joints + ("mm",) * len(scheme.lengths)
+    units = tuple(scheme.joint_units) + ("mm",) * len(scheme.lengths)
     return CalibrationResult(
         names, units, ident, estimate, std, dq, dl, before[0], after[0], before[1], after[1],
         len(measurements), bool(orientation),
@@ -424,13 +412,15 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
 
 # --- simulated campaigns and pose selection ------------------------------------------------------
 
-def random_poses(scheme, count: int, seed=None, limit=math.pi) -> np.ndarray:
-    """``count`` joint vectors (radians) uniform in [-limit, limit] for every joint, seeded."""
+def random_poses(scheme, count: int, seed=None, limit=math.pi, limit_mm=100.0) -> np.ndarray:
+    """``count`` joint vectors uniform in [-limit, limit] (radians) for every revolute joint and
+    in [-limit_mm, limit_mm] (mm) for every prismatic one, seeded."""
     check_scheme(scheme)
     if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
         raise ValueError(f"poses: expected a positive integer, got {count!r}")
     rng = np.random.default_rng(seed)
-    return rng.uniform(-limit, limit, (int(count), scheme.n_joints))
+    span = np.where(np.array(scheme.prismatic, dtype=bool), limit_mm, limit)
+    return rng.uniform(-1.0, 1.0, (int(count), scheme.n_joints)) * span
 
 
 def simulate(scheme, dq, dl, poses=40, noise_mm=0.0, noise_deg=0.0, orientation=False,

@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from course_kin._validate import check_scheme, lengths_or_nominal, real_array
-from course_kin.calibration import _rotvec, error_jacobian
+from course_kin.calibration import error_jacobian
+from course_kin.measures import rotation_vector
 
 #: Weight of a millimetre of position residual against a degree of orientation residual.
 POSITION_WEIGHT = 1e4
@@ -41,8 +42,10 @@ POSITION_WEIGHT = 1e4
 class CompensationResult:
     """Corrected commands and the errors before (command q) and after (command q_c).
 
-    ``q`` and ``command`` (radians) are (n,) for one pose or (N, n) for a batch; the errors
-    (position in mm, orientation in radians; ``_deg`` properties in degrees) are floats or (N,).
+    ``q`` and ``command`` (radians, mm for a prismatic joint) are (n,) for one pose or (N, n) for
+    a batch; the errors (position in mm, orientation in radians; ``_deg`` properties in degrees)
+    are floats or (N,). ``joint_units`` ('deg' or 'mm' per joint, the scheme's) says how the
+    joints are shown; empty means every joint revolute.
     """
 
     q: np.ndarray
@@ -51,10 +54,17 @@ class CompensationResult:
     position_error_after: np.ndarray
     orientation_error_before: np.ndarray
     orientation_error_after: np.ndarray
+    joint_units: tuple[str, ...] = ()
+
+    def _edge(self, values):
+        """Joint values in the units a person reads: degrees (revolute) or mm (prismatic)."""
+        units = self.joint_units or ("deg",) * np.shape(values)[-1]
+        return np.where(np.array(units) == "deg", np.rad2deg(values), values)
 
     @property
     def command_deg(self):
-        return np.rad2deg(self.command)
+        """The command in degrees (mm for a prismatic joint, see ``joint_units``)."""
+        return self._edge(self.command)
 
     @property
     def orientation_error_before_deg(self):
@@ -65,15 +75,24 @@ class CompensationResult:
         return np.rad2deg(self.orientation_error_after)
 
     def as_dict(self) -> dict:
-        """JSON-ready record (the ``compensate --json`` output), degrees and mm."""
+        """JSON-ready record (the ``compensate --json`` output), degrees and mm.
+
+        The joints are under ``q_deg`` and ``command_deg`` when every joint turns; with a
+        prismatic joint under ``q`` and ``command``, in the units of ``joint_units`` (listed).
+        """
 
         def plain(a):
             a = np.asarray(a, dtype=float)
             return a.tolist() if a.ndim else float(a)
 
+        units = self.joint_units or ("deg",) * np.shape(self.q)[-1]
+        suffix = "_deg" if all(u == "deg" for u in units) else ""
+        joints = {"q" + suffix: plain(self._edge(self.q)),
+                  "command" + suffix: plain(self.command_deg)}
+        if not suffix:
+            joints["joint_units"] = list(units)
         return {
-            "q_deg": plain(np.rad2deg(self.q)),
-            "command_deg": plain(self.command_deg),
+            **joints,
             "position_error_mm": {"before": plain(self.position_error_before),
                                   "after": plain(self.position_error_after)},
             "orientation_error_deg": {"before": plain(self.orientation_error_before_deg),
@@ -82,13 +101,14 @@ class CompensationResult:
 
     def table(self) -> str:
         """A plain-text report: one line per pose."""
-        q = np.atleast_2d(np.rad2deg(self.q))
+        q = np.atleast_2d(self._edge(self.q))
         c = np.atleast_2d(self.command_deg)
+        units = self.joint_units or ("deg",) * q.shape[1]
         cols = [np.atleast_1d(a) for a in (self.position_error_before, self.position_error_after,
                                            self.orientation_error_before_deg,
                                            self.orientation_error_after_deg)]
         n = q.shape[1]
-        lines = [f"{'pose':>4}  " + " ".join(f"{f'c{j + 1} deg':>9}" for j in range(n))
+        lines = [f"{'pose':>4}  " + " ".join(f"{f'c{j + 1} {units[j]}':>9}" for j in range(n))
                  + f"  {'pos before':>10} {'pos after':>10} {'ori before':>10} {'ori after':>10}",
                  " " * 6 + " " * (10 * n) + f"{'mm':>11} {'mm':>10} {'deg':>10} {'deg':>10}"]
         for i in range(q.shape[0]):
@@ -117,7 +137,7 @@ def _one(fk, scheme, q, dq, dl, l):  # noqa: E741
     def residuals(c):
         T = real(c)
         return np.concatenate([POSITION_WEIGHT * (T[:3, 3] - p_t),
-                               w_rot * _rotvec(T[:3, :3] @ R_t.T)])
+                               w_rot * rotation_vector(T[:3, :3] @ R_t.T)])
 
     def jac(c):
         J = error_jacobian(scheme, (c + dq)[None], l + dl)[0, :, :n]
@@ -140,13 +160,14 @@ def _errors(fk, q, c, dq, dl, l):  # noqa: E741
     reached = fk(c, l, dq, dl)
     pos = np.linalg.norm(reached[..., :3, 3] - nominal[..., :3, 3], axis=-1)
     R = reached[..., :3, :3] @ np.swapaxes(nominal[..., :3, :3], -1, -2)
-    ang = np.linalg.norm(_rotvec(R.reshape(-1, 3, 3)), axis=-1).reshape(pos.shape)
+    ang = np.linalg.norm(rotation_vector(R.reshape(-1, 3, 3)), axis=-1).reshape(pos.shape)
     return pos, ang
 
 
 def compensate(scheme, q, dq, dl, l=None) -> CompensationResult:  # noqa: E741
-    """The corrected command for the robot with errors ``dq`` (rad) and ``dl`` (mm) at the
-    program pose ``q`` (radians, (n,) or a batch (N, n)); see the module for the method."""
+    """The corrected command for the robot with errors ``dq`` (rad, mm for a prismatic joint) and
+    ``dl`` (mm) at the program pose ``q`` (radians or mm, (n,) or a batch (N, n)); see the module
+    for the method."""
     from course_kin.numeric import pose_function
 
     check_scheme(scheme)
@@ -166,5 +187,6 @@ def compensate(scheme, q, dq, dl, l=None) -> CompensationResult:  # noqa: E741
     after = _errors(fk, rows, command, dq, dl, l)
     if q.ndim == 1:
         return CompensationResult(q, command[0], float(before[0][0]), float(after[0][0]),
-                                  float(before[1][0]), float(after[1][0]))
-    return CompensationResult(q, command, before[0], after[0], before[1], after[1])
+                                  float(before[1][0]), float(after[1][0]), scheme.joint_units)
+    return CompensationResult(q, command, before[0], after[0], before[1], after[1],
+                              scheme.joint_units)

@@ -40,7 +40,8 @@ from course_kin._validate import check_scheme, lengths_or_nominal, real_array
 from course_kin.chain import KinematicScheme
 from course_kin.tolerance import ToleranceResult, monte_carlo, standard_deviations
 
-#: The largest joint band (radians, 10 deg) for which the first-order model is trusted: the
+#: The largest band of a revolute joint (radians, 10 deg) for which the first-order model is
+#: trusted (a prismatic joint's translation is linear in its error, so it has no such limit): the
 #: second-order terms are ``O(tol^2)``, about 9 % of the first-order ones at 10 deg.
 MAX_JOINT_BAND = math.radians(10.0)
 
@@ -94,7 +95,8 @@ def _corner_worst(J: np.ndarray, tol: np.ndarray) -> float:
 def _range_note(scheme: KinematicScheme, tol: np.ndarray, l: np.ndarray,  # noqa: E741
                 position_worst: float) -> str:
     notes = []
-    joint = tol[: len(scheme.dq)]
+    # Only turning joints bend the model: a prismatic joint enters the pose linearly.
+    joint = tol[: len(scheme.dq)][~np.array(scheme.prismatic, dtype=bool)]
     if np.any(joint > MAX_JOINT_BAND):
         notes.append(f"joint tolerance up to {math.degrees(joint.max()):.3g} deg exceeds "
                      f"{math.degrees(MAX_JOINT_BAND):g} deg")

@@ -2,7 +2,8 @@
 
 One campaign is a :class:`Measurements`: ``q`` (N x n, radians inside), ``position`` (N x 3, mm)
 and, optionally, ``rotation`` (N x 3 x 3). On disk it is a CSV file whose header names the
-columns, in any order: ``q1..qn`` (degrees), ``x, y, z`` (mm) and optionally all nine
+columns, in any order: ``q1..qn`` (degrees for a revolute joint, mm for a prismatic one,
+:attr:`course_kin.chain.KinematicScheme.joint_units`), ``x, y, z`` (mm) and optionally all nine
 ``r11 r12 r13 r21 ... r33`` (the rotation matrix, row-major). The joint column names are those of
 the scheme's joint symbols.
 
@@ -32,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from course_kin._validate import check_scheme
+from course_kin.chain import joints_from_edge, joints_to_edge
 
 #: The position columns, mm.
 POSITION_COLUMNS = ("x", "y", "z")
@@ -111,8 +113,9 @@ def joint_columns(scheme) -> tuple[str, ...]:
 
 
 def write_measurements(path, scheme, measurements: Measurements) -> None:
-    """Write a campaign as CSV: joints in degrees, positions in mm, every number in full (repr):
-    reading it back gives the same numbers (joints to the last bit of the degree conversion)."""
+    """Write a campaign as CSV: joints in degrees (revolute) or mm (prismatic), positions in mm,
+    every number in full (repr): reading it back gives the same numbers (joints to the last bit
+    of the degree conversion)."""
     check_scheme(scheme)
     m = measurements
     if m.q.shape[1] != scheme.n_joints:
@@ -125,7 +128,7 @@ def write_measurements(path, scheme, measurements: Measurements) -> None:
         out = csv.writer(f)
         out.writerow(header)
         for i in range(len(m)):
-            row = list(np.rad2deg(m.q[i])) + list(m.position[i])
+            row = list(joints_to_edge(scheme, m.q[i])) + list(m.position[i])
             if m.rotation is not None:
                 row += list(m.rotation[i].ravel())
             out.writerow([repr(float(v)) for v in row])
@@ -197,7 +200,7 @@ def read_measurements(path, scheme, min_poses: int = 1) -> Measurements:
         for j, cell in enumerate(row):
             values[k, j] = _number(cell, f"{name}: line {line}, column {header[j]!r}")
     col = {c: values[:, header.index(c)] for c in header}
-    q = np.deg2rad(np.column_stack([col[c] for c in joints]))
+    q = joints_from_edge(scheme, np.column_stack([col[c] for c in joints]))
     p = np.column_stack([col[c] for c in POSITION_COLUMNS])
     R = None
     if given_r:

@@ -57,25 +57,28 @@ def parameter_names(scheme: KinematicScheme) -> tuple[str, ...]:
 
 
 def parameter_units(scheme: KinematicScheme) -> tuple[str, ...]:
-    """The unit of each error parameter inside the package: ``'rad'`` for joints, ``'mm'`` for
-    lengths (the units of :func:`error_jacobians` and :func:`ranking`).
+    """The unit of each error parameter inside the package: ``'rad'`` for a revolute joint,
+    ``'mm'`` for a prismatic joint and for lengths (the units of :func:`error_jacobians` and
+    :func:`ranking`).
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
     >>> parameter_units(SCHEME)[4:6]
     ('rad', 'mm')
     """
-    return ("rad",) * len(scheme.dq) + ("mm",) * len(scheme.dl)
+    joints = tuple("mm" if p else "rad" for p in scheme.prismatic)
+    return joints + ("mm",) * len(scheme.lengths)
 
 
 def parameter_units_deg(scheme: KinematicScheme) -> tuple[str, ...]:
-    """The unit of each error parameter at the edge: ``'deg'`` for joints, ``'mm'`` for lengths
-    (the units of :func:`error_jacobians_deg` and :func:`ranking_deg`).
+    """The unit of each error parameter at the edge: ``'deg'`` for a revolute joint, ``'mm'`` for
+    a prismatic joint and for lengths (``scheme.joint_units``; the units of
+    :func:`error_jacobians_deg` and :func:`ranking_deg`).
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
     >>> parameter_units_deg(SCHEME)[:6]
     ('deg', 'deg', 'deg', 'deg', 'deg', 'mm')
     """
-    return ("deg",) * len(scheme.dq) + ("mm",) * len(scheme.dl)
+    return tuple(scheme.joint_units) + ("mm",) * len(scheme.lengths)
 
 
 def _vee(W):
@@ -129,22 +132,22 @@ def symbolic_jacobians(scheme: KinematicScheme, simplify: bool = True):
 
 
 def edge_scales(scheme: KinematicScheme) -> tuple[np.ndarray, np.ndarray]:
-    """Column factors from the internal units (rad) to the edge units (deg), for J_p and J_w.
+    """Column factors from the internal units to the edge units, for J_p and J_w.
 
-    ``J_p``: joint columns mm/rad -> mm/deg (times pi/180); length columns unchanged.
-    ``J_w``: joint columns rad/rad = deg/deg (unchanged); length columns rad/mm -> deg/mm
-    (times 180/pi).
+    A revolute joint's error is in radians inside and degrees at the edge; a prismatic joint's
+    and a length's are mm on both sides. So, per column: ``J_p`` (mm per unit error) is
+    multiplied by pi/180 for a revolute joint (mm/rad -> mm/deg), by 1 otherwise; ``J_w`` (rad per
+    unit error) by 180/pi more, for its result in degrees (rad/rad = deg/deg for a revolute joint,
+    rad/mm -> deg/mm for the others).
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
     >>> sp, sw = edge_scales(SCHEME)
     >>> round(float(sp[0]), 6), float(sp[5]), float(sw[0]), round(float(sw[5]), 4)
     (0.017453, 1.0, 1.0, 57.2958)
     """
-    n, m = len(scheme.dq), len(scheme.dl)
     per_deg = math.pi / 180.0
-    sp = np.concatenate([np.full(n, per_deg), np.ones(m)])
-    sw = np.concatenate([np.ones(n), np.full(m, 1.0 / per_deg)])
-    return sp, sw
+    sp = np.array([per_deg if unit == "deg" else 1.0 for unit in parameter_units_deg(scheme)])
+    return sp, sp / per_deg
 
 
 @lru_cache(maxsize=16)
@@ -156,11 +159,13 @@ def _jacobian_function(scheme: KinematicScheme):
 
 
 def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
-    """Position and orientation Jacobians w.r.t. the errors at joint values ``q`` (radians).
+    """Position and orientation Jacobians w.r.t. the errors at joint values ``q`` (radians; mm
+    for a prismatic joint).
 
     ``q`` of shape (n,) or (N, n); ``l`` (mm, default nominal) one vector or one per pose.
-    Returns ``(J_p, J_w)``, each (3, k) or (N, 3, k): ``J_p`` in mm/rad (joint errors) and
-    mm/mm (length errors), ``J_w`` in rad/rad and rad/mm. Columns follow :func:`parameter_names`.
+    Returns ``(J_p, J_w)``, each (3, k) or (N, 3, k): ``J_p`` in mm/rad (revolute joint errors)
+    and mm/mm (prismatic joint and length errors), ``J_w`` in rad/rad and rad/mm
+    (:func:`parameter_units`). Columns follow :func:`parameter_names`.
     """
     check_scheme(scheme)
     n = scheme.n_joints
@@ -181,7 +186,8 @@ def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
 
 def error_jacobians_deg(scheme: KinematicScheme, q, l=None):  # noqa: E741
     """:func:`error_jacobians` in the units of the tables: ``J_p`` in mm/deg and mm/mm, ``J_w``
-    in deg/deg and deg/mm (``q`` still in radians, ``l`` in mm).
+    in deg/deg and deg/mm, per :func:`parameter_units_deg` (``q`` still in radians or mm, ``l`` in
+    mm).
 
     >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
@@ -268,10 +274,11 @@ def _ranked(scheme, Jp, Jw, units) -> list[dict]:
 def ranking(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
     """The error parameters ranked by how far a unit error (1 rad or 1 mm) moves the tool.
 
-    Each entry: ``name``, ``unit`` (``'rad'`` or ``'mm'``), ``position`` (mm per unit, the length
-    of the J_p column) and ``orientation`` (rad per unit, the length of the J_w column). Sorted by
-    ``position``, then ``orientation``, largest first. A radian is a large joint error: for the
-    ranking a person reads (per degree) see :func:`ranking_deg`.
+    Each entry: ``name``, ``unit`` (``'rad'`` or ``'mm'``, :func:`parameter_units`),
+    ``position`` (mm per unit, the length of the J_p column) and ``orientation`` (rad per unit,
+    the length of the J_w column). Sorted by ``position``, then ``orientation``, largest first. A
+    radian is a large joint error: for the ranking a person reads (per degree) see
+    :func:`ranking_deg`.
 
     >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
@@ -284,8 +291,9 @@ def ranking(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
 
 
 def ranking_deg(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
-    """:func:`ranking` per 1 deg (joints) or 1 mm (lengths): ``position`` in mm per deg or mm per
-    mm, ``orientation`` in deg per deg or deg per mm; ``unit`` is ``'deg'`` or ``'mm'``.
+    """:func:`ranking` per 1 deg (revolute joints) or 1 mm (prismatic joints, lengths): ``position``
+    in mm per deg or mm per mm, ``orientation`` in deg per deg or deg per mm; ``unit`` is
+    ``'deg'`` or ``'mm'`` (:func:`parameter_units_deg`).
 
     >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME

@@ -1,7 +1,8 @@
 """Monte Carlo tolerance analysis: what tolerance bands on the joints and lengths do to the tool.
 
-Units: radians and mm, like the whole package. Each of the k error parameters (``dq1..dq5`` in
-radians, ``dl0..dl4`` in mm, the order of ``scheme.error_parameters``) is drawn independently:
+Units: radians and mm, like the whole package. Each of the k error parameters (``dq1..dqn`` in
+radians for a revolute joint or mm for a prismatic one, ``dl0..`` in mm, the order of
+``scheme.error_parameters``) is drawn independently:
 
 - ``uniform`` (default): uniform in ``[-tol, +tol]``, standard deviation ``tol / sqrt(3)``;
 - ``normal``: centred normal with ``sigma = tol / 3``, so that the band ``+-tol`` is the
@@ -52,8 +53,9 @@ CHUNK_SIZE = 1 << 15
 def tolerances(scheme: KinematicScheme, tol_dq, tol_dl) -> np.ndarray:
     """The half-widths of the tolerance bands in Jacobian order (radians, mm).
 
-    Each of ``tol_dq`` (radians) and ``tol_dl`` (mm) is one number for all, or one per
-    parameter; all must be finite and non-negative real numbers.
+    Each of ``tol_dq`` (radians for a revolute joint, mm for a prismatic one) and ``tol_dl``
+    (mm) is one number for all, or one per parameter; all must be finite and non-negative real
+    numbers.
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
     >>> tolerances(SCHEME, 0.001, [0.1, 0.2, 0.3, 0.4, 0.5]).tolist()
@@ -215,13 +217,14 @@ def _check_count(name: str, value) -> int:
 def monte_carlo(scheme: KinematicScheme, q, tol_dq, tol_dl, *, l=None,  # noqa: E741
                 samples: int = 100_000, seed: int | None = 0, distribution: str = "uniform",
                 chunk_size: int = CHUNK_SIZE) -> ToleranceResult:
-    """Monte Carlo of the pose error at joint values ``q`` (radians) for tolerance bands.
+    """Monte Carlo of the pose error at joint values ``q`` (radians or mm) for tolerance bands.
 
-    ``tol_dq`` (radians) and ``tol_dl`` (mm): one number for all joints / lengths or one
-    per parameter (see :func:`tolerances`). ``samples`` draws, seeded by ``seed`` (``None``:
-    fresh entropy), from ``distribution`` ("uniform" in +-tol, or "normal" with sigma = tol/3),
-    evaluated ``chunk_size`` at a time with the exact model. Refuses (ValueError) a run whose
-    errors are not finite numbers (an overflow from absurd tolerances).
+    ``tol_dq`` (radians for a revolute joint, mm for a prismatic one) and ``tol_dl`` (mm): one
+    number for all joints / lengths or one per parameter (see :func:`tolerances`). ``samples``
+    draws, seeded by ``seed`` (``None``: fresh entropy), from ``distribution`` ("uniform" in
+    +-tol, or "normal" with sigma = tol/3), evaluated ``chunk_size`` at a time with the exact
+    model. Refuses (ValueError) a run whose errors are not finite numbers (an overflow from
+    absurd tolerances).
     """
     from course_kin.numeric import pose_function
 
