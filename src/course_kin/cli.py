@@ -1,8 +1,12 @@
 """The ``course-kin`` command: the paper's case, any pose, and the symbolic model, from a shell.
 
-Angles are in degrees and lengths in mm on the command line; each subcommand converts them to
-radians once, in one small function that calls the package (``_compare``, ``_sensitivity``,
-``_tolerance``). The text tables and JSON records are built in :mod:`course_kin.reports`.
+Every subcommand but ``paper`` takes ``--robot FILE`` (a robot file, :mod:`course_kin.robot_files`,
+or the name of a shipped one such as ``puma560``; default the FANUC LR Mate 100iB), chosen in one
+place, :func:`_robot`. Joint values are in degrees (revolute joints) or mm (prismatic joints) and
+lengths in mm on the command line, one value per joint or length in the robot file's order; each
+subcommand converts them to radians and mm once (:func:`course_kin.chain.joints_from_edge`), in one
+small function that calls the package (``_compare``, ``_sensitivity``, ``_tolerance``). The text
+tables and JSON records are built in :mod:`course_kin.reports`.
 
 Errors:
 
@@ -136,6 +140,11 @@ MAX_MAGNITUDE = 1e9
 #: off by about the tolerance in radians for the orientation and, measured over 40 random poses
 #: at the corners of the tolerance box, by up to 14 % for the position at 5 deg (50 % at 10 deg).
 MAX_TOL_DQ_DEG = 5.0
+#: The largest tolerance (mm) of a prismatic joint accepted. Its error alone moves the tool
+#: linearly (exactly first order); what the linear columns miss is its product with the turning
+#: errors, a lever change of t mm against the arm's lever of some hundred mm: at 10 mm about
+#: 10 / 300, some 3 % of the rotational part, well inside the 14 % allowed for the joint angles.
+MAX_TOL_DQ_MM = 10.0
 
 
 def finite_float(text: str) -> float:
@@ -190,19 +199,42 @@ def one_of(*choices: str):
     return parse
 
 
-def _robot():
-    from course_kin.robots import fanuc_lr_mate_100ib
+#: The robot when ``--robot`` is not given (a shipped robot file's name).
+DEFAULT_ROBOT = "fanuc_lr_mate_100ib"
 
-    return fanuc_lr_mate_100ib
+
+def _robot(args=None):
+    """The kinematic scheme of ``--robot`` (a file or a shipped name; default the FANUC): the one
+    place choosing the robot. A bad file is one line (a UsageError)."""
+    from course_kin.robot_files import load_robot, robot_file, shipped_robots
+
+    value = getattr(args, "robot", None) or DEFAULT_ROBOT
+    with user_input():
+        if value in shipped_robots():
+            return load_robot(robot_file(value))
+        path = Path(value)
+        if not path.exists() and path.suffix != ".toml" and len(path.parts) == 1:
+            raise UsageError(f"--robot: expected a robot file (.toml) or one of "
+                             f"{', '.join(shipped_robots())}, got {value!r}")
+        return load_robot(path)
 
 
 # --- options, shared by the subcommands --------------------------------------------------------
 
-N_JOINTS = N_LENGTHS = 5
+def _shipped() -> str:
+    from course_kin.robot_files import shipped_robots
+
+    return ", ".join(shipped_robots())
 
 
-def _numbers(p, flag, n, metavar, help, required=False):  # noqa: A002
-    p.add_argument(flag, nargs=n, type=finite_float, metavar=metavar, required=required,
+def _robot_option(p):
+    p.add_argument("--robot", metavar="FILE", action=_Once,
+                   help=f"the robot: a robot file (TOML) or a shipped robot, one of {_shipped()} "
+                        f"(default {DEFAULT_ROBOT}, the paper's FANUC LR Mate 100iB)")
+
+
+def _numbers(p, flag, metavar, help, required=False):  # noqa: A002
+    p.add_argument(flag, nargs="+", type=finite_float, metavar=metavar, required=required,
                    action=_Once, help=help)
 
 
@@ -210,37 +242,76 @@ def _json_option(p, help="print JSON (full precision)"):  # noqa: A002
     p.add_argument("--json", action=_OnceFlag, help=help)
 
 
+_JOINTS = "one per joint of the robot, degrees (revolute) or mm (prismatic)"
+_LENGTHS = "one per length of the robot file, in its order, mm"
+
+
 def _pose_options(p, errors: bool = True):
-    _numbers(p, "--q", N_JOINTS, "DEG", "joint angles q1..q5, degrees", required=True)
-    _numbers(p, "--l", N_LENGTHS, "MM",
-             "nominal lengths l0..l4, mm (default: the FANUC's 350 150 250 220 225)")
+    _robot_option(p)
+    _numbers(p, "--q", "Q", f"joint values q1..qn, {_JOINTS}", required=True)
+    _numbers(p, "--l", "MM", f"nominal lengths, {_LENGTHS} (default: the file's)")
     if errors:
-        _numbers(p, "--dq", N_JOINTS, "DEG", "joint errors dq1..dq5, degrees (default 0)")
-        _numbers(p, "--dl", N_LENGTHS, "MM", "length errors dl0..dl4, mm (default 0)")
+        _numbers(p, "--dq", "DQ", f"joint errors dq1..dqn, {_JOINTS} (default 0)")
+        _numbers(p, "--dl", "MM", f"length errors, {_LENGTHS} (default 0)")
 
 
-def _lengths(args) -> list[float]:
-    lengths = list(_robot().SCHEME.nominal_lengths) if args.l is None else args.l
-    bad = [f"l{i}={v:g}" for i, v in enumerate(lengths) if v <= 0]
+def _count(option: str, values, scheme, what: str):
+    """``values`` (a list, or None for zeros) checked to be one per joint or per length."""
+    if what == "joints":
+        n = scheme.n_joints
+        names = f"q1..q{n}" if option == "--q" else f"dq1..dq{n}"
+    else:
+        n = len(scheme.lengths)
+        prefix = "d" if option == "--dl" else ""
+        names = ", ".join(prefix + name for name in scheme.lengths)
+    if values is None:
+        return [0.0] * n
+    if len(values) != n:
+        raise UsageError(f"{option}: expected {n} values ({names}) for {scheme.name}, "
+                         f"got {len(values)}")
+    return list(values)
+
+
+def _joints(option: str, values, scheme):
+    return _count(option, values, scheme, "joints")
+
+
+def _lengths(args, scheme) -> list[float]:
+    if args.l is None:
+        return list(scheme.nominal_lengths)
+    lengths = _count("--l", args.l, scheme, "lengths")
+    bad = [f"{name}={v:g}" for name, v in zip(scheme.lengths, lengths, strict=True) if v <= 0]
     if bad:
         raise UsageError(f"--l: expected positive lengths, got {', '.join(bad)}")
     return lengths
 
 
-# --- the calls into the package: degrees -> radians here, once ---------------------------------
+def _joint_key(scheme, name: str) -> str:
+    """The JSON key of joint values: ``q_deg`` when every joint turns (as for the FANUC), else
+    plain ``q`` beside a ``joint_units`` list."""
+    return name + ("_deg" if all(u == "deg" for u in scheme.joint_units) else "")
 
-def _compare(q_deg, l_mm, dq_deg, dl_mm):
-    import numpy as np
 
+def _joint_inputs(scheme, **values) -> dict:
+    out = {_joint_key(scheme, k): v for k, v in values.items()}
+    if not all(u == "deg" for u in scheme.joint_units):
+        out["joint_units"] = list(scheme.joint_units)
+    return out
+
+
+# --- the calls into the package: edge units -> radians and mm here, once -----------------------
+
+def _compare(scheme, q_edge, l_mm, dq_edge, dl_mm):
+    from course_kin.chain import joints_from_edge
     from course_kin.comparison import compare
 
-    return compare(_robot().SCHEME, np.deg2rad(q_deg), l_mm, np.deg2rad(dq_deg), dl_mm)
+    return compare(scheme, joints_from_edge(scheme, q_edge), l_mm,
+                   joints_from_edge(scheme, dq_edge), dl_mm)
 
 
-def _sensitivity(q_deg, l_mm):
+def _sensitivity(scheme, q_edge, l_mm):
     """``(names, units, J_p, J_w, ranking)`` in edge units (mm/deg, mm/mm, deg/deg, deg/mm)."""
-    import numpy as np
-
+    from course_kin.chain import joints_from_edge
     from course_kin.sensitivity import (
         error_jacobians_deg,
         parameter_names,
@@ -248,26 +319,25 @@ def _sensitivity(q_deg, l_mm):
         ranking_deg,
     )
 
-    scheme = _robot().SCHEME
-    q = np.deg2rad(q_deg)
+    q = joints_from_edge(scheme, q_edge)
     Jp, Jw = error_jacobians_deg(scheme, q, l_mm)
     return (parameter_names(scheme), parameter_units_deg(scheme), Jp, Jw,
             ranking_deg(scheme, q, l_mm))
 
 
-def _tolerance(q_deg, l_mm, tol_dq_deg, tol_dl_mm, samples, seed, distribution):
-    """The Monte Carlo and the first-order prediction (a ``ToleranceAnalysis``)."""
-    import numpy as np
-
+def _tolerance(scheme, q_edge, l_mm, tol_dq_edge, tol_dl_mm, samples, seed, distribution):
+    """The Monte Carlo and the first-order prediction (a ``ToleranceAnalysis``);
+    ``tol_dq_edge`` one value per joint (deg or mm)."""
+    from course_kin.chain import joints_from_edge
     from course_kin.linear_tolerance import analyse
 
-    return analyse(_robot().SCHEME, np.deg2rad(q_deg), np.deg2rad(tol_dq_deg), tol_dl_mm,
-                   l=l_mm, samples=samples, seed=seed, distribution=distribution)
+    return analyse(scheme, joints_from_edge(scheme, q_edge), joints_from_edge(scheme, tol_dq_edge),
+                   tol_dl_mm, l=l_mm, samples=samples, seed=seed, distribution=distribution)
 
 
 # --- the subcommands ---------------------------------------------------------------------------
 
-def _comparison_report(case, inputs: dict, as_json: bool) -> str:
+def _comparison_report(case, inputs: dict, as_json: bool, n_frames: int = 6) -> str:
     import numpy as np
 
     from course_kin.reports import comparison_record, comparison_table
@@ -277,80 +347,94 @@ def _comparison_report(case, inputs: dict, as_json: bool) -> str:
                          "(the values given are far too large)")
     if as_json:
         return json.dumps(comparison_record(case, inputs), allow_nan=False)
-    return comparison_table(case, inputs).rstrip("\n")
+    return comparison_table(case, inputs, frame=n_frames).rstrip("\n")
 
 
 def cmd_paper(args) -> str:
-    from course_kin.comparison import paper_case
+    from course_kin.chain import preset
+    from course_kin.comparison import preset_case
 
-    robot = _robot()
+    scheme = _robot()
+    paper = preset(scheme, "paper")
     inputs = {
-        "q_deg": list(robot.PAPER_POSE_DEG),
-        "l_mm": list(robot.SCHEME.nominal_lengths),
-        "dq_deg": list(robot.PAPER_DQ_DEG),
-        "dl_mm": list(robot.PAPER_DL_MM),
+        "q_deg": list(paper.q),
+        "l_mm": list(scheme.nominal_lengths),
+        "dq_deg": list(paper.dq),
+        "dl_mm": list(paper.dl),
     }
-    return _comparison_report(paper_case(), inputs, args.json)
+    return _comparison_report(preset_case(scheme, "paper"), inputs, args.json)
 
 
 def cmd_pose(args) -> str:
-    lengths = _lengths(args)
-    dq = args.dq if args.dq is not None else [0.0] * N_JOINTS
-    dl = args.dl if args.dl is not None else [0.0] * N_LENGTHS
-    case = _compare(args.q, lengths, dq, dl)
-    inputs = {"q_deg": args.q, "l_mm": lengths, "dq_deg": dq, "dl_mm": dl}
-    return _comparison_report(case, inputs, args.json)
-
-
-N_FRAMES = 6
+    scheme = _robot(args)
+    q = _joints("--q", args.q, scheme)
+    lengths = _lengths(args, scheme)
+    dq = _joints("--dq", args.dq, scheme)
+    dl = _count("--dl", args.dl, scheme, "lengths")
+    case = _compare(scheme, q, lengths, dq, dl)
+    inputs = {**_joint_inputs(scheme, q=q), "l_mm": lengths}
+    inputs.update({_joint_key(scheme, "dq"): dq, "dl_mm": dl})
+    return _comparison_report(case, inputs, args.json, scheme.n_frames)
 
 
 def _derive_options(p):
+    _robot_option(p)
     p.add_argument("--errors", action=_OnceFlag, help="with the error symbols dq, dl")
-    p.add_argument("--frame", type=_integer_in(1, N_FRAMES, f"1..{N_FRAMES}"), default=N_FRAMES,
-                   action=_Once, metavar="N", help=f"frame N (1..{N_FRAMES}, default {N_FRAMES})")
+    p.add_argument("--frame", type=_integer_in(1, None, "a frame number 1..n"), default=None,
+                   action=_Once, metavar="N",
+                   help="frame N, 1..n, n the robot's number of links (default n, the last; "
+                        "6 for the FANUC)")
     p.add_argument("--format", type=one_of("paper", "latex", "sympy"), default="paper",
                    action=_Once, metavar="{paper,latex,sympy}",
                    help="paper: c()/s() notation; latex; sympy: one line sympify reads back")
 
 
 def cmd_derive(args) -> str:
+    scheme = _robot(args)
+    n = scheme.n_frames
+    frame = n if args.frame is None else args.frame
+    if frame > n:
+        raise UsageError(f"--frame: expected 1..{n} (the frames of {scheme.name}), got {frame}")
+
     import sympy
 
     from course_kin.perturbation import derive
     from course_kin.printing import latex, paper_str
 
-    T = derive(_robot().SCHEME, errors=args.errors)[args.frame - 1]
+    T = derive(scheme, errors=args.errors)[frame - 1]
     if args.format == "sympy":
         return "Matrix(" + sympy.sstr(sympy.Matrix(T).tolist()) + ")"
     if args.format == "latex":
         return latex(sympy.Matrix(T))
     kind = "with errors" if args.errors else "nominal"
-    return f"T{args.frame}0 = 0_{args.frame}T ({kind}):\n" + paper_str(sympy.Matrix(T))
+    return f"T{frame}0 = 0_{frame}T ({kind}):\n" + paper_str(sympy.Matrix(T))
 
 
 def cmd_sensitivity(args) -> str:
     from course_kin.reports import sensitivity_record, sensitivity_table
 
-    lengths = _lengths(args)
-    names, units, Jp, Jw, ranked = _sensitivity(args.q, lengths)
+    scheme = _robot(args)
+    q = _joints("--q", args.q, scheme)
+    lengths = _lengths(args, scheme)
+    names, units, Jp, Jw, ranked = _sensitivity(scheme, q, lengths)
     if args.json:
         return json.dumps(sensitivity_record(names, units, Jp, Jw, ranked,
-                                             {"q_deg": args.q, "l_mm": lengths}))
-    return sensitivity_table(args.q, names, Jp, Jw, ranked)
+                                             {**_joint_inputs(scheme, q=q), "l_mm": lengths}))
+    return sensitivity_table(q, names, Jp, Jw, ranked, joint_units=scheme.joint_units)
 
 
 def _tolerance_options(p):
-    p.add_argument("--tol-dq", nargs="+", type=finite_float, metavar="DEG", required=True,
+    p.add_argument("--tol-dq", nargs="+", type=finite_float, metavar="DQ", required=True,
                    action=_Once,
-                   help="tolerance on the joints dq1..dq5, degrees: 1 value for all or 5; "
-                        f"0 to {MAX_TOL_DQ_DEG:g} (beyond, the linear columns, the first-order "
-                        "model, can be off by more than 15 %%)")
+                   help="tolerance on the joints dq1..dqn, degrees (revolute) or mm (prismatic): "
+                        "1 value for all or one per joint; 0 to "
+                        f"{MAX_TOL_DQ_DEG:g} deg or {MAX_TOL_DQ_MM:g} mm (beyond, the linear "
+                        "columns, the first-order model, can be off by more than 15 %%)")
     p.add_argument("--tol-dl", nargs="+", type=finite_float, metavar="MM", required=True,
                    action=_Once,
-                   help="tolerance on the lengths dl0..dl4, mm: 1 value for all or 5; each at "
-                        "least 0 and below its nominal length (the band must leave every "
-                        "length positive)")
+                   help="tolerance on the lengths, mm: 1 value for all or one per length of the "
+                        "robot; each at least 0 and below its nominal length (the band must "
+                        "leave every length positive)")
     p.add_argument("--samples", type=_integer_in(1, 100_000_000, "an integer in 1..1e8"),
                    default=100_000, metavar="N", action=_Once,
                    help="number of Monte Carlo samples, at most 1e8 (default 100000)")
@@ -362,49 +446,64 @@ def _tolerance_options(p):
                         "normal with sigma = tol/3 (the band is the 3-sigma band)")
 
 
-def _tolerance_values(option: str, values: list[float], count: int, maximum, unit: str):
-    """Check one --tol-* option: 1 or ``count`` values in ``[0, maximum_k)`` (or ``<= maximum``
-    when ``maximum`` is a number)."""
+def _tolerance_counts(option: str, values: list[float], count: int) -> list[float]:
+    """1 value (for all) or ``count``, none negative; returned as ``count`` values."""
     if len(values) not in (1, count):
         raise UsageError(f"{option}: expected 1 value (for all) or {count}, got {len(values)}")
     if any(v < 0 for v in values):
         bad = ", ".join(f"{v:g}" for v in values if v < 0)
         raise UsageError(f"{option}: expected non-negative tolerances, got {bad}")
-    if isinstance(maximum, int | float):
-        if max(values) > maximum:
-            raise UsageError(f"{option}: expected at most {maximum:g} {unit} (the first-order "
-                             f"model's range), got {max(values):g}")
-    else:
-        full = values * count if len(values) == 1 else values
-        bad = [f"{t:g} for l{k}={m:g}" for k, (t, m) in enumerate(zip(full, maximum, strict=True))
-               if t >= m]
-        if bad:
-            raise UsageError(f"{option}: expected tolerances below the nominal lengths, got "
-                             + ", ".join(bad))
-    return values[0] if len(values) == 1 else values
+    return list(values) * count if len(values) == 1 else list(values)
+
+
+def _joint_tolerances(values: list[float], scheme) -> list[float]:
+    """--tol-dq: each within the first-order model's range for its kind (deg or mm)."""
+    full = _tolerance_counts("--tol-dq", values, scheme.n_joints)
+    for unit, maximum in (("deg", MAX_TOL_DQ_DEG), ("mm", MAX_TOL_DQ_MM)):
+        mine = [t for t, u in zip(full, scheme.joint_units, strict=True) if u == unit]
+        if mine and max(mine) > maximum:
+            where = " on a prismatic joint" if unit == "mm" else ""
+            raise UsageError(f"--tol-dq: expected at most {maximum:g} {unit}{where} (the "
+                             f"first-order model's range), got {max(mine):g}")
+    return full
+
+
+def _length_tolerances(values: list[float], scheme, lengths) -> list[float]:
+    """--tol-dl: each below its nominal length."""
+    full = _tolerance_counts("--tol-dl", values, len(scheme.lengths))
+    bad = [f"{t:g} for {name}={m:g}"
+           for name, t, m in zip(scheme.lengths, full, lengths, strict=True) if t >= m]
+    if bad:
+        raise UsageError("--tol-dl: expected tolerances below the nominal lengths, got "
+                         + ", ".join(bad))
+    return full
 
 
 def cmd_tolerance(args) -> str:
     from course_kin.reports import tolerance_record, tolerance_table
 
-    lengths = _lengths(args)
-    tol_dq = _tolerance_values("--tol-dq", args.tol_dq, N_JOINTS, MAX_TOL_DQ_DEG, "deg")
-    tol_dl = _tolerance_values("--tol-dl", args.tol_dl, N_LENGTHS, lengths, "mm")
-    result = _tolerance(args.q, lengths, tol_dq, tol_dl, args.samples, args.seed,
+    scheme = _robot(args)
+    q = _joints("--q", args.q, scheme)
+    lengths = _lengths(args, scheme)
+    tol_dq = _joint_tolerances(args.tol_dq, scheme)
+    tol_dl = _length_tolerances(args.tol_dl, scheme, lengths)
+    result = _tolerance(scheme, q, lengths, tol_dq, tol_dl, args.samples, args.seed,
                         args.distribution)
-    inputs = {"q_deg": args.q, "l_mm": lengths, "tol_dq_deg": args.tol_dq,
-              "tol_dl_mm": args.tol_dl}
+    inputs = {**_joint_inputs(scheme, q=q), "l_mm": lengths,
+              _joint_key(scheme, "tol_dq"): args.tol_dq, "tol_dl_mm": args.tol_dl}
     if args.json:
         return json.dumps(tolerance_record(result, inputs))
-    return tolerance_table(result, args.q, args.seed)
+    return tolerance_table(result, q, args.seed, joint_units=scheme.joint_units)
 
 
 # --- calibration: identify, simulate a campaign, compensate -------------------------------------
 
 def _calibrate_options(p):
+    _robot_option(p)
     p.add_argument("file", metavar="FILE.csv",
-                   help="measurements: columns q1..q5 (deg), x, y, z (mm), optionally all nine "
-                        "r11..r33 (the measured rotation, row-major), in any order")
+                   help="measurements: columns q1..qn (one per joint of the robot, deg for a "
+                        "revolute joint, mm for a prismatic one), x, y, z (mm), optionally all "
+                        "nine r11..r33 (the measured rotation, row-major), in any order")
     p.add_argument("--positions-only", action=_OnceFlag,
                    help="ignore measured orientations (identify from positions alone)")
 
@@ -413,7 +512,7 @@ def cmd_calibrate(args) -> str:
     from course_kin.calibration import identify, minimum_poses
     from course_kin.measurements import read_measurements
 
-    scheme = _robot().SCHEME
+    scheme = _robot(args)
     with user_input():
         measured = read_measurements(args.file, scheme, min_poses=1)
     orientation = measured.rotation is not None and not args.positions_only
@@ -428,11 +527,13 @@ def cmd_calibrate(args) -> str:
 
 
 def _simulate_options(p):
-    _numbers(p, "--dq", N_JOINTS, "DEG", "the hidden joint errors dq1..dq5, degrees (default 0)")
-    _numbers(p, "--dl", N_LENGTHS, "MM", "the hidden length errors dl0..dl4, mm (default 0)")
+    _robot_option(p)
+    _numbers(p, "--dq", "DQ", f"the hidden joint errors dq1..dqn, {_JOINTS} (default 0)")
+    _numbers(p, "--dl", "MM", f"the hidden length errors, {_LENGTHS} (default 0)")
     p.add_argument("--poses", type=_integer_in(1, 1_000_000, "an integer in 1..1000000"),
                    default=40, metavar="N", action=_Once,
-                   help="number of random poses, each joint uniform in -180..180 deg (default 40)")
+                   help="number of random poses, each revolute joint uniform in -180..180 deg, "
+                        "each prismatic one in -100..100 mm (default 40)")
     p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=_Once,
                    help="standard deviation of the position noise, mm (default 0)")
     p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=_Once,
@@ -448,9 +549,8 @@ def _simulate_options(p):
 
 
 def cmd_simulate(args) -> str:
-    import numpy as np
-
     from course_kin.calibration import simulate
+    from course_kin.chain import joints_from_edge
     from course_kin.measurements import write_measurements
 
     for option, value in (("--noise", args.noise), ("--noise-deg", args.noise_deg)):
@@ -459,15 +559,16 @@ def cmd_simulate(args) -> str:
     if args.noise_deg and not args.orientation:
         raise UsageError("--noise-deg: expected --orientation as well (without it no "
                          "orientation is written), got --noise-deg alone")
+    scheme = _robot(args)
+    dq = _joints("--dq", args.dq, scheme)
+    dl = _count("--dl", args.dl, scheme, "lengths")
     path = Path(args.output)
     if path.exists() and not args.force:
         raise UsageError(f"-o: expected a new file (or --force to overwrite), got {str(path)!r}, "
                          "which exists")
-    scheme = _robot().SCHEME
-    dq = args.dq if args.dq is not None else [0.0] * N_JOINTS
-    dl = args.dl if args.dl is not None else [0.0] * N_LENGTHS
-    campaign = simulate(scheme, np.deg2rad(dq), dl, poses=args.poses, noise_mm=args.noise,
-                        noise_deg=args.noise_deg, orientation=args.orientation, seed=args.seed)
+    campaign = simulate(scheme, joints_from_edge(scheme, dq), dl, poses=args.poses,
+                        noise_mm=args.noise, noise_deg=args.noise_deg,
+                        orientation=args.orientation, seed=args.seed)
     try:
         write_measurements(path, scheme, campaign)
     except OSError as exc:
@@ -478,19 +579,21 @@ def cmd_simulate(args) -> str:
 
 
 def _compensate_options(p):
-    _numbers(p, "--q", N_JOINTS, "DEG", "the program pose q1..q5, degrees", required=True)
-    _numbers(p, "--dq", N_JOINTS, "DEG", "the robot's joint errors dq1..dq5, degrees",
-             required=True)
-    _numbers(p, "--dl", N_LENGTHS, "MM", "the robot's length errors dl0..dl4, mm",
-             required=True)
+    _robot_option(p)
+    _numbers(p, "--q", "Q", f"the program pose q1..qn, {_JOINTS}", required=True)
+    _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS}", required=True)
+    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS}", required=True)
 
 
 def cmd_compensate(args) -> str:
-    import numpy as np
-
+    from course_kin.chain import joints_from_edge
     from course_kin.compensation import compensate
 
-    result = compensate(_robot().SCHEME, np.deg2rad(args.q), np.deg2rad(args.dq), args.dl)
+    scheme = _robot(args)
+    q = _joints("--q", args.q, scheme)
+    dq = _joints("--dq", args.dq, scheme)
+    dl = _count("--dl", args.dl, scheme, "lengths")
+    result = compensate(scheme, joints_from_edge(scheme, q), joints_from_edge(scheme, dq), dl)
     if args.json:
         return json.dumps(result.as_dict(), allow_nan=False)
     return result.table()
@@ -517,14 +620,15 @@ SUBCOMMANDS = (
                (_json_option,), "paper"),
     Subcommand("pose", "nominal vs real end-effector pose for any joint values", cmd_pose,
                (_pose_options, _json_option),
-               "pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0 --json"),
+               "pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0 --json\n"
+               f"  {PROG} pose --robot puma560 --q 0 90 -90 0 0 0"),
     Subcommand("derive", "the symbolic situation matrix 0_NT", cmd_derive, (_derive_options,),
                "derive --errors --frame 3 --format latex"),
     Subcommand("sensitivity", "first-order effect of each error on the tool (Jacobians, ranked)",
                cmd_sensitivity,
-               (_NO_ERRORS, partial(_json_option, help="print JSON: parameters, 3x10 "
+               (_NO_ERRORS, partial(_json_option, help="print JSON: parameters, 3 x k "
                                     "position_jacobian (mm/deg, mm/mm) and orientation_jacobian "
-                                    "(deg/deg, deg/mm)"))),
+                                    "(deg/deg, deg/mm), k errors (10 for the FANUC)"))),
     Subcommand("tolerance", "Monte Carlo of the tool error for tolerance bands", cmd_tolerance,
                (_NO_ERRORS, _tolerance_options,
                 partial(_json_option, help="print JSON: position_error_mm and "
@@ -554,8 +658,11 @@ def build_parser() -> argparse.ArgumentParser:
     examples = "".join(f"  {PROG} {s.example}\n" for s in SUBCOMMANDS if s.example)
     parser = _Parser(
         prog=PROG,
-        description="The FANUC LR Mate 100iB geometric model and its errors.",
-        epilog="Angles are in degrees, lengths in mm. Examples:\n" + examples
+        description="The geometric model of a serial robot and its errors: the paper's FANUC LR "
+                    "Mate 100iB by default, any robot file with --robot.",
+        epilog="Joint values are in degrees (revolute) or mm (prismatic), lengths in mm, one "
+               "value per\njoint or length of the robot. Shipped robots (--robot NAME): "
+               f"{_shipped()}.\nExamples:\n" + examples
         + f"Run '{PROG} SUBCOMMAND --help' for the options of each.\n"
         f"Bad input: '{PROG}: error: ...' and exit status 2. An internal error is a bug:\n"
         "exit status 1; set COURSE_KIN_TRACEBACK=1 to see its traceback.",

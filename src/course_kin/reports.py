@@ -71,8 +71,11 @@ def comparison_record(case, inputs: dict | None = None) -> dict:
     }
 
 
-def comparison_table(case, inputs: dict | None = None, decimals: int = 4) -> str:
-    """The comparison as a text table: the three matrices, then the two error measures."""
+def comparison_table(case, inputs: dict | None = None, decimals: int = 4, frame: int = 6) -> str:
+    """The comparison as a text table: the three matrices, then the two error measures.
+
+    ``frame`` is the number of the last frame, for the labels (6 for the FANUC: 0_6T, T60nn).
+    """
     _check_case(case)
     _check_inputs(inputs)
     fmt = f".{decimals}f"
@@ -81,13 +84,13 @@ def comparison_table(case, inputs: dict | None = None, decimals: int = 4) -> str
         return "(" + ", ".join(f"{x + 0.0:{fmt}}" for x in v) + ")"
 
     lines = [
-        "Nominal situation matrix 0_6T (T60nn):",
+        f"Nominal situation matrix 0_{frame}T (T{frame}0nn):",
         format_matrix(case.nominal, decimals),
         "",
-        "Real situation matrix 0_6T with errors (T60nr):",
+        f"Real situation matrix 0_{frame}T with errors (T{frame}0nr):",
         format_matrix(case.real, decimals),
         "",
-        "Difference dT60n = nominal - real:",
+        f"Difference dT{frame}0n = nominal - real:",
         format_matrix(case.delta, decimals),
         "",
         f"Position error p_real - p_nominal = {vector(case.position_error)} mm,"
@@ -132,8 +135,15 @@ def _tidy_zero(value: float) -> float:
     return 0.0 if abs(value) < 1e-12 else float(value)
 
 
-def _pose_text(q_deg) -> str:
-    return ", ".join(f"{v:g}" for v in q_deg)
+def _pose_text(q, joint_units=None) -> str:
+    """``(45, 12) deg``, or with a prismatic joint each value with its unit: ``(45 deg, 10 mm)``.
+
+    >>> _pose_text([45, 12.5]), _pose_text([45, 10], ("deg", "mm"))
+    ('(45, 12.5) deg', '(45 deg, 10 mm)')
+    """
+    if joint_units is None or all(u == "deg" for u in joint_units):
+        return "(" + ", ".join(f"{v:g}" for v in q) + ") deg"
+    return "(" + ", ".join(f"{v:g} {u}" for v, u in zip(q, joint_units, strict=True)) + ")"
 
 
 def sensitivity_record(names, units, Jp, Jw, ranked, inputs: dict | None = None) -> dict:
@@ -156,26 +166,42 @@ def sensitivity_record(names, units, Jp, Jw, ranked, inputs: dict | None = None)
         "position_jacobian": _as_list(Jp),
         "orientation_jacobian": _as_list(Jw),
         "units": {
-            "position_jacobian": "mm per deg (dq columns), mm per mm (dl columns)",
+            "position_jacobian": "mm per deg (dq columns), mm per mm (dl columns)"
+                                 + _prismatic_note(names, units),
             "orientation_jacobian": "deg per deg (dq columns), deg per mm (dl columns); "
-                                    "rotation vector in the base frame {0}",
+                                    "rotation vector in the base frame {0}"
+                                    + _prismatic_note(names, units),
         },
         "ranking": list(ranked),
         "input": {} if inputs is None else dict(inputs),
     }
 
 
+def _prismatic_note(names, units) -> str:
+    """For a robot with prismatic joints: their dq columns are per mm, not per deg.
+
+    >>> _prismatic_note(["dq1", "dq2", "dl0"], ["deg", "mm", "mm"])
+    '; prismatic joint columns dq2 per mm'
+    """
+    slides = [n for n, u in zip(names, units, strict=True) if n.startswith("dq") and u == "mm"]
+    return f"; prismatic joint columns {', '.join(slides)} per mm" if slides else ""
+
+
 def _as_list(array):
     return array.tolist() if hasattr(array, "tolist") else [list(row) for row in array]
 
 
-def sensitivity_table(q_deg, names, Jp, Jw, ranked) -> str:
+def sensitivity_table(q_deg, names, Jp, Jw, ranked, joint_units=None) -> str:
     """The ranked sensitivity table: one row per error, its unit effect on position and
-    orientation (edge units, as :func:`sensitivity_record`), at joint values ``q_deg``."""
+    orientation (edge units, as :func:`sensitivity_record`), at joint values ``q_deg``
+    (degrees, or mm for the joints ``joint_units`` says are 'mm')."""
     column = {name: k for k, name in enumerate(names)}
+    slides = joint_units is not None and "mm" in joint_units
+    unit = ("1 deg on a revolute joint, 1 mm on a prismatic joint or a length" if slides
+            else "1 deg on a joint, 1 mm on a length")
     lines = [
-        f"Sensitivity of the tool pose to each error at q = ({_pose_text(q_deg)}) deg",
-        "Effect of a unit error (1 deg on a joint, 1 mm on a length), ranked by position effect.",
+        f"Sensitivity of the tool pose to each error at q = {_pose_text(q_deg, joint_units)}",
+        f"Effect of a unit error ({unit}), ranked by position effect.",
         "dp = change of the tool point (mm), dw = rotation vector in {0} (deg).",
         "",
         f"{'rank':>4}  {'error':<5} {'unit':<4} {'|dp|':>9} {'dp_x':>9} {'dp_y':>9} {'dp_z':>9}"
@@ -201,8 +227,11 @@ def tolerance_record(analysis, inputs: dict | None = None) -> dict:
     return out
 
 
-def tolerance_table(analysis, q_deg, seed) -> str:
-    """The Monte Carlo statistics beside the first-order prediction, as a text table (mm, deg)."""
+def tolerance_table(analysis, q_deg, seed, joint_units=None) -> str:
+    """The Monte Carlo statistics beside the first-order prediction, as a text table (mm, deg).
+
+    ``q_deg`` in degrees, or mm for the joints ``joint_units`` says are 'mm' (prismatic).
+    """
     import math
 
     result, lin = analysis.monte_carlo, analysis.linear
@@ -211,10 +240,14 @@ def tolerance_table(analysis, q_deg, seed) -> str:
             ("orientation error (deg)", result.orientation_deg,
              math.degrees(lin.orientation_rms), math.degrees(lin.orientation_worst))]
     n = len(q_deg)
+    units = ("deg",) * n if joint_units is None else tuple(joint_units)
+    tol_dq = [math.degrees(v) if u == "deg" else v
+              for v, u in zip(result.tolerances[:n], units, strict=True)]
+    dq_unit = "deg" if all(u == "deg" for u in units) else "/".join(units)
     lines = [
-        f"Monte Carlo at q = ({_pose_text(q_deg)}) deg: {result.samples} samples, errors {band}, "
-        f"seed {seed}",
-        "tol dq (deg): " + " ".join(f"{math.degrees(v):g}" for v in result.tolerances[:n])
+        f"Monte Carlo at q = {_pose_text(q_deg, joint_units)}: {result.samples} samples, "
+        f"errors {band}, seed {seed}",
+        f"tol dq ({dq_unit}): " + " ".join(f"{v:g}" for v in tol_dq)
         + "   tol dl (mm): " + " ".join(f"{v:g}" for v in result.tolerances[n:]),
         "",
         f"{'':<24} {'mean':>9} {'std':>9} {'p95':>9} {'max':>9} {'rms':>9}"
