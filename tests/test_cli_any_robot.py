@@ -97,9 +97,11 @@ def _real_lengths(lengths, dl):
 
 # --- pose --robot FILE against the independent product ---------------------------------------
 
-def test_random_robot_files_pose_json(tmp_path, capsys):
-    rng = np.random.default_rng(1010)
-    for i in range(25):
+@pytest.mark.parametrize("count, seed", [
+    (4, 1010), pytest.param(25, 1111, marks=pytest.mark.slow)])
+def test_random_robot_files_pose_json(tmp_path, capsys, count, seed):
+    rng = np.random.default_rng(seed)
+    for i in range(count):
         _, desc, lengths = random_scheme(rng)
         path = tmp_path / f"arm{i}.toml"
         path.write_text(links_file(desc, lengths), encoding="utf-8")
@@ -117,10 +119,11 @@ def test_random_robot_files_pose_json(tmp_path, capsys):
                 assert data["input"]["q_deg"] == list(q) and "joint_units" not in data["input"]
 
 
+@pytest.mark.parametrize("count", [3, pytest.param(15, marks=pytest.mark.slow)])
 @pytest.mark.parametrize("convention", ["standard", "modified"])
-def test_random_dh_files_pose_json(tmp_path, capsys, convention):
-    rng = np.random.default_rng(2020 if convention == "standard" else 3030)
-    for i in range(15):
+def test_random_dh_files_pose_json(tmp_path, capsys, convention, count):
+    rng = np.random.default_rng((2020 if convention == "standard" else 3030) + count)
+    for i in range(count):
         rows, lengths = random_dh(rng)
         path = tmp_path / f"dh{i}.toml"
         path.write_text(dh_file(rows, lengths, convention), encoding="utf-8")
