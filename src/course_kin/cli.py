@@ -661,7 +661,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="The geometric model of a serial robot and its errors: the paper's FANUC LR "
                     "Mate 100iB by default, any robot file with --robot.",
         epilog="Joint values are in degrees (revolute) or mm (prismatic), lengths in mm, one "
-               "value per\njoint or length of the robot. Shipped robots (--robot NAME): "
+               "value per\njoint or length of the robot.\nShipped robots (--robot NAME): "
                f"{_shipped()}.\nExamples:\n" + examples
         + f"Run '{PROG} SUBCOMMAND --help' for the options of each.\n"
         f"Bad input: '{PROG}: error: ...' and exit status 2. An internal error is a bug:\n"
