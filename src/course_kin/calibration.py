@@ -420,7 +420,7 @@ def random_poses(scheme, count: int, seed=None, limit=math.pi, limit_mm=100.0) -
         raise ValueError(f"poses: expected a positive integer, got {count!r}")
     rng = np.random.default_rng(seed)
     span = np.where(np.array(scheme.prismatic, dtype=bool), limit_mm, limit)
-    return rng.uniform(-1.0, 1.0, (int(count), scheme.n_joints)) * span
+    return rng.uniform(-span, span, (int(count), scheme.n_joints))
 
 
 def simulate(scheme, dq, dl, poses=40, noise_mm=0.0, noise_deg=0.0, orientation=False,
