@@ -74,3 +74,28 @@ def test_compare_bad_input():
         compare(SCHEME, [0, 0, 0])
     with pytest.raises(ValueError, match="dq: expected finite numbers"):
         compare(SCHEME, np.zeros(5), None, [np.nan] * 5)
+
+
+def test_preset_case_is_generic_and_the_paper_lives_beside_the_fanuc():
+    from course_kin.comparison import preset_case
+
+    for case in (preset_case(SCHEME, "paper"), fanuc.paper_case()):
+        np.testing.assert_array_equal(np.round(case.delta, 4) + 0.0,
+                                      np.array(fanuc.PAPER_T60_DELTA))
+    home = preset_case(SCHEME, "home")   # no errors: nominal and real agree
+    np.testing.assert_array_equal(home.nominal, home.real)
+    # the stretched-out arm: tool at (0, l1 + l3 + l4, l0 + l2) = (0, 595, 600)
+    np.testing.assert_allclose(home.nominal[:3, 3], [0, 595, 600], rtol=0, atol=1e-9)
+    with pytest.raises(ValueError, match="preset: expected one of 'paper', 'home' for FANUC"):
+        preset_case(SCHEME, "ready")
+
+
+def test_comparison_does_not_import_the_fanuc():
+    import subprocess
+    import sys
+
+    code = ("import sys, course_kin.comparison; "
+            "print('course_kin.robots.fanuc_lr_mate_100ib' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.stdout.strip() == "False", done.stderr
