@@ -115,8 +115,8 @@ def test_draw_robot_update_moves_every_artist_in_place(ax):
         robot.update(frames)
         expected = np.vstack([np.zeros(3)] + [T[:3, 3] for T in frames])
         np.testing.assert_allclose(robot.origins(), expected, atol=1e-9)
-        joints = np.column_stack(robot.joints.get_data_3d())
-        np.testing.assert_allclose(joints, expected, atol=1e-9)
+        # one marker per distinct origin: O4 = O5 in the FANUC scheme
+        np.testing.assert_allclose(robot.markers(), np.delete(expected, 5, axis=0), atol=1e-9)
         for drawing, T in zip(robot.frames, frames, strict=True):
             np.testing.assert_allclose(drawing.origin(), T[:3, 3], atol=1e-9)
     assert (len(ax.lines), len(ax.texts)) == (n_lines, n_texts)

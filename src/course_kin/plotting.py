@@ -174,8 +174,9 @@ def draw_frame(ax, T, length=50.0, label=None, alpha=1.0) -> FrameDrawing:
 class RobotDrawing:
     """The artists of one drawn robot.
 
-    ``links``: the polyline through the origins; ``joints``: the markers on them; ``base``: frame
-    {0}; ``frames``: the drawn frames {1}..{n} (empty if they are hidden).
+    ``links``: the polyline through the origins; ``joints``: the markers, one per distinct origin;
+    ``base``: frame {0}; ``frames``: the drawn frames (empty if they are hidden), frame
+    ``drawn[k]`` of the list given to ``update``.
     """
 
     links: object
@@ -183,6 +184,7 @@ class RobotDrawing:
     base: FrameDrawing | None
     frames: list = field(default_factory=list)
     n_frames: int = 0
+    drawn: list = field(default_factory=list)
 
     def update(self, frames) -> None:
         """Move every artist to the new frames ``T_0_1 .. T_0_n`` (same n), without redrawing."""
@@ -191,47 +193,106 @@ class RobotDrawing:
             raise ValueError(f"frames: expected {self.n_frames} matrices, got {len(mats)}")
         pts = _origins(mats)
         self.links.set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
-        self.joints.set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
-        if self.base is not None:
-            for drawing, T in zip(self.frames, mats, strict=True):
-                drawing.update(T)
+        marks = distinct_points(pts)
+        self.joints.set_data_3d(marks[:, 0], marks[:, 1], marks[:, 2])
+        for drawing, k in zip(self.frames, self.drawn, strict=True):
+            drawing.update(mats[k])
 
     def origins(self) -> np.ndarray:
         """The drawn origins ``O_0 .. O_n`` read back from the polyline, shape (n+1, 3)."""
         return np.column_stack([np.asarray(v, dtype=np.float64) for v in self.links.get_data_3d()])
+
+    def markers(self) -> np.ndarray:
+        """The drawn markers read back, one per distinct origin, shape (m, 3)."""
+        return np.column_stack([np.asarray(v, dtype=np.float64)
+                                for v in self.joints.get_data_3d()])
 
 
 def _origins(mats: list[np.ndarray]) -> np.ndarray:
     return np.vstack([np.zeros(3)] + [T[:3, 3] for T in mats])
 
 
-def _frame_labels(pts: np.ndarray) -> list[str | None]:
-    """Labels {1}..{n}; frames sharing an origin share one label, e.g. '{4,5}'."""
-    labels: list[str | None] = []
-    groups: dict[int, list[int]] = {}
-    for i in range(1, len(pts)):
-        for first, members in groups.items():
-            if np.allclose(pts[first], pts[i], atol=1e-6):
+#: Origins closer than this (mm) count as one point: one marker, one label.
+SAME_POINT_MM = 1e-6
+
+
+def _groups(pts: np.ndarray) -> list[list[int]]:
+    """Indices of ``pts`` grouped by coincident points, in order of first appearance."""
+    groups: list[list[int]] = []
+    for i, p in enumerate(pts):
+        for members in groups:
+            if np.allclose(pts[members[0]], p, atol=SAME_POINT_MM, rtol=0):
                 members.append(i)
-                labels.append(None)
                 break
         else:
-            groups[i] = [i]
-            labels.append("")
-    for first, members in groups.items():
-        labels[first - 1] = "{" + ",".join(str(m) for m in members) + "}"
+            groups.append([i])
+    return groups
+
+
+def distinct_points(pts) -> np.ndarray:
+    """The points of ``pts`` (shape (N, 3)) with coincident ones kept once, in order.
+
+    >>> distinct_points([[0, 0, 0], [0, 0, 0], [1, 0, 0], [0, 0, 0]]).tolist()
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    """
+    pts = np.asarray(pts, dtype=np.float64)
+    return pts[[members[0] for members in _groups(pts)]]
+
+
+def frame_names(scheme) -> list[str | None] | None:
+    """Labels for the frames {1}..{n} of ``scheme``, or None for the default numbers {i}.
+
+    A scheme written the paper's way has one frame per joint (and maybe a last tool frame): its
+    frames keep their numbers. A scheme with fixed frames between its joints (a DH table gives
+    two frames per row, half of them coincident) gets its *joint* frames labelled ``q1``..``qn``
+    (the joint's axis passes through that frame's origin), the last frame ``tool``, and no label
+    on the steps between.
+
+    >>> from course_kin.dh import dh_scheme
+    >>> arm = dh_scheme("2R", {"a1": 1.0, "a2": 1.0},
+    ...                 [("revolute", 0, 0, "a1", 0), ("revolute", 0, 0, "a2", 0)])
+    >>> frame_names(arm)
+    ['q1', None, 'q2', 'tool']
+    """
+    links = scheme.links
+    if all(link.joint is not None for link in links[:-1]):
+        return None
+    names: list[str | None] = [None if link.joint is None else f"q{link.joint}"
+                               for link in links]
+    if links[-1].joint is None:
+        names[-1] = "tool"
+    return names
+
+
+def _frame_labels(pts: np.ndarray, names=None) -> list[str | None]:
+    """One label per distinct origin, on its first frame; None on every other frame.
+
+    Index 0 is the base {0}. By default frames are numbered, those sharing an origin in one
+    label such as ``{4,5}`` (``{0,1}`` with the base); with ``names`` (one per frame {1}..{n},
+    None for no label) the names at one origin are joined, e.g. ``{0}, q1``.
+    """
+    labels: list[str | None] = [None] * len(pts)
+    for members in _groups(pts):
+        if names is None:
+            labels[members[0]] = "{" + ",".join(str(m) for m in members) + "}"
+            continue
+        shown = [m for m in members if m == 0 or names[m - 1] is not None]
+        if shown:  # on the first frame drawn there
+            labels[shown[0]] = ", ".join("{0}" if m == 0 else names[m - 1] for m in shown)
     return labels
 
 
 def draw_robot(ax, frames, color="0.25", label=None, frame_length=40.0, show_frames=True,
-               linestyle="-", linewidth=3.0) -> RobotDrawing:
+               linestyle="-", linewidth=3.0, names=None) -> RobotDrawing:
     """Draw a serial robot from its frames ``T_0_1 .. T_0_n`` (list of 4x4 numpy arrays).
 
     The base frame {0} is drawn at the identity, the links as one polyline through the origins
-    ``O_0 .. O_n`` (``label`` goes to the legend), a marker on every origin and, if
-    ``show_frames``, every frame with its axes of ``frame_length`` mm and a label ``{i}``
-    (frames with a common origin share one label, such as ``{4,5}``). Returns a
-    :class:`RobotDrawing` whose ``update(frames)`` moves all of it in place.
+    ``O_0 .. O_n`` (``label`` goes to the legend), one marker on every distinct origin and, if
+    ``show_frames``, the frames with their axes of ``frame_length`` mm. Labels: one per distinct
+    origin, so coincident frames never print on top of each other: by default the frame numbers
+    (``{4,5}`` for two frames at one point), or the ``names`` of the frames (one per frame, None
+    for a frame not to draw, see :func:`frame_names`). Returns a :class:`RobotDrawing` whose
+    ``update(frames)`` moves all of it in place.
 
     >>> import matplotlib
     >>> matplotlib.use("Agg")
@@ -242,17 +303,25 @@ def draw_robot(ax, frames, color="0.25", label=None, frame_length=40.0, show_fra
     ValueError: frames[0]: expected a 4x4 situation matrix, got shape (3, 4)
     """
     mats = _as_frames(frames)
+    if names is not None and (not isinstance(names, list | tuple) or len(names) != len(mats)):
+        raise ValueError(f"names: expected {len(mats)} labels (or None), got {describe(names)}")
     pts = _origins(mats)
+    marks = distinct_points(pts)
     (links,) = ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=color, linestyle=linestyle,
                        linewidth=linewidth, label=label, solid_capstyle="round")
-    (joints,) = ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], linestyle="none", marker="o",
+    (joints,) = ax.plot(marks[:, 0], marks[:, 1], marks[:, 2], linestyle="none", marker="o",
                         markersize=6, markerfacecolor="white", markeredgecolor=color)
-    base, drawn = None, []
+    base, drawn, index = None, [], []
     if show_frames:
-        base = draw_frame(ax, np.eye(4), length=frame_length, label="{0}")
-        for T, text in zip(mats, _frame_labels(pts), strict=True):
+        labels = _frame_labels(pts, names)
+        base = draw_frame(ax, np.eye(4), length=frame_length, label=labels[0])
+        for k, (T, text) in enumerate(zip(mats, labels[1:], strict=True)):
+            if names is not None and names[k] is None:
+                continue
             drawn.append(draw_frame(ax, T, length=frame_length, label=text or None))
-    return RobotDrawing(links=links, joints=joints, base=base, frames=drawn, n_frames=len(mats))
+            index.append(k)
+    return RobotDrawing(links=links, joints=joints, base=base, frames=drawn,
+                        n_frames=len(mats), drawn=index)
 
 
 def _artist_points(ax) -> np.ndarray:

@@ -1,12 +1,14 @@
 """An interactive explorer: move joints and errors, watch the real robot leave the nominal one.
 
-:class:`Explorer` puts sliders for the joint coordinates ``q1..q5`` (degrees), the joint errors
-``dq1..dq5`` (degrees), the length errors ``dl0..dl4`` (mm) and a magnification factor beside a
-3D drawing of the nominal robot and of the real robot, and a readout of the tool pose and of the
-position and orientation errors. The errors are a fraction of a millimetre and of a degree, far
-too small to see on a drawing of a robot a metre tall, so the *drawn* real robot carries the
+:class:`Explorer` draws any serial robot (a :class:`~course_kin.chain.KinematicScheme`, for
+instance read from a robot file; by default the paper's FANUC LR Mate 100iB). It puts sliders for
+the joint coordinates ``q1..qn`` (degrees for a revolute joint, mm for a prismatic one), the joint
+errors ``dq1..dqn`` (same units), the length errors ``dl..`` (mm) and a magnification factor
+beside a 3D drawing of the nominal robot and of the real robot, and a readout of the tool pose and
+of the position and orientation errors. The errors are a fraction of a millimetre and of a degree,
+far too small to see on a drawing of a robot a metre tall, so the *drawn* real robot carries the
 errors multiplied by the magnification factor; the *readout* always gives the errors as set,
-unmagnified.
+unmagnified. Its presets come from the robot file's ``[[presets]]`` (:func:`paper_presets`).
 
 The module holds no kinematics of its own: the readout comes from
 :func:`course_kin.numeric.pose_function` and :class:`course_kin.comparison.PoseComparison`
@@ -34,28 +36,58 @@ ValueError: set_values: expected names among q1..q5, dq1..dq5, dl0..dl4, magnifi
 from __future__ import annotations
 
 import io
+import math
 
 import numpy as np
 
 from course_kin._validate import check_scheme, describe, real_scalar
-from course_kin.chain import KinematicScheme, chain_numeric
+from course_kin.chain import KinematicScheme, chain_numeric, joints_from_edge
 from course_kin.comparison import PoseComparison
 from course_kin.numeric import pose_function
-from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
-#: Slider ranges: (min, max, step, readout format) for joints (deg), joint errors (deg),
-#: length errors (mm) and the magnification factor.
+#: Slider ranges: (min, max, step, readout format) for revolute joints (deg), joint errors (deg
+#: or mm), length errors (mm) and the magnification factor. A prismatic joint's slider spans
+#: the robot's reach (:func:`reach_mm`) in 1 mm steps.
 JOINT_RANGE = (-180.0, 180.0, 0.5, ".1f")
 JOINT_ERROR_RANGE = (-1.0, 1.0, 0.001, ".3f")
 LENGTH_ERROR_RANGE = (-1.0, 1.0, 0.001, ".3f")
 MAGNIFICATION_RANGE = (1.0, 200.0, 1.0, ".0f")
 
+#: The robot an explorer shows when given none: a shipped robot file, read when first needed.
+DEFAULT_ROBOT = "fanuc_lr_mate_100ib"
 
-def paper_presets(scheme: KinematicScheme = fanuc.SCHEME) -> dict[str, dict[str, float]]:
-    """Named sets of slider values: the paper's pose and errors, and the same pose without errors.
 
-    Values are in the sliders' units (degrees, mm). For a scheme other than the FANUC's only the
-    error-free presets are given.
+def default_scheme() -> KinematicScheme:
+    """The scheme of :data:`DEFAULT_ROBOT` (the paper's FANUC), read from its robot file."""
+    from course_kin.robot_files import load_robot, robot_file
+
+    return load_robot(robot_file(DEFAULT_ROBOT))
+
+
+def reach_mm(scheme: KinematicScheme) -> float:
+    """A generous reach of the robot (mm): the sum of the nominal sizes of all its offsets.
+
+    The range of a prismatic joint's slider is ``[-reach, reach]``.
+
+    >>> reach_mm(default_scheme())        # l0 + l1 + l2 + l3 + l4 of the FANUC
+    1195.0
+    """
+    lengths = dict(zip(scheme.lengths, scheme.nominal_lengths, strict=True))
+    total = 0.0
+    for link in scheme.links:
+        offset = [lengths[e.removeprefix("-")] if isinstance(e, str) else float(e)
+                  for e in link.offset]
+        total += math.hypot(*offset)
+    return round(total, 6) if total > 0 else 1000.0
+
+
+def paper_presets(scheme: KinematicScheme | None = None) -> dict[str, dict[str, float]]:
+    """Named sets of slider values from the presets of the robot file (``scheme.presets``).
+
+    Values are in the sliders' units (degrees for a revolute joint, mm for a prismatic one and
+    for lengths). Every scheme gets ``"zero pose, zero errors"``; a file's preset ``NAME`` gives
+    ``"NAME pose, zero errors"`` and, if it has errors, ``"NAME pose and errors"``. Presets that
+    would set the same values as an earlier one are left out. Default scheme: the FANUC.
 
     >>> presets = paper_presets()
     >>> sorted(presets)
@@ -63,16 +95,23 @@ def paper_presets(scheme: KinematicScheme = fanuc.SCHEME) -> dict[str, dict[str,
     >>> presets["paper pose and errors"]["dl0"]
     0.235
     """
-    zero_errors = {s.name: 0.0 for s in scheme.dq + scheme.dl}
-    presets = {"zero pose, zero errors": {**{s.name: 0.0 for s in scheme.q}, **zero_errors}}
-    if scheme == fanuc.SCHEME:
-        pose = dict(zip((s.name for s in scheme.q), fanuc.PAPER_POSE_DEG, strict=True))
-        errors = {
-            **dict(zip((s.name for s in scheme.dq), fanuc.PAPER_DQ_DEG, strict=True)),
-            **dict(zip((s.name for s in scheme.dl), fanuc.PAPER_DL_MM, strict=True)),
-        }
-        presets["paper pose and errors"] = {**pose, **errors}
-        presets["paper pose, zero errors"] = {**pose, **zero_errors}
+    scheme = default_scheme() if scheme is None else check_scheme(scheme)
+    q_names = [f"q{i}" for i in range(1, scheme.n_joints + 1)]
+    dq_names = [f"dq{i}" for i in range(1, scheme.n_joints + 1)]
+    dl_names = [f"d{name}" for name in scheme.lengths]
+    zero_errors = {name: 0.0 for name in dq_names + dl_names}
+    candidates = [("zero pose, zero errors", {**{n: 0.0 for n in q_names}, **zero_errors})]
+    for preset in getattr(scheme, "presets", ()):
+        pose = dict(zip(q_names, preset.q, strict=True))
+        errors = {**dict(zip(dq_names, preset.dq, strict=True)),
+                  **dict(zip(dl_names, preset.dl, strict=True))}
+        if any(v != 0 for v in errors.values()):
+            candidates.append((f"{preset.name} pose and errors", {**pose, **errors}))
+        candidates.append((f"{preset.name} pose, zero errors", {**pose, **zero_errors}))
+    presets: dict[str, dict[str, float]] = {}
+    for name, values in candidates:
+        if name not in presets and values not in presets.values():
+            presets[name] = {k: float(v) for k, v in values.items()}
     return presets
 
 
@@ -85,10 +124,14 @@ class Explorer:
 
     Parameters
     ----------
-    scheme : KinematicScheme
-        The robot (default: the FANUC LR Mate 100iB).
+    scheme : KinematicScheme, optional
+        The robot, any serial one (default: the FANUC LR Mate 100iB, read from its robot file).
+        One slider per joint in its unit: degrees for a revolute joint (-180..180), mm for a
+        prismatic one (plus or minus the robot's reach, :func:`reach_mm`); its error slider in
+        the same unit.
     preset : str
-        The starting values, a key of ``presets`` (default: the paper's pose and errors).
+        The starting values, a key of ``presets`` (default: the first preset with errors, such
+        as the paper's pose and errors, else the first).
     magnification : float
         How many times the errors are enlarged in the drawing of the real robot (not in the
         readout).
@@ -109,10 +152,11 @@ class Explorer:
         The drawing, as PNG bytes in ``image.value``.
     """
 
-    def __init__(self, scheme: KinematicScheme = fanuc.SCHEME, preset: str | None = None,
+    def __init__(self, scheme: KinematicScheme | None = None, preset: str | None = None,
                  magnification: float = 30.0, figsize=(5.6, 5.0), dpi: int = 80,
                  presets: dict | None = None):
-        self.scheme = check_scheme(scheme)
+        scheme = default_scheme() if scheme is None else check_scheme(scheme)
+        self.scheme = scheme
         self.presets = paper_presets(scheme) if presets is None else dict(presets)
         preset = self._starting_preset(preset)
         if isinstance(dpi, bool) or not isinstance(dpi, int) or dpi < 20:
@@ -122,6 +166,7 @@ class Explorer:
         self._q_names = [s.name for s in scheme.q]
         self._dq_names = [s.name for s in scheme.dq]
         self._dl_names = [s.name for s in scheme.dl]
+        self._units = scheme.joint_units
         self._holding = False
         self.updates = 0
         self._make_sliders(magnification, preset)
@@ -136,7 +181,7 @@ class Explorer:
 
     def _starting_preset(self, preset: str | None) -> str:
         if preset is None:
-            preset = next(iter(k for k in self.presets if k.startswith("paper pose and")),
+            preset = next(iter(k for k in self.presets if k.endswith("pose and errors")),
                           next(iter(self.presets)))
         if preset not in self.presets:
             raise ValueError(f"preset: expected one of {sorted(self.presets)}, got {preset!r}")
@@ -156,11 +201,15 @@ class Explorer:
 
     def _make_sliders(self, magnification: float, preset: str) -> None:
         self.sliders = {}
-        for names, unit, spec in ((self._q_names, "(deg)", JOINT_RANGE),
-                                  (self._dq_names, "(deg)", JOINT_ERROR_RANGE),
-                                  (self._dl_names, "(mm)", LENGTH_ERROR_RANGE)):
-            for name in names:
-                self.sliders[name] = self._slider(name, unit, spec)
+        reach = reach_mm(self.scheme)
+        slide = (-reach, reach, 1.0, ".1f")
+        for name, unit in zip(self._q_names, self._units, strict=True):
+            self.sliders[name] = self._slider(name, f"({unit})",
+                                              slide if unit == "mm" else JOINT_RANGE)
+        for name, unit in zip(self._dq_names, self._units, strict=True):
+            self.sliders[name] = self._slider(name, f"({unit})", JOINT_ERROR_RANGE)
+        for name in self._dl_names:
+            self.sliders[name] = self._slider(name, "(mm)", LENGTH_ERROR_RANGE)
         self.sliders["magnification"] = self._slider("magnification", "(x)", MAGNIFICATION_RANGE)
         self.sliders["magnification"].description = "drawing x"
         self.sliders["magnification"].value = real_scalar(magnification, "magnification")
@@ -197,7 +246,8 @@ class Explorer:
         # Every frame on the nominal robot; on the real one the links and the tool frame, enough
         # to see both the position and the orientation error without doubling every label.
         self._nominal = plotting.draw_robot(self.axes, chain_numeric(self.scheme, q),
-                                            color="0.45", label="nominal", frame_length=60.0)
+                                            color="0.45", label="nominal", frame_length=60.0,
+                                            names=plotting.frame_names(self.scheme))
         frames_real = chain_numeric(self.scheme, q, dq=k * dq, dl=k * dl)
         self._real = plotting.draw_robot(self.axes, frames_real, color="tab:orange",
                                          label="real, errors magnified", show_frames=False,
@@ -240,9 +290,9 @@ class Explorer:
         checked = {}
         for name, value in values.items():
             if name not in self.sliders:
-                names = (f"{self._q_names[0]}..{self._q_names[-1]}, "
-                         f"{self._dq_names[0]}..{self._dq_names[-1]}, "
-                         f"{self._dl_names[0]}..{self._dl_names[-1]}, magnification")
+                groups = [f"{g[0]}..{g[-1]}" if len(g) > 1 else g[0]
+                          for g in (self._q_names, self._dq_names, self._dl_names) if g]
+                names = ", ".join(groups + ["magnification"])
                 raise ValueError(f"{what}: expected names among {names}, got {name!r}")
             x = real_scalar(value, name)
             s = self.sliders[name]
@@ -254,8 +304,9 @@ class Explorer:
     def set_values(self, **values) -> None:
         """Set several sliders at once (degrees, mm), then update once.
 
-        Names: ``q1``.., ``dq1``.., ``dl0``.., ``magnification``. Values outside a slider's range
-        are refused rather than silently clipped.
+        Names: ``q1``.., ``dq1``.., ``dl0``.., ``magnification``; joints and their errors in
+        degrees (revolute) or mm (prismatic). Values outside a slider's range are refused rather
+        than silently clipped.
         """
         checked = self._check_values(values, "set_values")
         self._holding = True
@@ -282,9 +333,9 @@ class Explorer:
 
     def _arrays(self):
         v = self.values()
-        q = np.deg2rad([v[n] for n in self._q_names])
-        dq = np.deg2rad([v[n] for n in self._dq_names])
-        dl = np.array([v[n] for n in self._dl_names])
+        q = joints_from_edge(self.scheme, [v[n] for n in self._q_names])   # radians or mm
+        dq = joints_from_edge(self.scheme, [v[n] for n in self._dq_names])
+        dl = np.array([v[n] for n in self._dl_names], dtype=float)
         return q, dq, dl, v["magnification"]
 
     # -- computing and drawing ---------------------------------------------------------------
@@ -350,9 +401,13 @@ class Explorer:
 
     def _readout_text(self, k: float) -> str:
         v = self.values()
-        pose = ", ".join(f"{v[n]:.1f}" for n in self._q_names)
+        if len(set(self._units)) == 1:
+            pose = f"({', '.join(f'{v[n]:.1f}' for n in self._q_names)}) {self._units[0]}"
+        else:
+            pose = "(" + ", ".join(f"{v[n]:.1f} {unit}"
+                                   for n, unit in zip(self._q_names, self._units, strict=True)) + ")"
         return "\n".join([
-            f"pose q = ({pose}) deg",
+            f"pose q = {pose}",
             _vector("tool point, nominal  p = ", self.T_nominal[:3, 3]) + " mm",
             _vector("tool point, real     p = ", self.T_real[:3, 3]) + " mm",
             _vector("position error  p_real - p_nom = ", self.position_error) + " mm",
@@ -385,7 +440,7 @@ class Explorer:
         return bundle
 
 
-def explore(scheme: KinematicScheme = fanuc.SCHEME, **kwargs) -> Explorer:
+def explore(scheme: KinematicScheme | None = None, **kwargs) -> Explorer:
     """Make an :class:`Explorer`, display it in the notebook, and return it.
 
     Keyword arguments go to :class:`Explorer`. Assign the result (``explorer = explore()``) to
