@@ -101,8 +101,8 @@ def test_draw_robot_polyline_goes_through_the_origins(ax):
     np.testing.assert_allclose(robot.origins()[-1], [-347.4894, 347.4894, 794.2528], atol=1e-4)
     assert robot.links.get_label() == "nominal"
     assert len(robot.frames) == 6 and robot.base is not None
-    labels = [f.text.get_text().strip() for f in robot.frames if f.text is not None]
-    assert labels == ["{1}", "{2}", "{3}", "{4,5}", "{6}"]  # O4 = O5 in the FANUC scheme
+    # O4 = O5 in the FANUC scheme: one label for both
+    assert robot.labels() == ["{0}", "{1}", "{2}", "{3}", "{4,5}", "", "{6}"]
 
 
 def test_draw_robot_update_moves_every_artist_in_place(ax):

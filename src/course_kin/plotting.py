@@ -166,7 +166,7 @@ def draw_frame(ax, T, length=50.0, label=None, alpha=1.0) -> FrameDrawing:
     text = None
     if label is not None:
         x, y, z = T[:3, 3]
-        text = ax.text(x, y, z, f" {label}", fontsize=9, alpha=alpha)
+        text = ax.text(x, y, z, f" {label}" if label else "", fontsize=9, alpha=alpha)
     return FrameDrawing(lines=tuple(lines), text=text, length=float(length))
 
 
@@ -185,6 +185,7 @@ class RobotDrawing:
     frames: list = field(default_factory=list)
     n_frames: int = 0
     drawn: list = field(default_factory=list)
+    names: list | None = None
 
     def update(self, frames) -> None:
         """Move every artist to the new frames ``T_0_1 .. T_0_n`` (same n), without redrawing."""
@@ -197,6 +198,16 @@ class RobotDrawing:
         self.joints.set_data_3d(marks[:, 0], marks[:, 1], marks[:, 2])
         for drawing, k in zip(self.frames, self.drawn, strict=True):
             drawing.update(mats[k])
+        if self.base is not None:  # frames may meet or part (a prismatic joint): label again
+            labels = _frame_labels(pts, self.names)
+            for drawing, k in zip([self.base, *self.frames], [-1, *self.drawn], strict=True):
+                drawing.text.set_text(f" {labels[k + 1]}" if labels[k + 1] else "")
+
+    def labels(self) -> list[str]:
+        """The label texts drawn now: the base first, then the drawn frames ('' for none)."""
+        if self.base is None:
+            return []
+        return [d.text.get_text().strip() for d in [self.base, *self.frames]]
 
     def origins(self) -> np.ndarray:
         """The drawn origins ``O_0 .. O_n`` read back from the polyline, shape (n+1, 3)."""
@@ -318,10 +329,11 @@ def draw_robot(ax, frames, color="0.25", label=None, frame_length=40.0, show_fra
         for k, (T, text) in enumerate(zip(mats, labels[1:], strict=True)):
             if names is not None and names[k] is None:
                 continue
-            drawn.append(draw_frame(ax, T, length=frame_length, label=text or None))
+            drawn.append(draw_frame(ax, T, length=frame_length, label=text or ""))
             index.append(k)
     return RobotDrawing(links=links, joints=joints, base=base, frames=drawn,
-                        n_frames=len(mats), drawn=index)
+                        n_frames=len(mats), drawn=index,
+                        names=None if names is None else list(names))
 
 
 def _artist_points(ax) -> np.ndarray:

@@ -253,7 +253,7 @@ class Explorer:
                                          label="real, errors magnified", show_frames=False,
                                          linestyle="--", linewidth=2.5)
         self._real_tool = plotting.draw_frame(self.axes, frames_real[-1], length=90.0,
-                                              label="real tool", alpha=0.8)
+                                              alpha=0.8)   # no label: it would cover the nominal
         self.axes.legend(loc="upper left", fontsize=8)
 
     def _make_layout(self) -> None:
