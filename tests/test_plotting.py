@@ -159,3 +159,71 @@ def test_set_equal_3d_rejects_bad_points(ax):
         plotting.set_equal_3d(ax, [1.0, 2.0])
     with pytest.raises(ValueError, match="margin"):
         plotting.set_equal_3d(ax, [[0, 0, 0]], margin=-1)
+
+
+# --- any robot: markers and labels on the PUMA 560 (DH), the LR Mate 200iD, a slide ----------
+
+def _robot(name):
+    from course_kin.robot_files import load_robot, robot_file
+
+    return load_robot(robot_file(name))
+
+
+def _distinct_count(points):
+    """How many different points, by a plain rounding to a micrometre."""
+    return len({tuple(np.round(p, 3) + 0.0) for p in points})
+
+
+@pytest.mark.parametrize("name", ["puma560", "fanuc_lr_mate_200id"])
+def test_one_marker_per_distinct_origin(ax, name, rng):
+    scheme = _robot(name)
+    for q in (np.zeros(scheme.n_joints), rng.uniform(-np.pi, np.pi, scheme.n_joints)):
+        frames = chain_numeric(scheme, q)
+        robot = plotting.draw_robot(ax, frames, names=plotting.frame_names(scheme))
+        origins = np.vstack([np.zeros(3)] + [T[:3, 3] for T in frames])
+        assert robot.origins().shape == (scheme.n_frames + 1, 3)
+        assert len(robot.markers()) == _distinct_count(origins)
+        for p in origins:  # every origin has its marker
+            assert np.min(np.linalg.norm(robot.markers() - p, axis=1)) < 1e-9
+
+
+def test_puma560_labels_its_joints_once_and_never_twice_at_one_point(ax):
+    scheme = _robot("puma560")
+    assert scheme.n_frames == 12                      # two frames per DH row
+    names = plotting.frame_names(scheme)
+    assert names == ["q1", None, "q2", None, "q3", None, "q4", None, "q5", None, "q6", "tool"]
+    robot = plotting.draw_robot(ax, chain_numeric(scheme, np.deg2rad([0, 90, -90, 0, 0, 0])),
+                                names=names)
+    assert len(robot.frames) == 7                     # the joint frames and the tool
+    texts = [t for t in ax.texts if t.get_text().strip()]
+    positions = [tuple(np.round(t.get_position_3d(), 6)) for t in texts]
+    assert len(set(positions)) == len(positions)      # no two labels on one point
+    assert robot.labels()[0] == "{0}, q1"              # joint 1 turns about z0 at the base
+    assert "q5, q6, tool" in robot.labels()            # the PUMA's wrist: three frames, one point
+
+
+def test_the_paper_way_keeps_frame_numbers():
+    assert plotting.frame_names(SCHEME) is None
+    assert plotting.frame_names(_robot("fanuc_lr_mate_200id")) is None
+
+
+def test_a_prismatic_joint_parts_frames_and_the_labels_follow(ax):
+    from course_kin.chain import KinematicScheme, Link
+
+    slide = KinematicScheme("slide", (
+        Link("z", 1, (0, 0, "h")),
+        Link("x", 2, (0, 0, 0), kind="prismatic"),
+        Link(None, None, (0, 0, "-a")),
+    ), ("h", "a"), (400.0, 300.0))
+    robot = plotting.draw_robot(ax, chain_numeric(slide, [0.0, 0.0]))
+    assert robot.labels() == ["{0}", "{1,2}", "", "{3}"]
+    assert len(robot.markers()) == 3
+    robot.update(chain_numeric(slide, [0.0, 250.0]))  # the slide moves frame {2} out by 250 mm
+    assert robot.labels() == ["{0}", "{1}", "{2}", "{3}"]
+    np.testing.assert_allclose(robot.markers(),
+                               [[0, 0, 0], [0, 0, 400], [250, 0, 400], [250, 0, 100]], atol=1e-12)
+
+
+def test_draw_robot_rejects_bad_names(ax):
+    with pytest.raises(ValueError, match="names: expected 6 labels"):
+        plotting.draw_robot(ax, _paper_frames(), names=["a"])

@@ -148,3 +148,110 @@ def test_the_readout_is_a_pose_comparison(explorer):
 def test_bad_scheme():
     with pytest.raises(TypeError, match="scheme: expected a KinematicScheme, got str"):
         Explorer("fanuc")
+
+
+# --- any robot: the PUMA 560 (DH), the LR Mate 200iD, a scheme with a prismatic joint ---------
+
+def _robot(name):
+    from course_kin.robot_files import load_robot, robot_file
+
+    return load_robot(robot_file(name))
+
+
+def _rz(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _ry(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _tool_line(point):
+    return "tool point, nominal  p = (" + ", ".join(f"{v:+9.3f}" for v in point) + ") mm"
+
+
+def test_puma560_explorer_follows_the_robotics_toolbox():
+    """Tool points recorded once from the Robotics Toolbox (see tests/test_any_robot.py)."""
+    explorer = Explorer(_robot("puma560"))
+    assert sorted(explorer.presets) == ["ready pose, zero errors", "zero pose, zero errors"]
+    assert explorer.sliders["q1"].description == "q1 (deg)"
+    assert explorer.sliders["dd1"].description == "dd1 (mm)"
+    explorer.apply_preset("ready pose, zero errors")
+    assert explorer.readout.splitlines()[0] == "pose q = (0.0, 90.0, -90.0, 0.0, 0.0, 0.0) deg"
+    assert _tool_line([20.3, -150.05, 1535.43]) in explorer.readout
+    explorer.set_values(q1=10, q2=-20, q3=30, q4=-40, q5=50, q6=-60)
+    assert _tool_line([371.49651876828403, -86.85990361533892, 952.9107478692864]) \
+        in explorer.readout
+    # dq1 turns the whole arm about the base z axis by 0.5 deg
+    explorer.apply_preset("ready pose, zero errors")
+    explorer.sliders["dq1"].value = 0.5
+    expected = _rz(np.deg2rad(0.5)) @ [20.3, -150.05, 1535.43] - [20.3, -150.05, 1535.43]
+    np.testing.assert_allclose(explorer.position_error, expected, atol=1e-9)
+    assert f"|dp| = {np.linalg.norm(expected):.3f} mm" in explorer.readout
+    labels = [t for t in explorer._nominal.labels() if t]
+    joints = [name for t in labels for name in t.split(", ") if name.startswith("q")]
+    assert joints == ["q1", "q2", "q3", "q4", "q5", "q6"]  # each joint labelled once
+
+
+def test_lr_mate_200id_explorer_home_and_sliders():
+    explorer = Explorer(_robot("fanuc_lr_mate_200id"))
+    assert list(explorer.presets) == ["zero pose, zero errors"]  # its 'home' is the zero pose
+    assert [n for n in explorer.sliders if n.startswith("dl")] == [f"dl{i}" for i in range(6)]
+    home = [0.0, 50 + 335 + 80, 330 + 330 + 35]   # l1 + l4 + l5 ahead, l0 + l2 + l3 up
+    assert _tool_line(home) in explorer.readout
+    explorer.sliders["q1"].value = 90.0
+    assert _tool_line([-home[1], 0.0, home[2]]) in explorer.readout
+    explorer.sliders["dl0"].value = 0.5                      # the base height lifts the tool
+    np.testing.assert_allclose(explorer.position_error, [0, 0, 0.5], atol=1e-12)
+
+
+def _slide_arm():
+    from course_kin.chain import KinematicScheme, Link
+
+    return KinematicScheme("RPR", (
+        Link("z", 1, (0, 0, "h")),
+        Link("x", 2, (0, 0, 0), kind="prismatic"),
+        Link("y", 3, (0, 0, 0)),
+        Link(None, None, (0, 0, "-a")),
+    ), ("h", "a"), (400.0, 300.0))
+
+
+def test_prismatic_joint_slider_in_mm():
+    explorer = Explorer(_slide_arm())
+    q2, dq2 = explorer.sliders["q2"], explorer.sliders["dq2"]
+    assert (q2.description, dq2.description) == ("q2 (mm)", "dq2 (mm)")
+    assert (q2.min, q2.max) == (-700.0, 700.0)              # the reach, h + a
+    explorer.set_values(q1=30.0, q2=200.0, q3=20.0)
+    t1, t3 = np.deg2rad(30.0), np.deg2rad(20.0)
+    tool = np.array([0, 0, 400.0]) + _rz(t1) @ (np.array([200.0, 0, 0])
+                                                + _ry(t3) @ [0, 0, -300.0])
+    assert explorer.readout.splitlines()[0] == "pose q = (30.0 deg, 200.0 mm, 20.0 deg)"
+    assert _tool_line(tool) in explorer.readout
+    explorer.sliders["dq2"].value = 0.5                     # 0.5 mm more slide, along x1
+    np.testing.assert_allclose(explorer.position_error, _rz(t1) @ [0.5, 0, 0], atol=1e-9)
+    assert explorer.orientation_error_deg == 0.0
+    with pytest.raises(ValueError, match=r"q2: expected a value in \[-700, 700\], got 800"):
+        explorer.set_values(q2=800.0)
+
+
+def test_set_values_names_every_group():
+    from course_kin.chain import KinematicScheme, Link
+
+    one = KinematicScheme("1R", (Link("z", 1, (0, 0, 0)),), (), ())
+    explorer = Explorer(one)
+    with pytest.raises(ValueError, match="expected names among q1, dq1, magnification, got 'x'"):
+        explorer.set_values(x=1.0)
+
+
+def test_the_default_robot_is_read_lazily():
+    import subprocess
+    import sys
+
+    code = ("import sys, course_kin.widgets, course_kin.plotting; "
+            "print([m for m in sys.modules if 'fanuc' in m])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"
+    assert Explorer().scheme == SCHEME
