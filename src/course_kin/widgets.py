@@ -404,8 +404,8 @@ class Explorer:
         if len(set(self._units)) == 1:
             pose = f"({', '.join(f'{v[n]:.1f}' for n in self._q_names)}) {self._units[0]}"
         else:
-            pose = "(" + ", ".join(f"{v[n]:.1f} {unit}"
-                                   for n, unit in zip(self._q_names, self._units, strict=True)) + ")"
+            pairs = zip(self._q_names, self._units, strict=True)
+            pose = "(" + ", ".join(f"{v[n]:.1f} {unit}" for n, unit in pairs) + ")"
         return "\n".join([
             f"pose q = {pose}",
             _vector("tool point, nominal  p = ", self.T_nominal[:3, 3]) + " mm",
