@@ -225,14 +225,18 @@ def _origins(mats: list[np.ndarray]) -> np.ndarray:
 
 #: Origins closer than this (mm) count as one point: one marker, one label.
 SAME_POINT_MM = 1e-6
+#: Labels of origins closer than this fraction of the drawing's size are written as one (short
+#: links, such as the LR Mate 200iD's 35 mm and 50 mm offsets, would print them on top of each
+#: other); the markers stay one per distinct point.
+LABEL_GAP = 0.06
 
 
-def _groups(pts: np.ndarray) -> list[list[int]]:
-    """Indices of ``pts`` grouped by coincident points, in order of first appearance."""
+def _groups(pts: np.ndarray, tol: float = SAME_POINT_MM) -> list[list[int]]:
+    """Indices of ``pts`` grouped by points within ``tol`` mm, in order of first appearance."""
     groups: list[list[int]] = []
     for i, p in enumerate(pts):
         for members in groups:
-            if np.allclose(pts[members[0]], p, atol=SAME_POINT_MM, rtol=0):
+            if np.max(np.abs(pts[members[0]] - p)) <= tol:
                 members.append(i)
                 break
         else:
@@ -276,14 +280,16 @@ def frame_names(scheme) -> list[str | None] | None:
 
 
 def _frame_labels(pts: np.ndarray, names=None) -> list[str | None]:
-    """One label per distinct origin, on its first frame; None on every other frame.
+    """One label per distinct origin (or close group, :data:`LABEL_GAP`), on its first frame;
+    None on every other frame.
 
     Index 0 is the base {0}. By default frames are numbered, those sharing an origin in one
     label such as ``{4,5}`` (``{0,1}`` with the base); with ``names`` (one per frame {1}..{n},
     None for no label) the names at one origin are joined, e.g. ``{0}, q1``.
     """
     labels: list[str | None] = [None] * len(pts)
-    for members in _groups(pts):
+    size = float(np.max(np.ptp(pts, axis=0))) if len(pts) else 0.0
+    for members in _groups(pts, max(SAME_POINT_MM, LABEL_GAP * size)):
         if names is None:
             labels[members[0]] = "{" + ",".join(str(m) for m in members) + "}"
             continue
@@ -300,10 +306,11 @@ def draw_robot(ax, frames, color="0.25", label=None, frame_length=40.0, show_fra
     The base frame {0} is drawn at the identity, the links as one polyline through the origins
     ``O_0 .. O_n`` (``label`` goes to the legend), one marker on every distinct origin and, if
     ``show_frames``, the frames with their axes of ``frame_length`` mm. Labels: one per distinct
-    origin, so coincident frames never print on top of each other: by default the frame numbers
-    (``{4,5}`` for two frames at one point), or the ``names`` of the frames (one per frame, None
-    for a frame not to draw, see :func:`frame_names`). Returns a :class:`RobotDrawing` whose
-    ``update(frames)`` moves all of it in place.
+    origin (or group of close ones, :data:`LABEL_GAP`), so that frames never print their labels
+    on top of each other: by default the frame numbers (``{4,5}`` for two frames at one point),
+    or the ``names`` of the frames (one per frame, None for a frame not to draw, see
+    :func:`frame_names`). Returns a :class:`RobotDrawing` whose ``update(frames)`` moves all of
+    it in place.
 
     >>> import matplotlib
     >>> matplotlib.use("Agg")
