@@ -174,8 +174,11 @@ def _tool_line(point):
 
 def test_puma560_explorer_follows_the_robotics_toolbox():
     """Tool points recorded once from the Robotics Toolbox (see tests/test_any_robot.py)."""
-    explorer = Explorer(_robot("puma560"))
-    assert sorted(explorer.presets) == ["ready pose, zero errors", "zero pose, zero errors"]
+    scheme = _robot("puma560")
+    explorer = Explorer(scheme)
+    # one "<name> pose, zero errors" per preset of the file (none carries errors), zero once
+    expected = {f"{p.name} pose, zero errors" for p in scheme.presets} | {"zero pose, zero errors"}
+    assert sorted(explorer.presets) == sorted(expected) and len(expected) >= 2
     assert explorer.sliders["q1"].description == "q1 (deg)"
     assert explorer.sliders["dd1"].description == "dd1 (mm)"
     explorer.apply_preset("ready pose, zero errors")
