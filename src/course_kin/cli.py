@@ -513,8 +513,8 @@ def cmd_calibrate(args) -> str:
     from course_kin.measurements import read_measurements
 
     scheme = _robot(args)
-    with user_input():
-        measured = read_measurements(args.file, scheme, min_poses=1)
+    with user_input():   # the fewest poses of all (with orientations); checked again below
+        measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
     orientation = measured.rotation is not None and not args.positions_only
     need = minimum_poses(scheme, orientation)
     if len(measured) < need:
