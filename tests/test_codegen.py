@@ -208,3 +208,31 @@ def test_warm_cache_needs_no_sympy(tmp_path):
     for run in runs:  # the paper's printed nominal position (mm)
         np.testing.assert_allclose(run["p"], [-347.4894, 347.4894, 794.2528], atol=6e-5)
         np.testing.assert_allclose(run["real"], run["p"], atol=1e-9)
+
+
+COMMANDS = """
+import contextlib, io, json, sys
+from course_kin.cli import main
+codes = []
+for argv in (["sensitivity", "--q", "45", "12", "22.5", "-15", "90", "--json"],
+             ["tolerance", "--q", "45", "12", "22.5", "-15", "90", "--tol-dq", "0.05",
+              "--tol-dl", "0.1", "--samples", "2000", "--json"],
+             ["compensate", "--q", "45", "12", "22.5", "-15", "90", "--dq", "0.3", "0", "0", "0",
+              "0.2", "--dl", "0", "0.1", "0", "0", "0", "--json"]):
+    with contextlib.redirect_stdout(io.StringIO()) as out:
+        codes.append(main(argv))
+    codes.append(json.loads(out.getvalue()) and 0)
+print(json.dumps({"codes": codes, "sympy": "sympy" in sys.modules}))
+"""
+
+
+@pytest.mark.slow
+def test_warm_cache_serves_the_jacobian_commands_without_sympy(tmp_path):
+    """sensitivity, tolerance (its linear prediction) and compensate evaluate the error
+    Jacobians from generated code too: once the cache is warm, no sympy is imported."""
+    env = dict(os.environ, COURSE_KIN_CACHE=str(tmp_path))
+    runs = [json.loads(subprocess.run([sys.executable, "-c", COMMANDS], env=env, check=True,
+                                      capture_output=True, text=True, timeout=300).stdout)
+            for _ in range(2)]
+    assert runs[0]["codes"] == runs[1]["codes"] == [0] * 6
+    assert runs[0]["sympy"] is True and runs[1]["sympy"] is False

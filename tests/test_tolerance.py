@@ -135,10 +135,11 @@ def test_zero_tolerance_gives_zero_errors():
 def test_monte_carlo_derives_no_jacobian():
     from course_kin import sensitivity
 
-    sensitivity._jacobian_function.cache_clear()
+    sensitivity._jacobian_filler.cache_clear()
     sensitivity.symbolic_jacobians.cache_clear()
     tl.monte_carlo(SCHEME, Q, TOL_DQ, 0.1, samples=100, seed=0)
     assert sensitivity.symbolic_jacobians.cache_info().currsize == 0
+    assert sensitivity._jacobian_filler.cache_info().currsize == 0
 
 
 @pytest.mark.parametrize(

@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
@@ -56,16 +55,6 @@ NULL_SHARE = 1e-6
 
 # --- the model and its analytic Jacobian ---------------------------------------------------------
 
-@lru_cache(maxsize=16)
-def _jacobian_function(scheme):
-    import sympy
-
-    from course_kin.sensitivity import symbolic_jacobians
-
-    Jp, Jw = symbolic_jacobians(scheme, simplify=False)
-    return sympy.lambdify(scheme.q + scheme.l, list(Jp) + list(Jw), modules="numpy", cse=True)
-
-
 def error_jacobian(scheme, q, l=None):  # noqa: E741
     """The (N, 6, k) Jacobian of [position (mm); rotation vector (rad)] w.r.t. the errors
     (rad, mm) at joint values ``q`` (N, n, radians) and lengths ``l`` (mm, one or one per pose).
@@ -78,15 +67,13 @@ def error_jacobian(scheme, q, l=None):  # noqa: E741
     >>> J.shape, float(J[0, 2, 5])                 # dl0 lifts the tool 1 mm per mm
     ((1, 6, 10), 1.0)
     """
+    from course_kin.sensitivity import error_jacobians
+
     q = np.atleast_2d(np.asarray(q, dtype=float))
     N = q.shape[0]
     l = np.broadcast_to(lengths_or_nominal(scheme, l), (N, len(scheme.lengths)))  # noqa: E741
-    entries = _jacobian_function(scheme)(*q.T, *l.T)
-    k = scheme.n_joints + len(scheme.lengths)
-    out = np.empty((6 * k, N))
-    for i, value in enumerate(entries):
-        out[i] = value
-    return out.reshape(6, k, N).transpose(2, 0, 1)
+    Jp, Jw = error_jacobians(scheme, q, l)
+    return np.concatenate([Jp, Jw], axis=-2)
 
 
 def _edge_columns(scheme) -> np.ndarray:
@@ -201,7 +188,7 @@ def _observability(J, poses) -> tuple[float, float, float]:
 
 
 def _identifiability(scheme, J, poses) -> Identifiability:
-    names = tuple(s.name for s in scheme.error_parameters)
+    names = scheme.error_names
     k = len(names)
     s, Vt = _svd(J)
     s_all = np.zeros(k)
@@ -257,7 +244,7 @@ def minimum_poses(scheme, orientation: bool) -> int:
     >>> minimum_poses(SCHEME, False), minimum_poses(SCHEME, True)
     (4, 2)
     """
-    k = len(scheme.error_parameters)
+    k = scheme.n_errors
     return math.ceil((k + 1) / (6 if orientation else 3))
 
 
@@ -372,12 +359,12 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     need = minimum_poses(scheme, orientation)
     if len(measurements) < need:
         raise ValueError(f"poses: expected at least {need} to identify "
-                         f"{len(scheme.error_parameters)} errors, got {len(measurements)}")
+                         f"{scheme.n_errors} errors, got {len(measurements)}")
     if jacobian not in ("analytic", "2-point"):
         raise ValueError(f"jacobian: expected 'analytic' or '2-point', got {jacobian!r}")
     l = lengths_or_nominal(scheme, l)  # noqa: E741
     problem = _Problem(scheme, measurements, l, orientation, mm_per_deg)
-    k = len(scheme.error_parameters)
+    k = scheme.n_errors
     J0 = problem.jacobian(np.zeros(k))
     ident = _identifiability(scheme, J0, len(measurements))
     ok = ident.identifiable

@@ -294,6 +294,22 @@ class KinematicScheme:
         return error_symbols(self.l)
 
     @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The joint names ``('q1', ..., 'qn')``, as plain strings (no sympy)."""
+        return tuple(f"q{i}" for i in range(1, self.n_joints + 1))
+
+    @property
+    def error_names(self) -> tuple[str, ...]:
+        """The names of :attr:`error_parameters`, ``('dq1', ..., 'dl0', ...)``, as plain strings
+        (no sympy): the order of every vector of errors."""
+        return tuple("d" + name for name in self.joint_names + self.lengths)
+
+    @property
+    def n_errors(self) -> int:
+        """The number of error parameters: one per joint and one per length."""
+        return self.n_joints + len(self.lengths)
+
+    @property
     def error_parameters(self) -> tuple:
         """All error symbols, joints first: dq1..dqn, dl0...
 

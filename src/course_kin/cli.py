@@ -519,7 +519,7 @@ def cmd_calibrate(args) -> str:
     need = minimum_poses(scheme, orientation)
     if len(measured) < need:
         raise UsageError(f"{args.file}: expected at least {need} poses to identify "
-                         f"{len(scheme.error_parameters)} errors, got {len(measured)}")
+                         f"{scheme.n_errors} errors, got {len(measured)}")
     result = identify(scheme, measured, orientation=orientation)
     if args.json:
         return json.dumps(result.as_dict(), allow_nan=False)

@@ -93,7 +93,8 @@ def _sympy_version() -> str:
 
 
 #: The modules whose code decides what is generated (the model's derivation and this printer).
-_MODEL_SOURCES = ("chain", "rotations", "transforms", "symbols", "perturbation", "codegen")
+_MODEL_SOURCES = ("chain", "rotations", "transforms", "symbols", "perturbation", "sensitivity",
+                  "codegen")
 
 
 def _model_sources_digest() -> str:

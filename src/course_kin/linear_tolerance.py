@@ -96,7 +96,7 @@ def _range_note(scheme: KinematicScheme, tol: np.ndarray, l: np.ndarray,  # noqa
                 position_worst: float) -> str:
     notes = []
     # Only turning joints bend the model: a prismatic joint enters the pose linearly.
-    joint = tol[: len(scheme.dq)][~np.array(scheme.prismatic, dtype=bool)]
+    joint = tol[: scheme.n_joints][~np.array(scheme.prismatic, dtype=bool)]
     if np.any(joint > MAX_JOINT_BAND):
         notes.append(f"joint tolerance up to {math.degrees(joint.max()):.3g} deg exceeds "
                      f"{math.degrees(MAX_JOINT_BAND):g} deg")
@@ -163,7 +163,7 @@ def tightening_gains(scheme: KinematicScheme, q, tol, distribution: str = "unifo
     from course_kin.sensitivity import parameter_names
 
     check_scheme(scheme)
-    tol = real_array(tol, (len(scheme.error_parameters),), "tol")
+    tol = real_array(tol, (scheme.n_errors,), "tol")
     rows = []
     for k, name in enumerate(parameter_names(scheme)):
         t = tol.copy()

@@ -109,7 +109,7 @@ def rotation_problem(R) -> str:
 
 def joint_columns(scheme) -> tuple[str, ...]:
     """The joint column names of the CSV: the scheme's joint symbols, ``('q1', ..., 'qn')``."""
-    return tuple(s.name for s in scheme.q)
+    return scheme.joint_names
 
 
 def write_measurements(path, scheme, measurements: Measurements) -> None:

@@ -38,12 +38,9 @@ import math
 from functools import lru_cache
 
 import numpy as np
-import sympy
-from sympy.simplify.fu import TR5
 
 from course_kin._validate import check_scheme, lengths_or_nominal, real_array
 from course_kin.chain import KinematicScheme
-from course_kin.perturbation import contract, derive
 
 
 def parameter_names(scheme: KinematicScheme) -> tuple[str, ...]:
@@ -53,7 +50,7 @@ def parameter_names(scheme: KinematicScheme) -> tuple[str, ...]:
     >>> parameter_names(SCHEME)
     ('dq1', 'dq2', 'dq3', 'dq4', 'dq5', 'dl0', 'dl1', 'dl2', 'dl3', 'dl4')
     """
-    return tuple(s.name for s in scheme.error_parameters)
+    return scheme.error_names
 
 
 def parameter_units(scheme: KinematicScheme) -> tuple[str, ...]:
@@ -91,11 +88,17 @@ def tidy(expr):
     angle sums (:func:`course_kin.perturbation.contract`). Milliseconds where ``simplify`` takes
     a tenth of a second or more.
 
+    >>> import sympy
     >>> a, b = sympy.symbols("a b", real=True)
     >>> s, c = sympy.sin, sympy.cos
     >>> tidy(s(a)**2 * c(b)**2 + c(a)**2 * c(b)**2 + s(b)**2)
     1
     """
+    import sympy
+    from sympy.simplify.fu import TR5
+
+    from course_kin.perturbation import contract
+
     return contract(TR5(sympy.expand(expr)))
 
 
@@ -115,6 +118,10 @@ def symbolic_jacobians(scheme: KinematicScheme, simplify: bool = True):
     >>> Jw[:, 4].T
     Matrix([[-sin(q1)*cos(q2 + q3 + q4), cos(q1)*cos(q2 + q3 + q4), sin(q2 + q3 + q4)]])
     """
+    import sympy
+
+    from course_kin.perturbation import contract, derive
+
     check_scheme(scheme)
     T = derive(scheme, errors=True)[-1]
     errors = scheme.error_parameters
@@ -151,11 +158,18 @@ def edge_scales(scheme: KinematicScheme) -> tuple[np.ndarray, np.ndarray]:
 
 
 @lru_cache(maxsize=16)
-def _jacobian_function(scheme: KinematicScheme):
-    # The raw derivatives are as good numerically (cse shares the work) and skip the tidying.
-    Jp, Jw = symbolic_jacobians(scheme, simplify=False)
-    entries = list(Jp) + list(Jw)
-    return sympy.lambdify(scheme.q + scheme.l, entries, modules="numpy", cse=True)
+def _jacobian_filler(scheme: KinematicScheme):
+    """The generated numpy code writing J_p and J_w into a (2, 3, k, ...) buffer, cached on disk
+    like the pose (:mod:`course_kin.codegen`): with a warm cache no sympy is imported."""
+    from course_kin.codegen import code_key, fill_source, load_or_build
+
+    def source():
+        # The raw derivatives are as good numerically (cse shares the work) and skip the tidying.
+        Jp, Jw = symbolic_jacobians(scheme, simplify=False)
+        k = scheme.n_errors
+        return fill_source(list(Jp) + list(Jw), (2, 3, k), scheme.q + scheme.l)
+
+    return load_or_build(code_key("error-jacobians", repr(scheme)), source)
 
 
 def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
@@ -174,12 +188,11 @@ def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
     batch = np.broadcast_shapes(q.shape[:-1], l.shape[:-1])
     if len(batch) > 1:
         raise ValueError(f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
-    columns = [c for p in (q, l) for c in np.moveaxis(p, -1, 0)]
-    entries = _jacobian_function(scheme)(*columns)
-    k = len(scheme.error_parameters)
+    columns = [np.ascontiguousarray(c) if p.ndim > 1 else c
+               for p in (q, l) for c in np.moveaxis(p, -1, 0)]
+    k = scheme.n_errors
     out = np.empty((2, 3, k) + batch)
-    for idx, value in enumerate(entries):
-        out[idx // (3 * k), (idx // k) % 3, idx % k] = value
+    _jacobian_filler(scheme)(out, *columns)
     out = np.moveaxis(out, (1, 2), (-2, -1))
     return out[0], out[1]
 
@@ -208,7 +221,7 @@ def error_vector(scheme: KinematicScheme, dq=None, dl=None) -> np.ndarray:
     [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]
     """
     check_scheme(scheme)
-    n, m = len(scheme.dq), len(scheme.dl)
+    n, m = scheme.n_joints, len(scheme.lengths)
     dq = np.zeros(n) if dq is None else real_array(dq, (n,), "dq")
     dl = np.zeros(m) if dl is None else real_array(dl, (m,), "dl")
     batch = np.broadcast_shapes(dq.shape[:-1], dl.shape[:-1])
@@ -252,7 +265,7 @@ def exact_pose_error(scheme: KinematicScheme, q, errors, l=None):  # noqa: E741
     from course_kin.numeric import pose_function
 
     e = _errors(scheme, errors)
-    n = len(scheme.dq)
+    n = scheme.n_joints
     fk = pose_function(scheme)
     nominal = fk(q, l, np.zeros(n), np.zeros(e.shape[-1] - n))  # one compiled model for both
     real = fk(q, l, e[..., :n], e[..., n:])

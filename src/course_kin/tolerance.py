@@ -67,8 +67,8 @@ def tolerances(scheme: KinematicScheme, tol_dq, tol_dl) -> np.ndarray:
     """
     check_scheme(scheme)
     parts = []
-    for name, value, count in (("tol_dq", tol_dq, len(scheme.dq)),
-                               ("tol_dl", tol_dl, len(scheme.dl))):
+    for name, value, count in (("tol_dq", tol_dq, scheme.n_joints),
+                               ("tol_dl", tol_dl, len(scheme.lengths))):
         arr = real_array(value, (), name)      # refuses sympy, text, NaN and infinity
         if arr.ndim == 0:
             arr = np.full(count, float(arr))
