@@ -6,7 +6,8 @@ coordinates errors") evaluates its symbolic model by substituting numbers and ev
 (MATLAB ``subs`` then ``double``). Here, for 10^6 samples of the 10 errors at the paper's pose:
 
 1. ``course-kin tolerance ... --samples 1000000 --json`` as a subprocess: interpreter start,
-   importing sympy, deriving the model, lambdify, sampling, statistics, JSON, all included;
+   loading the generated model and Jacobians (from the cache folder once warm; the first, cold
+   run also imports sympy and derives), sampling, statistics, JSON, all included;
 2. a plain numpy script doing the same (a hand-written closed form of the FANUC's 0_6T, the same
    draws' distribution, the same four statistics of the two norms), as a subprocess;
 3. the paper's way, ``T.subs(values).evalf()`` per sample on the derived symbolic 0_6T, timed on
@@ -19,7 +20,7 @@ coordinates errors") evaluates its symbolic model by substituting numbers and ev
 
 Each subprocess is run ``--repeat`` times, the runs of the two interleaved, and the best wall
 and CPU times kept (the machine is shared: a burst of load should not hit one side only). The
-ratios are printed; exit status 1 if the package takes more than 3 times the plain script, or if
+ratios are printed; exit status 1 if the package takes more than 1.5 times the plain script, or if
 the two disagree by more than 1 % on mean, std or p95.
 
 Usage::
@@ -39,7 +40,7 @@ import sys
 import tempfile
 import time
 
-MAX_RATIO = 3.0
+MAX_RATIO = 1.5
 POSE = ["45", "12", "22.5", "-15", "90"]
 TOL_DQ, TOL_DL = 0.05, 0.1
 
