@@ -264,11 +264,49 @@ def test_every_exercise_says_not_yet_to_every_kind_of_wrong_answer(capsys, exerc
         assert checks.RESULTS[exercise] is False
 
 
+def _compensated_command(q_deg):
+    """The package's compensation of ``q_deg`` for the paper's errors, in degrees."""
+    from course_kin.compensation import compensate
+    from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DL_MM, PAPER_DQ_DEG
+    return compensate(SCHEME, np.deg2rad(q_deg), np.deg2rad(PAPER_DQ_DEG),
+                      np.array(PAPER_DL_MM)).command_deg
+
+
+SCARA_TOML = """
+name = "SCARA"
+lengths = { h = 400, a1 = 325, a2 = 225, t = 100 }
+[[links]]
+joint = "revolute"
+axis = "z"
+offset = [0, 0, "h"]
+[[links]]
+joint = "revolute"
+axis = "z"
+offset = ["a1", 0, 0]
+[[links]]
+joint = "prismatic"
+axis = "z"
+offset = ["a2", 0, 0]
+[[links]]
+joint = "revolute"
+axis = "z"
+offset = [0, 0, 0]
+[[links]]
+joint = "fixed"
+offset = [0, 0, "-t"]
+"""
+
+
 REFERENCE = {   # the reference answer of each exercise, in a form a student would give
     "01-rx-product": lambda: (lambda A, B: sp.simplify(A @ B)),
     "02-inverse": lambda: (lambda T: np.block([[T[:3, :3].T, -T[:3, :3].T @ T[:3, 3:]],
                                               [np.zeros((1, 3)), np.ones((1, 1))]])),
     "09-on-axis": lambda: 65.07,
+    "10-null-direction": lambda: (lambda J: np.linalg.svd(J)[2][-1]),
+    "11-own-command": lambda: _compensated_command((20.0, 40.0, 30.0, -50.0, 60.0)),
+    "12-fanuc-dh": lambda: [("revolute", 90, "l0", "l1", 90), ("revolute", 90, 0, "l2", 0),
+                            ("revolute", -90, 0, "l3", 0)],
+    "12-scara-file": lambda: SCARA_TOML,
 }
 
 
@@ -285,7 +323,7 @@ def test_every_exercise_passes_its_reference_answer(capsys, exercise):
 def test_every_check_cell_names_a_key_exercise_and_holds_no_expected_value():
     import json
     seen = set()
-    for path in sorted(Path(__file__).resolve().parents[1].glob("notebooks/0[0-9]_*.ipynb")):
+    for path in sorted(Path(__file__).resolve().parents[1].glob("notebooks/[0-9][0-9]_*.ipynb")):
         for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]:
             source = "".join(cell["source"])
             if not CHECK.search(source) or cell["cell_type"] != "code":
@@ -302,9 +340,9 @@ def test_every_check_cell_names_a_key_exercise_and_holds_no_expected_value():
     per_notebook = {}
     for ex in exercises.EXERCISES.values():
         per_notebook[ex.notebook] = per_notebook.get(ex.notebook, 0) + 1
-    assert all(per_notebook[f"{n:02d}"] >= 3 for n in range(10)), per_notebook
+    assert all(per_notebook[f"{n:02d}"] >= 3 for n in range(13)), per_notebook
     by_hand = {ex.notebook for ex in exercises.EXERCISES.values() if ex.by_hand}
-    assert by_hand == {f"{n:02d}" for n in range(10)}
+    assert by_hand == {f"{n:02d}" for n in range(13)}
 
 
 def test_per_student_numbers_follow_the_seed(monkeypatch, tmp_path, capsys):

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from course_kin import _key_10_12 as late
 from course_kin import checks
 from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DL_MM, PAPER_DQ_DEG, PAPER_POSE_DEG, SCHEME
 
@@ -411,13 +412,49 @@ EXERCISES: dict[str, Exercise] = {
     "09-on-axis": Exercise("09", "dq1 alone moves the tool point by less than 0.01 mm", "verify",
                            _e09_on_axis, "the nominal tool point must lie on z0: x = y = 0 (two "
                            "such q2 exist)", per_student=True),
+    "10-fewest-poses": Exercise("10", "the fewest poses from positions", "equal",
+                                late.fewest_poses,
+                                "3 N must be larger than the number of unknowns, 10"),
+    "10-dl2-half": Exercise("10", "the estimate of dl2 from 20 poses", "close", late.dl2_half,
+                            "cal.identify(SCHEME, measurements).estimate lists the ten errors in "
+                            "the order dq1..dq5, dl0..dl4", 1e-6),
+    "10-null-direction": Exercise("10", "a unit vector of the null space of J", "function",
+                                  late.null_direction,
+                                  "np.linalg.svd(J) returns U, s, Vt; the right singular vector "
+                                  "of the smallest singular value is the last row of Vt"),
+    "11-q1-corrected": Exercise("11", "the corrected command of joint 1", "close",
+                                late.q1_corrected,
+                                "the real joint turns by q_c + dq: which q_c gives the nominal q?",
+                                1e-8),
+    "11-uncorrected": Exercise("11", "the position error of the uncorrected command", "close",
+                               late.uncorrected,
+                               "fk(q, None, DQ, DL) is the real pose and fk(q) the nominal one; "
+                               "take the norm of the difference of their last columns"),
+    "11-own-command": Exercise("11", "your command puts the real tool on the nominal point",
+                               "verify", late.own_command,
+                               "start from q - dq, then repeat q_c -= pinv(J) @ (p_real(q_c) - "
+                               "p_nom(q)) with J the 3 x 5 Jacobian of p_real at q_c"),
+    "12-fanuc-dh": Exercise("12", "the tool point of your DH table at 20 random poses", "verify",
+                            late.fanuc_dh,
+                            "check q = 0 first: the point must be (0, l1 + l3, l0 + l2). theta "
+                            "turns x_i about z_(i-1), alpha turns z_i about x_i"),
+    "12-scara-file": Exercise("12", "the SCARA of your file at 20 random poses", "verify",
+                              late.scara_file,
+                              "four joints, in order: revolute z, revolute z, prismatic z, "
+                              "revolute z, then a fixed tool link; each offset is where the next "
+                              "joint sits, seen from the frame before"),
+    "12-flange-shift": Exercise("12", "the flange's shift for dq1 = 0.01 deg", "close",
+                                late.flange_shift,
+                                "r = hypot(x, y) of the flange point; 0.01 deg is "
+                                "np.deg2rad(0.01) rad; an arc is radius times angle"),
 }
 
 
 #: Exercises worked by hand: derived on paper (or from the kinematic scheme), then entered.
 BY_HAND = frozenset({"00-frame-of-T03", "00-delta-sign", "01-angle-z-xprime", "02-fanuc-O2",
                      "03-O6-at-zero", "04-p6-at-zero", "05-dl2-height", "06-dq5-alone",
-                     "07-dl0-column", "08-rms-lengths", "09-dq1-chord"})
+                     "07-dl0-column", "08-rms-lengths", "09-dq1-chord", "10-fewest-poses",
+                     "11-q1-corrected", "12-fanuc-dh"})
 EXERCISES = {k: replace(v, by_hand=k in BY_HAND) for k, v in EXERCISES.items()}
 
 
