@@ -218,6 +218,24 @@ def test_the_rotation_product_exercise_refuses_the_shortcut(capsys):
     capsys.readouterr()
 
 
+def test_the_method_exercises_of_10_to_12_refuse_the_usual_slips(capsys):
+    """A wrong singular vector, the uncompensated q - dq, a DH table with a wrong offset and a
+    SCARA whose tool points up: each gets "Not yet" with the reason, from an independent slip."""
+    from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DQ_DEG
+    slips = {
+        "10-null-direction": lambda J: np.linalg.svd(J)[2][0],
+        "11-own-command": np.array([20.0, 40.0, 30.0, -50.0, 60.0]) - np.array(PAPER_DQ_DEG),
+        "12-fanuc-dh": [("revolute", 90, "l0", "l1", 90), ("revolute", 90, 0, "l2", 0),
+                        ("revolute", 90, 0, "l3", 0)],
+        "12-scara-file": SCARA_TOML.replace('"-t"', '"t"'),
+    }
+    reasons = {"10-null-direction": "J v is not zero", "11-own-command": "mm from the nominal",
+               "12-fanuc-dh": "at q = 0 your last frame is", "12-scara-file": "mm from the SCARA"}
+    for exercise, answer in slips.items():
+        assert check_answer(exercise, answer) is False, exercise
+        assert reasons[exercise] in _line(capsys), exercise
+
+
 # -- every exercise of the key ------------------------------------------------------------------
 
 def _slow_symbolic():

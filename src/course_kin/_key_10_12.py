@@ -201,9 +201,11 @@ def scara_file(_):
         if not np.allclose(scheme.nominal_lengths, list(SCARA_LENGTHS.values())):
             return "the nominal lengths are not the statement's"
         got = pose_function(scheme)(q)
-        worst = float(np.max(np.abs(got - want)))
-        if worst > 1e-9:
-            return f"the tool poses differ from the SCARA's by up to {worst:.4g} at random poses"
+        off = float(np.max(np.linalg.norm(got[:, :3, 3] - want[:, :3, 3], axis=1)))
+        if off > 1e-9:
+            return f"at random poses your tool point is up to {off:.4g} mm from the SCARA's"
+        if np.max(np.abs(got[:, :3, :3] - want[:, :3, :3])) > 1e-9:
+            return "the tool points agree, but not the tool frame's orientation"
         return ""
     return verify
 
