@@ -23,7 +23,6 @@ from __future__ import annotations
 import os
 import tomllib
 from dataclasses import dataclass, replace
-from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -92,25 +91,18 @@ def _fk(frame: int | None = None):
     return pose_function(SCHEME, frame=frame)
 
 
-@cache
-def _jacobian_function():
-    import sympy
-
-    from course_kin.sensitivity import symbolic_jacobians
-    Jp, _ = symbolic_jacobians(SCHEME, simplify=False)
-    return sympy.lambdify(SCHEME.q + SCHEME.l, Jp, modules="numpy")
-
-
 def _jp_edge(q_deg) -> np.ndarray:
     """J_p at ``q_deg`` in mm per degree (joint columns) and mm per mm (length columns)."""
-    J = np.array(_jacobian_function()(*np.deg2rad(q_deg), *SCHEME.nominal_lengths), dtype=float)
-    J[:, : SCHEME.n_joints] *= np.pi / 180
-    return J
+    from course_kin.sensitivity import error_jacobians_deg
+
+    return error_jacobians_deg(SCHEME, np.deg2rad(q_deg))[0]
 
 
 def _rotation_angle_deg(Ra, Rb) -> float:
-    c = (np.trace(Ra.T @ Rb) - 1) / 2
-    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+    """The angle (degrees) of the rotation from ``Ra`` to ``Rb`` (measures' SO(3) angle)."""
+    from course_kin.measures import rotation_angle
+
+    return float(np.degrees(rotation_angle(Rb @ Ra.T)))
 
 
 def _single_errors(nums) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
