@@ -17,6 +17,7 @@ from course_kin.numeric import pose_function
 from course_kin.perturbation import derive
 from course_kin.robot_files import load_robot, robot_file
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
+from paper_numbers import PAPER_POSE_DEG, PAPER_T60_NOMINAL
 
 AXES = ("x", "y", "z")
 ANGLES_DEG = (90, -90, 180, 270, 30, -45, 12.5, 0)
@@ -251,8 +252,8 @@ def test_fanuc_unchanged():
     frames = derive(fanuc.SCHEME, errors=True)
     assert sum(sp.count_ops(T) for T in frames) == 564
     assert sp.count_ops(frames[5][:3, 3]) == 72
-    T = pose_function(fanuc.SCHEME)(np.deg2rad(fanuc.PAPER_POSE_DEG))
-    np.testing.assert_allclose(T, fanuc.PAPER_T60_NOMINAL, atol=6e-5)
+    T = pose_function(fanuc.SCHEME)(np.deg2rad(PAPER_POSE_DEG))
+    np.testing.assert_allclose(T, PAPER_T60_NOMINAL, atol=6e-5)
 
 
 # Values recorded ONCE from the Robotics Toolbox for Python 1.5.0 (not a dependency):

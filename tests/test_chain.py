@@ -9,23 +9,32 @@ from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 from course_kin.rotations import rotx, roty, rotz
 from course_kin.symbols import symbol
 from course_kin.transforms import check_situation, situation
+from paper_numbers import (
+    PAPER_DL_MM,
+    PAPER_DQ_DEG,
+    PAPER_LENGTHS_MM,
+    PAPER_POSE_DEG,
+    PAPER_T60_NOMINAL,
+)
 
 SCHEME = fanuc.SCHEME
 
 
-def test_fanuc_scheme_is_the_papers():
+def test_fanuc_scheme_is_the_papers(fanuc_reference, rng):
+    """The FANUC's scheme, read from its robot file, gives the paper's links T10..T65 (typed
+    independently in tests/conftest.py) at random joint values, lengths and errors, and its
+    'paper' preset holds the paper's program pose and errors (typed from the paper here)."""
     assert SCHEME.n_joints == 5 and SCHEME.n_frames == 6
-    assert [link.axis for link in SCHEME.links] == ["z", "x", "x", "x", "y", None]
-    assert [link.joint for link in SCHEME.links] == [1, 2, 3, 4, 5, None]
-    assert [link.offset for link in SCHEME.links] == [
-        (0, 0, "l0"), (0, "l1", 0), (0, 0, "l2"), (0, "l3", 0), (0, 0, 0), (0, "l4", 0)
-    ]
     assert SCHEME.lengths == ("l0", "l1", "l2", "l3", "l4")
-    assert SCHEME.nominal_lengths == (350.0, 150.0, 250.0, 220.0, 225.0)
-    assert fanuc.PAPER_POSE_DEG == (45.0, 12.0, 22.5, -15.0, 90.0)
-    assert len(fanuc.PAPER_DQ_DEG) == 5 and len(fanuc.PAPER_DL_MM) == 5
-    for table in (fanuc.PAPER_T60_NOMINAL, fanuc.PAPER_T60_REAL, fanuc.PAPER_T60_DELTA):
-        assert np.shape(table) == (4, 4)
+    assert SCHEME.nominal_lengths == PAPER_LENGTHS_MM
+    for _ in range(20):
+        q, dq = rng.uniform(-np.pi, np.pi, 5), rng.normal(0, 0.01, 5)
+        l, dl = rng.uniform(50, 500, 5), rng.normal(0, 1, 5)  # noqa: E741
+        for ours, theirs in zip(chain_numeric(SCHEME, q, l, dq, dl),
+                                fanuc_reference(q, l, dq, dl), strict=True):
+            np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-9)
+    preset = next(p for p in SCHEME.presets if p.name == "paper")
+    assert preset.q == PAPER_POSE_DEG and preset.dq == PAPER_DQ_DEG and preset.dl == PAPER_DL_MM
 
 
 def test_scheme_symbols():
@@ -99,11 +108,11 @@ def test_chain_numeric_against_independent_model(fanuc_reference, rng):
 
 
 def test_chain_numeric_defaults(fanuc_reference):
-    q = np.deg2rad(fanuc.PAPER_POSE_DEG)
+    q = np.deg2rad(PAPER_POSE_DEG)
     ours = chain_numeric(SCHEME, q)
     ref = fanuc_reference(q, SCHEME.nominal_lengths)
     np.testing.assert_allclose(ours[-1], ref[-1], atol=1e-9)
-    np.testing.assert_allclose(ours[-1], fanuc.PAPER_T60_NOMINAL, atol=6e-5)
+    np.testing.assert_allclose(ours[-1], PAPER_T60_NOMINAL, atol=6e-5)
 
 
 def test_chain_numeric_home_pose():

@@ -221,7 +221,7 @@ def test_the_rotation_product_exercise_refuses_the_shortcut(capsys):
 def test_the_method_exercises_of_10_to_12_refuse_the_usual_slips(capsys):
     """A wrong singular vector, the uncompensated q - dq, a DH table with a wrong offset and a
     SCARA whose tool points up: each gets "Not yet" with the reason, from an independent slip."""
-    from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DQ_DEG
+    from paper_numbers import PAPER_DQ_DEG
     slips = {
         "10-null-direction": lambda J: np.linalg.svd(J)[2][0],
         "11-own-command": np.array([20.0, 40.0, 30.0, -50.0, 60.0]) - np.array(PAPER_DQ_DEG),
@@ -285,7 +285,7 @@ def test_every_exercise_says_not_yet_to_every_kind_of_wrong_answer(capsys, exerc
 def _compensated_command(q_deg):
     """The package's compensation of ``q_deg`` for the paper's errors, in degrees."""
     from course_kin.compensation import compensate
-    from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DL_MM, PAPER_DQ_DEG
+    from paper_numbers import PAPER_DL_MM, PAPER_DQ_DEG
     return compensate(SCHEME, np.deg2rad(q_deg), np.deg2rad(PAPER_DQ_DEG),
                       np.array(PAPER_DL_MM)).command_deg
 

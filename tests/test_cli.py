@@ -19,19 +19,18 @@ from course_kin.cli import main
 from course_kin.perturbation import derive
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 from course_kin.symbols import symbol
+from paper_numbers import (
+    PAPER_DL_MM,
+    PAPER_DQ_DEG,
+    PAPER_POSE_DEG,
+    PAPER_T60_DELTA,
+    PAPER_T60_NOMINAL,
+    PAPER_T60_REAL,
+)
 
 SCHEME = fanuc.SCHEME
 
-# The paper's printed tables (section 7: T60nn, T60nr, dT60n), written here, and its input.
-PAPER_POSE_DEG = [45, 12, 22.5, -15, 90]
-PAPER_DQ_DEG = [0.35, 0.151, 0.255, 0.009, 0.425]
-PAPER_DL_MM = [0.235, 0.12, -0.07, 0.115, -0.089]
-PAPER_T60NN = [[-0.2360, -0.6665, 0.7071, -347.4894], [0.2360, 0.6665, 0.7071, 347.4894],
-               [-0.9426, 0.3338, 0, 794.2528], [0, 0, 0, 1.0]]
-PAPER_T60NR = [[-0.2475, -0.6689, 0.7010, -348.2283], [0.2341, 0.6607, 0.7132, 343.9996],
-               [-0.9402, 0.3406, -0.0070, 797.1329], [0, 0, 0, 1.0]]
-PAPER_DT60N = [[0.0115, 0.0023, 0.0061, 0.7389], [0.0019, 0.0058, -0.0061, 3.4897],
-               [-0.0025, -0.0068, 0.0070, -2.8801], [0, 0, 0, 0]]
+# The paper's printed tables (section 7: T60nn, T60nr, dT60n) and its input: tests/paper_numbers.py.
 NAMES = [f"q{i}" for i in range(1, 6)] + [f"l{i}" for i in range(5)]
 NAMES += [f"d{n}" for n in NAMES]
 
@@ -70,8 +69,8 @@ def test_paper_json_subprocess_equals_the_papers_table():
     assert done.returncode == 0, done.stderr
     assert done.stderr == ""
     data = _strict_json(done.stdout)
-    for key, table in (("nominal", PAPER_T60NN), ("real", PAPER_T60NR),
-                       ("delta", PAPER_DT60N)):
+    for key, table in (("nominal", PAPER_T60_NOMINAL), ("real", PAPER_T60_REAL),
+                       ("delta", PAPER_T60_DELTA)):
         A = np.array(data[key], dtype=float)
         assert A.shape == (4, 4)
         np.testing.assert_allclose(A, table, rtol=0, atol=6e-5, err_msg=key)
@@ -95,7 +94,7 @@ def test_paper_plain_shows_four_decimals(capsys):
     code, out, err = run_main(capsys, "paper")
     assert code == 0 and err == ""
     assert "T60nn" in out and "T60nr" in out and "nominal - real" in out
-    tables = (PAPER_T60NN, PAPER_T60NR, PAPER_DT60N)
+    tables = (PAPER_T60_NOMINAL, PAPER_T60_REAL, PAPER_T60_DELTA)
     for shown, table in zip(_matrices_in(out), tables, strict=True):
         np.testing.assert_array_equal(shown, np.array(table))
     for value in ("-347.4894", "794.2528", "-348.2283", "343.9996", "3.4897", "-2.8801"):
@@ -190,7 +189,7 @@ def test_pose_zero_errors_gives_zero_delta(capsys):
     data = _strict_json(out)
     assert code == 0
     np.testing.assert_array_equal(data["delta"], np.zeros((4, 4)))
-    np.testing.assert_allclose(data["nominal"], PAPER_T60NN, atol=6e-5)
+    np.testing.assert_allclose(data["nominal"], PAPER_T60_NOMINAL, atol=6e-5)
     assert data["position_error_mm"]["norm"] == 0.0
     assert data["orientation_error_deg"]["angle"] == 0.0
 
@@ -357,7 +356,7 @@ def test_bad_and_good_input_installed_script():
     done = subprocess.run([script, "paper", "--json"], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0 and done.stderr == ""
-    np.testing.assert_allclose(_strict_json(done.stdout)["delta"], PAPER_DT60N,
+    np.testing.assert_allclose(_strict_json(done.stdout)["delta"], PAPER_T60_DELTA,
                                atol=6e-5)
 
 

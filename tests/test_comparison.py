@@ -5,6 +5,7 @@ import pytest
 
 from course_kin.comparison import PoseComparison, compare, paper_case
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
+from paper_numbers import PAPER_T60_DELTA, PAPER_T60_NOMINAL, PAPER_T60_REAL
 
 SCHEME = fanuc.SCHEME
 
@@ -12,12 +13,12 @@ SCHEME = fanuc.SCHEME
 def test_paper_case_equals_the_papers_tables():
     case = paper_case()
     assert isinstance(case, PoseComparison)
-    np.testing.assert_allclose(case.nominal, fanuc.PAPER_T60_NOMINAL, rtol=0, atol=6e-5)
-    np.testing.assert_allclose(case.real, fanuc.PAPER_T60_REAL, rtol=0, atol=6e-5)
-    np.testing.assert_allclose(case.delta, fanuc.PAPER_T60_DELTA, rtol=0, atol=6e-5)
+    np.testing.assert_allclose(case.nominal, PAPER_T60_NOMINAL, rtol=0, atol=6e-5)
+    np.testing.assert_allclose(case.real, PAPER_T60_REAL, rtol=0, atol=6e-5)
+    np.testing.assert_allclose(case.delta, PAPER_T60_DELTA, rtol=0, atol=6e-5)
     # rounded to 4 decimals it is the printed table, digit for digit
-    for ours, table in ((case.nominal, fanuc.PAPER_T60_NOMINAL), (case.real, fanuc.PAPER_T60_REAL),
-                        (case.delta, fanuc.PAPER_T60_DELTA)):
+    for ours, table in ((case.nominal, PAPER_T60_NOMINAL), (case.real, PAPER_T60_REAL),
+                        (case.delta, PAPER_T60_DELTA)):
         np.testing.assert_array_equal(np.round(ours, 4) + 0.0, np.array(table))
 
 
@@ -81,7 +82,7 @@ def test_preset_case_is_generic_and_the_paper_lives_beside_the_fanuc():
 
     for case in (preset_case(SCHEME, "paper"), fanuc.paper_case()):
         np.testing.assert_array_equal(np.round(case.delta, 4) + 0.0,
-                                      np.array(fanuc.PAPER_T60_DELTA))
+                                      np.array(PAPER_T60_DELTA))
     home = preset_case(SCHEME, "home")   # no errors: nominal and real agree
     np.testing.assert_array_equal(home.nominal, home.real)
     # the stretched-out arm: tool at (0, l1 + l3 + l4, l0 + l2) = (0, 595, 600)

@@ -4,12 +4,8 @@ import numpy as np
 import pytest
 
 from course_kin.compensation import compensate
-from course_kin.robots.fanuc_lr_mate_100ib import (
-    PAPER_DL_MM,
-    PAPER_DQ_DEG,
-    PAPER_POSE_DEG,
-    SCHEME,
-)
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+from paper_numbers import PAPER_DL_MM, PAPER_DQ_DEG, PAPER_POSE_DEG
 
 L = np.array(SCHEME.nominal_lengths)
 

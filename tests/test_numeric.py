@@ -12,6 +12,13 @@ from course_kin.chain import chain_numeric
 from course_kin.numeric import MissingValueError, fill_entries, pose_function, substitute
 from course_kin.perturbation import derive
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
+from paper_numbers import (
+    PAPER_DL_MM,
+    PAPER_DQ_DEG,
+    PAPER_POSE_DEG,
+    PAPER_T60_NOMINAL,
+    PAPER_T60_REAL,
+)
 
 SCHEME = fanuc.SCHEME
 q1, l0, x = sp.symbols("q1 l0 x", real=True)
@@ -118,10 +125,10 @@ def test_pose_function_against_independent_model(fanuc_reference, rng):
 
 def test_pose_function_defaults_and_broadcasting(rng):
     fk = pose_function(SCHEME)
-    q = np.deg2rad(fanuc.PAPER_POSE_DEG)
+    q = np.deg2rad(PAPER_POSE_DEG)
     single = fk(q)
     assert single.shape == (4, 4)
-    np.testing.assert_allclose(single, fanuc.PAPER_T60_NOMINAL, atol=6e-5)
+    np.testing.assert_allclose(single, PAPER_T60_NOMINAL, atol=6e-5)
     np.testing.assert_allclose(fk(q, SCHEME.nominal_lengths), single, atol=0)
     # zero errors given explicitly = no errors
     np.testing.assert_allclose(fk(q, dq=np.zeros(5)), single, atol=1e-12)
@@ -142,10 +149,10 @@ def test_pose_function_defaults_and_broadcasting(rng):
 def test_pose_function_paper_case():
     fk = pose_function(SCHEME)
     real = fk(
-        np.deg2rad(fanuc.PAPER_POSE_DEG), SCHEME.nominal_lengths,
-        np.deg2rad(fanuc.PAPER_DQ_DEG), fanuc.PAPER_DL_MM,
+        np.deg2rad(PAPER_POSE_DEG), SCHEME.nominal_lengths,
+        np.deg2rad(PAPER_DQ_DEG), PAPER_DL_MM,
     )
-    np.testing.assert_allclose(real, fanuc.PAPER_T60_REAL, atol=6e-5)
+    np.testing.assert_allclose(real, PAPER_T60_REAL, atol=6e-5)
 
 
 @pytest.mark.parametrize("bad", [0, 7, -1, 2.0, "6", True])
@@ -221,7 +228,7 @@ def test_pose_function_refuses_a_non_finite_result(kwargs):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no RuntimeWarning leaks out either
         with pytest.raises(ValueError, match=r"^T_0_6: expected a finite result, got infinity"):
-            fk(np.deg2rad(fanuc.PAPER_POSE_DEG), **kwargs)
+            fk(np.deg2rad(PAPER_POSE_DEG), **kwargs)
         with pytest.raises(ValueError, match=r"^T_0_6: expected a finite result"):
             fk(np.zeros((3, 5)), **kwargs)
 
@@ -232,8 +239,8 @@ def test_pose_function_large_but_finite_is_returned():
 
 
 def test_pose_function_single_pose_matches_independent_model(fanuc_reference):
-    q = np.deg2rad(fanuc.PAPER_POSE_DEG)
-    dq, dl = np.deg2rad(fanuc.PAPER_DQ_DEG), np.array(fanuc.PAPER_DL_MM)
+    q = np.deg2rad(PAPER_POSE_DEG)
+    dq, dl = np.deg2rad(PAPER_DQ_DEG), np.array(PAPER_DL_MM)
     fk = pose_function(SCHEME)
     for frame in range(1, 7):
         ref = fanuc_reference(q, SCHEME.nominal_lengths, dq, dl)[frame - 1]

@@ -11,9 +11,10 @@ import sympy as sp
 
 from course_kin import plotting
 from course_kin.chain import chain_numeric
-from course_kin.robots.fanuc_lr_mate_100ib import PAPER_POSE_DEG, SCHEME
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 from course_kin.rotations import deg, rotx, rotz
 from course_kin.transforms import situation
+from paper_numbers import PAPER_POSE_DEG
 
 
 @pytest.fixture

@@ -10,6 +10,7 @@ from course_kin import sensitivity as sens
 from course_kin.chain import chain_numeric
 from course_kin.measures import orientation_error
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
+from paper_numbers import PAPER_DL_MM, PAPER_DQ_DEG, PAPER_POSE_DEG
 
 SCHEME = fanuc.SCHEME
 K = len(SCHEME.error_parameters)
@@ -79,7 +80,7 @@ def test_orientation_columns_are_joint_axes_and_lengths_do_not_turn():
 
 
 def test_deg_jacobians_are_the_radian_ones_per_degree():
-    q = np.deg2rad(fanuc.PAPER_POSE_DEG)
+    q = np.deg2rad(PAPER_POSE_DEG)
     Jp, Jw = sens.error_jacobians(SCHEME, q)
     Dp, Dw = sens.error_jacobians_deg(SCHEME, q)
     per_deg = np.pi / 180
@@ -104,8 +105,8 @@ def test_stretched_out_arm_by_hand():
 
 
 def test_linear_prediction_is_first_order():
-    q = np.deg2rad(fanuc.PAPER_POSE_DEG)
-    e = sens.error_vector(SCHEME, np.deg2rad(fanuc.PAPER_DQ_DEG), fanuc.PAPER_DL_MM)
+    q = np.deg2rad(PAPER_POSE_DEG)
+    e = sens.error_vector(SCHEME, np.deg2rad(PAPER_DQ_DEG), PAPER_DL_MM)
     residuals = []
     for t in (0.1, 0.05):
         lp, lw = sens.linear_pose_error(SCHEME, q, t * e)
@@ -142,7 +143,7 @@ def test_exact_pose_error_batch_matches_chain_numeric():
 
 
 def test_ranking_sorted_and_named():
-    rows = sens.ranking_deg(SCHEME, np.deg2rad(fanuc.PAPER_POSE_DEG))
+    rows = sens.ranking_deg(SCHEME, np.deg2rad(PAPER_POSE_DEG))
     assert sorted(r["name"] for r in rows) == sorted(sens.parameter_names(SCHEME))
     values = [r["position"] for r in rows]
     assert values == sorted(values, reverse=True)

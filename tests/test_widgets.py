@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from course_kin.comparison import paper_case
-from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DQ_DEG, SCHEME
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 from course_kin.widgets import Explorer, explore, paper_presets
+from paper_numbers import PAPER_DQ_DEG
 
 
 @pytest.fixture(scope="module")
