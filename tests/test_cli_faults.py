@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from course_kin import cli
+from course_kin import cli, cli_parsing
 from course_kin.cli import main
 
 POSE = ["45", "12", "22.5", "-15", "90"]
@@ -148,12 +148,12 @@ def test_negative_spellings_are_values(capsys):
     assert '"q_deg": [-1.0, -0.5, -0.001, -100.0, -10.0]' in out
 
 
-@given(st.floats(allow_nan=False, allow_infinity=False, min_value=-cli.MAX_MAGNITUDE,
-                 max_value=cli.MAX_MAGNITUDE))
+@given(st.floats(allow_nan=False, allow_infinity=False, min_value=-cli_parsing.MAX_MAGNITUDE,
+                 max_value=cli_parsing.MAX_MAGNITUDE))
 def test_any_float_repr_round_trips(x):
-    assert finite_float_equal(cli.finite_float(repr(x)), x)
+    assert finite_float_equal(cli_parsing.finite_float(repr(x)), x)
     if math.copysign(1.0, x) < 0:
-        assert cli.NEGATIVE_NUMBER.match(repr(x))
+        assert cli_parsing.NEGATIVE_NUMBER.match(repr(x))
     args = cli.build_parser().parse_args(["pose", "--q", repr(x), "0", "0", "0", "0"])
     assert finite_float_equal(args.q[0], x)
 
@@ -163,10 +163,10 @@ def finite_float_equal(a, b):
 
 
 @given(st.floats(allow_nan=False, allow_infinity=False).filter(
-    lambda v: abs(v) > cli.MAX_MAGNITUDE))
+    lambda v: abs(v) > cli_parsing.MAX_MAGNITUDE))
 def test_huge_numbers_are_refused(x):
     with pytest.raises(argparse.ArgumentTypeError, match="expected a number between"):
-        cli.finite_float(repr(x))
+        cli_parsing.finite_float(repr(x))
 
 
 @given(st.sampled_from(["inf", "infinity", "nan"]), st.sampled_from(["", "-", "+"]),
@@ -174,16 +174,16 @@ def test_huge_numbers_are_refused(x):
 def test_inf_and_nan_in_any_case_are_refused(word, sign, random):
     text = sign + "".join(c.upper() if random.random() < 0.5 else c for c in word)
     if sign == "-":
-        assert cli.NEGATIVE_NUMBER.match(text)
+        assert cli_parsing.NEGATIVE_NUMBER.match(text)
     with pytest.raises(argparse.ArgumentTypeError, match="expected a finite number"):
-        cli.finite_float(text)
+        cli_parsing.finite_float(text)
     with pytest.raises(cli.UsageError, match=r"--dq: expected a finite number"):
         cli.build_parser().parse_args(["pose", "--q", *POSE, "--dq", text, "0", "0", "0", "0"])
 
 
 @pytest.mark.parametrize("text", ["-x", "-q", "--q", "-1e", "-e5", "-", "-1.2.3"])
 def test_options_are_not_numbers(text):
-    assert not cli.NEGATIVE_NUMBER.match(text)
+    assert not cli_parsing.NEGATIVE_NUMBER.match(text)
 
 
 # --- tolerances beyond the first-order model --------------------------------------------------

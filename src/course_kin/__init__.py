@@ -16,9 +16,13 @@ considering the dimensional and generalized coordinates errors". Conventions, st
 - Errors: ``q_i -> q_i + dq_i``, ``l_i -> l_i + dl_i``; the paper's difference
   ``dT = T_nominal - T_real`` is *nominal minus real*; error vectors are *real minus nominal*.
 
-Modules: rotations, transforms, symbols, chain, robots, perturbation, numeric, measures,
-comparison, reports, printing, sensitivity, tolerance (Monte Carlo), linear_tolerance (first-order
-prediction), paper_listing (the paper's printed symbolic text), plotting, widgets, checks, cli.
+Modules: rotations, transforms, symbols, chain (a scheme as data), dh (Denavit-Hartenberg tables),
+robot_files (robot description files, TOML) and robots (the shipped ones), perturbation, codegen
+(generated numeric code, cached), numeric, measures, comparison, reports, printing, sensitivity,
+tolerance (Monte Carlo), linear_tolerance (first-order prediction), measurements (campaigns, CSV),
+calibration (identification, identifiability, pose selection), compensation, paper_listing (the
+paper's printed symbolic text), plotting, widgets, checks and exercises (the answer key), grading,
+cli and cli_parsing (the ``course-kin`` command).
 Importing the package does no work; import the module you need.
 """
 
