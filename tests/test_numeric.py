@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from course_kin.chain import chain_numeric
-from course_kin.numeric import MissingValueError, fill_entries, pose_function, substitute
+from course_kin.numeric import MissingValueError, pose_function, substitute
 from course_kin.perturbation import derive
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 from paper_numbers import (
@@ -263,17 +263,6 @@ def test_one_pose_equals_the_same_pose_in_a_batch(q, dq, dl, l, row):  # noqa: E
     qs[row], dqs[row], dls[row] = q, dq, dl
     np.testing.assert_allclose(fk(qs, l, dqs, dls)[row], fk(q, l, dq, dl), rtol=0, atol=1e-9)
     np.testing.assert_allclose(fk(qs, l)[row], fk(q, l), rtol=0, atol=1e-9)
-
-
-def test_fill_entries():
-    out = fill_entries([np.arange(3.0), 1.0, 2.0, np.ones(3)], (2, 2), (3,))
-    assert out.shape == (2, 2, 3)
-    np.testing.assert_array_equal(out[0, 0], [0, 1, 2])
-    np.testing.assert_array_equal(out[0, 1], 1.0)
-    np.testing.assert_array_equal(out[1], [[2, 2, 2], [1, 1, 1]])
-    assert fill_entries([1, 2], (2,)).tolist() == [1.0, 2.0]
-    with pytest.raises(ValueError, match=r"^entries: expected 4 for shape \(2, 2\), got 3$"):
-        fill_entries([1, 2, 3], (2, 2))
 
 
 @pytest.mark.parametrize("frame", [1, 2, 3, 4, 5, 6])

@@ -80,27 +80,6 @@ def substitute(expr, values: dict, *, allow_free: bool = False):
     return result
 
 
-def fill_entries(entries, shape: tuple[int, ...], batch: tuple[int, ...] = ()) -> np.ndarray:
-    """An array of shape ``shape + batch`` filled with ``entries`` (C order of ``shape``).
-
-    The one place where a list of results (numbers or arrays of the batch, as ``lambdify``
-    returns them) becomes an array: each entry is written into its contiguous slot.
-
-    >>> fill_entries([1, np.arange(3.0), 2, 3], (2, 2), (3,))[:, :, 1].tolist()
-    [[1.0, 1.0], [2.0, 3.0]]
-    """
-    shape, batch = tuple(shape), tuple(batch)
-    size = math.prod(shape)
-    entries = list(entries)
-    if len(entries) != size:
-        raise ValueError(f"entries: expected {size} for shape {shape}, got {len(entries)}")
-    out = np.empty(shape + batch)
-    flat = out.reshape((size,) + batch)
-    for k, value in enumerate(entries):
-        flat[k] = value
-    return out
-
-
 def _pose_source(scheme, frame: int, errors: bool) -> str:
     """The generated source of ``fill(out, q..., l..., [dq..., dl...])`` for T_0_frame."""
     from course_kin.codegen import fill_source
