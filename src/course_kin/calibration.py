@@ -45,7 +45,7 @@ import numpy as np
 from course_kin._validate import check_scheme, lengths_or_nominal, real_array
 from course_kin.chain import joints_from_edge
 from course_kin.measurements import Measurements
-from course_kin.measures import rotation_vector
+from course_kin.measures import rotation_angle, rotation_vector
 
 #: Singular values below this fraction of the largest count as zero (rank tolerance).
 RANK_RTOL = 1e-8
@@ -128,8 +128,7 @@ class _Problem:
         pos = float(np.sqrt(np.mean(np.sum((T[:, :3, 3] - self.m.position) ** 2, axis=1))))
         if self.m.rotation is None:
             return pos, None
-        turn = T[:, :3, :3] @ np.swapaxes(self.m.rotation, 1, 2)
-        angles = np.linalg.norm(rotation_vector(turn), axis=1)
+        angles = rotation_angle(T[:, :3, :3] @ np.swapaxes(self.m.rotation, 1, 2))
         return pos, float(np.degrees(np.sqrt(np.mean(angles**2))))
 
 

@@ -32,7 +32,7 @@ import numpy as np
 
 from course_kin._validate import check_scheme, lengths_or_nominal, real_array
 from course_kin.calibration import error_jacobian
-from course_kin.measures import rotation_vector
+from course_kin.measures import orientation_error_angle, position_error_norm, rotation_vector
 
 #: Weight of a millimetre of position residual against a degree of orientation residual.
 POSITION_WEIGHT = 1e4
@@ -158,10 +158,7 @@ def _one(fk, scheme, q, dq, dl, l):  # noqa: E741
 def _errors(fk, q, c, dq, dl, l):  # noqa: E741
     nominal = fk(q, l)
     reached = fk(c, l, dq, dl)
-    pos = np.linalg.norm(reached[..., :3, 3] - nominal[..., :3, 3], axis=-1)
-    R = reached[..., :3, :3] @ np.swapaxes(nominal[..., :3, :3], -1, -2)
-    ang = np.linalg.norm(rotation_vector(R.reshape(-1, 3, 3)), axis=-1).reshape(pos.shape)
-    return pos, ang
+    return position_error_norm(nominal, reached), orientation_error_angle(nominal, reached)
 
 
 def compensate(scheme, q, dq, dl, l=None) -> CompensationResult:  # noqa: E741
