@@ -34,7 +34,7 @@ def _kind_reason(answer, types, wanted: str) -> str:
     if answer is None:
         return "no answer yet (the value is None)"
     if not isinstance(answer, types) or isinstance(answer, bool):
-        return f"expected {wanted}, got {checks._kind(answer)}"
+        return f"expected {wanted}, got {checks.kind_of(answer)}"
     return ""
 
 

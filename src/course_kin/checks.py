@@ -59,7 +59,7 @@ def _report(ok: bool, what: str, detail: str = "", hint: str = "") -> bool:
     return ok
 
 
-def _kind(answer) -> str:
+def kind_of(answer) -> str:
     """A few words naming the type of ``answer`` for a message."""
     if isinstance(answer, bool | np.bool_):
         return "a bool"
@@ -132,7 +132,7 @@ def _as_real_array(answer):
     if isinstance(answer, complex | np.complexfloating):
         return None, "expected a real number, got a complex number"
     if isinstance(answer, dict | set | frozenset):
-        return None, f"expected a number or an array, got {_kind(answer)}"
+        return None, f"expected a number or an array, got {kind_of(answer)}"
     if not _nesting_ok(answer):
         return None, "expected numbers, got a list nested too deeply or far too long"
     try:
@@ -161,7 +161,7 @@ def _as_real_array(answer):
         if isinstance(x, str | bytes):
             return None, "expected numbers, got a string (write numbers, without quotes)"
         if not _real_number(x):
-            return None, f"expected numbers, could not read the answer (an entry is {_kind(x)})"
+            return None, f"expected numbers, could not read the answer (an entry is {kind_of(x)})"
     try:
         values = np.array([float(x) for x in flat], dtype=float).reshape(raw.shape)
     except (OverflowError, TypeError, ValueError) as exc:
@@ -337,7 +337,7 @@ def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
         if isinstance(answer, bool | np.bool_):
             return False, ("expected a sympy expression, got a bool")
         if isinstance(answer, np.ndarray | np.generic | float | complex):
-            return False, (f"expected a sympy expression or Matrix, got {_kind(answer)} (build "
+            return False, (f"expected a sympy expression or Matrix, got {kind_of(answer)} (build "
                            "it from sympy symbols and exact numbers, not floats)")
         if isinstance(answer, int):
             if abs(answer).bit_length() > 3.33 * _MAX_DIGITS:
@@ -353,7 +353,7 @@ def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
                                f"({type(exc).__name__})")
         if not isinstance(answer, sympy.Basic | sympy.MatrixBase):
             return False, (f"expected a sympy expression or Matrix, got "
-                           f"{_kind(answer)}")
+                           f"{kind_of(answer)}")
         if not _sympy_size_ok(answer):
             return False, ("the expression is far too large to compare; simplify "
                            "it first")
@@ -450,7 +450,7 @@ def check_equal(what: str, answer, expected, hint: str = "") -> bool:
         if isinstance(expected, set | frozenset):
             if isinstance(answer, str | bytes | dict) or not hasattr(answer, "__iter__"):
                 return _report(False, what, f"expected a collection (a set), got "
-                               f"{_kind(answer)}", hint)
+                               f"{kind_of(answer)}", hint)
             if not _nesting_ok(answer):
                 return _report(False, what, "the collection is nested too deeply or too long",
                                hint)
@@ -464,7 +464,7 @@ def check_equal(what: str, answer, expected, hint: str = "") -> bool:
         if isinstance(expected, tuple):
             if isinstance(answer, str | bytes | dict | set | frozenset) \
                     or not hasattr(answer, "__len__"):
-                return _report(False, what, f"expected a tuple, got {_kind(answer)}", hint)
+                return _report(False, what, f"expected a tuple, got {kind_of(answer)}", hint)
             items = list(np.asarray(answer).reshape(-1)) if isinstance(answer, np.ndarray) \
                 else list(answer)
             if len(items) != len(expected):
@@ -478,9 +478,9 @@ def check_equal(what: str, answer, expected, hint: str = "") -> bool:
                 return _report(False, what, "expected an integer, got a bool (True/False are "
                                "not numbers)", hint)
             if not isinstance(answer, numbers.Integral | np.integer | float | np.floating):
-                return _report(False, what, f"expected an integer, got {_kind(answer)}", hint)
+                return _report(False, what, f"expected an integer, got {kind_of(answer)}", hint)
         if isinstance(expected, str) and not isinstance(answer, str):
-            return _report(False, what, f"expected a string, got {_kind(answer)}", hint)
+            return _report(False, what, f"expected a string, got {kind_of(answer)}", hint)
         if _same_item(answer, expected):
             return _report(True, what)
         shown = repr(answer)
@@ -563,7 +563,7 @@ def check_function(what: str, function, trials, hint: str = "", forbid_inverse: 
         if function is None:
             return _report(False, what, "no answer yet (the value is None)")
         if not callable(function):
-            return _report(False, what, f"expected a function (def ...), got {_kind(function)}",
+            return _report(False, what, f"expected a function (def ...), got {kind_of(function)}",
                            hint)
         for args, verify in trials:
             try:
