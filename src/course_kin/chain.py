@@ -57,7 +57,7 @@ from functools import cached_property, lru_cache
 
 import numpy
 
-from course_kin._validate import real_array
+from course_kin._validate import lengths_or_nominal, real_array
 from course_kin.rotations import AXES, rot
 from course_kin.transforms import situation
 
@@ -440,7 +440,7 @@ def chain_numeric(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> list[
     """
     n, m = scheme.n_joints, len(scheme.lengths)
     q = real_array(q, (n,), "q")
-    l = real_array(scheme.nominal_lengths if l is None else l, (m,), "l")  # noqa: E741
+    l = lengths_or_nominal(scheme, l)  # noqa: E741
     dq = numpy.zeros(n) if dq is None else real_array(dq, (n,), "dq")
     dl = numpy.zeros(m) if dl is None else real_array(dl, (m,), "dl")
     if q.ndim != 1 or l.ndim != 1 or dq.ndim != 1 or dl.ndim != 1:
