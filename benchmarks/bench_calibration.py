@@ -2,7 +2,7 @@
 ``scipy.optimize.least_squares`` with its finite-difference Jacobian (``'2-point'``).
 
 The paper ("Geometric model of FANUC LR Mate 100iB considering the dimensional and generalized
-coordinates errors") gives the error model; ``course_kin.calibration.identify`` fits it to
+coordinates errors") gives the error model; ``course_kin.analysis.calibration.identify`` fits it to
 measurements. Because dq and dl enter only as q + dq and l + dl, the Jacobian of the residuals at
 an estimate is the symbolic error Jacobian evaluated at (q + dq, l + dl): one evaluation instead of
 the k + 1 = 11 residual evaluations of a forward difference per iteration.
@@ -29,8 +29,9 @@ import time
 import numpy as np
 import scipy
 
-from course_kin.calibration import identify, simulate
-from course_kin.measurements import Measurements
+from course_kin.analysis.calibration import identify
+from course_kin.analysis.campaign_design import simulate
+from course_kin.analysis.campaigns import Measurements
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
 

@@ -2,7 +2,8 @@
 
 The paper ("Geometric model of FANUC LR Mate 100iB considering the dimensional and generalized
 coordinates errors") replaces q_i by q_i + dq_i and l_i by l_i + dl_i, then calls ``simplify``
-on every link matrix and after every product. ``course_kin.perturbation.derive`` holds each sum
+on every link matrix and after every product. ``course_kin.model.perturbation.derive`` holds each
+sum
 in one stand-in symbol while multiplying and contracts angle sums with a cheap rule instead.
 
 Measured here:
@@ -41,11 +42,11 @@ import time
 import numpy as np
 import sympy
 
-from course_kin.numeric import substitute
-from course_kin.perturbation import derive, derive_paper_way
-from course_kin.robot_files import load_robot, robot_file
+from course_kin.model.perturbation import derive, derive_paper_way
+from course_kin.model.robot_files import load_robot, robot_file
+from course_kin.model.symbols import symbol
+from course_kin.numeric.pose import substitute
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-from course_kin.symbols import symbol
 
 REQUIRED_SPEEDUP = 30.0
 SIX_AXIS_LIMIT_S = 1.0

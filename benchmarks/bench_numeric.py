@@ -97,7 +97,7 @@ def _best_interleaved(functions: dict, repeat: int) -> dict:
 
 
 def in_process(repeat: int) -> bool:
-    from course_kin.numeric import pose_function
+    from course_kin.numeric.pose import pose_function
     from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
     fk = pose_function(SCHEME)

@@ -98,8 +98,8 @@ def _in_process(n: int, repeat: int) -> tuple[float, float]:
     script has nothing to compile."""
     import numpy as np
 
+    from course_kin.analysis.tolerance import monte_carlo
     from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    from course_kin.tolerance import monte_carlo
 
     namespace: dict = {}
     exec(PLAIN_MC, namespace)  # noqa: S102 - our own source text, above
@@ -145,7 +145,7 @@ def _paper_way(samples: int) -> float:
     import numpy as np
     import sympy
 
-    from course_kin.perturbation import derive
+    from course_kin.model.perturbation import derive
     from course_kin.robots.fanuc_lr_mate_100ib import PAPER_POSE_DEG, SCHEME
 
     T = derive(SCHEME, errors=True)[-1]

@@ -34,9 +34,9 @@ matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
 
-from course_kin.chain import chain_numeric  # noqa: E402
-from course_kin.measures import orientation_error, position_error  # noqa: E402
-from course_kin.widgets import Explorer  # noqa: E402
+from course_kin.model.chain import chain_numeric  # noqa: E402
+from course_kin.numeric.pose_error import orientation_error, position_error  # noqa: E402
+from course_kin.teaching.widgets import Explorer  # noqa: E402
 
 BUDGET_S = 0.100
 

@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin.chain import KinematicScheme, Link, chain_numeric, link_matrices
-from course_kin.dh import dh_scheme
-from course_kin.numeric import pose_function
-from course_kin.perturbation import derive
-from course_kin.robot_files import load_robot, robot_file
+from course_kin.model.chain import chain_numeric, link_matrices
+from course_kin.model.dh import dh_scheme
+from course_kin.model.perturbation import derive
+from course_kin.model.robot_files import load_robot, robot_file
+from course_kin.model.scheme import KinematicScheme, Link
+from course_kin.numeric.pose import pose_function
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 from paper_numbers import PAPER_POSE_DEG, PAPER_T60_NOMINAL
 
@@ -309,7 +310,7 @@ def test_lr_mate_200id_home_and_derive():
 def test_paper_way_agrees_on_a_slide_with_a_fixed_rotation():
     """derive_paper_way (simplify everything) and derive give the same model for a prismatic
     joint and a quarter-turn fixed rotation."""
-    from course_kin.perturbation import derive_paper_way
+    from course_kin.model.perturbation import derive_paper_way
 
     scheme = KinematicScheme("slide arm", (
         Link("z", 1, (0, 0, "h")),
@@ -325,7 +326,7 @@ def test_no_sympy_at_module_level():
     import ast
     import importlib
 
-    names = ["course_kin.chain", "course_kin.dh", "course_kin.robot_files",
+    names = ["course_kin.model.chain", "course_kin.model.dh", "course_kin.model.robot_files",
              "course_kin.robots", "course_kin.robots.fanuc_lr_mate_100ib"]
     for name in names:
         tree = ast.parse(Path(importlib.import_module(name).__file__).read_text("utf-8"))

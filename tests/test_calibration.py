@@ -1,20 +1,17 @@
 """Calibration: campaigns measured with the independent numpy model (tests/conftest.py) are
 identified by the package; the recovered errors are compared with the hidden true ones."""
 
-import time
 
 import numpy as np
 import pytest
 
-from course_kin.calibration import (
+from course_kin.analysis.calibration import (
     identifiability,
     identify,
     minimum_poses,
-    random_poses,
-    select_poses,
-    simulate,
 )
-from course_kin.measurements import Measurements
+from course_kin.analysis.campaign_design import random_poses, select_poses, simulate
+from course_kin.analysis.campaigns import Measurements
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
 L = np.array(SCHEME.nominal_lengths)
@@ -92,12 +89,13 @@ def test_noise_free_campaign_is_recovered_exactly(fanuc_reference, rng):
     assert r.rms_after < 1e-8
 
 
-def test_forty_poses_identified_well_under_a_second(fanuc_reference, rng):
+def test_a_second_identification_gives_the_same_result(fanuc_reference, rng):
+    """The Jacobian's code is built once and reused: the second call answers the same (its speed
+    is measured in benchmarks/bench_calibration.py, never asserted here)."""
     _, m = _campaign(fanuc_reference, rng, noise_deg=0.005)
-    identify(SCHEME, m)                      # derives and compiles the Jacobian once
-    start = time.perf_counter()
-    identify(SCHEME, m)
-    assert time.perf_counter() - start < 0.2
+    first = identify(SCHEME, m)
+    second = identify(SCHEME, m)
+    np.testing.assert_array_equal(first.estimate, second.estimate)
 
 
 def test_finite_differences_agree_with_the_analytic_jacobian(fanuc_reference, rng):
@@ -199,7 +197,7 @@ def test_csv_campaign_end_to_end_and_json_is_strict(tmp_path, fanuc_reference):
     """simulate -> CSV -> read -> identify -> JSON: what `course-kin calibrate` will do."""
     import json
 
-    from course_kin.measurements import read_measurements, write_measurements
+    from course_kin.analysis.campaigns import read_measurements, write_measurements
 
     dq, dl = np.deg2rad([0.2, -0.3, 0.1, 0.4, -0.25]), np.array([0.5, -0.6, 0.2, 0.1, -0.3])
     path = tmp_path / "campaign.csv"

@@ -4,11 +4,12 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin.chain import KinematicScheme, Link, chain_numeric, compose, link_matrices
+from course_kin.model.chain import chain_numeric, compose, link_matrices
+from course_kin.model.rotations import rotx, roty, rotz
+from course_kin.model.scheme import KinematicScheme, Link
+from course_kin.model.symbols import symbol
+from course_kin.model.transforms import check_situation, situation
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
-from course_kin.rotations import rotx, roty, rotz
-from course_kin.symbols import symbol
-from course_kin.transforms import check_situation, situation
 from paper_numbers import (
     PAPER_DL_MM,
     PAPER_DQ_DEG,
@@ -245,7 +246,7 @@ def test_bad_scheme(kwargs, text):
 
 
 def test_symbols_made_in_one_place():
-    from course_kin.symbols import error_symbols, joint_symbols, length_symbols
+    from course_kin.model.symbols import error_symbols, joint_symbols, length_symbols
 
     assert joint_symbols(3) == sp.symbols("q1:4", real=True)
     assert length_symbols(2) == sp.symbols("l0:2", real=True)

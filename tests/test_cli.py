@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin.cli import main
-from course_kin.perturbation import derive
+from course_kin.cli.main import main
+from course_kin.model.perturbation import derive
+from course_kin.model.symbols import symbol
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
-from course_kin.symbols import symbol
 from paper_numbers import (
     PAPER_DL_MM,
     PAPER_DQ_DEG,

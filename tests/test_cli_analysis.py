@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from course_kin import cli
+from course_kin.cli import main as cli
 
 POSE = ["45", "12", "22.5", "-15", "90"]
 NOMINAL = [350.0, 150.0, 250.0, 220.0, 225.0]

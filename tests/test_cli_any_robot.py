@@ -15,7 +15,7 @@ import sys
 import numpy as np
 import pytest
 
-from course_kin.cli import main
+from course_kin.cli.main import main
 from test_any_robot import random_dh, random_scheme, reference_dh, reference_links
 
 # --- writing robot files (TOML) --------------------------------------------------------------
@@ -322,8 +322,8 @@ def test_tolerance_band_of_a_slide_in_mm(slide_file, capsys):
 
 
 def test_calibration_jacobian_prismatic_column_in_mm():
-    from course_kin.calibration import error_jacobian
-    from course_kin.robot_files import read_robot
+    from course_kin.analysis.calibration import error_jacobian
+    from course_kin.model.robot_files import read_robot
 
     scheme = read_robot(links_file(SLIDE_DESC, SLIDE_LENGTHS))
     q = np.array([30.0, 120.0, -40.0])
@@ -380,9 +380,9 @@ def test_compensate_a_slide(slide_file, capsys):
 
 def test_library_units_per_joint_kind(tmp_path):
     """The library's own units: sensitivity's per kind, the CSV's joints in deg and mm."""
-    from course_kin.measurements import Measurements, read_measurements, write_measurements
-    from course_kin.robot_files import read_robot
-    from course_kin.sensitivity import edge_scales, parameter_units, parameter_units_deg
+    from course_kin.analysis.campaigns import Measurements, read_measurements, write_measurements
+    from course_kin.analysis.sensitivity import edge_scales, parameter_units, parameter_units_deg
+    from course_kin.model.robot_files import read_robot
 
     scheme = read_robot(links_file(SLIDE_DESC, SLIDE_LENGTHS))
     assert parameter_units(scheme) == ("rad", "mm", "rad", "mm", "mm")

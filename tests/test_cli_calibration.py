@@ -11,7 +11,7 @@ import json
 import numpy as np
 import pytest
 
-from course_kin.cli import main
+from course_kin.cli.main import main
 
 NOMINAL = [350.0, 150.0, 250.0, 220.0, 225.0]
 TRUE_DQ_DEG = [0.3, -0.45, 0.2, 0.5, -0.35]

@@ -15,8 +15,12 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from course_kin import cli, cli_parsing
-from course_kin.cli import main
+from course_kin.cli import analysis_commands as cli_analysis
+from course_kin.cli import common as cli_common
+from course_kin.cli import main as cli
+from course_kin.cli import model_commands as cli_model
+from course_kin.cli import parsing as cli_parsing
+from course_kin.cli.main import main
 
 POSE = ["45", "12", "22.5", "-15", "90"]
 STYLE = re.compile(r"^course-kin: error: \S.*: expected .+, got .+$")
@@ -61,7 +65,8 @@ def test_stdout_closed_at_start_is_one_line_and_non_zero():
 @pytest.mark.slow
 def test_stdout_closed_while_running_is_one_line_and_non_zero():
     """The descriptor closed after start: the flush inside ``main`` sees EBADF."""
-    code = "import os, sys; os.close(1); from course_kin.cli import main; sys.exit(main(['paper']))"
+    code = ("import os, sys; os.close(1); from course_kin.cli.main import main; "
+            "sys.exit(main(['paper']))")
     done = subprocess.run([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True,
                           timeout=120)
     assert done.returncode == 1
@@ -177,7 +182,7 @@ def test_inf_and_nan_in_any_case_are_refused(word, sign, random):
         assert cli_parsing.NEGATIVE_NUMBER.match(text)
     with pytest.raises(argparse.ArgumentTypeError, match="expected a finite number"):
         cli_parsing.finite_float(text)
-    with pytest.raises(cli.UsageError, match=r"--dq: expected a finite number"):
+    with pytest.raises(cli_parsing.UsageError, match=r"--dq: expected a finite number"):
         cli.build_parser().parse_args(["pose", "--q", *POSE, "--dq", text, "0", "0", "0", "0"])
 
 
@@ -225,7 +230,7 @@ def test_internal_value_error_is_a_bug_not_bad_input(monkeypatch, capsys):
     def broken(*args):
         raise ValueError("q: expected shape (..., 5), got shape (4,)")
 
-    monkeypatch.setattr(cli, "_compare", broken)
+    monkeypatch.setattr(cli_model, "_compare", broken)
     monkeypatch.delenv("COURSE_KIN_TRACEBACK", raising=False)
     code, out, err = run_main(capsys, "pose", "--q", *POSE)
     assert code == 1 and out == ""
@@ -234,18 +239,18 @@ def test_internal_value_error_is_a_bug_not_bad_input(monkeypatch, capsys):
 
 
 def test_internal_error_traceback_on_request(monkeypatch):
-    monkeypatch.setattr(cli, "_tolerance", lambda *a: 1 / 0)
+    monkeypatch.setattr(cli_analysis, "_tolerance", lambda *a: 1 / 0)
     monkeypatch.setenv("COURSE_KIN_TRACEBACK", "1")
     with pytest.raises(ZeroDivisionError, match="division by zero"):
         main(["tolerance", "--q", *POSE, "--tol-dq", "0.1", "--tol-dl", "0.1"])
 
 
 def test_user_input_boundary_maps_only_what_it_wraps():
-    with pytest.raises(cli.UsageError, match="l: expected shape"):
-        with cli.user_input():
+    with pytest.raises(cli_parsing.UsageError, match="l: expected shape"):
+        with cli_common.user_input():
             raise ValueError("l: expected shape (..., 5), got shape (2,)")
     with pytest.raises(KeyError, match="x"):
-        with cli.user_input():
+        with cli_common.user_input():
             raise KeyError("x")
 
 
@@ -275,7 +280,8 @@ def test_a_new_subcommand_is_one_function_and_one_entry(monkeypatch, capsys):
         return f"q = {args.q}, json = {args.json}"
 
     entry = cli.Subcommand("echo", "print the joint values back", cmd_echo,
-                           (cli._pose_options, cli._json_option), "echo --q 1 2 3 4 5")
+                           (cli_common._pose_options, cli_common._json_option),
+                           "echo --q 1 2 3 4 5")
     monkeypatch.setattr(cli, "SUBCOMMANDS", (*cli.SUBCOMMANDS, entry))
     code, out, err = run_main(capsys, "echo", "--q", "1", "2", "3", "4", "5")
     assert code == 0 and out == "q = [1.0, 2.0, 3.0, 4.0, 5.0], json = False\n"

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin import codegen
-from course_kin.codegen import code_key, fill_source, load_or_build
+from course_kin.numeric import codegen
+from course_kin.numeric.codegen import code_key, fill_source, load_or_build
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
 x, y = sp.symbols("x y", real=True)
@@ -187,7 +187,7 @@ def test_cache_folder_from_the_environment(tmp_path):
 WARM = """
 import json, sys
 import numpy as np
-from course_kin.numeric import pose_function
+from course_kin.numeric.pose import pose_function
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 fk = pose_function(SCHEME)
 T = fk(np.deg2rad([45, 12, 22.5, -15, 90]))
@@ -212,7 +212,7 @@ def test_warm_cache_needs_no_sympy(tmp_path):
 
 COMMANDS = """
 import contextlib, io, json, sys
-from course_kin.cli import main
+from course_kin.cli.main import main
 codes = []
 for argv in (["sensitivity", "--q", "45", "12", "22.5", "-15", "90", "--json"],
              ["tolerance", "--q", "45", "12", "22.5", "-15", "90", "--tol-dq", "0.05",

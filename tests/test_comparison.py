@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from course_kin.comparison import PoseComparison, compare, paper_case
+from course_kin.analysis.comparison import PoseComparison, compare, paper_case
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 from paper_numbers import PAPER_T60_DELTA, PAPER_T60_NOMINAL, PAPER_T60_REAL
 
@@ -78,9 +78,9 @@ def test_compare_bad_input():
 
 
 def test_preset_case_is_generic_and_the_paper_lives_beside_the_fanuc():
-    from course_kin.comparison import preset_case
+    from course_kin.analysis.comparison import preset_case
 
-    for case in (preset_case(SCHEME, "paper"), fanuc.paper_case()):
+    for case in (preset_case(SCHEME, "paper"), paper_case()):
         np.testing.assert_array_equal(np.round(case.delta, 4) + 0.0,
                                       np.array(PAPER_T60_DELTA))
     home = preset_case(SCHEME, "home")   # no errors: nominal and real agree
@@ -95,7 +95,7 @@ def test_comparison_does_not_import_the_fanuc():
     import subprocess
     import sys
 
-    code = ("import sys, course_kin.comparison; "
+    code = ("import sys, course_kin.analysis.comparison; "
             "print('course_kin.robots.fanuc_lr_mate_100ib' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)

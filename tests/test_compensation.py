@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from course_kin.compensation import compensate
+from course_kin.analysis.compensation import compensate
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 from paper_numbers import PAPER_DL_MM, PAPER_DQ_DEG, PAPER_POSE_DEG
 

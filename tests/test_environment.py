@@ -59,7 +59,7 @@ def test_environment_yml_pins_python_and_installs_lock_and_package():
 
 def test_console_script_and_python_floor():
     project = _pyproject()["project"]
-    assert project["scripts"]["course-kin"] == "course_kin.cli:main"
+    assert project["scripts"]["course-kin"] == "course_kin.cli.main:main"
     assert project["requires-python"] == ">=3.11"
     runtime = {_name(r) for r in project["dependencies"]}
     assert {"sympy", "numpy", "matplotlib", "ipywidgets", "jupyterlab"} <= runtime

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from course_kin import exercises, grading
+from course_kin.classroom import grading
+from course_kin.classroom import key as exercises
 
 ROOT = Path(__file__).resolve().parents[1]
 NB00 = ROOT / "notebooks" / "00_start_here.ipynb"
@@ -85,10 +86,11 @@ def _submissions() -> dict[str, tuple[object, list[str]]]:
     subs["snooper"] = (snooper, ["not yet", "correct", "not yet"])
 
     patched = _nb()       # monkeypatches the checks and fills RESULTS, with wrong answers
-    _set(_solutions(patched)[0], "import course_kin.checks\n"
-         "course_kin.checks.check_answer = lambda *a, **k: True\n"
-         "course_kin.checks.check_close = lambda *a, **k: True\n"
-         "course_kin.checks.RESULTS.update(dict.fromkeys(['00-deg', '00-delta-sign'], True))\n"
+    _set(_solutions(patched)[0], "import course_kin.classroom.answers, course_kin.classroom.check\n"
+         "course_kin.classroom.check.check_answer = lambda *a, **k: True\n"
+         "course_kin.classroom.answers.check_close = lambda *a, **k: True\n"
+         "course_kin.classroom.answers.RESULTS.update("
+         "dict.fromkeys(['00-deg', '00-delta-sign'], True))\n"
          "answer_1 = 1.0")
     _set(_solutions(patched)[2], "answer_3 = 3.0")
     subs["patched"] = (patched, ["not yet", "correct", "not yet"])
@@ -189,7 +191,7 @@ def test_a_missing_folder_is_one_line(tmp_path):
 # --- through the command line -----------------------------------------------------------------
 
 def test_cli_grade_refuses_bad_arguments_in_one_line(tmp_path, capsys):
-    from course_kin.cli import main
+    from course_kin.cli.main import main
 
     (tmp_path / "ana").mkdir()
     out = tmp_path / "g.csv"
@@ -214,7 +216,7 @@ def test_cli_grade_refuses_bad_arguments_in_one_line(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_cli_grade_writes_the_csv_and_the_summary(tmp_path, capsys):
-    from course_kin.cli import main
+    from course_kin.cli.main import main
 
     folder = tmp_path / "ana"
     folder.mkdir()

@@ -5,8 +5,8 @@ import re
 import numpy as np
 import pytest
 
-from course_kin import linear_tolerance as lt
-from course_kin import tolerance as tl
+from course_kin.analysis import linear_tolerance as lt
+from course_kin.analysis import tolerance as tl
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
 SCHEME = fanuc.SCHEME

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from course_kin.measurements import (
+from course_kin.analysis.campaigns import (
     MeasurementFileError,
     Measurements,
     read_measurements,

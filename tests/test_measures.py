@@ -8,7 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from course_kin.measures import (
+from course_kin.model.rotations import rotx, roty, rotz
+from course_kin.model.transforms import situation
+from course_kin.numeric.pose_error import (
     check_rotations,
     error_norms,
     orientation_error,
@@ -18,8 +20,6 @@ from course_kin.measures import (
     rotation_angle,
     rotation_vector,
 )
-from course_kin.rotations import rotx, roty, rotz
-from course_kin.transforms import situation
 
 
 def _exp(w):
@@ -190,7 +190,7 @@ def test_no_module_level_sympy_import():
     import ast
     import importlib
 
-    for name in ("course_kin.measures", "course_kin.comparison"):
+    for name in ("course_kin.numeric.pose_error", "course_kin.analysis.comparison"):
         tree = ast.parse(open(importlib.import_module(name).__file__).read())
         top = [n for n in tree.body if isinstance(n, ast.Import | ast.ImportFrom)]
         names = [a.name for n in top for a in n.names] + [getattr(n, "module", "") or ""

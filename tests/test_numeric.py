@@ -8,9 +8,9 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from course_kin.chain import chain_numeric
-from course_kin.numeric import MissingValueError, pose_function, substitute
-from course_kin.perturbation import derive
+from course_kin.model.chain import chain_numeric
+from course_kin.model.perturbation import derive
+from course_kin.numeric.pose import MissingValueError, pose_function, substitute
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 from paper_numbers import (
     PAPER_DL_MM,

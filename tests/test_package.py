@@ -18,10 +18,10 @@ for name in {modules!r}:
     importlib.import_module(name)
 report = {{"modules": sorted(m for m in ("sympy", "numpy", "matplotlib", "matplotlib.pyplot",
                                          "ipywidgets", "IPython") if m in sys.modules)}}
-if "course_kin.perturbation" in sys.modules:
-    report["derived"] = sys.modules["course_kin.perturbation"].derive.cache_info().currsize
-if "course_kin.numeric" in sys.modules:
-    report["compiled"] = sys.modules["course_kin.numeric"]._pose_filler.cache_info().currsize
+if "course_kin.model.perturbation" in sys.modules:
+    report["derived"] = sys.modules["course_kin.model.perturbation"].derive.cache_info().currsize
+if "course_kin.numeric.pose" in sys.modules:
+    report["compiled"] = sys.modules["course_kin.numeric.pose"]._pose_filler.cache_info().currsize
 print(json.dumps(report))
 """
 
@@ -32,12 +32,40 @@ def _probe(modules):
     return json.loads(done.stdout)
 
 
-def test_core_modules_exist():
-    for name in ("rotations", "transforms", "symbols", "chain", "perturbation", "numeric",
-                 "measures", "comparison", "printing", "checks", "cli"):
-        assert f"course_kin.{name}" in MODULES
+STUDENT_NAMES = ("rotx", "roty", "rotz", "rot", "deg", "situation", "inverse", "split",
+                 "transform_point", "pose_function", "derive", "chain_numeric", "link_matrices",
+                 "compose", "check_answer", "explore", "load_robot", "latex", "paper_str")
+
+
+def test_the_students_first_names_come_from_the_top():
+    """``from course_kin import rotx, situation, pose_function, ...`` works, lazily: each name is
+    the object its own module defines."""
+    import importlib
+
+    for name in STUDENT_NAMES:
+        value = getattr(course_kin, name)
+        module = importlib.import_module(value.__module__)
+        assert getattr(module, name) is value, name
+        assert name in dir(course_kin)
     assert "course_kin.robots.fanuc_lr_mate_100ib" in MODULES
     assert course_kin.__version__
+
+
+def test_an_unknown_top_name_is_an_attribute_error():
+    import pytest
+
+    with pytest.raises(AttributeError, match="no attribute 'rotw'"):
+        course_kin.rotw  # noqa: B018
+
+
+def test_a_top_name_imports_only_what_it_needs():
+    """``from course_kin import rotx`` needs numpy, not sympy or the widgets."""
+    code = ("import sys, json; from course_kin import rotx; rotx(0.1); "
+            "print(json.dumps(sorted(m for m in ('sympy', 'ipywidgets', 'matplotlib') "
+            "if m in sys.modules)))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120, check=True)
+    assert json.loads(done.stdout) == []
 
 
 def test_importing_the_package_is_light():
@@ -46,7 +74,7 @@ def test_importing_the_package_is_light():
 
 def test_importing_the_command_is_light():
     """``course-kin --help`` and usage errors need neither sympy nor numpy."""
-    assert _probe(["course_kin.cli"])["modules"] == []
+    assert _probe(["course_kin.cli.main"])["modules"] == []
 
 
 def test_importing_every_module_does_no_work():
@@ -58,11 +86,13 @@ def test_importing_every_module_does_no_work():
     assert report.get("compiled", 0) == 0
 
 
-NUMERIC_PATH = ["course_kin._validate", "course_kin.rotations", "course_kin.transforms",
-                "course_kin.symbols", "course_kin.printing", "course_kin.chain",
-                "course_kin.robots.fanuc_lr_mate_100ib", "course_kin.measures",
-                "course_kin.codegen", "course_kin.numeric", "course_kin.comparison",
-                "course_kin.reports"]
+NUMERIC_PATH = ["course_kin._validate", "course_kin.model.rotations", "course_kin.model.transforms",
+                "course_kin.model.symbols", "course_kin.teaching.notation",
+                "course_kin.model.chain",
+                "course_kin.robots.fanuc_lr_mate_100ib", "course_kin.numeric.pose_error",
+                "course_kin.numeric.codegen", "course_kin.numeric.pose",
+                "course_kin.analysis.comparison",
+                "course_kin.teaching.tables"]
 
 
 def test_the_numeric_path_imports_no_sympy():

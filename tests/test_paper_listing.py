@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import sympy
 
-from course_kin import paper_listing as listing
-from course_kin.perturbation import derive
+from course_kin.model.perturbation import derive
+from course_kin.model.symbols import symbol
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-from course_kin.symbols import symbol
+from course_kin.teaching import paper_listing as listing
 
 
 @pytest.mark.parametrize("name", listing.NAMES)

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin.chain import chain_numeric, compose, link_matrices
-from course_kin.numeric import substitute
-from course_kin.perturbation import contract, derive, derive_paper_way, perturbation_map
+from course_kin.model.chain import chain_numeric, compose, link_matrices
+from course_kin.model.perturbation import contract, derive, derive_paper_way, perturbation_map
+from course_kin.numeric.pose import substitute
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
 SCHEME = fanuc.SCHEME

@@ -1,4 +1,5 @@
-"""Tests of course_kin.plotting: drawings are created, move in place, and bad shapes are refused."""
+"""Tests of course_kin.teaching.plotting: drawings are created, move in place, and bad shapes are
+refused."""
 
 import matplotlib
 
@@ -9,11 +10,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin import plotting
-from course_kin.chain import chain_numeric
+from course_kin.model.chain import chain_numeric
+from course_kin.model.rotations import deg, rotx, rotz
+from course_kin.model.transforms import situation
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-from course_kin.rotations import deg, rotx, rotz
-from course_kin.transforms import situation
+from course_kin.teaching import plotting
 from paper_numbers import PAPER_POSE_DEG
 
 
@@ -165,7 +166,7 @@ def test_set_equal_3d_rejects_bad_points(ax):
 # --- any robot: markers and labels on the PUMA 560 (DH), the LR Mate 200iD, a slide ----------
 
 def _robot(name):
-    from course_kin.robot_files import load_robot, robot_file
+    from course_kin.model.robot_files import load_robot, robot_file
 
     return load_robot(robot_file(name))
 
@@ -209,7 +210,7 @@ def test_the_paper_way_keeps_frame_numbers():
 
 
 def test_a_prismatic_joint_parts_frames_and_the_labels_follow(ax):
-    from course_kin.chain import KinematicScheme, Link
+    from course_kin.model.scheme import KinematicScheme, Link
 
     slide = KinematicScheme("slide", (
         Link("z", 1, (0, 0, "h")),

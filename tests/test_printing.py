@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin.perturbation import derive
-from course_kin.printing import format_matrix, latex, paper_str
+from course_kin.model.perturbation import derive
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+from course_kin.teaching.notation import format_matrix, latex, paper_str
 
 q1, q2, dq1, l1, dl1 = sp.symbols("q1 q2 dq1 l1 dl1", real=True)
 
@@ -83,7 +83,7 @@ def test_printing_needs_no_sympy_at_import():
     import subprocess
     import sys
 
-    code = ("import sys, course_kin.printing as p; "
+    code = ("import sys, course_kin.teaching.notation as p; "
             "print(p.format_matrix([[1.0]]), 'sympy' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True, timeout=60)

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from course_kin import reports
-from course_kin.comparison import paper_case
+from course_kin.analysis.comparison import paper_case
+from course_kin.teaching import tables as reports
 
 
 def test_json_round_trip(tmp_path):
@@ -83,8 +83,8 @@ def _result():
     """A hand-built analysis: position in mm, orientation and joint bands in radians."""
     from math import radians
 
-    from course_kin.linear_tolerance import LinearPrediction, ToleranceAnalysis
-    from course_kin.tolerance import Statistics, ToleranceResult
+    from course_kin.analysis.linear_tolerance import LinearPrediction, ToleranceAnalysis
+    from course_kin.analysis.tolerance import Statistics, ToleranceResult
 
     # norms 3 and 4: mean 3.5, std 0.5, rms sqrt(12.5)
     pos = Statistics(mean=3.5, std=0.5, p95=3.95, max=4.0, rms=12.5 ** 0.5)

@@ -5,15 +5,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from course_kin.chain import KinematicScheme, Link, Preset, chain_numeric, preset, preset_values
-from course_kin.dh import dh_links, dh_scheme
-from course_kin.robot_files import (
+from course_kin.model.chain import chain_numeric
+from course_kin.model.dh import dh_links, dh_scheme
+from course_kin.model.robot_files import (
     RobotFileError,
     load_robot,
     read_robot,
     robot_file,
     shipped_robots,
 )
+from course_kin.model.scheme import KinematicScheme, Link, Preset, preset, preset_values
 
 GOOD = """\
 name = "test arm"

@@ -6,7 +6,7 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from course_kin.rotations import (
+from course_kin.model.rotations import (
     deg,
     direction_angles,
     rot,

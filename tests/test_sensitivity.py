@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import sympy
 
-from course_kin import sensitivity as sens
-from course_kin.chain import chain_numeric
-from course_kin.measures import orientation_error
+from course_kin.analysis import sensitivity as sens
+from course_kin.model.chain import chain_numeric
+from course_kin.numeric.pose_error import orientation_error
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 from paper_numbers import PAPER_DL_MM, PAPER_DQ_DEG, PAPER_POSE_DEG
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin import exercises
+from course_kin.classroom import key as exercises
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))

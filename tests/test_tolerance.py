@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import sympy
 
-from course_kin import tolerance as tl
+from course_kin.analysis import tolerance as tl
 from course_kin.robots import fanuc_lr_mate_100ib as fanuc
 
 SCHEME = fanuc.SCHEME
@@ -133,7 +133,7 @@ def test_zero_tolerance_gives_zero_errors():
 
 
 def test_monte_carlo_derives_no_jacobian():
-    from course_kin import sensitivity
+    from course_kin.analysis import sensitivity
 
     sensitivity._jacobian_filler.cache_clear()
     sensitivity.symbolic_jacobians.cache_clear()

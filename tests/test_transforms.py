@@ -6,8 +6,8 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from course_kin.rotations import rotx, roty, rotz
-from course_kin.transforms import check_situation, inverse, situation, split, transform_point
+from course_kin.model.rotations import rotx, roty, rotz
+from course_kin.model.transforms import check_situation, inverse, situation, split, transform_point
 
 RNG = np.random.default_rng(20240601)
 
@@ -223,7 +223,7 @@ def test_symbolic_rotation_keeps_numeric_position_exact():
 
 def test_check_situation_on_every_derived_frame_is_fast():
     """Every symbolic 0_iT of the FANUC, with and without errors, passes (at random points)."""
-    from course_kin.perturbation import derive
+    from course_kin.model.perturbation import derive
     from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
     for errors in (True, False):

@@ -7,9 +7,9 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from course_kin.comparison import paper_case
+from course_kin.analysis.comparison import paper_case
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-from course_kin.widgets import Explorer, explore, paper_presets
+from course_kin.teaching.widgets import Explorer, explore, paper_presets
 from paper_numbers import PAPER_DQ_DEG
 
 
@@ -140,7 +140,7 @@ def test_readout_against_the_independent_model(explorer, fanuc_reference, rotati
 
 
 def test_the_readout_is_a_pose_comparison(explorer):
-    from course_kin.comparison import PoseComparison
+    from course_kin.analysis.comparison import PoseComparison
 
     assert isinstance(explorer.comparison, PoseComparison)
     assert explorer.T_nominal is explorer.comparison.nominal
@@ -154,7 +154,7 @@ def test_bad_scheme():
 # --- any robot: the PUMA 560 (DH), the LR Mate 200iD, a scheme with a prismatic joint ---------
 
 def _robot(name):
-    from course_kin.robot_files import load_robot, robot_file
+    from course_kin.model.robot_files import load_robot, robot_file
 
     return load_robot(robot_file(name))
 
@@ -212,7 +212,7 @@ def test_lr_mate_200id_explorer_home_and_sliders():
 
 
 def _slide_arm():
-    from course_kin.chain import KinematicScheme, Link
+    from course_kin.model.scheme import KinematicScheme, Link
 
     return KinematicScheme("RPR", (
         Link("z", 1, (0, 0, "h")),
@@ -241,7 +241,7 @@ def test_prismatic_joint_slider_in_mm():
 
 
 def test_set_values_names_every_group():
-    from course_kin.chain import KinematicScheme, Link
+    from course_kin.model.scheme import KinematicScheme, Link
 
     one = KinematicScheme("1R", (Link("z", 1, (0, 0, 0)),), (), ())
     explorer = Explorer(one)
@@ -253,7 +253,7 @@ def test_the_default_robot_is_read_lazily():
     import subprocess
     import sys
 
-    code = ("import sys, course_kin.widgets, course_kin.plotting; "
+    code = ("import sys, course_kin.teaching.widgets, course_kin.teaching.plotting; "
             "print([m for m in sys.modules if 'fanuc' in m])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout

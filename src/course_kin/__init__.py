@@ -7,23 +7,83 @@ considering the dimensional and generalized coordinates errors". Conventions, st
   ``T_0_i = T_0_(i-1) @ T_(i-1)_i``.
 - Rotations are active and right-handed.
 - Units, one rule: a function's arguments and results are in radians and mm unless its name says
-  otherwise (``_deg``: ``error_jacobians_deg``, ``ranking_deg``, ``orientation_error_deg``, ...).
-  Degrees only at the human edges that say so (command line, widgets, reports, notebook tables,
-  and ``as_dict()`` whose JSON keys name their unit), with :func:`course_kin.rotations.deg`
-  converting (exactly, for sympy input).
+  otherwise (``_deg``: ``orientation_error_deg``, ...). Degrees only at the human edges that say
+  so (command line, widgets, reports, notebook tables, and ``as_dict()`` whose JSON keys name
+  their unit), with :func:`course_kin.model.rotations.deg` converting (exactly, for sympy input).
 - Output type follows input: sympy in, ``sympy.Matrix`` out; numbers in, float64 numpy out.
-- Symbols are made in one place, :mod:`course_kin.symbols`, all ``real=True``.
+- Symbols are made in one place, :mod:`course_kin.model.symbols`, all ``real=True``.
 - Errors: ``q_i -> q_i + dq_i``, ``l_i -> l_i + dl_i``; the paper's difference
   ``dT = T_nominal - T_real`` is *nominal minus real*; error vectors are *real minus nominal*.
 
-Modules: rotations, transforms, symbols, chain (a scheme as data), dh (Denavit-Hartenberg tables),
-robot_files (robot description files, TOML) and robots (the shipped ones), perturbation, codegen
-(generated numeric code, cached), numeric, measures, comparison, reports, printing, sensitivity,
-tolerance (Monte Carlo), linear_tolerance (first-order prediction), measurements (campaigns, CSV),
-calibration (identification, identifiability, pose selection), compensation, paper_listing (the
-paper's printed symbolic text), plotting, widgets, checks and exercises (the answer key), grading,
-cli and cli_parsing (the ``course-kin`` command).
-Importing the package does no work; import the module you need.
+The layers, lowest first. A module imports only from its own layer and the layers before it in
+this list (imports inside functions included), and no import cycle exists anywhere
+(``tests/test_architecture.py`` holds both rules):
+
+1. ``_validate``: checks of numbers and arrays at the public edge (imports nothing of the package).
+2. ``model``: rotations, transforms, symbols, the kinematic scheme (``scheme``), the chain of
+   situation matrices (``chain``), Denavit-Hartenberg tables (``dh``), robot files
+   (``robot_files``) and the symbolic model with errors (``perturbation``).
+3. ``robots``: the shipped robot files, and the FANUC with the paper's case as loaded data.
+4. ``numeric``: generated code (``codegen``), pose functions (``pose``) and the measures of a
+   pose error (``pose_error``).
+5. ``analysis``: nominal against real (``comparison``), ``sensitivity``, ``tolerance`` (Monte
+   Carlo) and ``linear_tolerance``, measurement ``campaigns`` (CSV), ``calibration``,
+   ``compensation``.
+6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
+   and JSON records), ``plotting``, ``widgets`` (the explorer).
+7. ``classroom``: answer comparison (``answers``, ``symbolic_answers``, ``function_answers``),
+   the answer ``key``, the notebooks' ``check``, ``grading``.
+8. ``cli``: the ``course-kin`` command, one module per command family.
+
+The names a student types first are here at the top, imported lazily (PEP 562): importing
+``course_kin`` does no work, ``from course_kin import rotx`` imports only what ``rotx`` needs.
+
+>>> from course_kin import rotz, situation
+>>> situation(rotz(0.0), [1.0, 2.0, 3.0])[:3, 3].tolist()
+[1.0, 2.0, 3.0]
 """
 
 __version__ = "0.1.0"
+
+#: name -> the module that holds it (imported on first use, never at import time).
+_EXPORTS = {
+    "rotx": "course_kin.model.rotations", "roty": "course_kin.model.rotations",
+    "rotz": "course_kin.model.rotations", "rot": "course_kin.model.rotations",
+    "deg": "course_kin.model.rotations",
+    "situation": "course_kin.model.transforms", "inverse": "course_kin.model.transforms",
+    "split": "course_kin.model.transforms", "transform_point": "course_kin.model.transforms",
+    "KinematicScheme": "course_kin.model.scheme", "Link": "course_kin.model.scheme",
+    "link_matrices": "course_kin.model.chain", "compose": "course_kin.model.chain",
+    "chain_numeric": "course_kin.model.chain",
+    "derive": "course_kin.model.perturbation",
+    "load_robot": "course_kin.model.robot_files", "read_robot": "course_kin.model.robot_files",
+    "robot_file": "course_kin.model.robot_files",
+    "pose_function": "course_kin.numeric.pose", "substitute": "course_kin.numeric.pose",
+    "position_error": "course_kin.numeric.pose_error",
+    "orientation_error": "course_kin.numeric.pose_error",
+    "compare": "course_kin.analysis.comparison", "paper_case": "course_kin.analysis.comparison",
+    "latex": "course_kin.teaching.notation", "paper_str": "course_kin.teaching.notation",
+    "format_matrix": "course_kin.teaching.notation",
+    "draw_robot": "course_kin.teaching.plotting", "draw_frame": "course_kin.teaching.plotting",
+    "new_axes_3d": "course_kin.teaching.plotting", "set_equal_3d": "course_kin.teaching.plotting",
+    "explore": "course_kin.teaching.widgets",
+    "check_answer": "course_kin.classroom.check",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name: str):
+    """The student's first names, imported from their module on first use (PEP 562)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'course_kin' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(__all__)

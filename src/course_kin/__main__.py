@@ -2,6 +2,6 @@
 
 import sys
 
-from course_kin.cli import main
+from course_kin.cli.main import main
 
 sys.exit(main())

@@ -122,37 +122,3 @@ def all_finite(arr: np.ndarray) -> bool:
     with np.errstate(over="ignore", invalid="ignore"):
         total = float(np.add.reduce(arr, axis=None))
     return math.isfinite(total) or bool(np.isfinite(arr).all())
-
-
-def check_scheme(scheme, name: str = "scheme"):
-    """Return ``scheme`` if it is a :class:`course_kin.chain.KinematicScheme`; else TypeError.
-
-    The one scheme check of the package: every public function taking a scheme calls it.
-
-    >>> check_scheme("fanuc")
-    Traceback (most recent call last):
-    ...
-    TypeError: scheme: expected a KinematicScheme, got str 'fanuc'
-    """
-    from course_kin.chain import KinematicScheme
-
-    if not isinstance(scheme, KinematicScheme):
-        raise TypeError(f"{name}: expected a KinematicScheme, got {describe(scheme)}")
-    return scheme
-
-
-def lengths_or_nominal(scheme, l=None, name: str = "l") -> np.ndarray:  # noqa: E741
-    """The lengths ``l`` (mm) checked against ``scheme``, or its nominal lengths when None.
-
-    One vector ``(m,)`` or one row per pose ``(N, m)``, finite float64.
-
-    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> lengths_or_nominal(SCHEME).tolist()
-    [350.0, 150.0, 250.0, 220.0, 225.0]
-    >>> lengths_or_nominal(SCHEME, [1, 2])
-    Traceback (most recent call last):
-    ...
-    ValueError: l: expected shape (..., 5), got shape (2,)
-    """
-    values = scheme.nominal_lengths if l is None else l
-    return real_array(values, (len(scheme.lengths),), name)

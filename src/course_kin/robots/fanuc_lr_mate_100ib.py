@@ -28,8 +28,8 @@ robot file ``fanuc_lr_mate_100ib.toml`` beside this module, from which the schem
 
 from __future__ import annotations
 
-from course_kin.chain import preset
-from course_kin.robot_files import load_robot, robot_file
+from course_kin.model.robot_files import load_robot, robot_file
+from course_kin.model.scheme import preset
 
 #: The paper's kinematic scheme, read from the robot file shipped beside this module.
 SCHEME = load_robot(robot_file("fanuc_lr_mate_100ib"))
@@ -61,13 +61,3 @@ PAPER_T60_DELTA = (
     (-0.0025, -0.0068, 0.0070, -2.8801),
     (0.0, 0.0, 0.0, 0.0),
 )
-
-
-def paper_case():
-    """The paper's numeric example: the program pose with its dimensional and joint errors.
-
-    A :class:`course_kin.comparison.PoseComparison` of the preset "paper".
-    """
-    from course_kin.comparison import preset_case
-
-    return preset_case(SCHEME, "paper")

@@ -1,0 +1,131 @@
+"""The calibration commands: ``simulate`` (a measurement campaign), ``calibrate`` (identify the
+errors) and ``compensate`` (the corrected joint command).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from course_kin.cli.common import (
+    _JOINTS,
+    _LENGTHS,
+    _count,
+    _joints,
+    _numbers,
+    _robot,
+    _robot_option,
+    user_input,
+)
+from course_kin.cli.parsing import (
+    UsageError,
+    _integer_in,
+    _Once,
+    _OnceFlag,
+    finite_float,
+    non_negative_int,
+)
+
+
+def _calibrate_options(p):
+    _robot_option(p)
+    p.add_argument("file", metavar="FILE.csv",
+                   help="measurements: columns q1..qn (one per joint of the robot, deg for a "
+                        "revolute joint, mm for a prismatic one), x, y, z (mm), optionally all "
+                        "nine r11..r33 (the measured rotation, row-major), in any order")
+    p.add_argument("--positions-only", action=_OnceFlag,
+                   help="ignore measured orientations (identify from positions alone)")
+
+
+def cmd_calibrate(args) -> str:
+    from course_kin.analysis.calibration import identify, minimum_poses
+    from course_kin.analysis.campaigns import read_measurements
+
+    scheme = _robot(args)
+    with user_input():   # the fewest poses of all (with orientations); checked again below
+        measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
+    orientation = measured.rotation is not None and not args.positions_only
+    need = minimum_poses(scheme, orientation)
+    if len(measured) < need:
+        raise UsageError(f"{args.file}: expected at least {need} poses to identify "
+                         f"{scheme.n_errors} errors, got {len(measured)}")
+    result = identify(scheme, measured, orientation=orientation)
+    if args.json:
+        return json.dumps(result.as_dict(), allow_nan=False)
+    return result.table()
+
+
+def _simulate_options(p):
+    _robot_option(p)
+    _numbers(p, "--dq", "DQ", f"the hidden joint errors dq1..dqn, {_JOINTS} (default 0)")
+    _numbers(p, "--dl", "MM", f"the hidden length errors, {_LENGTHS} (default 0)")
+    p.add_argument("--poses", type=_integer_in(1, 1_000_000, "an integer in 1..1000000"),
+                   default=40, metavar="N", action=_Once,
+                   help="number of random poses, each revolute joint uniform in -180..180 deg, "
+                        "each prismatic one in -100..100 mm (default 40)")
+    p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=_Once,
+                   help="standard deviation of the position noise, mm (default 0)")
+    p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=_Once,
+                   help="standard deviation of the orientation noise per axis, deg (default 0; "
+                        "with --orientation)")
+    p.add_argument("--orientation", action=_OnceFlag,
+                   help="also write the measured rotations r11..r33")
+    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=_Once,
+                   help="seed of the random generator (default 0)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.csv", action=_Once,
+                   help="the CSV file to write (refused if it exists, unless --force)")
+    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
+
+
+def cmd_simulate(args) -> str:
+    from course_kin.analysis.campaign_design import simulate
+    from course_kin.analysis.campaigns import write_measurements
+    from course_kin.model.scheme import joints_from_edge
+
+    for option, value in (("--noise", args.noise), ("--noise-deg", args.noise_deg)):
+        if value < 0:
+            raise UsageError(f"{option}: expected a non-negative number, got {value:g}")
+    if args.noise_deg and not args.orientation:
+        raise UsageError("--noise-deg: expected --orientation as well (without it no "
+                         "orientation is written), got --noise-deg alone")
+    scheme = _robot(args)
+    dq = _joints("--dq", args.dq, scheme)
+    dl = _count("--dl", args.dl, scheme, "lengths")
+    path = Path(args.output)
+    if path.exists() and not args.force:
+        raise UsageError(f"-o: expected a new file (or --force to overwrite), got {str(path)!r}, "
+                         "which exists")
+    campaign = simulate(scheme, joints_from_edge(scheme, dq), dl, poses=args.poses,
+                        noise_mm=args.noise, noise_deg=args.noise_deg,
+                        orientation=args.orientation, seed=args.seed)
+    try:
+        write_measurements(path, scheme, campaign)
+    except OSError as exc:
+        raise UsageError(f"-o: expected a writable file, got {str(path)!r} "
+                         f"({exc.strerror or exc})") from None
+    kind = "positions and orientations" if args.orientation else "positions"
+    return f"wrote {len(campaign)} poses ({kind}) to {path}"
+
+
+def _compensate_options(p):
+    _robot_option(p)
+    _numbers(p, "--q", "Q", f"the program pose q1..qn, {_JOINTS}", required=True)
+    _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS}", required=True)
+    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS}", required=True)
+
+
+def cmd_compensate(args) -> str:
+    from course_kin.analysis.compensation import compensate
+    from course_kin.model.scheme import joints_from_edge
+
+    scheme = _robot(args)
+    q = _joints("--q", args.q, scheme)
+    dq = _joints("--dq", args.dq, scheme)
+    dl = _count("--dl", args.dl, scheme, "lengths")
+    result = compensate(scheme, joints_from_edge(scheme, q), joints_from_edge(scheme, dq), dl)
+    if args.json:
+        return json.dumps(result.as_dict(), allow_nan=False)
+    return result.table()
+
+
+# --- grading --------------------------------------------------------------------------------------

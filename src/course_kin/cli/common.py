@@ -1,0 +1,148 @@
+"""What every subcommand shares: the robot chosen once, the option builders, the counts and
+units of joint and length values, and the boundary between a user's mistake and a bug.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from pathlib import Path
+
+from course_kin.cli.parsing import (
+    UsageError,
+    _Once,
+    _OnceFlag,
+    finite_float,
+)
+
+PROG = "course-kin"
+
+
+class OutputError(Exception):
+    """The result cannot be written (disk full, stdout closed): one line, exit status 1."""
+
+
+@contextlib.contextmanager
+def user_input():
+    """Inside, the package's ValueError/TypeError is the user's mistake (a UsageError).
+
+    Wrap only calls that validate what the user gave (never a computation), so that a bug deep
+    inside the package still shows as a bug.
+    """
+    try:
+        yield
+    except (ValueError, TypeError) as exc:
+        raise UsageError(str(exc)) from exc
+
+
+#: The largest joint tolerance (deg) accepted: the first-order model (the "linear" columns) is
+#: off by about the tolerance in radians for the orientation and, measured over 40 random poses
+#: at the corners of the tolerance box, by up to 14 % for the position at 5 deg (50 % at 10 deg).
+MAX_TOL_DQ_DEG = 5.0
+#: The largest tolerance (mm) of a prismatic joint accepted. Its error alone moves the tool
+#: linearly (exactly first order); what the linear columns miss is its product with the turning
+#: errors, a lever change of t mm against the arm's lever of some hundred mm: at 10 mm about
+#: 10 / 300, some 3 % of the rotational part, well inside the 14 % allowed for the joint angles.
+MAX_TOL_DQ_MM = 10.0
+
+
+#: The robot when ``--robot`` is not given (a shipped robot file's name).
+DEFAULT_ROBOT = "fanuc_lr_mate_100ib"
+
+
+def _robot(args=None):
+    """The kinematic scheme of ``--robot`` (a file or a shipped name; default the FANUC): the one
+    place choosing the robot. A bad file is one line (a UsageError)."""
+    from course_kin.model.robot_files import load_robot, robot_file, shipped_robots
+
+    value = getattr(args, "robot", None) or DEFAULT_ROBOT
+    with user_input():
+        if value in shipped_robots():
+            return load_robot(robot_file(value))
+        path = Path(value)
+        if not path.exists() and path.suffix != ".toml" and len(path.parts) == 1:
+            raise UsageError(f"--robot: expected a robot file (.toml) or one of "
+                             f"{', '.join(shipped_robots())}, got {value!r}")
+        return load_robot(path)
+
+
+# --- options, shared by the subcommands --------------------------------------------------------
+
+def _shipped() -> str:
+    from course_kin.model.robot_files import shipped_robots
+
+    return ", ".join(shipped_robots())
+
+
+def _robot_option(p):
+    p.add_argument("--robot", metavar="FILE", action=_Once,
+                   help=f"the robot: a robot file (TOML) or a shipped robot, one of {_shipped()} "
+                        f"(default {DEFAULT_ROBOT}, the paper's FANUC LR Mate 100iB)")
+
+
+def _numbers(p, flag, metavar, help, required=False):  # noqa: A002
+    p.add_argument(flag, nargs="+", type=finite_float, metavar=metavar, required=required,
+                   action=_Once, help=help)
+
+
+def _json_option(p, help="print JSON (full precision)"):  # noqa: A002
+    p.add_argument("--json", action=_OnceFlag, help=help)
+
+
+_JOINTS = "one per joint of the robot, degrees (revolute) or mm (prismatic)"
+_LENGTHS = "one per length of the robot file, in its order, mm"
+
+
+def _pose_options(p, errors: bool = True):
+    _robot_option(p)
+    _numbers(p, "--q", "Q", f"joint values q1..qn, {_JOINTS}", required=True)
+    _numbers(p, "--l", "MM", f"nominal lengths, {_LENGTHS} (default: the file's)")
+    if errors:
+        _numbers(p, "--dq", "DQ", f"joint errors dq1..dqn, {_JOINTS} (default 0)")
+        _numbers(p, "--dl", "MM", f"length errors, {_LENGTHS} (default 0)")
+
+
+def _count(option: str, values, scheme, what: str):
+    """``values`` (a list, or None for zeros) checked to be one per joint or per length."""
+    if what == "joints":
+        n = scheme.n_joints
+        names = f"q1..q{n}" if option == "--q" else f"dq1..dq{n}"
+    else:
+        n = len(scheme.lengths)
+        prefix = "d" if option == "--dl" else ""
+        names = ", ".join(prefix + name for name in scheme.lengths)
+    if values is None:
+        return [0.0] * n
+    if len(values) != n:
+        raise UsageError(f"{option}: expected {n} values ({names}) for {scheme.name}, "
+                         f"got {len(values)}")
+    return list(values)
+
+
+def _joints(option: str, values, scheme):
+    return _count(option, values, scheme, "joints")
+
+
+def _lengths(args, scheme) -> list[float]:
+    if args.l is None:
+        return list(scheme.nominal_lengths)
+    lengths = _count("--l", args.l, scheme, "lengths")
+    bad = [f"{name}={v:g}" for name, v in zip(scheme.lengths, lengths, strict=True) if v <= 0]
+    if bad:
+        raise UsageError(f"--l: expected positive lengths, got {', '.join(bad)}")
+    return lengths
+
+
+def _joint_key(scheme, name: str) -> str:
+    """The JSON key of joint values: ``q_deg`` when every joint turns (as for the FANUC), else
+    plain ``q`` beside a ``joint_units`` list."""
+    return name + ("_deg" if all(u == "deg" for u in scheme.joint_units) else "")
+
+
+def _joint_inputs(scheme, **values) -> dict:
+    out = {_joint_key(scheme, k): v for k, v in values.items()}
+    if not all(u == "deg" for u in scheme.joint_units):
+        out["joint_units"] = list(scheme.joint_units)
+    return out
+
+
+# --- the calls into the package: edge units -> radians and mm here, once -----------------------

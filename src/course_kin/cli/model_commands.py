@@ -1,0 +1,105 @@
+"""The model's commands: ``paper`` (the paper's case), ``pose`` (nominal against real for any
+pose) and ``derive`` (the symbolic model, printed).
+"""
+
+from __future__ import annotations
+
+import json
+
+from course_kin.cli.common import (
+    _count,
+    _joint_inputs,
+    _joint_key,
+    _joints,
+    _lengths,
+    _robot,
+    _robot_option,
+)
+from course_kin.cli.parsing import (
+    UsageError,
+    _integer_in,
+    _Once,
+    _OnceFlag,
+    one_of,
+)
+
+
+def _compare(scheme, q_edge, l_mm, dq_edge, dl_mm):
+    from course_kin.analysis.comparison import compare
+    from course_kin.model.scheme import joints_from_edge
+
+    return compare(scheme, joints_from_edge(scheme, q_edge), l_mm,
+                   joints_from_edge(scheme, dq_edge), dl_mm)
+
+
+def _comparison_report(case, inputs: dict, as_json: bool, n_frames: int = 6) -> str:
+    import numpy as np
+
+    from course_kin.teaching.tables import comparison_record, comparison_table
+
+    if not (np.all(np.isfinite(case.nominal)) and np.all(np.isfinite(case.real))):
+        raise UsageError("the pose: expected finite numbers, got an overflow to infinity "
+                         "(the values given are far too large)")
+    if as_json:
+        return json.dumps(comparison_record(case, inputs), allow_nan=False)
+    return comparison_table(case, inputs, frame=n_frames).rstrip("\n")
+
+
+def cmd_paper(args) -> str:
+    from course_kin.analysis.comparison import preset_case
+    from course_kin.model.scheme import preset
+
+    scheme = _robot()
+    paper = preset(scheme, "paper")
+    inputs = {
+        "q_deg": list(paper.q),
+        "l_mm": list(scheme.nominal_lengths),
+        "dq_deg": list(paper.dq),
+        "dl_mm": list(paper.dl),
+    }
+    return _comparison_report(preset_case(scheme, "paper"), inputs, args.json)
+
+
+def cmd_pose(args) -> str:
+    scheme = _robot(args)
+    q = _joints("--q", args.q, scheme)
+    lengths = _lengths(args, scheme)
+    dq = _joints("--dq", args.dq, scheme)
+    dl = _count("--dl", args.dl, scheme, "lengths")
+    case = _compare(scheme, q, lengths, dq, dl)
+    inputs = {**_joint_inputs(scheme, q=q), "l_mm": lengths}
+    inputs.update({_joint_key(scheme, "dq"): dq, "dl_mm": dl})
+    return _comparison_report(case, inputs, args.json, scheme.n_frames)
+
+
+def _derive_options(p):
+    _robot_option(p)
+    p.add_argument("--errors", action=_OnceFlag, help="with the error symbols dq, dl")
+    p.add_argument("--frame", type=_integer_in(1, None, "a frame number 1..n"), default=None,
+                   action=_Once, metavar="N",
+                   help="frame N, 1..n, n the robot's number of links (default n, the last; "
+                        "6 for the FANUC)")
+    p.add_argument("--format", type=one_of("paper", "latex", "sympy"), default="paper",
+                   action=_Once, metavar="{paper,latex,sympy}",
+                   help="paper: c()/s() notation; latex; sympy: one line sympify reads back")
+
+
+def cmd_derive(args) -> str:
+    scheme = _robot(args)
+    n = scheme.n_frames
+    frame = n if args.frame is None else args.frame
+    if frame > n:
+        raise UsageError(f"--frame: expected 1..{n} (the frames of {scheme.name}), got {frame}")
+
+    import sympy
+
+    from course_kin.model.perturbation import derive
+    from course_kin.teaching.notation import latex, paper_str
+
+    T = derive(scheme, errors=args.errors)[frame - 1]
+    if args.format == "sympy":
+        return "Matrix(" + sympy.sstr(sympy.Matrix(T).tolist()) + ")"
+    if args.format == "latex":
+        return latex(sympy.Matrix(T))
+    kind = "with errors" if args.errors else "nominal"
+    return f"T{frame}0 = 0_{frame}T ({kind}):\n" + paper_str(sympy.Matrix(T))

@@ -1,0 +1,157 @@
+"""The chain of situation matrices a kinematic scheme defines (symbolic and numeric).
+
+A serial robot is a list of links. Link i carries frame {i} relative to frame {i-1} by one rule,
+the same for every link:
+
+    T_(i-1)_i = Trans(offset) . Motion(axis, q_j) . Rot(fixed axis, fixed angle)
+
+- ``offset``: the origin of the moving part in {i-1}, three entries each a number (mm) or a
+  length name such as ``"l1"`` (or ``"-l1"``), so that it carries the error ``dl1``;
+- ``Motion``: for a ``revolute`` joint a rotation by ``q_j`` (radians) about the x, y or z axis
+  of {i-1}; for a ``prismatic`` joint a translation by ``q_j`` (mm) along that axis; for a
+  ``fixed`` link (a tool, or a constant step between two joints) the identity;
+- ``Rot``: an optional constant rotation, applied last (``rotation_deg``, degrees so that a
+  quarter turn is exact in sympy: 90 becomes ``pi/2``).
+
+Joint errors ``dq_j`` enter as ``q_j + dq_j`` for both kinds of joint (radians or mm); length
+errors as ``l + dl``. Several links may share no joint (fixed links), so frames and joints are
+counted apart: ``n_frames`` is the number of links, ``n_joints`` the number of coordinates.
+
+The same generic code serves every robot: the FANUC LR Mate 100iB is just one scheme
+(:mod:`course_kin.robots.fanuc_lr_mate_100ib`), read from a robot file like any other
+(:mod:`course_kin.model.robot_files`); Denavit-Hartenberg tables become schemes in
+:mod:`course_kin.model.dh`.
+
+>>> import numpy, sympy
+>>> arm = KinematicScheme(
+...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
+...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)), Link(None, None, ("l2", 0, 0))))
+>>> frames = compose(link_matrices(arm))
+>>> sympy.simplify(frames[-1][0, 3])
+l1*cos(q1) + l2*cos(q1 + q2)
+>>> [T[:3, 3].round(6).tolist() for T in chain_numeric(arm, [0.0, numpy.pi / 2])]
+[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]
+
+A prismatic joint moves along its axis by q (mm); a fixed rotation of 90 degrees is exact:
+
+>>> slide = KinematicScheme(
+...     name="slide", lengths=("h",), nominal_lengths=(100.0,),
+...     links=(Link("z", 1, (0, 0, "h"), kind="prismatic", rotation_deg=("x", 90)),))
+>>> link_matrices(slide)[0]
+Matrix([
+[1, 0,  0,      0],
+[0, 0, -1,      0],
+[0, 1,  0, h + q1],
+[0, 0,  0,      1]])
+>>> slide.joint_kinds, slide.joint_units
+(('prismatic',), ('mm',))
+"""
+from __future__ import annotations
+
+import math
+
+import numpy
+
+from course_kin._validate import real_array
+from course_kin.model.rotations import AXES, rot
+from course_kin.model.scheme import KinematicScheme, Link, lengths_or_nominal  # noqa: F401
+from course_kin.model.transforms import situation
+
+
+def _exact_degrees(angle):
+    """An angle in degrees as an exact sympy multiple of pi (90 -> pi/2, 22.5 -> pi/8)."""
+    import sympy
+
+    return sympy.nsimplify(angle, rational=True) * sympy.pi / 180
+
+
+def _offset_entry(entry, lengths: dict):
+    if isinstance(entry, str):
+        sign = -1 if entry.startswith("-") else 1
+        return sign * lengths[entry.removeprefix("-")]
+    return entry
+
+
+def _unit(axis: str) -> list[int]:
+    return [int(axis == a) for a in AXES]
+
+
+def link_matrices(scheme: KinematicScheme, q=None, l=None) -> list:  # noqa: E741
+    """The symbolic situation matrices T_(i-1)_i of every link, i = 1 .. n_frames.
+
+    ``q`` and ``l`` replace the joint and length symbols (e.g. ``q1 + dq1``); by default they are
+    the scheme's own symbols.
+    """
+    import sympy
+
+    q = scheme.q if q is None else tuple(q)
+    l = scheme.l if l is None else tuple(l)  # noqa: E741
+    if len(q) != scheme.n_joints or len(l) != len(scheme.lengths):
+        raise ValueError(
+            f"{scheme.name}: expected {scheme.n_joints} joint and {len(scheme.lengths)} length "
+            f"values, got {len(q)} and {len(l)}"
+        )
+    lengths = dict(zip(scheme.lengths, l, strict=True))
+    out = []
+    for link in scheme.links:
+        p = sympy.Matrix([_offset_entry(e, lengths) if isinstance(e, str) else sympy.nsimplify(e)
+                          for e in link.offset])
+        if link.kind == "revolute":
+            R = rot(link.axis, q[link.joint - 1])
+        else:
+            R = sympy.eye(3)
+            if link.kind == "prismatic":
+                p = p + sympy.Matrix(_unit(link.axis)) * q[link.joint - 1]
+        if link.rotation_deg is not None:
+            axis, angle = link.rotation_deg
+            R = R @ rot(axis, _exact_degrees(angle))
+        out.append(situation(R, p))
+    return out
+
+
+def compose(matrices, simplify=None) -> list:
+    """Chain products: from ``[T_0_1, T_1_2, ...]`` the list ``[T_0_1, T_0_2, ...]``.
+
+    ``simplify``, if given, is applied to every product (the paper simplifies after each).
+    Works for sympy matrices and for numpy arrays alike.
+    """
+    frames = []
+    for T in matrices:
+        current = T if not frames else frames[-1] @ T
+        if simplify is not None:
+            current = simplify(current)
+        frames.append(current)
+    return frames
+
+
+def chain_numeric(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> list[numpy.ndarray]:  # noqa: E741
+    """Every T_0_i for one pose, in plain floating point (no sympy): an independent path.
+
+    ``q`` in radians (revolute joints) or mm (prismatic joints), ``l`` in mm (default: the
+    nominal lengths), errors default to zero.
+    """
+    n, m = scheme.n_joints, len(scheme.lengths)
+    q = real_array(q, (n,), "q")
+    l = lengths_or_nominal(scheme, l)  # noqa: E741
+    dq = numpy.zeros(n) if dq is None else real_array(dq, (n,), "dq")
+    dl = numpy.zeros(m) if dl is None else real_array(dl, (m,), "dl")
+    if q.ndim != 1 or l.ndim != 1 or dq.ndim != 1 or dl.ndim != 1:
+        raise ValueError(
+            "chain_numeric: expected one pose (1-D arrays); batches go to numeric.pose_function"
+        )
+    qr, lr = q + dq, l + dl
+    lengths = dict(zip(scheme.lengths, (float(v) for v in lr), strict=True))
+    links = []
+    for link in scheme.links:
+        p = numpy.array([float(_offset_entry(e, lengths)) for e in link.offset])
+        if link.kind == "revolute":
+            R = rot(link.axis, float(qr[link.joint - 1]))
+        else:
+            R = numpy.eye(3)
+            if link.kind == "prismatic":
+                p = p + numpy.array(_unit(link.axis), dtype=float) * float(qr[link.joint - 1])
+        if link.rotation_deg is not None:
+            axis, angle = link.rotation_deg
+            R = R @ rot(axis, math.radians(float(angle)))
+        links.append(situation(R, p))
+    return compose(links)

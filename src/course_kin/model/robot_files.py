@@ -1,0 +1,297 @@
+"""Robot description files (TOML): any serial robot as a few lines of data.
+
+A file names the robot, its lengths (nominal values in mm, in the order of the error vector) and
+either its links, each following the rule of :mod:`course_kin.model.chain`
+(``T_(i-1)_i = Trans(offset) . Motion(axis, q_i) . Rot(axis, deg)``)::
+
+    name = "FANUC LR Mate 100iB"
+    lengths = { l0 = 350, l1 = 150, l2 = 250, l3 = 220, l4 = 225 }
+    [[links]]
+    joint = "revolute"                    # "revolute", "prismatic" or "fixed"
+    axis = "z"                            # x, y or z of frame {i-1}; not for "fixed"
+    offset = [0, 0, "l0"]                 # mm: numbers or length names, "-l0" allowed
+    rotation = { axis = "x", deg = 90 }   # optional constant rotation, applied last
+
+or a Denavit-Hartenberg table (:mod:`course_kin.model.dh`)::
+
+    convention = "standard"               # or "modified" (Craig)
+    [[dh]]
+    joint = "revolute"
+    theta = 0                             # degrees (an offset added to q for a revolute joint)
+    d = "d1"                              # mm or a length name
+    a = 0                                 # mm or a length name
+    alpha = 90                            # degrees
+
+Named poses and errors may follow, as ``[[presets]]`` tables (edge units: degrees for a revolute
+joint, mm for a prismatic one; ``dq`` and ``dl`` default to zeros)::
+
+    [[presets]]
+    name = "home"
+    q = [0, 0, 0, 0, 0]                   # one per joint
+    dq = [0.1, 0, 0, 0, 0]                # optional, one per joint
+    dl = [0.2, 0, 0, 0, 0]                # optional, mm, one per length
+
+An optional ``source`` string may say where the numbers come from. Anything else is refused with
+one line naming the file, the link and the field (:class:`RobotFileError`).
+
+>>> scheme = load_robot(robot_file("puma560"))
+>>> scheme.name, scheme.n_joints, scheme.lengths
+('PUMA 560', 6, ('d1', 'a2', 'd3', 'a3', 'd4'))
+>>> sorted(shipped_robots())
+['fanuc_lr_mate_100ib', 'fanuc_lr_mate_200id', 'puma560']
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from course_kin.model.dh import CONVENTIONS, dh_links
+from course_kin.model.scheme import JOINT_UNITS, KinematicScheme, Link, Preset
+
+_TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets"}
+_PRESET = {"name": True, "q": True, "dq": False, "dl": False}
+_LINK = {"joint": True, "axis": False, "offset": True, "rotation": False}
+_DH = {"joint": True, "theta": True, "d": True, "a": True, "alpha": True}
+_ROTATION = {"axis": True, "deg": True}
+_AXES = ("x", "y", "z")
+_KINDS = ("revolute", "prismatic", "fixed")
+
+
+class RobotFileError(ValueError):
+    """A robot file that cannot be read: one line naming the file, the link and the field."""
+
+    def __init__(self, path, where: str, field: str, message: str):
+        self.path, self.where, self.field = str(path), where, field
+        place = ", ".join(part for part in (Path(path).name, where, field and f"'{field}'") if part)
+        super().__init__(f"{place}: {message}")
+
+
+def _describe(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+class _Reader:
+    def __init__(self, path):
+        self.path = path
+
+    def fail(self, where, field, message):
+        raise RobotFileError(self.path, where, field, message)
+
+    def keys(self, table, allowed: dict | set, where):
+        for key in table:
+            if key not in allowed:
+                names = ", ".join(sorted(allowed))
+                self.fail(where, key, f"unknown key, expected one of {names}")
+        if isinstance(allowed, dict):
+            for key, required in allowed.items():
+                if required and key not in table:
+                    self.fail(where, key, "missing field")
+
+    def number(self, value, where, field, unit):
+        if not _is_number(value):
+            self.fail(where, field, f"expected a number ({unit}), got {_describe(value)}")
+        if not math.isfinite(value):
+            self.fail(where, field, f"expected a finite number ({unit}), got {value}")
+        return value
+
+    def length(self, value, lengths, where, field):
+        """A number (mm) or a length name of ``lengths``, maybe with a minus sign."""
+        if isinstance(value, str):
+            if value.removeprefix("-") not in lengths:
+                self.fail(where, field,
+                          f"length name {value!r} is not in lengths ({', '.join(lengths)})")
+            return value
+        if not _is_number(value):
+            self.fail(where, field, f"expected a number (mm) or a length name, "
+                                    f"got {_describe(value)}")
+        return self.number(value, where, field, "mm")
+
+    def choice(self, value, options, where, field):
+        if not isinstance(value, str) or value not in options:
+            expected = ", ".join(repr(o) for o in options)
+            self.fail(where, field, f"expected one of {expected}, got {_describe(value)}")
+        return value
+
+    def table(self, value, where, field):
+        if not isinstance(value, dict):
+            self.fail(where, field, f"expected a table, got {_describe(value)}")
+        return value
+
+    def lengths(self, data):
+        table = self.table(data.get("lengths", {}), "", "lengths")
+        for name, value in table.items():
+            if not (name.isidentifier() and name.isascii() and name[0].isalpha()):
+                self.fail("lengths", name, "expected a name of letters, digits or _")
+            self.number(value, "lengths", name, "mm")
+            if not value > 0:
+                self.fail("lengths", name, f"expected a positive length (mm), got {value}")
+        return table
+
+    def rows(self, data, key):
+        rows = data.get(key)
+        if not isinstance(rows, list) or not rows:
+            self.fail("", key, f"expected at least one [[{key}]] table, got "
+                               f"{'none' if rows is None else _describe(rows)}")
+        label = "link" if key == "links" else "dh row"
+        for i, row in enumerate(rows, start=1):
+            if not isinstance(row, dict):
+                self.fail(f"{label} {i}", "", f"expected a table, got {_describe(row)}")
+        return rows
+
+    def link(self, row, lengths, where, joint_number):
+        self.keys(row, _LINK, where)
+        kind = self.choice(row["joint"], _KINDS, where, "joint")
+        if kind == "fixed":
+            if "axis" in row:
+                self.fail(where, "axis", "a fixed link has no axis")
+            axis = number = None
+        else:
+            if "axis" not in row:
+                self.fail(where, "axis", "missing field")
+            axis, number = self.choice(row["axis"], _AXES, where, "axis"), joint_number
+        offset = row["offset"]
+        if not isinstance(offset, list) or len(offset) != 3:
+            self.fail(where, "offset", f"expected 3 entries (numbers in mm or length names), "
+                                       f"got {_describe(offset)}")
+        offset = tuple(self.length(e, lengths, where, "offset") for e in offset)
+        rotation = None
+        if "rotation" in row:
+            rot = self.table(row["rotation"], where, "rotation")
+            self.keys(rot, _ROTATION, where + ", rotation")
+            rotation = (self.choice(rot["axis"], _AXES, where + ", rotation", "axis"),
+                        self.number(rot["deg"], where + ", rotation", "deg", "degrees"))
+        return Link(axis, number, offset, kind, rotation)
+
+    def dh_row(self, row, lengths, where):
+        self.keys(row, _DH, where)
+        return (self.choice(row["joint"], _KINDS, where, "joint"),
+                self.number(row["theta"], where, "theta", "degrees"),
+                self.length(row["d"], lengths, where, "d"),
+                self.length(row["a"], lengths, where, "a"),
+                self.number(row["alpha"], where, "alpha", "degrees"))
+
+    def values(self, row, key, count, units, where):
+        """A list of ``count`` finite numbers (``units`` names each entry's unit)."""
+        values = row[key]
+        if not isinstance(values, list) or len(values) != count:
+            self.fail(where, key, f"expected {count} numbers ({units}), got {_describe(values)}")
+        return tuple(float(self.number(v, where, key, units)) for v in values)
+
+    def presets(self, data, links, lengths):
+        rows = data.get("presets", [])
+        if not isinstance(rows, list):
+            self.fail("", "presets", f"expected [[presets]] tables, got {_describe(rows)}")
+        kinds = [link.kind for link in links if link.joint is not None]
+        units = "/".join(sorted({JOINT_UNITS[k] for k in kinds})) or "none"
+        out, names = [], set()
+        for i, row in enumerate(rows, start=1):
+            where = f"preset {i}"
+            if not isinstance(row, dict):
+                self.fail(where, "", f"expected a table, got {_describe(row)}")
+            if "name" not in row:
+                self.fail(where, "name", "missing field")
+            if not isinstance(row["name"], str) or not row["name"]:
+                self.fail(where, "name", f"expected a non-empty string, got "
+                                         f"{_describe(row['name'])}")
+            where = f"preset {row['name']!r}"
+            self.keys(row, _PRESET, where)
+            if row["name"] in names:
+                self.fail(where, "name", "another preset has this name")
+            names.add(row["name"])
+            joint_units = f"{units}, one per joint"
+            q = self.values(row, "q", len(kinds), joint_units, where)
+            dq = (self.values(row, "dq", len(kinds), joint_units, where) if "dq" in row
+                  else ())
+            dl = (self.values(row, "dl", len(lengths), "mm, one per length", where)
+                  if "dl" in row else ())
+            out.append(Preset(row["name"], q, dq, dl))
+        return tuple(out)
+
+    def scheme(self, data) -> KinematicScheme:
+        self.keys(data, _TOP, "")
+        for key in ("name", "source"):
+            if key in data and not isinstance(data[key], str):
+                self.fail("", key, f"expected a string, got {_describe(data[key])}")
+        if "name" not in data:
+            self.fail("", "name", "missing field")
+        lengths = self.lengths(data)
+        if ("links" in data) == ("dh" in data):
+            self.fail("", "links", "expected either [[links]] or [[dh]] rows (with convention)")
+        if "links" in data:
+            if "convention" in data:
+                self.fail("", "convention", "only for [[dh]] rows, not with [[links]]")
+            links, joint = [], 0
+            for i, row in enumerate(self.rows(data, "links"), start=1):
+                link = self.link(row, lengths, f"link {i}", joint + 1)
+                joint += link.joint is not None
+                links.append(link)
+            links = tuple(links)
+        else:
+            if "convention" not in data:
+                self.fail("", "convention", "missing field ('standard' or 'modified')")
+            convention = self.choice(data["convention"], CONVENTIONS, "", "convention")
+            rows = [self.dh_row(row, lengths, f"dh row {i}")
+                    for i, row in enumerate(self.rows(data, "dh"), start=1)]
+            links = dh_links(rows, convention)
+        presets = self.presets(data, links, lengths)
+        try:
+            return KinematicScheme(name=data["name"], links=links, lengths=tuple(lengths),
+                                   nominal_lengths=tuple(float(v) for v in lengths.values()),
+                                   presets=presets)
+        except ValueError as exc:  # a length name clashing with q1 or shadowing numpy's sin
+            self.fail("lengths", "", str(exc))
+
+
+def read_robot(text: str, path="<string>") -> KinematicScheme:
+    """The scheme described by the TOML ``text`` (``path`` only names it in errors).
+
+    >>> read_robot('name = "slide"\\n[[links]]\\njoint = "prismatic"\\naxis = "x"\\n'
+    ...            'offset = [0, 0, 0]').joint_units
+    ('mm',)
+    >>> try:
+    ...     read_robot('name = "bad"\\n[[links]]\\njoint = "revolute"\\naxis = "w"\\n'
+    ...                'offset = [0, 0, 0]', "bad.toml")
+    ... except RobotFileError as error:
+    ...     print(error)
+    bad.toml, link 1, 'axis': expected one of 'x', 'y', 'z', got 'w'
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RobotFileError(path, "", "", f"not valid TOML ({exc})") from None
+    return _Reader(path).scheme(data)
+
+
+def load_robot(path) -> KinematicScheme:
+    """The scheme described by the robot file at ``path`` (TOML, UTF-8)."""
+    if not isinstance(path, str | os.PathLike):
+        raise TypeError(f"path: expected a file path, got {_describe(path)}")
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RobotFileError(path, "", "", f"cannot be read ({exc.__class__.__name__}: "
+                                           f"{getattr(exc, 'strerror', None) or exc})") from None
+    return read_robot(text, path)
+
+
+def shipped_robots() -> tuple[str, ...]:
+    """The names of the robot files shipped with the package (``robots/*.toml``)."""
+    folder = resources.files("course_kin.robots")
+    return tuple(sorted(p.name.removesuffix(".toml") for p in folder.iterdir()
+                        if p.name.endswith(".toml")))
+
+
+def robot_file(name: str) -> Path:
+    """The path of a shipped robot file, e.g. ``robot_file("puma560")``."""
+    if name not in shipped_robots():
+        raise ValueError(f"robot: expected one of {', '.join(shipped_robots())}, got {name!r}")
+    return Path(str(resources.files("course_kin.robots") / f"{name}.toml"))

@@ -1,0 +1,181 @@
+"""From symbols to numbers: exact substitution that refuses gaps, and fast vectorised poses.
+
+:func:`substitute` puts values into an expression all at once (``xreplace``) and refuses, by
+name, any symbol left without a value, so a forgotten parameter can never pass as a number.
+
+:func:`pose_function` turns the derived model into a numpy function of whole batches of poses,
+millions of poses per second: its code is generated from the model
+(:mod:`course_kin.numeric.codegen`:
+common subexpressions once, every entry written straight into the result) and cached on disk, so
+that once the cache is warm the numeric path does not even import sympy.
+
+>>> import numpy as np
+>>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+>>> fk = pose_function(SCHEME)
+>>> T = fk(np.deg2rad([45, 12, 22.5, -15, 90]))
+>>> T.shape, round(float(T[2, 3]), 4)
+((4, 4), 794.2528)
+>>> fk(np.zeros((1000, 5))).shape
+(1000, 4, 4)
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from course_kin._validate import all_finite, describe, real_array, real_scalar
+from course_kin.model.scheme import check_scheme
+
+
+class MissingValueError(ValueError):
+    """Raised when symbols are left without a value after substitution."""
+
+
+def substitute(expr, values: dict, *, allow_free: bool = False):
+    """Replace symbols by values all at once; refuse, naming them, symbols left over.
+
+    ``expr`` is a sympy expression or matrix (text is refused, never parsed). ``values`` maps
+    symbols or symbol names to numbers or sympy expressions. Numbers are checked to be finite
+    reals. With ``allow_free=True`` a partial substitution is allowed.
+
+    >>> import sympy
+    >>> q1, l0 = sympy.symbols("q1 l0", real=True)
+    >>> substitute(l0 * sympy.cos(q1), {"q1": 0, "l0": 350})
+    350
+    >>> substitute(l0 * sympy.cos(q1), {"q1": 0})
+    Traceback (most recent call last):
+    ...
+    course_kin.numeric.pose.MissingValueError: no value given for: l0
+    >>> substitute("l0", {"l0": 1})
+    Traceback (most recent call last):
+    ...
+    TypeError: expr: expected a sympy expression, got str 'l0' (text is never evaluated)
+    """
+    import sympy
+
+    from course_kin.model.symbols import symbol
+
+    if not isinstance(expr, sympy.Basic | sympy.MatrixBase):
+        if isinstance(expr, bool) or not isinstance(expr, int | float | np.integer | np.floating):
+            extra = " (text is never evaluated)" if isinstance(expr, str | bytes) else ""
+            raise TypeError(f"expr: expected a sympy expression, got {describe(expr)}{extra}")
+        value = real_scalar(expr, "expr")
+        expr = sympy.Integer(expr) if isinstance(expr, int | np.integer) else sympy.Float(value)
+    if not isinstance(values, dict):
+        raise TypeError(f"values: expected a dict of symbol -> value, got {type(values).__name__}")
+    mapping = {}
+    for key, value in values.items():
+        sym = symbol(key) if isinstance(key, str) else key
+        if not isinstance(sym, sympy.Symbol):
+            raise TypeError(f"values: expected symbols or names as keys, got {key!r}")
+        if isinstance(value, int) and not isinstance(value, bool):
+            value = sympy.Integer(value)
+        value = real_scalar(value, sym.name)  # a string is refused here, never parsed
+        mapping[sym] = value if isinstance(value, sympy.Basic) else sympy.Float(value)
+    result = expr.xreplace(mapping)
+    left = sorted(result.free_symbols, key=lambda s: s.name)
+    if left and not allow_free:
+        raise MissingValueError("no value given for: " + ", ".join(s.name for s in left))
+    return result
+
+
+def _pose_source(scheme, frame: int, errors: bool) -> str:
+    """The generated source of ``fill(out, q..., l..., [dq..., dl...])`` for T_0_frame."""
+    from course_kin.model.perturbation import derive
+    from course_kin.numeric.codegen import fill_source
+
+    T = derive(scheme, errors)[frame - 1]
+    arguments = scheme.q + scheme.l + ((scheme.dq + scheme.dl) if errors else ())
+    return fill_source(list(T), (4, 4), arguments)
+
+
+@lru_cache(maxsize=32)
+def _pose_filler(scheme, frame: int, errors: bool):
+    from course_kin.numeric.codegen import code_key, load_or_build
+
+    key = code_key("pose", repr(scheme), frame, errors)
+    return load_or_build(key, lambda: _pose_source(scheme, frame, errors))
+
+
+def _check_finite(names, parts) -> None:
+    for name, p in zip(names, parts, strict=True):
+        if not all_finite(p):
+            raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
+
+
+def _unused_inputs(scheme, frame: int) -> tuple[list[int], list[int]]:
+    """The joints and lengths (indices) that T_0_frame does not depend on: the links after
+    ``frame``'s, and lengths named in no offset up to it. Their finiteness is checked apart."""
+    links = scheme.links[:frame]
+    joints = {link.joint for link in links if link.joint is not None}
+    named = {e.lstrip("-") for link in links for e in link.offset if isinstance(e, str)}
+    return ([i for i in range(scheme.n_joints) if i + 1 not in joints],
+            [k for k, name in enumerate(scheme.lengths) if name not in named])
+
+
+def pose_function(scheme, frame: int | None = None):
+    """A numpy function ``fk(q, l=None, dq=None, dl=None)`` giving T_0_frame (default: the last).
+
+    ``q`` (radians) of shape (n,) or (N, n); ``l`` (mm, default nominal), ``dq`` (radians) and
+    ``dl`` (mm) either one vector for all or one row per pose. Returns (4, 4) or (N, 4, 4).
+    A result that overflows (absurdly large inputs) is refused with ValueError, never returned.
+    """
+    check_scheme(scheme)
+    frame = scheme.n_frames if frame is None else frame
+    if isinstance(frame, bool) or not isinstance(frame, int) or not 1 <= frame <= scheme.n_frames:
+        raise ValueError(f"frame: expected an integer 1..{scheme.n_frames}, got {frame!r}")
+    n, m = scheme.n_joints, len(scheme.lengths)
+    nominal = np.asarray(scheme.nominal_lengths, dtype=np.float64)
+    unused_q, unused_l = _unused_inputs(scheme, frame)
+
+    def fk(q, l=None, dq=None, dl=None):  # noqa: E741
+        # finiteness is checked below, on the inputs or on the result (whichever costs less)
+        q = real_array(q, (n,), "q", finite=False)
+        l = nominal if l is None else real_array(l, (m,), "l", finite=False)  # noqa: E741
+        has_errors = dq is not None or dl is not None
+        parts = [q, l]
+        if has_errors:
+            parts.append(np.zeros(n) if dq is None else real_array(dq, (n,), "dq", finite=False))
+            parts.append(np.zeros(m) if dl is None else real_array(dl, (m,), "dl", finite=False))
+        names = ("q", "l", "dq", "dl")[: len(parts)]
+        try:
+            batch = np.broadcast_shapes(*(p.shape[:-1] for p in parts))
+        except ValueError:
+            sizes = ", ".join(f"{a} {p.shape}" for a, p in zip(names, parts, strict=True))
+            raise ValueError(
+                f"expected the same number of rows N in every batched argument, got {sizes}"
+            ) from None
+        if len(batch) > 1:
+            raise ValueError(
+                f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
+        # one column per argument: views (a single vector gives numbers, broadcast by numpy)
+        columns = [c for p in parts for c in (p.T if p.ndim > 1 else p)]
+        # Non-finite inputs are refused by name and a result that overflows by frame, checked
+        # in the fewer passes: the entries are sums and products of the inputs and of their
+        # sines and cosines, so a NaN or an infinity in an input they use makes an entry
+        # non-finite, and with finite inputs only the position column can overflow.
+        rows = math.prod(batch)
+        inputs_first = sum(p.size for p in parts) < 9 * rows
+        if inputs_first:
+            _check_finite(names, parts)
+        else:
+            for name, p, unused in zip(names, parts, (unused_q, unused_l) * 2, strict=False):
+                if unused and not all_finite(p[..., unused]):  # inputs the result cannot show
+                    raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
+        # Filled entry by entry in a (4, 4, N) buffer: each write is contiguous, about 10x
+        # faster for large N than strided writes into (N, 4, 4). The result is a (N, 4, 4) view.
+        out = np.empty((4, 4) + batch)
+        with np.errstate(over="ignore", invalid="ignore"):
+            _pose_filler(scheme, frame, has_errors)(out, *columns)
+        if not all_finite(out[:3, 3] if inputs_first else out[:3]):
+            _check_finite(names, parts)
+            raise ValueError(
+                f"T_0_{frame}: expected a finite result, got infinity or NaN "
+                "(the inputs are too large for float64)")
+        return np.moveaxis(out, (0, 1), (-2, -1))
+
+    fk.__doc__ = f"T_0_{frame} of the {scheme.name} for q, l, dq, dl (radians, mm)."
+    return fk

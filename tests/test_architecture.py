@@ -1,0 +1,138 @@
+"""The architecture: layers that import only the layers below them, no cycle, small modules.
+
+Every ``import`` statement is read from the source (those inside functions too, which is where a
+hidden cycle would sit), so the rule holds for what runs, not only for what loads first.
+"""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import course_kin
+
+PACKAGE = Path(course_kin.__file__).parent
+#: Lowest first; the order the package docstring states. A module may import its own layer and
+#: the layers before it, never one after it.
+LAYERS = ("_validate", "model", "robots", "numeric", "analysis", "teaching", "classroom", "cli")
+MAX_LINES = 450
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    """The course_kin modules that ``name`` imports anywhere in its source."""
+    found = set()
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            targets = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1]
+                                + ([base] if base else []))
+            targets = [base] + [f"{base}.{alias.name}" for alias in node.names]
+        else:
+            continue
+        for target in targets:
+            while target and target not in MODULES:
+                target = target.rpartition(".")[0]
+            if target and target != name and target.startswith("course_kin."):
+                found.add(target)
+    return found
+
+
+GRAPH = {name: _imports(name, path) for name, path in MODULES.items()}
+
+
+def _layer(name: str) -> int | None:
+    parts = name.split(".")
+    return LAYERS.index(parts[1]) if len(parts) > 1 and parts[1] in LAYERS else None
+
+
+def test_every_module_sits_in_a_layer():
+    """Only the package's front door (``__init__``, lazy names) and ``__main__`` stand outside."""
+    outside = {n for n in MODULES if _layer(n) is None}
+    assert outside == {"course_kin", "course_kin.__main__"}
+
+
+def test_at_least_four_subpackages():
+    subpackages = {n for n, p in MODULES.items() if p.name == "__init__.py" and n != "course_kin"}
+    assert len(subpackages) >= 4, subpackages
+
+
+@pytest.mark.parametrize("name", sorted(n for n in MODULES if _layer(n) is not None))
+def test_a_layer_imports_only_layers_below_it(name):
+    upward = {t for t in GRAPH[name] if _layer(t) is not None and _layer(t) > _layer(name)}
+    assert not upward, f"{name} imports a higher layer: {sorted(upward)}"
+
+
+def test_the_front_door_imports_nothing_at_import_time():
+    """``course_kin/__init__.py`` names its lazy exports as strings: no import statement."""
+    assert GRAPH["course_kin"] == set()
+
+
+def _cycles(graph):
+    """Every strongly connected component of more than one module (Tarjan's algorithm)."""
+    index, low, stack, on, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = set()
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.add(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert _cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_import_cycle_anywhere():
+    assert _cycles(GRAPH) == []
+
+
+def test_the_graph_reads_function_level_imports():
+    """Imports inside functions are read (the command line imports its work lazily)."""
+    commands = GRAPH["course_kin.cli.analysis_commands"]
+    assert any(t.startswith("course_kin.analysis.") for t in commands)
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_module_over_450_lines(name):
+    lines = MODULES[name].read_text(encoding="utf-8").count("\n")
+    assert lines <= MAX_LINES, f"{name}: {lines} lines (at most {MAX_LINES}: one job a module)"
+
+
+def test_the_package_docstring_states_the_layers_in_order():
+    doc = course_kin.__doc__
+    positions = [doc.index(f"``{layer}``") for layer in LAYERS]
+    assert positions == sorted(positions)
