@@ -10,9 +10,11 @@
 # if missing) is served and crawled by tests/browser/test_book.py. Exits non-zero on any failure.
 #
 # Needs Debian's chromium package (installed here with apt-get if /usr/bin/chromium is missing;
-# Playwright's own browser download is never used) and the venv of `make install`.
-# Usage: tests/browser/run.sh [pytest arguments, default tests/browser/test_explorer_browser.py]
-# Environment: VENV (default .venv), CHROMIUM (default /usr/bin/chromium),
+# Playwright's own browser download is never used), npm (Debian's, installed the same way if
+# missing) for axe-core, and the venv of `make install`.
+# Usage: tests/browser/run.sh [pytest arguments, default tests/browser: every browser test]
+# Environment: VENV (default .venv), CHROMIUM (default /usr/bin/chromium), COURSE_KIN_BOOK_DIR,
+# the COURSE_KIN_REPOSITORY... variables the book was built with (test_book.py checks its links),
 # COURSE_KIN_SCREENSHOT_DIR (default: a new temporary directory, printed at the end).
 set -euo pipefail
 
@@ -27,10 +29,10 @@ if [ ! -x "$PY" ]; then
     echo "test-browser: $PY not found; run 'make install' first" >&2
     exit 1
 fi
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 if [ ! -x "$CHROMIUM" ]; then
     echo "test-browser: $CHROMIUM not found, installing Debian's chromium package"
-    SUDO=""
-    if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
     $SUDO apt-get update -q
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends chromium
 fi
@@ -38,6 +40,22 @@ fi
     echo "test-browser: Playwright's Python package is missing from $VENV (make install)" >&2
     exit 1
 }
+
+# axe-core, the accessibility audit of test_book.py, from the npm registry at the version pinned
+# by tests/browser/package-lock.json, into build/axe/ (npm ci; again only when the lock changed).
+AXE_DIR="$ROOT/build/axe"
+export COURSE_KIN_AXE="$AXE_DIR/node_modules/axe-core/axe.min.js"
+if [ ! -f "$COURSE_KIN_AXE" ] || ! cmp -s tests/browser/package-lock.json "$AXE_DIR/package-lock.json"; then
+    if ! command -v npm >/dev/null; then
+        echo "test-browser: npm not found, installing Debian's npm package"
+        $SUDO apt-get update -q
+        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends npm
+    fi
+    rm -rf "$AXE_DIR"
+    mkdir -p "$AXE_DIR"
+    cp tests/browser/package.json tests/browser/package-lock.json "$AXE_DIR/"
+    npm ci --prefix "$AXE_DIR" --ignore-scripts --no-audit --no-fund --loglevel=error
+fi
 
 # The course website for test_book.py: built by `make book` (make test-browser builds it first).
 export COURSE_KIN_BOOK_DIR="${COURSE_KIN_BOOK_DIR:-$ROOT/build/book}"

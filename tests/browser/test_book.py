@@ -2,30 +2,46 @@
 
 ``build/book`` is served on 127.0.0.1 (a random free port, Python's ``http.server`` in a thread of
 this test) and crawled from ``index.html`` in headless Chromium, following every internal link.
-On every HTML page:
+On every HTML page, at 1400 px:
 
 - math is typeset: every ``.math`` element Sphinx wrote holds a MathJax ``mjx-container``, no
   MathJax error (``merror``) is shown, and no raw TeX (``$...$``, ``\\(``, ``\\[``, ``\\begin{``,
   ``\\frac``...) is left in the text outside code;
-- every image loaded (``naturalWidth > 0``);
+- every image loaded (``naturalWidth > 0``) and has a text alternative (an ``alt`` that is
+  neither empty nor a file name);
 - every internal ``a[href]`` answers HTTP 200 and its ``#anchor``, if any, exists on the target;
-- nothing is fetched from another host (the site must not depend on a CDN) and no script fails.
+- nothing is fetched from another host (the site must not depend on a CDN) and no script fails;
+- no verdict of an exercise check (``Correct: ...``, ``Not yet: ...``) is visible: the page shows
+  no stub of an exercise as answered;
+- the accessibility audit of axe-core (from the npm registry, installed by ``run.sh``) finds no
+  serious or critical violation.
+
+On every page at 375 px (a phone) and at 1400 px: the page itself is never wider than the screen,
+and a formula, table or block of code wider than its column is not cut: the box that holds it
+scrolls, and shows a cue (a shadow, as a gradient or box shadow) that there is more; at 375 px
+the page title takes at most a third of the first screen.
 
 And the site as a whole: the start page lists every ``notebooks/NN_*.ipynb`` in order and cites
 the paper, each notebook page links to the previous and the next one, the search finds a word of
-the course, the reference solutions are folded (closed ``details``) or, in a student edition,
-absent, and a live widget is replaced by a picture and a line saying how to run it live.
+the course and its snippets show neither raw TeX nor the labels of the page's buttons, each page
+has one search box, the reference solutions are folded (closed ``details``, each holding the
+verdict its check gave when the notebook was run) or, in a student edition, absent, a live
+widget is replaced by a picture and a line saying how to run it live, the menu and the page's
+contents open by a click at 1280 px and at 375 px and a link in them navigates, and the launch
+buttons (Binder, JupyterHub through nbgitpuller) and the repository and issue links point where
+``COURSE_KIN_REPOSITORY``, ``COURSE_KIN_BRANCH``, ``COURSE_KIN_BINDERHUB`` and
+``COURSE_KIN_JUPYTERHUB`` say (which ``make test-browser`` sets, as ``make book`` reads them),
+or are absent when no repository is given.
 
 Run by ``tests/browser/run.sh`` (``make test-browser``, which builds the book first), which sets
-``COURSE_KIN_BOOK_DIR``. Without it (a plain ``pytest tests``) the module is skipped.
+``COURSE_KIN_BOOK_DIR`` and ``COURSE_KIN_AXE``. Without them (a plain ``pytest tests``) the
+module is skipped.
 """
 
 import functools
-import http.server
 import json
 import os
 import re
-import threading
 import urllib.error
 import urllib.parse
 import urllib.request
@@ -38,43 +54,34 @@ import pytest
 if not os.environ.get("COURSE_KIN_BOOK_DIR"):
     pytest.skip("run by tests/browser/run.sh (needs the built book)", allow_module_level=True)
 
-from harness import chromium, screenshot_dir  # noqa: E402
+from harness import axe_source, chromium, screenshot_dir, static_server  # noqa: E402
 
+ROOT = Path(__file__).resolve().parents[2]
 BOOK_DIR = Path(os.environ["COURSE_KIN_BOOK_DIR"]).resolve()
-NOTEBOOK_DIR = Path(__file__).resolve().parents[2] / "notebooks"
+NOTEBOOK_DIR = ROOT / "notebooks"
 NOTEBOOKS = sorted(p.stem for p in NOTEBOOK_DIR.glob("[0-9][0-9]_*.ipynb"))
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 MATHJAX_TIMEOUT_MS = 30_000
+WIDE, NARROW = (1400, 1000), (375, 667)
 # Raw TeX a reader must never see (outside code): delimiters, environments, common commands.
 RAW_TEX = re.compile(r"\\\(|\\\)|\\\[|\\\]|\$\$|\\begin\{|\\end\{|\\frac|\\mathrm|\\left|"
                      r"\\right|\\Delta|\\theta|(?<![\w$])\$[^$\s][^$\n]{0,200}?\$(?![\w$])")
+# What an exercise check prints (course_kin.checks), at the start of a line.
+VERDICT = re.compile(r"^\s*(Correct|Not yet):", re.MULTILINE)
+# The theme switcher's labels, which a search snippet showed instead of the course's text.
+SWITCHER_LABELS = re.compile(r"System Settings|\bLight\b\s+\bDark\b")
 
 
 def _log(message: str) -> None:
     print(f"[book] {message}", flush=True)
 
 
-class _Quiet(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, *args) -> None:  # no line per request in the test output
-        pass
-
-    def list_directory(self, path):  # a static host (GitHub Pages) lists no folder: 404
-        self.send_error(404, "no index.html in this folder")
-
-
 @pytest.fixture(scope="module")
 def site():
     """The book served on 127.0.0.1 at a random port: its base URL."""
     assert (BOOK_DIR / "index.html").is_file(), f"no {BOOK_DIR}/index.html: run `make book`"
-    handler = functools.partial(_Quiet, directory=str(BOOK_DIR))
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}/"
-    finally:
-        server.shutdown()
-        server.server_close()
+    with static_server(BOOK_DIR) as base:
+        yield base
 
 
 class _Anchors(HTMLParser):
@@ -108,6 +115,47 @@ def _fetch(url: str) -> tuple[int, str, set[str]]:
     return status, kind, anchors
 
 
+_MATHJAX_DONE = """async () => {
+  if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+    await MathJax.startup.promise;
+  }
+}"""
+
+# Wide content (formulas, tables, code) that does not fit the box that would cut it: that box
+# must scroll (overflow-x auto or scroll) and draw a cue that there is more (a gradient or a
+# shadow); content outside the sidebars and dialogs, visible (not in a closed details).
+_WIDE_CONTENT = """() => {
+  const cut = [], uncued = [];
+  const label = (kind, el) => kind + " '" +
+      (el.textContent || "").replace(/\\s+/g, " ").trim().slice(0, 40) + "'";
+  const items = [
+    ...Array.from(document.querySelectorAll("mjx-container > mjx-math")).map(e => ["formula", e]),
+    ...Array.from(document.querySelectorAll("table")).map(e => ["table", e]),
+    ...Array.from(document.querySelectorAll("pre")).map(e => ["code", e]),
+  ];
+  for (const [kind, el] of items) {
+    if (!el.checkVisibility() || el.closest(".bd-sidebar-primary, .bd-sidebar-secondary, dialog")) {
+      continue;
+    }
+    let box = kind === "code" ? el : el.parentElement;
+    while (box !== document.documentElement && getComputedStyle(box).overflowX === "visible") {
+      box = box.parentElement;
+    }
+    const r = el.getBoundingClientRect(), b = box.getBoundingClientRect();
+    const right = r.left + Math.max(r.width, el.scrollWidth - (box === el ? el.clientLeft : 0));
+    const inner = box === document.documentElement ? innerWidth
+                  : b.left + box.clientLeft + box.clientWidth;
+    if (right <= inner + 2) { continue; }
+    const style = getComputedStyle(box);
+    if (!["auto", "scroll"].includes(style.overflowX) || box === document.documentElement) {
+      cut.push(label(kind, el) + ` ${Math.round(right - inner)} px cut`);
+    } else if (style.backgroundImage === "none" && style.boxShadow === "none") {
+      uncued.push(label(kind, el) + ` scrolls ${Math.round(right - inner)} px with no cue`);
+    }
+  }
+  return {cut, uncued, pageWidth: document.documentElement.scrollWidth, screen: innerWidth};
+}"""
+
 # What each page is checked for, in the page (after MathJax has finished).
 _PAGE_FACTS = """async () => {
   if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
@@ -123,6 +171,7 @@ _PAGE_FACTS = """async () => {
     if (!node.parentElement.closest(skip)) { texts.push(node.textContent); }
   }
   const math = Array.from(document.querySelectorAll(".math"));
+  const folded = Array.from(document.querySelectorAll("details.hide"));
   return {
     mathjax: !!window.MathJax,
     math: math.length,
@@ -130,13 +179,23 @@ _PAGE_FACTS = """async () => {
                    .map(m => m.textContent.slice(0, 80)),
     merror: document.querySelectorAll("mjx-merror, [data-mjx-error], .MathJax_Error").length,
     text: texts.join(" "),
-    images: imgs.map(img => ({src: img.currentSrc || img.src, width: img.naturalWidth})),
+    shown: document.body.innerText,
+    images: imgs.map(img => ({src: img.currentSrc || img.src, width: img.naturalWidth,
+                              alt: img.getAttribute("alt")})),
     links: Array.from(document.querySelectorAll("a[href]")).map(a => a.href),
     prev: (document.querySelector(".prev-next-area a.left-prev") || {}).href || null,
     next: (document.querySelector(".prev-next-area a.right-next") || {}).href || null,
-    folded: Array.from(document.querySelectorAll("details.hide")).map(d => ({
-      open: d.open, summary: d.querySelector("summary").textContent.trim()})),
+    folded: folded.map(d => ({open: d.open, summary: d.querySelector("summary").textContent.trim(),
+                              text: d.textContent})),
   };
+}"""
+
+_AXE_RUN = """async () => {
+  const result = await axe.run(document, {resultTypes: ["violations"]});
+  return result.violations.filter(v => ["serious", "critical"].includes(v.impact)).map(v => ({
+    id: v.id, impact: v.impact, help: v.help,
+    nodes: v.nodes.slice(0, 3).map(n => n.target.join(" ") + ": " + n.failureSummary),
+  }));
 }"""
 
 
@@ -149,83 +208,149 @@ def _raw_tex(text: str) -> list[str]:
     return [m.group(0) for m in RAW_TEX.finditer(text)]
 
 
+def _bad_alt(image: dict) -> bool:
+    """An image's ``alt`` is missing, empty or only its file name (which says nothing).
+
+    >>> _bad_alt({"src": "http://h/_images/ab12.png", "alt": "_images/ab12.png"})
+    True
+    >>> _bad_alt({"src": "http://h/_images/ab12.png", "alt": "Figure 1 of notebook 07: a plot"})
+    False
+    """
+    alt = (image.get("alt") or "").strip()
+    name = urllib.parse.urlsplit(image["src"]).path.rsplit("/", 1)[-1]
+    return not alt or name in alt or re.fullmatch(r"[\w./-]+\.(png|jpe?g|gif|svg)", alt) is not None
+
+
 def _is_page(url: str) -> bool:
     path = urllib.parse.urlsplit(url).path
     return path.endswith((".html", "/"))
 
 
-def _crawl(context, base: str) -> dict[str, dict]:
-    """Visit every internal HTML page reachable from the start page; check it; its facts."""
+def _page_problems(name: str, facts: dict) -> list[str]:
+    problems = []
+    if facts["math"] and not facts["mathjax"]:
+        problems.append(f"{name}: {facts['math']} formulas but MathJax is not loaded")
+    if facts["untypeset"]:
+        problems.append(f"{name}: formulas not typeset: {facts['untypeset'][:3]}")
+    if facts["merror"]:
+        problems.append(f"{name}: {facts['merror']} MathJax error(s) shown")
+    if raw := _raw_tex(facts["text"]):
+        problems.append(f"{name}: raw TeX in the text: {raw[:5]}")
+    if broken := [i["src"] for i in facts["images"] if not i["width"]]:
+        problems.append(f"{name}: images that did not load: {broken}")
+    return problems
+
+
+@pytest.fixture(scope="module")
+def crawl(site):
+    """Every internal HTML page reachable from the start page, visited at 1400 px: its facts,
+    its axe violations and what of it is too wide; and the problems found on the way."""
+    base = site
     pages: dict[str, dict] = {}
     queue = deque([base + "index.html", base + "search.html"])
     problems: list[str] = []
     foreign: list[str] = []
-    page = context.new_page()
-    page.on("request", lambda r: foreign.append(r.url)
-            if not r.url.startswith((base, "data:", "blob:", "about:")) else None)
     errors: list[str] = []
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    while queue:
-        url = queue.popleft()
-        if url in pages:
-            continue
-        foreign.clear()
-        errors.clear()
-        status, _, _ = _fetch(url)
-        assert status == 200, f"{url}: HTTP {status}"
-        page.goto(url, wait_until="load")
-        facts = page.evaluate(_PAGE_FACTS)
-        pages[url] = facts
-        name = url.removeprefix(base)
-        if facts["math"] and not facts["mathjax"]:
-            problems.append(f"{name}: {facts['math']} formulas but MathJax is not loaded")
-        if facts["untypeset"]:
-            problems.append(f"{name}: formulas not typeset: {facts['untypeset'][:3]}")
-        if facts["merror"]:
-            problems.append(f"{name}: {facts['merror']} MathJax error(s) shown")
-        if raw := _raw_tex(facts["text"]):
-            problems.append(f"{name}: raw TeX in the text: {raw[:5]}")
-        if broken := [i["src"] for i in facts["images"] if not i["width"]]:
-            problems.append(f"{name}: images that did not load: {broken}")
-        if foreign:
-            problems.append(f"{name}: fetched from another host: {sorted(set(foreign))[:5]}")
-        if errors:
-            problems.append(f"{name}: script errors: {errors[:3]}")
-        for link in facts["links"]:
-            if not link.startswith(base):
-                continue  # external links are not followed (the test runs offline)
-            target, _, fragment = link.partition("#")
-            status, kind, anchors = _fetch(target)
-            if status != 200:
-                problems.append(f"{name}: link to {link.removeprefix(base)}: HTTP {status}")
-            elif fragment and kind == "text/html" \
-                    and urllib.parse.unquote(fragment) not in anchors:
-                problems.append(f"{name}: link to {link.removeprefix(base)}: no such anchor")
-            elif kind == "text/html" and _is_page(target) and target not in pages:
-                queue.append(target)
-        _log(f"{name}: {facts['math']} formulas, {len(facts['images'])} images, "
-             f"{len(facts['links'])} links")
-    page.close()
-    assert not problems, "the book has broken pages:\n" + "\n".join(problems)
-    return pages
+    axe = axe_source()
+    with chromium(*WIDE) as context:
+        page = context.new_page()
+        page.on("request", lambda r: foreign.append(r.url)
+                if not r.url.startswith((base, "data:", "blob:", "about:")) else None)
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        while queue:
+            url = queue.popleft()
+            if url in pages:
+                continue
+            foreign.clear()
+            errors.clear()
+            status, _, _ = _fetch(url)
+            assert status == 200, f"{url}: HTTP {status}"
+            page.goto(url, wait_until="load")
+            facts = page.evaluate(_PAGE_FACTS)
+            facts["wide"] = page.evaluate(_WIDE_CONTENT)
+            page.add_script_tag(content=axe)
+            facts["axe"] = page.evaluate(_AXE_RUN)
+            pages[url] = facts
+            name = url.removeprefix(base)
+            problems += _page_problems(name, facts)
+            if foreign:
+                problems.append(f"{name}: fetched from another host: {sorted(set(foreign))[:5]}")
+            if errors:
+                problems.append(f"{name}: script errors: {errors[:3]}")
+            for link in facts["links"]:
+                if not link.startswith(base):
+                    continue  # external links are not followed (the test runs offline)
+                target, _, fragment = link.partition("#")
+                status, kind, anchors = _fetch(target)
+                if status != 200:
+                    problems.append(f"{name}: link to {link.removeprefix(base)}: HTTP {status}")
+                elif fragment and kind == "text/html" \
+                        and urllib.parse.unquote(fragment) not in anchors:
+                    problems.append(f"{name}: link to {link.removeprefix(base)}: no such anchor")
+                elif kind == "text/html" and _is_page(target) and target not in pages:
+                    queue.append(target)
+            _log(f"{name}: {facts['math']} formulas, {len(facts['images'])} images, "
+                 f"{len(facts['links'])} links, {len(facts['axe'])} serious axe violations")
+        shots = screenshot_dir()
+        for name in ("index", NOTEBOOKS[-1]):
+            page.goto(f"{base}{name}.html", wait_until="load")
+            page.evaluate(_MATHJAX_DONE)
+            page.screenshot(path=str(shots / f"book_{name}.png"), full_page=True)
+        page.close()
+    _log(f"{len(pages)} pages checked; screenshots in {shots}")
+    return pages, problems
+
+
+@pytest.fixture(scope="module")
+def narrow(site, crawl):
+    """Every page of the crawl at 375 px: what of it is too wide, and the height of its title."""
+    pages, _ = crawl
+    found = {}
+    with chromium(*NARROW) as context:
+        page = context.new_page()
+        for url in pages:
+            page.goto(url, wait_until="load")
+            page.evaluate(_MATHJAX_DONE)
+            facts = page.evaluate(_WIDE_CONTENT)
+            facts["title"] = page.evaluate("""() => {
+              const h1 = Array.from(document.querySelectorAll("h1")).find(h => h.checkVisibility());
+              return h1 ? h1.getBoundingClientRect().height : 0;
+            }""")
+            found[url] = facts
+        shots = screenshot_dir()
+        for name in ("index", "04_nominal_dgm"):
+            if f"{site}{name}.html" in pages:
+                page.goto(f"{site}{name}.html", wait_until="load")
+                page.evaluate(_MATHJAX_DONE)
+                page.screenshot(path=str(shots / f"book_375_{name}.png"))
+    return found
 
 
 def _notebook(stem: str) -> dict:
     return json.loads((NOTEBOOK_DIR / f"{stem}.ipynb").read_text(encoding="utf-8"))
 
 
-def test_every_page_typesets_its_math_loads_its_images_and_links_resolve(site):
-    with chromium() as context:
-        pages = _crawl(context, site)
-        shots = screenshot_dir()
-        page = context.new_page()
-        for name in ("index", NOTEBOOKS[-1]):
-            page.goto(f"{site}{name}.html", wait_until="load")
-            page.evaluate("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
-            page.screenshot(path=str(shots / f"book_{name}.png"), full_page=True)
-        _log(f"{len(pages)} pages checked; screenshots in {shots}")
+def _stored_verdicts(stem: str) -> list[str]:
+    """The verdicts the notebook's checks printed when it was last run (its stored outputs)."""
+    found = []
+    for cell in _notebook(stem)["cells"]:
+        for out in cell.get("outputs", []):
+            text = out.get("text") or out.get("data", {}).get("text/plain", "")
+            text = "".join(text) if isinstance(text, list) else text
+            found += [line.strip() for line in text.splitlines() if VERDICT.match(line)]
+    return found
 
+
+def _student(pages: dict, site: str) -> bool:
+    return "student edition" in pages[site + "index.html"]["text"]
+
+
+def test_every_page_typesets_its_math_loads_its_images_and_links_resolve(site, crawl):
+    pages, problems = crawl
+    assert not problems, "the book has broken pages:\n" + "\n".join(problems)
+    with chromium(*WIDE) as context:
         # The search (Sphinx's, in JavaScript over searchindex.js) finds a word of the course.
+        page = context.new_page()
         page.goto(f"{site}search.html?q=situation", wait_until="load")
         page.wait_for_selector("#search-results li", timeout=MATHJAX_TIMEOUT_MS)
         assert page.locator("#search-results li").count() >= 2
@@ -237,7 +362,7 @@ def test_every_page_typesets_its_math_loads_its_images_and_links_resolve(site):
               if u.startswith(site) and u.removeprefix(site).removesuffix(".html") in NOTEBOOKS]
     assert list(dict.fromkeys(listed)) == NOTEBOOKS, "the start page lists every notebook in order"
 
-    student = "student edition" in index["text"]
+    student = _student(pages, site)
     order = ["index", *NOTEBOOKS]
     for before, stem, after in zip(order[:-1], order[1:], [*order[2:], None], strict=True):
         facts = pages.get(f"{site}{stem}.html")
@@ -251,3 +376,173 @@ def test_every_page_typesets_its_math_loads_its_images_and_links_resolve(site):
         assert not any(d["open"] for d in folded), f"{stem}: a solution is shown unfolded"
         widgets = sum(WIDGET_MIME in o.get("data", {}) for c in cells for o in c.get("outputs", []))
         assert facts["text"].count("the widget is live only in a running notebook") == widgets
+
+
+def test_no_page_shows_a_verdict_for_an_unanswered_exercise(site, crawl):
+    """The stored outputs of the checks are those of the reference solutions: shown under the
+    student's stub (``answer = None``) they would say "Correct" to an empty answer."""
+    pages, _ = crawl
+    student = _student(pages, site)
+    shown = {u.removeprefix(site): VERDICT.findall(f["shown"]) for u, f in pages.items()}
+    shown = {name: found for name, found in shown.items() if found}
+    assert not shown, f"verdicts shown on the pages: {shown}"
+    for stem in NOTEBOOKS:
+        folded = [line.strip() for d in pages[f"{site}{stem}.html"]["folded"]
+                  for line in d["text"].splitlines() if VERDICT.match(line)]
+        # Beside the folded reference solution, the verdict it earned; none without solutions.
+        assert folded == ([] if student else _stored_verdicts(stem)), stem
+
+
+def test_every_page_passes_the_accessibility_audit(site, crawl):
+    pages, _ = crawl
+    violations = {u.removeprefix(site): f["axe"] for u, f in pages.items() if f["axe"]}
+    assert not violations, "serious or critical axe violations:\n" + json.dumps(violations,
+                                                                                indent=1)
+    no_alt = {u.removeprefix(site): [(i["src"].rsplit("/", 1)[-1], i["alt"]) for i in f["images"]
+                                     if _bad_alt(i)] for u, f in pages.items()}
+    assert not any(no_alt.values()), f"images without a text alternative: {no_alt}"
+
+
+@pytest.mark.parametrize("width", ["1400 px", "375 px"])
+def test_wide_content_scrolls_with_a_cue_and_the_page_fits_the_screen(site, crawl, narrow, width):
+    found = ({u: f["wide"] for u, f in crawl[0].items()} if width == "1400 px" else narrow)
+    problems = []
+    for url, wide in found.items():
+        name = url.removeprefix(site)
+        if wide["pageWidth"] > wide["screen"]:
+            problems.append(f"{name}: the page is {wide['pageWidth']} px wide on a "
+                            f"{wide['screen']} px screen")
+        problems += [f"{name}: {p}" for p in wide["cut"][:3] + wide["uncued"][:3]]
+    assert not problems, f"at {width}:\n" + "\n".join(problems)
+
+
+def test_the_title_leaves_room_on_a_phone(site, narrow):
+    tall = {u.removeprefix(site): round(f["title"]) for u, f in narrow.items()
+            if f["title"] > NARROW[1] / 3}
+    assert not tall, f"titles taller than a third of a {NARROW[1]} px screen: {tall}"
+
+
+def _title(stem: str) -> str:
+    cell = next(c for c in _notebook(stem)["cells"] if c["cell_type"] == "markdown")
+    return "".join(cell["source"]).splitlines()[0].lstrip("# ").strip()
+
+
+@pytest.mark.parametrize("size", [(1280, 900), NARROW], ids=["1280 px", "375 px"])
+def test_the_menu_and_the_contents_open_by_a_click_and_navigate(site, size):
+    """The menu button shows the list of notebooks (or, on a wide screen where it is shown from
+    the start, hides it and shows it again); a notebook's link in it opens that notebook. The
+    page-contents button (where the contents are not shown from the start) shows the page's
+    sections; a link in them goes to its section."""
+    start, target = "04_nominal_dgm", "10_calibration"
+    with chromium(*size) as context:
+        page = context.new_page()
+        page.goto(f"{site}{start}.html", wait_until="load")
+        menu = page.locator(".primary-toggle").filter(visible=True)
+        assert menu.count() == 1, "one visible menu button"
+        # The entry of the menu: the notebook's title, exactly (prev/next links say "next ...").
+        entry = page.get_by_role("link", name=_title(target), exact=True)
+        if entry.is_visible():  # wide screen: the menu is open; the button closes it first
+            menu.click()
+            entry.wait_for(state="hidden", timeout=5_000)
+        menu.click()
+        entry.wait_for(state="visible", timeout=5_000)
+        entry.click()
+        page.wait_for_url(f"{site}{target}.html", timeout=10_000)
+        assert page.locator("h1").filter(visible=True).first.inner_text().startswith("10 ·")
+
+        page.goto(f"{site}{start}.html", wait_until="load")
+        section = page.get_by_role("link", name="Exercises", exact=True)
+        if not section.is_visible():
+            contents = page.locator(".secondary-toggle").filter(visible=True)
+            assert contents.count() == 1, "one visible page-contents button"
+            contents.click()
+            section.wait_for(state="visible", timeout=5_000)
+        section.click()
+        page.wait_for_url(f"{site}{start}.html#exercises", timeout=10_000)
+
+
+def test_search_snippets_are_clean_and_each_page_has_one_search_box(site, crawl):
+    pages, _ = crawl
+    with chromium(*WIDE) as context:
+        page = context.new_page()
+        for word in ("tolerance", "situation", "matrix", "calibration"):
+            page.goto(f"{site}search.html?q={word}", wait_until="load")
+            page.wait_for_function(
+                "() => /finished|did not match/.test((Search.status || {}).innerText || '')",
+                timeout=MATHJAX_TIMEOUT_MS)
+            snippets = page.locator("#search-results p.context").all_inner_texts()
+            assert len(snippets) >= 2, word
+            # Raw TeX (a backslash command, not "\\n" in a line of code) or a button's label.
+            dirty = [s for s in snippets if _raw_tex(s) or re.search(r"\\[A-Za-z]{2,}", s)
+                     or SWITCHER_LABELS.search(s)]
+            assert not dirty, f"{word}: snippets with raw TeX or button labels: {dirty[:3]}"
+        page.close()
+    counted = {}
+    for size in (WIDE, NARROW):
+        with chromium(*size) as context:
+            page = context.new_page()
+            for url in pages:
+                if url.endswith("search.html"):
+                    continue  # the search page has its own search box
+                page.goto(url, wait_until="load")
+                counted[f"{url.removeprefix(site)} at {size[0]} px"] = page.evaluate("""() =>
+                  Array.from(document.querySelectorAll("input, button, a")).filter(e =>
+                    e.checkVisibility({checkOpacity: true, checkVisibilityCSS: true})
+                    && e.getBoundingClientRect().width > 0
+                    && (e.type === "search" || e.name === "q"
+                        || /search/i.test((e.getAttribute("aria-label") || "") + e.title)
+                        || /^\\s*search\\b/i.test(e.innerText))).length""")
+    assert set(counted.values()) == {1}, {k: v for k, v in counted.items() if v != 1}
+
+
+def _launch_config() -> dict | None:
+    """What the book was built with (the variables make book reads); None: no repository."""
+    repository = os.environ.get("COURSE_KIN_REPOSITORY", "").rstrip("/")
+    if not repository:
+        return None
+    return {"repository": repository, "branch": os.environ.get("COURSE_KIN_BRANCH") or "main",
+            "binder": os.environ.get("COURSE_KIN_BINDERHUB", "https://mybinder.org").rstrip("/"),
+            "hub": os.environ.get("COURSE_KIN_JUPYTERHUB", "").rstrip("/")}
+
+
+def _is_launch(link: str) -> bool:
+    return "/v2/gh/" in link or "/v2/gl/" in link or "git-pull" in link
+
+
+def _one_link(links: list[str], prefix: str, name: str) -> urllib.parse.SplitResult:
+    found = [link for link in links if link.startswith(prefix)]
+    assert len(found) == 1, f"{name}: one link to {prefix}, found {found}"
+    return urllib.parse.urlsplit(found[0])
+
+
+def test_launch_buttons_and_repository_links(site, crawl):
+    pages, _ = crawl
+    config = _launch_config()
+    external = {u.removeprefix(site): [link for link in f["links"] if not link.startswith(site)]
+                for u, f in pages.items()}
+    if config is None:  # no repository given: no launch button, no link to a guessed repository
+        assert not any(_is_launch(link) for links in external.values() for link in links)
+        return
+    owner, repo = urllib.parse.urlsplit(config["repository"]).path.strip("/").split("/")[:2]
+    assert (ROOT / "environment.yml").is_file(), "Binder builds from environment.yml"
+    for name, links in external.items():
+        assert config["repository"] in links, f"{name}: no link to the repository"
+        assert any(link.startswith(config["repository"] + "/issues") for link in links), \
+            f"{name}: no link to the issues"
+        stem = name.removesuffix(".html")
+        if stem not in NOTEBOOKS or not (NOTEBOOK_DIR / f"{stem}.ipynb").is_file():
+            assert not any(_is_launch(link) for link in links), f"{name}: a launch button"
+            continue
+        if config["binder"]:  # mybinder.org/v2/gh/OWNER/REPO/BRANCH?urlpath=lab/tree/notebooks/..
+            binder = _one_link(links, config["binder"] + "/v2/", name)
+            assert binder.path == f"/v2/gh/{owner}/{repo}/{config['branch']}", binder.geturl()
+            assert urllib.parse.parse_qs(binder.query) == \
+                {"urlpath": [f"lab/tree/notebooks/{stem}.ipynb"]}, binder.geturl()
+        if config["hub"]:  # nbgitpuller clones REPO into the home folder, then opens the notebook
+            hub = _one_link(links, config["hub"] + "/", name)
+            assert hub.path.endswith("/hub/user-redirect/git-pull"), hub.geturl()
+            assert urllib.parse.parse_qs(hub.query) == {
+                "repo": [config["repository"]], "branch": [config["branch"]],
+                "urlpath": [f"lab/tree/{repo}/notebooks/{stem}.ipynb"]}, hub.geturl()
+        expected = bool(config["binder"]) + bool(config["hub"])
+        assert sum(_is_launch(link) for link in links) == expected, f"{name}: launch buttons"
