@@ -32,6 +32,10 @@ html_theme_options = {
     "use_download_button": True,
     "show_toc_level": 2,
     "navigation_with_keys": True,
+    # No navbar above the pages. The theme's navbar held a second search box and, first in the
+    # page, hidden copies of the menu and contents toggles, which the theme's script binds
+    # (querySelector) instead of the visible ones in the article header: the menu did nothing.
+    "navbar_persistent": [],
 }
 html_last_updated_fmt = None
 # The download button offers each page's notebook (the staged copy, as the site shows it).
