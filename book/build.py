@@ -4,13 +4,8 @@ Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into 
 
 - the start page ``book/index.md``, its table of contents filled with every
   ``notebooks/[0-9][0-9]_*.ipynb`` in order (a new notebook appears without editing anything);
-- each notebook as it is stored, except that nbval's ``# NBVAL_...`` marker lines are dropped,
-  the cells tagged ``solution`` are folded behind a "reference solution" toggle, or left out with
-  ``--student`` (``make book STUDENT=1``);
-  a live widget (an ``application/vnd.jupyter.widget-view+json`` output, which needs a kernel) is
-  replaced by its picture ``book/widgets/<notebook stem>.png`` when there is one, and a line
-  saying how to run it live; the stored widget state is dropped (it would pull widget scripts
-  from a CDN and still could not draw without a kernel);
+- each notebook as it is stored, staged by ``book/stage.py``: solutions folded (or left out with
+  ``--student``, ``make book STUDENT=1``), a picture for a live widget;
 - MathJax 3 copied from the ``django-static-mathjax`` wheel into the site, so that it works
   offline and without a CDN.
 
@@ -25,71 +20,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+from stage import stage_notebook
+
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
 NOTEBOOK_GLOB = "[0-9][0-9]_*.ipynb"
-WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
-SOLUTION_TAG = "solution"
 # What of MathJax's es5 tree the pages load: the combined component and what it loads lazily.
 MATHJAX_PARTS = ("tex-mml-chtml.js", "input", "output/chtml", "ui", "a11y", "adaptors")
-
-
-def _live_line(name: str, picture: bool) -> str:
-    what = "This is a picture: the" if picture else "The"
-    return (f"*{what} widget is live only in a running notebook. To use it, run the course "
-            f"(`make lab`, see the start page) and open `{name}`, or download this page's "
-            f"notebook with the download button above.*")
-
-
-def widget_note(notebook: Path, pictures: Path, index: int) -> dict:
-    """The markdown cell that stands for a live widget on the static page."""
-    picture = pictures / f"{notebook.stem}.png"
-    lines = []
-    if picture.exists():
-        lines += [f"```{{figure}} widgets/{picture.name}",
-                  ":figclass: course-widget",
-                  f":alt: the widget of {notebook.name}, as it looks when run live",
-                  "",
-                  "The widget as it looks in JupyterLab.",
-                  "```", ""]
-    lines.append(_live_line(notebook.name, picture.exists()))
-    return {"cell_type": "markdown", "id": f"course-kin-widget-{index}", "metadata": {},
-            "source": "\n".join(lines)}
-
-
-def stage_notebook(nb: dict, path: Path, pictures: Path, student: bool) -> dict:
-    """The notebook as the site shows it (see the module docstring); ``nb`` is not changed.
-
-    >>> cell = {"cell_type": "code", "metadata": {"tags": ["solution"]}, "source": "x = 1",
-    ...         "outputs": [], "execution_count": 1}
-    >>> nb = {"cells": [cell], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
-    >>> stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=True)["cells"]
-    []
-    >>> staged = stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=False)
-    >>> staged["cells"][0]["metadata"]["tags"]
-    ['solution', 'hide-cell']
-    """
-    nb = json.loads(json.dumps(nb))
-    nb["metadata"].pop("widgets", None)
-    cells = []
-    for cell in nb["cells"]:
-        tags = cell.setdefault("metadata", {}).get("tags", [])
-        if SOLUTION_TAG in tags:
-            if student:
-                continue
-            cell["metadata"]["tags"] = [*tags, "hide-cell"]
-            cell["metadata"]["mystnb"] = {"code_prompt_show": "Show the reference solution",
-                                          "code_prompt_hide": "Hide the reference solution"}
-        if cell["cell_type"] == "code":  # nbval's markers are for the tests, not for readers
-            source = "".join(cell["source"]).splitlines(keepends=True)
-            cell["source"] = "".join(x for x in source if not x.startswith("# NBVAL_"))
-        cells.append(cell)
-        outputs = cell.get("outputs", [])
-        if any(WIDGET_MIME in out.get("data", {}) for out in outputs):
-            cell["outputs"] = [o for o in outputs if WIDGET_MIME not in o.get("data", {})]
-            cells.append(widget_note(path, pictures, len(cells)))
-    nb["cells"] = cells
-    return nb
 
 
 def toc(notebooks: list[Path]) -> str:

@@ -1,0 +1,76 @@
+"""A notebook as the course website shows it (``book/build.py`` stages copies; nothing is run).
+
+``stage_notebook`` returns a changed copy of a stored notebook:
+
+- nbval's ``# NBVAL_...`` marker lines are dropped (they are for the tests, not for readers);
+- the cells tagged ``solution`` are folded behind a "reference solution" toggle, or left out
+  with ``student=True``;
+- a live widget (an ``application/vnd.jupyter.widget-view+json`` output, which needs a kernel) is
+  replaced by its picture ``book/widgets/<notebook stem>.png`` when there is one, and a line
+  saying how to run it live; the stored widget state is dropped (it would pull widget scripts
+  from a CDN and still could not draw without a kernel).
+"""
+
+import json
+from pathlib import Path
+
+WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
+SOLUTION_TAG = "solution"
+
+
+def _live_line(name: str, picture: bool) -> str:
+    what = "This is a picture: the" if picture else "The"
+    return (f"*{what} widget is live only in a running notebook. To use it, run the course "
+            f"(`make lab`, see the start page) and open `{name}`, or download this page's "
+            f"notebook with the download button above.*")
+
+
+def widget_note(notebook: Path, pictures: Path, index: int) -> dict:
+    """The markdown cell that stands for a live widget on the static page."""
+    picture = pictures / f"{notebook.stem}.png"
+    lines = []
+    if picture.exists():
+        lines += [f"```{{figure}} widgets/{picture.name}",
+                  ":figclass: course-widget",
+                  f":alt: the widget of {notebook.name}, as it looks when run live",
+                  "",
+                  "The widget as it looks in JupyterLab.",
+                  "```", ""]
+    lines.append(_live_line(notebook.name, picture.exists()))
+    return {"cell_type": "markdown", "id": f"course-kin-widget-{index}", "metadata": {},
+            "source": "\n".join(lines)}
+
+
+def stage_notebook(nb: dict, path: Path, pictures: Path, student: bool) -> dict:
+    """The notebook as the site shows it (see the module docstring); ``nb`` is not changed.
+
+    >>> cell = {"cell_type": "code", "metadata": {"tags": ["solution"]}, "source": "x = 1",
+    ...         "outputs": [], "execution_count": 1}
+    >>> nb = {"cells": [cell], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
+    >>> stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=True)["cells"]
+    []
+    >>> staged = stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=False)
+    >>> staged["cells"][0]["metadata"]["tags"]
+    ['solution', 'hide-cell']
+    """
+    nb = json.loads(json.dumps(nb))
+    nb["metadata"].pop("widgets", None)
+    cells = []
+    for cell in nb["cells"]:
+        tags = cell.setdefault("metadata", {}).get("tags", [])
+        if SOLUTION_TAG in tags:
+            if student:
+                continue
+            cell["metadata"]["tags"] = [*tags, "hide-cell"]
+            cell["metadata"]["mystnb"] = {"code_prompt_show": "Show the reference solution",
+                                          "code_prompt_hide": "Hide the reference solution"}
+        if cell["cell_type"] == "code":  # nbval's markers are for the tests, not for readers
+            source = "".join(cell["source"]).splitlines(keepends=True)
+            cell["source"] = "".join(x for x in source if not x.startswith("# NBVAL_"))
+        cells.append(cell)
+        outputs = cell.get("outputs", [])
+        if any(WIDGET_MIME in out.get("data", {}) for out in outputs):
+            cell["outputs"] = [o for o in outputs if WIDGET_MIME not in o.get("data", {})]
+            cells.append(widget_note(path, pictures, len(cells)))
+    nb["cells"] = cells
+    return nb
