@@ -5,6 +5,11 @@
 - nbval's ``# NBVAL_...`` marker lines are dropped (they are for the tests, not for readers);
 - the cells tagged ``solution`` are folded behind a "reference solution" toggle, or left out
   with ``student=True``;
+- an exercise's check (a code cell with metadata ``course_kin``) loses its stored outputs: they
+  are the verdict the check gave the *reference solution* when the notebook was run, and shown
+  under the student's stub (``answer = None``) they would say "Correct" to an empty answer. The
+  verdict goes inside the folded solution before it, introduced as such; in the student edition
+  (no solutions) it is left out;
 - a live widget (an ``application/vnd.jupyter.widget-view+json`` output, which needs a kernel) is
   replaced by its picture ``book/widgets/<notebook stem>.png`` when there is one, and a line
   saying how to run it live; the stored widget state is dropped (it would pull widget scripts
@@ -16,6 +21,8 @@ from pathlib import Path
 
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 SOLUTION_TAG = "solution"
+CHECK_KEY = "course_kin"  # the cell metadata of an exercise's check (its exercise id)
+VERDICT_LABEL = "*With this solution, the check below prints:*"
 
 
 def _live_line(name: str, picture: bool) -> str:
@@ -41,31 +48,65 @@ def widget_note(notebook: Path, pictures: Path, index: int) -> dict:
             "source": "\n".join(lines)}
 
 
+def _source(cell: dict) -> str:
+    return "".join(cell.get("source", ""))
+
+
+def _verdict_outputs(outputs: list[dict]) -> list[dict]:
+    label = {"output_type": "display_data", "metadata": {},
+             "data": {"text/markdown": VERDICT_LABEL, "text/plain": VERDICT_LABEL.strip("*")}}
+    return [label, *outputs]
+
+
+def _move_check_outputs(cells: list[dict], student: bool) -> None:
+    """Each check's stored outputs into the solution cell before it (or out, see the module)."""
+    solution = None  # the solution of the exercise being read
+    for cell in cells:
+        if SOLUTION_TAG in cell["metadata"].get("tags", []):
+            solution = cell
+        elif CHECK_KEY in cell["metadata"] and cell["cell_type"] == "code":
+            if cell.get("outputs") and solution is not None and not student:
+                solution["outputs"] = [*solution.get("outputs", []),
+                                       *_verdict_outputs(cell["outputs"])]
+            cell["outputs"] = []
+            solution = None
+
+
 def stage_notebook(nb: dict, path: Path, pictures: Path, student: bool) -> dict:
     """The notebook as the site shows it (see the module docstring); ``nb`` is not changed.
 
     >>> cell = {"cell_type": "code", "metadata": {"tags": ["solution"]}, "source": "x = 1",
     ...         "outputs": [], "execution_count": 1}
-    >>> nb = {"cells": [cell], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
-    >>> stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=True)["cells"]
-    []
+    >>> check = {"cell_type": "code", "metadata": {"course_kin": {"exercise": "00-x"}},
+    ...          "source": "check_answer('00-x', x)", "execution_count": 2,
+    ...          "outputs": [{"output_type": "stream", "name": "stdout", "text": "Correct: x\\n"}]}
+    >>> nb = {"cells": [cell, check], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
+    >>> student = stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=True)
+    >>> [c["outputs"] for c in student["cells"]]
+    [[]]
     >>> staged = stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=False)
     >>> staged["cells"][0]["metadata"]["tags"]
     ['solution', 'hide-cell']
+    >>> [out["output_type"] for out in staged["cells"][0]["outputs"]], staged["cells"][1]["outputs"]
+    (['display_data', 'stream'], [])
     """
     nb = json.loads(json.dumps(nb))
     nb["metadata"].pop("widgets", None)
+    for cell in nb["cells"]:
+        cell.setdefault("metadata", {})
+    _move_check_outputs(nb["cells"], student)
     cells = []
     for cell in nb["cells"]:
-        tags = cell.setdefault("metadata", {}).get("tags", [])
+        tags = cell["metadata"].get("tags", [])
         if SOLUTION_TAG in tags:
             if student:
                 continue
             cell["metadata"]["tags"] = [*tags, "hide-cell"]
-            cell["metadata"]["mystnb"] = {"code_prompt_show": "Show the reference solution",
-                                          "code_prompt_hide": "Hide the reference solution"}
+            cell["metadata"].setdefault("mystnb", {}).update(
+                code_prompt_show="Show the reference solution",
+                code_prompt_hide="Hide the reference solution")
         if cell["cell_type"] == "code":  # nbval's markers are for the tests, not for readers
-            source = "".join(cell["source"]).splitlines(keepends=True)
+            source = _source(cell).splitlines(keepends=True)
             cell["source"] = "".join(x for x in source if not x.startswith("# NBVAL_"))
         cells.append(cell)
         outputs = cell.get("outputs", [])
