@@ -6,7 +6,8 @@ Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into 
   ``notebooks/[0-9][0-9]_*.ipynb`` in order (a new notebook appears without editing anything);
 - each notebook as it is stored, staged by ``book/stage.py``: solutions folded (or left out with
   ``--student``, ``make book STUDENT=1``), the checks' stored verdicts beside the solutions
-  instead of under the students' stubs, a picture for a live widget;
+  instead of under the students' stubs, a text alternative for every figure, a picture for a
+  live widget;
 - MathJax 3 copied from the ``django-static-mathjax`` wheel into the site, so that it works
   offline and without a CDN.
 

@@ -10,6 +10,10 @@
   under the student's stub (``answer = None``) they would say "Correct" to an empty answer. The
   verdict goes inside the folded solution before it, introduced as such; in the student edition
   (no solutions) it is left out;
+- every image output gets a text alternative (myst-nb's cell metadata ``mystnb.image.alt``),
+  unless the cell already has one: "Figure N of notebook NN: " and the plot's titles as the
+  cell's code sets them (``set_title("...")``, ``suptitle("...")``, ``title="..."``), or else
+  the heading of the section it is in;
 - a live widget (an ``application/vnd.jupyter.widget-view+json`` output, which needs a kernel) is
   replaced by its picture ``book/widgets/<notebook stem>.png`` when there is one, and a line
   saying how to run it live; the stored widget state is dropped (it would pull widget scripts
@@ -17,12 +21,15 @@
 """
 
 import json
+import re
 from pathlib import Path
 
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 SOLUTION_TAG = "solution"
 CHECK_KEY = "course_kin"  # the cell metadata of an exercise's check (its exercise id)
+IMAGE_MIMES = ("image/png", "image/jpeg", "image/gif", "image/svg+xml")
 VERDICT_LABEL = "*With this solution, the check below prints:*"
+_TITLE_CALL = re.compile(r"""\b(?:(?:set_title|suptitle|title)\(\s*|title\s*=\s*)(["'])(.+?)\1""")
 
 
 def _live_line(name: str, picture: bool) -> str:
@@ -52,6 +59,33 @@ def _source(cell: dict) -> str:
     return "".join(cell.get("source", ""))
 
 
+def _plain(markdown: str) -> str:
+    """A heading or title as plain words (no TeX delimiters, backslashes or emphasis).
+
+    >>> _plain(r"Rotation matrices about $x$, $\\Delta q$ and `z`")
+    'Rotation matrices about x, Delta q and z'
+    """
+    return re.sub(r"[$\\`*_{}]", "", markdown).strip()
+
+
+def figure_alt(cell: dict, heading: str, notebook: Path, first: int, count: int) -> str:
+    """The text alternative of a cell's ``count`` image(s), numbered from ``first``.
+
+    >>> cell = {"source": 'ax.set_title("Error against t")\\nfig.suptitle(f"{n} runs")'}
+    >>> figure_alt(cell, "Exact and linear", Path("07_sensitivity.ipynb"), 2, 1)
+    'Figure 2 of notebook 07: Error against t'
+    >>> figure_alt({"source": 'new_axes_3d(title="The arm")'}, "", Path("12_own.ipynb"), 1, 1)
+    'Figure 1 of notebook 12: The arm'
+    >>> figure_alt({"source": "plt.show()"}, "The $x$ axis", Path("01_r.ipynb"), 1, 2)
+    'Figures 1-2 of notebook 01: a plot of the section "The x axis"'
+    """
+    titles = [_plain(m.group(2)) for m in _TITLE_CALL.finditer(_source(cell))]
+    what = "; ".join(dict.fromkeys(t for t in titles if t)) or \
+        f'a plot of the section "{_plain(heading)}"'
+    number = f"Figure {first}" if count == 1 else f"Figures {first}-{first + count - 1}"
+    return f"{number} of notebook {notebook.stem.split('_')[0]}: {what}"
+
+
 def _verdict_outputs(outputs: list[dict]) -> list[dict]:
     label = {"output_type": "display_data", "metadata": {},
              "data": {"text/markdown": VERDICT_LABEL, "text/plain": VERDICT_LABEL.strip("*")}}
@@ -70,6 +104,22 @@ def _move_check_outputs(cells: list[dict], student: bool) -> None:
                                        *_verdict_outputs(cell["outputs"])]
             cell["outputs"] = []
             solution = None
+
+
+def _add_alt_texts(cells: list[dict], notebook: Path) -> None:
+    heading, figures = notebook.stem, 0
+    for cell in cells:
+        if cell["cell_type"] == "markdown":
+            found = re.findall(r"^#{1,6}\s+(.+)$", _source(cell), re.MULTILINE)
+            heading = found[-1] if found else heading
+            continue
+        count = sum(any(m in out.get("data", {}) for m in IMAGE_MIMES)
+                    for out in cell.get("outputs", []))
+        if not count:
+            continue
+        options = cell["metadata"].setdefault("mystnb", {}).setdefault("image", {})
+        options.setdefault("alt", figure_alt(cell, heading, notebook, figures + 1, count))
+        figures += count
 
 
 def stage_notebook(nb: dict, path: Path, pictures: Path, student: bool) -> dict:
@@ -95,6 +145,7 @@ def stage_notebook(nb: dict, path: Path, pictures: Path, student: bool) -> dict:
     for cell in nb["cells"]:
         cell.setdefault("metadata", {})
     _move_check_outputs(nb["cells"], student)
+    _add_alt_texts(nb["cells"], path)
     cells = []
     for cell in nb["cells"]:
         tags = cell["metadata"].get("tags", [])
