@@ -41,8 +41,14 @@ doctest: install
 notebooks: install
 	$(BIN)/pytest -q -p no:cacheprovider $(NBVAL) -n 2 --dist loadfile notebooks
 
-# The browser tests: the notebooks in JupyterLab, and the course website (built first).
+# The browser tests: the notebooks in JupyterLab, and the course website (built first). The site
+# is built with its launch buttons and repository links pointing to example addresses, unless
+# COURSE_KIN_REPOSITORY and COURSE_KIN_JUPYTERHUB say otherwise: test_book.py checks the links
+# against the same variables (links only; nothing is fetched from them).
+test-browser: export COURSE_KIN_REPOSITORY ?= https://github.com/example/course_kin
+test-browser: export COURSE_KIN_JUPYTERHUB ?= https://hub.example.org
 test-browser: install book
+	$(BOOK_VENV)/bin/python -m doctest book/stage.py book/links.py
 	COURSE_KIN_BOOK_DIR=$(BOOK_DIR) bash tests/browser/run.sh
 
 # Speed, as ratios measured in one run (minutes: the paper's way alone takes over a minute).

@@ -8,10 +8,14 @@ Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into 
   ``--student``, ``make book STUDENT=1``), the checks' stored verdicts beside the solutions
   instead of under the students' stubs, a text alternative for every figure, a picture for a
   live widget;
+- the launch buttons (Binder, a JupyterHub through nbgitpuller) and the repository and issue
+  links, where ``--repository``, ``--branch``, ``--binderhub`` and ``--jupyterhub`` say, or the
+  ``COURSE_KIN_...`` variables of the environment (``book/links.py``);
 - MathJax 3 copied from the ``django-static-mathjax`` wheel into the site, so that it works
   offline and without a CDN.
 
-Usage: ``python book/build.py [--student] [--out build/book]``.
+Usage: ``python book/build.py [--student] [--out build/book] [--repository URL] [--branch B]
+[--binderhub URL] [--jupyterhub URL]``.
 """
 
 import argparse
@@ -22,6 +26,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import links
 from stage import stage_notebook
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,7 +53,8 @@ def stage(src: Path, student: bool) -> list[Path]:
     if src.exists():
         shutil.rmtree(src)
     shutil.copytree(BOOK / "_static", src / "_static")
-    shutil.copy2(BOOK / "conf.py", src / "conf.py")
+    for name in ("conf.py", "links.py"):
+        shutil.copy2(BOOK / name, src / name)
     es5 = mathjax_es5()
     (src / "_static" / "mathjax").mkdir(parents=True)
     for part in MATHJAX_PARTS:
@@ -80,9 +86,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--student", action="store_true", help="leave the solutions out")
     parser.add_argument("--out", type=Path, default=ROOT / "build" / "book")
     parser.add_argument("--src", type=Path, default=ROOT / "build" / "book-src")
+    for name, what in (("repository", "the course's git repository, https://github.com/O/R"),
+                       ("branch", "the branch the launch buttons open (main)"),
+                       ("binderhub", "a BinderHub (https://mybinder.org; '' for none)"),
+                       ("jupyterhub", "a JupyterHub with nbgitpuller (none)")):
+        parser.add_argument(f"--{name}", metavar="URL" if name != "branch" else "NAME",
+                            help=f"{what}; default: $COURSE_KIN_{name.upper()}")
     args = parser.parse_args(argv)
+    try:
+        where = links.resolve(vars(args))
+    except ValueError as error:
+        print(f"book: {error}", file=sys.stderr)
+        return 2
     notebooks = stage(args.src.resolve(), args.student)
-    env = dict(os.environ, COURSE_KIN_BOOK_STUDENT="1" if args.student else "0")
+    env = dict(os.environ, COURSE_KIN_BOOK_STUDENT="1" if args.student else "0",
+               **links.environment(where))
     out = args.out.resolve()
     if out.exists():
         shutil.rmtree(out)
@@ -92,7 +110,9 @@ def main(argv: list[str] | None = None) -> int:
     if done.returncode:
         return done.returncode
     print(f"book: {len(notebooks)} notebooks -> {out}/index.html"
-          + (" (student edition)" if args.student else ""))
+          + (" (student edition)" if args.student else "")
+          + (f"; links to {where['repository']}" if where["repository"] else
+             "; no repository given, so no launch buttons (see book/links.py)"))
     return 0
 
 

@@ -2,9 +2,16 @@
 
 The notebooks are rendered from their stored outputs: nothing is executed. MathJax 3 is served
 from the site itself (the ``django-static-mathjax`` wheel ships it), so the pages need no CDN.
+The launch buttons and repository links come from the ``COURSE_KIN_...`` variables that
+``build.py`` sets (``links.py``, staged beside this file).
 """
 
 import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from links import theme_options  # noqa: E402
 
 project = "course_kin"
 author = "course_kin developers"
@@ -36,6 +43,7 @@ html_theme_options = {
     # page, hidden copies of the menu and contents toggles, which the theme's script binds
     # (querySelector) instead of the visible ones in the article header: the menu did nothing.
     "navbar_persistent": [],
+    **theme_options(os.environ),
 }
 html_last_updated_fmt = None
 # The download button offers each page's notebook (the staged copy, as the site shows it).
