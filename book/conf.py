@@ -31,6 +31,8 @@ html_theme = "sphinx_book_theme"
 html_title = "course_kin"
 html_static_path = ["_static"]
 html_css_files = ["course.css"]
+# The website's small fixes to the theme: clean search snippets, keyboard access to wide content.
+html_js_files = ["course.js"]
 # build.py copies MathJax into the staged _static/mathjax/ (a path relative to _static/).
 mathjax_path = "mathjax/tex-mml-chtml.js"
 html_theme_options = {

@@ -1,0 +1,92 @@
+/* The course website's small fixes to the theme, on every page (conf.py's html_js_files).
+
+   1. Search snippets. Sphinx's search (searchtools.js) cuts each result's snippet out of the
+      text of the page's [role=main], which with this theme also holds the page's buttons (the
+      theme switcher's "System Settings Light Dark"), the table of contents written for printing,
+      and every formula as raw TeX ("\(\pm 0.01°\)"). Before Sphinx reads a page, those parts
+      are taken out and each formula is written as plain text ("± 0.01°").
+   2. Keyboard access to wide content. A formula or table wider than its column scrolls in its
+      own box (course.css); such a box gets tabindex=0 so that it can be reached and scrolled
+      with the keyboard (the theme does this for code and outputs only). */
+(() => {
+  "use strict";
+
+  // --- 1. search snippets --------------------------------------------------------------------
+  const NOT_TEXT = [".bd-header-article", "#jb-print-docs-body", ".bd-sidebar-secondary",
+                    ".prev-next-footer", ".prev-next-area", ".bd-footer-article", ".headerlink",
+                    "script", "style"].join(", ");
+  const SYMBOLS = {
+    alpha: "α", beta: "β", gamma: "γ", delta: "δ", epsilon: "ε", varepsilon: "ε", zeta: "ζ",
+    eta: "η", theta: "θ", kappa: "κ", lambda: "λ", mu: "μ", nu: "ν", xi: "ξ", pi: "π", rho: "ρ",
+    sigma: "σ", tau: "τ", phi: "φ", varphi: "φ", chi: "χ", psi: "ψ", omega: "ω",
+    Gamma: "Γ", Delta: "Δ", Theta: "Θ", Lambda: "Λ", Xi: "Ξ", Pi: "Π", Sigma: "Σ", Phi: "Φ",
+    Psi: "Ψ", Omega: "Ω", pm: "±", mp: "∓", times: "×", cdot: "·", cdots: "…", ldots: "…",
+    dots: "…", circ: "°", le: "≤", leq: "≤", ge: "≥", geq: "≥", ne: "≠", neq: "≠",
+    approx: "≈", sim: "~", to: "→", rightarrow: "→", mapsto: "↦", infty: "∞", partial: "∂",
+    nabla: "∇", sum: "Σ", prod: "Π", int: "∫", in: "∈", sqrt: "√", top: "ᵀ", perp: "⊥",
+  };
+
+  /* A formula's TeX as plain text: "\Delta q_{1} \pm 0.01^\circ" -> "Δq_1 ± 0.01°"; a matrix
+     (or any environment with rows) becomes "[matrix]". */
+  const texToText = (tex) => {
+    let s = tex.trim().replace(/^\\[([]|\\[)\]]$/g, "").replace(/^\$+|\$+$/g, "");
+    s = s.replace(/\\\{/g, "\u0001").replace(/\\\}/g, "\u0002");  // literal braces, kept
+    s = s.replace(/\\begin\{(\w*matrix\*?|array)\}[\s\S]*?\\end\{\1\}/g, "[matrix]");
+    s = s.replace(/\\(begin|end)\{[^}]*\}/g, " ");
+    s = s.replace(/\\sqrt\s*\{([^{}]*)\}/g, "√($1)");
+    for (let i = 0; i < 3; i++) {  // nested fractions, from the inside out
+      s = s.replace(/\\[dt]?frac\s*\{([^{}]*)\}\s*\{([^{}]*)\}/g, "($1)/($2)");
+    }
+    // Spacing first, so that "\quad\text{for}" does not become the command "\quadfor".
+    s = s.replace(/\\\\/g, "; ").replace(/&/g, " ");
+    s = s.replace(/\\[,;:!> ]|\\q?quad(?![a-zA-Z])|~/g, " ");
+    s = s.replace(/\\(?:vec|hat|bar|tilde|dot|ddot)(?![a-zA-Z])\s*(?=[^{\s])/g, "");
+    s = s.replace(/\\(?:text|mathrm|mathbf|mathit|mathsf|mathtt|mathcal|operatorname|boldsymbol|bm|vec|hat|bar|overline|tilde|dot|ddot|underline)\s*\{([^{}]*)\}/g, "$1");
+    s = s.replace(/\^\s*\{?\\circ\}?/g, "°");
+    s = s.replace(/\\(?:left|right|big|Big|bigg|Bigg)(?=[^a-zA-Z])/g, "");
+    s = s.replace(/\\(?:displaystyle|textstyle|limits|nolimits)(?![a-zA-Z])/g, "");
+    s = s.replace(/\\([%$#_|])/g, "$1");
+    s = s.replace(/\\([a-zA-Z]+)/g, (_, name) => SYMBOLS[name] !== undefined ? SYMBOLS[name] : name);
+    s = s.replace(/[{}]/g, "").replace(/\\/g, "");
+    s = s.replace(/\u0001/g, "{").replace(/\u0002/g, "}");
+    return s.replace(/\s+/g, " ").trim();
+  };
+
+  const wrapSearch = () => {
+    if (typeof Search === "undefined" || !Search.htmlToText || Search.htmlToText.courseKin) {
+      return;
+    }
+    const original = Search.htmlToText;
+    const cleaned = (htmlString, anchor) => {
+      const doc = new DOMParser().parseFromString(htmlString, "text/html");
+      doc.querySelectorAll(NOT_TEXT).forEach((el) => el.remove());
+      doc.querySelectorAll(".math").forEach((el) => { el.textContent = ` ${texToText(el.textContent)} `; });
+      return original(doc.documentElement.outerHTML, anchor);
+    };
+    cleaned.courseKin = true;
+    Search.htmlToText = cleaned;
+  };
+
+  // --- 2. keyboard access to wide content --------------------------------------------------
+  const SCROLLERS = [".bd-article mjx-container[display='true']", ".bd-article span.math",
+                     ".bd-article .pst-scrollable-table-container"].join(", ");
+  const tabStops = () => {
+    document.querySelectorAll(SCROLLERS).forEach((el) => {
+      if (el.scrollWidth > el.clientWidth + 1) {
+        if (!el.hasAttribute("tabindex")) { el.setAttribute("tabindex", "0"); }
+      } else if (el.getAttribute("tabindex") === "0" && el.matches("span.math, div")) {
+        el.removeAttribute("tabindex");
+      }
+    });
+  };
+
+  wrapSearch();
+  document.addEventListener("DOMContentLoaded", wrapSearch);
+  // After the load event MathJax exists (its script is loaded by then); the boxes are known
+  // once it has typeset the page.
+  window.addEventListener("load", () => {
+    const typeset = window.MathJax && MathJax.startup && MathJax.startup.promise;
+    (typeset || Promise.resolve()).then(tabStops);
+    window.addEventListener("resize", tabStops);
+  });
+})();
