@@ -55,6 +55,7 @@ def stage(src: Path, student: bool) -> list[Path]:
     shutil.copytree(BOOK / "_static", src / "_static")
     for name in ("conf.py", "links.py"):
         shutil.copy2(BOOK / name, src / name)
+    shutil.copytree(BOOK / "_templates", src / "_templates")
     es5 = mathjax_es5()
     (src / "_static" / "mathjax").mkdir(parents=True)
     for part in MATHJAX_PARTS:

@@ -33,6 +33,7 @@ html_static_path = ["_static"]
 html_css_files = ["course.css"]
 # The website's small fixes to the theme: clean search snippets, keyboard access to wide content.
 html_js_files = ["course.js"]
+templates_path = ["_templates"]
 # build.py copies MathJax into the staged _static/mathjax/ (a path relative to _static/).
 mathjax_path = "mathjax/tex-mml-chtml.js"
 html_theme_options = {
@@ -54,7 +55,17 @@ html_show_sourcelink = False
 html_context = {"student_edition": os.environ.get("COURSE_KIN_BOOK_STUDENT") == "1"}
 
 
+def _summary_named_by_its_text(app, pagename, templatename, context, doctree):
+    # myst-nb names every fold's <summary> "Toggle hidden content" (aria-label), which hides its
+    # visible text ("Show the reference solution") from screen readers; axe counts that as a
+    # serious violation (label-content-name-mismatch). The summary's own text names it.
+    if "body" in context:
+        context["body"] = context["body"].replace('<summary aria-label="Toggle hidden content">',
+                                                  "<summary>")
+
+
 def setup(app):
     # MathJax on every page, not only those with equations: the sidebar's titles have math
     # ("Rotation matrices about $x$, $y$ and $z$") on the search page too.
     app.set_html_assets_policy("always")
+    app.connect("html-page-context", _summary_named_by_its_text)
