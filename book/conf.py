@@ -13,6 +13,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from links import theme_options  # noqa: E402
 
+# jsonschema (through nbformat, which validates each notebook) imports rfc3987_syntax when it is
+# installed, for its "iri" format check, and that builds 39 lark grammars: 6 s of every build's
+# 16 s of CPU. No notebook schema uses that format; without the module jsonschema leaves it out.
+sys.modules.setdefault("rfc3987_syntax", None)
+
 project = "course_kin"
 author = "course_kin developers"
 copyright = "course_kin developers; course text CC BY 4.0, code MIT"
