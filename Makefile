@@ -76,9 +76,7 @@ student: install
 # `make book STUDENT=1` leaves the reference solutions out (in build/book-student/). Its tools
 # (Sphinx, myst-nb; pyproject's `book` extra) are pinned in requirements-book.lock, constrained to
 # requirements.lock, and live in their own venv, $(BOOK_VENV)/ (installed with uv: seconds, not
-# minutes), so `make install` and what a student installs to run the course do not change. Its
-# modules are compiled to bytecode once, at install: with PYTHONDONTWRITEBYTECODE set (CI) every
-# build compiled the ~1300 modules Sphinx imports again, 6 s of CPU.
+# minutes), so `make install` and what a student installs to run the course do not change.
 STUDENT ?=
 BOOK_DIR ?= build/book$(if $(filter 1 yes true,$(STUDENT)),-student)
 BOOK_VENV := .venv-book
@@ -90,7 +88,7 @@ book: $(BOOK_STAMP)
 $(BOOK_STAMP): requirements-book.lock
 	$(PYTHON) -m venv $(BOOK_VENV)
 	$(BOOK_VENV)/bin/python -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION)
-	$(BOOK_VENV)/bin/python -m uv pip install --quiet --compile-bytecode --python $(BOOK_VENV)/bin/python -r requirements-book.lock
+	$(BOOK_VENV)/bin/python -m uv pip install --quiet --python $(BOOK_VENV)/bin/python -r requirements-book.lock
 	@touch $@
 
 # Refresh the pinned lock from pyproject.toml (universal: Linux, macOS, Windows).

@@ -102,6 +102,9 @@ def main(argv: list[str] | None = None) -> int:
     notebooks = stage(args.src.resolve(), args.student)
     env = dict(os.environ, COURSE_KIN_BOOK_STUDENT="1" if args.student else "0",
                **links.environment(where))
+    # Sphinx imports ~1300 modules of .venv-book: let it keep their bytecode there, or with
+    # PYTHONDONTWRITEBYTECODE set (as in CI) every build compiles them all again (6 s of CPU).
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     out = args.out.resolve()
     if out.exists():
         shutil.rmtree(out)
