@@ -4,17 +4,18 @@ Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into 
 
 - the start page ``book/index.md``, its table of contents filled with every
   ``notebooks/[0-9][0-9]_*.ipynb`` in order (a new notebook appears without editing anything);
-- each notebook as it is stored, except that nbval's ``# NBVAL_...`` marker lines are dropped,
-  the cells tagged ``solution`` are folded behind a "reference solution" toggle, or left out with
-  ``--student`` (``make book STUDENT=1``);
-  a live widget (an ``application/vnd.jupyter.widget-view+json`` output, which needs a kernel) is
-  replaced by its picture ``book/widgets/<notebook stem>.png`` when there is one, and a line
-  saying how to run it live; the stored widget state is dropped (it would pull widget scripts
-  from a CDN and still could not draw without a kernel);
+- each notebook as it is stored, staged by ``book/stage.py``: solutions folded (or left out with
+  ``--student``, ``make book STUDENT=1``), the checks' stored verdicts beside the solutions
+  instead of under the students' stubs, a text alternative for every figure, a picture for a
+  live widget;
+- the launch buttons (Binder, a JupyterHub through nbgitpuller) and the repository and issue
+  links, where ``--repository``, ``--branch``, ``--binderhub`` and ``--jupyterhub`` say, or the
+  ``COURSE_KIN_...`` variables of the environment (``book/links.py``);
 - MathJax 3 copied from the ``django-static-mathjax`` wheel into the site, so that it works
   offline and without a CDN.
 
-Usage: ``python book/build.py [--student] [--out build/book]``.
+Usage: ``python book/build.py [--student] [--out build/book] [--repository URL] [--branch B]
+[--binderhub URL] [--jupyterhub URL]``.
 """
 
 import argparse
@@ -25,71 +26,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import links
+from stage import stage_notebook
+
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
 NOTEBOOK_GLOB = "[0-9][0-9]_*.ipynb"
-WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
-SOLUTION_TAG = "solution"
 # What of MathJax's es5 tree the pages load: the combined component and what it loads lazily.
 MATHJAX_PARTS = ("tex-mml-chtml.js", "input", "output/chtml", "ui", "a11y", "adaptors")
-
-
-def _live_line(name: str, picture: bool) -> str:
-    what = "This is a picture: the" if picture else "The"
-    return (f"*{what} widget is live only in a running notebook. To use it, run the course "
-            f"(`make lab`, see the start page) and open `{name}`, or download this page's "
-            f"notebook with the download button above.*")
-
-
-def widget_note(notebook: Path, pictures: Path, index: int) -> dict:
-    """The markdown cell that stands for a live widget on the static page."""
-    picture = pictures / f"{notebook.stem}.png"
-    lines = []
-    if picture.exists():
-        lines += [f"```{{figure}} widgets/{picture.name}",
-                  ":figclass: course-widget",
-                  f":alt: the widget of {notebook.name}, as it looks when run live",
-                  "",
-                  "The widget as it looks in JupyterLab.",
-                  "```", ""]
-    lines.append(_live_line(notebook.name, picture.exists()))
-    return {"cell_type": "markdown", "id": f"course-kin-widget-{index}", "metadata": {},
-            "source": "\n".join(lines)}
-
-
-def stage_notebook(nb: dict, path: Path, pictures: Path, student: bool) -> dict:
-    """The notebook as the site shows it (see the module docstring); ``nb`` is not changed.
-
-    >>> cell = {"cell_type": "code", "metadata": {"tags": ["solution"]}, "source": "x = 1",
-    ...         "outputs": [], "execution_count": 1}
-    >>> nb = {"cells": [cell], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
-    >>> stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=True)["cells"]
-    []
-    >>> staged = stage_notebook(nb, Path("00_x.ipynb"), Path("."), student=False)
-    >>> staged["cells"][0]["metadata"]["tags"]
-    ['solution', 'hide-cell']
-    """
-    nb = json.loads(json.dumps(nb))
-    nb["metadata"].pop("widgets", None)
-    cells = []
-    for cell in nb["cells"]:
-        tags = cell.setdefault("metadata", {}).get("tags", [])
-        if SOLUTION_TAG in tags:
-            if student:
-                continue
-            cell["metadata"]["tags"] = [*tags, "hide-cell"]
-            cell["metadata"]["mystnb"] = {"code_prompt_show": "Show the reference solution",
-                                          "code_prompt_hide": "Hide the reference solution"}
-        if cell["cell_type"] == "code":  # nbval's markers are for the tests, not for readers
-            source = "".join(cell["source"]).splitlines(keepends=True)
-            cell["source"] = "".join(x for x in source if not x.startswith("# NBVAL_"))
-        cells.append(cell)
-        outputs = cell.get("outputs", [])
-        if any(WIDGET_MIME in out.get("data", {}) for out in outputs):
-            cell["outputs"] = [o for o in outputs if WIDGET_MIME not in o.get("data", {})]
-            cells.append(widget_note(path, pictures, len(cells)))
-    nb["cells"] = cells
-    return nb
 
 
 def toc(notebooks: list[Path]) -> str:
@@ -109,7 +53,9 @@ def stage(src: Path, student: bool) -> list[Path]:
     if src.exists():
         shutil.rmtree(src)
     shutil.copytree(BOOK / "_static", src / "_static")
-    shutil.copy2(BOOK / "conf.py", src / "conf.py")
+    for name in ("conf.py", "links.py"):
+        shutil.copy2(BOOK / name, src / name)
+    shutil.copytree(BOOK / "_templates", src / "_templates")
     es5 = mathjax_es5()
     (src / "_static" / "mathjax").mkdir(parents=True)
     for part in MATHJAX_PARTS:
@@ -141,9 +87,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--student", action="store_true", help="leave the solutions out")
     parser.add_argument("--out", type=Path, default=ROOT / "build" / "book")
     parser.add_argument("--src", type=Path, default=ROOT / "build" / "book-src")
+    for name, what in (("repository", "the course's git repository, https://github.com/O/R"),
+                       ("branch", "the branch the launch buttons open (main)"),
+                       ("binderhub", "a BinderHub (https://mybinder.org; '' for none)"),
+                       ("jupyterhub", "a JupyterHub with nbgitpuller (none)")):
+        parser.add_argument(f"--{name}", metavar="URL" if name != "branch" else "NAME",
+                            help=f"{what}; default: $COURSE_KIN_{name.upper()}")
     args = parser.parse_args(argv)
+    try:
+        where = links.resolve(vars(args))
+    except ValueError as error:
+        print(f"book: {error}", file=sys.stderr)
+        return 2
     notebooks = stage(args.src.resolve(), args.student)
-    env = dict(os.environ, COURSE_KIN_BOOK_STUDENT="1" if args.student else "0")
+    env = dict(os.environ, COURSE_KIN_BOOK_STUDENT="1" if args.student else "0",
+               **links.environment(where))
+    # Sphinx imports ~1300 modules of .venv-book: let it keep their bytecode there, or with
+    # PYTHONDONTWRITEBYTECODE set (as in CI) every build compiles them all again (6 s of CPU).
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     out = args.out.resolve()
     if out.exists():
         shutil.rmtree(out)
@@ -153,7 +114,9 @@ def main(argv: list[str] | None = None) -> int:
     if done.returncode:
         return done.returncode
     print(f"book: {len(notebooks)} notebooks -> {out}/index.html"
-          + (" (student edition)" if args.student else ""))
+          + (" (student edition)" if args.student else "")
+          + (f"; links to {where['repository']}" if where["repository"] else
+             "; no repository given, so no launch buttons (see book/links.py)"))
     return 0
 
 

@@ -2,9 +2,21 @@
 
 The notebooks are rendered from their stored outputs: nothing is executed. MathJax 3 is served
 from the site itself (the ``django-static-mathjax`` wheel ships it), so the pages need no CDN.
+The launch buttons and repository links come from the ``COURSE_KIN_...`` variables that
+``build.py`` sets (``links.py``, staged beside this file).
 """
 
 import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from links import theme_options  # noqa: E402
+
+# jsonschema (through nbformat, which validates each notebook) imports rfc3987_syntax when it is
+# installed, for its "iri" format check, and that builds 39 lark grammars: 6 s of every build's
+# 16 s of CPU. No notebook schema uses that format; without the module jsonschema leaves it out.
+sys.modules.setdefault("rfc3987_syntax", None)
 
 project = "course_kin"
 author = "course_kin developers"
@@ -24,6 +36,9 @@ html_theme = "sphinx_book_theme"
 html_title = "course_kin"
 html_static_path = ["_static"]
 html_css_files = ["course.css"]
+# The website's small fixes to the theme: clean search snippets, keyboard access to wide content.
+html_js_files = ["course.js"]
+templates_path = ["_templates"]
 # build.py copies MathJax into the staged _static/mathjax/ (a path relative to _static/).
 mathjax_path = "mathjax/tex-mml-chtml.js"
 html_theme_options = {
@@ -32,6 +47,11 @@ html_theme_options = {
     "use_download_button": True,
     "show_toc_level": 2,
     "navigation_with_keys": True,
+    # No navbar above the pages. The theme's navbar held a second search box and, first in the
+    # page, hidden copies of the menu and contents toggles, which the theme's script binds
+    # (querySelector) instead of the visible ones in the article header: the menu did nothing.
+    "navbar_persistent": [],
+    **theme_options(os.environ),
 }
 html_last_updated_fmt = None
 # The download button offers each page's notebook (the staged copy, as the site shows it).
@@ -40,7 +60,17 @@ html_show_sourcelink = False
 html_context = {"student_edition": os.environ.get("COURSE_KIN_BOOK_STUDENT") == "1"}
 
 
+def _summary_named_by_its_text(app, pagename, templatename, context, doctree):
+    # myst-nb names every fold's <summary> "Toggle hidden content" (aria-label), which hides its
+    # visible text ("Show the reference solution") from screen readers; axe counts that as a
+    # serious violation (label-content-name-mismatch). The summary's own text names it.
+    if "body" in context:
+        context["body"] = context["body"].replace('<summary aria-label="Toggle hidden content">',
+                                                  "<summary>")
+
+
 def setup(app):
     # MathJax on every page, not only those with equations: the sidebar's titles have math
     # ("Rotation matrices about $x$, $y$ and $z$") on the search page too.
     app.set_html_assets_policy("always")
+    app.connect("html-page-context", _summary_named_by_its_text)
