@@ -30,11 +30,16 @@ from __future__ import annotations
 import math
 import numbers
 import threading
+import time
 
 import numpy as np
 
-#: Seconds a symbolic comparison may take before the check gives up with "Not yet".
+#: Seconds of CPU time a step of a check (a symbolic comparison, a call of the student's
+#: function, a verifier) may use before the check gives up, saying it could not decide.
 TIME_CAP = 3.0
+#: Seconds of wall clock a step may spend without computing at all (a ``sleep``, an ``input()``)
+#: before the check gives up on it the same way. Never reached by a step that computes.
+IDLE_CAP = 10.0
 #: exercise id -> True/False: the last verdict of :func:`check_answer` for it in this kernel.
 RESULTS: dict[str, bool] = {}
 
@@ -44,6 +49,7 @@ _MAX_DIGITS = 2_000       # an exact integer with more digits than this is not a
 
 
 def _report(ok: bool, what: str, detail: str = "", hint: str = "") -> bool:
+    """Print the one line of a verdict, ``Correct: ...`` or ``Not yet: ...``; return ``ok``."""
     if ok:
         print(f"Correct: {what}")
     else:
@@ -54,6 +60,20 @@ def _report(ok: bool, what: str, detail: str = "", hint: str = "") -> bool:
             text += f". Hint: {hint}"
         print(text)
     return ok
+
+
+def _undecided(what: str, timeout: CheckTimeout, context: str = "", hint: str = "") -> bool:
+    """Print the line of a check that ran out of time, ``Undecided: ...``; return False.
+
+    Not a "Not yet": the answer may be right, the check could not tell in time.
+    """
+    text = f"Undecided: {what}: {timeout}"
+    if context:
+        text += f" ({context})"
+    if hint:
+        text += f". Hint: {hint}"
+    print(text)
+    return False
 
 
 def kind_of(answer) -> str:
@@ -228,8 +248,8 @@ def check_verify(what: str, answer, verify, hint: str = "") -> bool:
             return _report(False, what, "no answer yet (the value is None)")
         try:
             reason = _run_capped(lambda: verify(answer), TIME_CAP)
-        except TimeoutError:
-            reason = f"checking it took more than {TIME_CAP:g} s"
+        except CheckTimeout as timeout:
+            return _undecided(what, timeout, "checking your answer", hint)
         return _report(not reason, what, reason, hint)
     except Exception as exc:  # noqa: BLE001 - a check never raises
         return _report(False, what, f"could not read the answer ({type(exc).__name__})", hint)
@@ -248,8 +268,43 @@ def _by_name(answer, expected):
     return answer, extra, sympy
 
 
+class CheckTimeout(TimeoutError):
+    """A check that ran out of time before reaching a verdict: ``str()`` says how, in words.
+
+    ``waited`` is True for a job that stopped computing (a ``sleep``, an ``input()``, a lock)
+    rather than one that used up its CPU time.
+    """
+
+    def __init__(self, cap: float, waited: bool = False):
+        self.cap, self.waited = cap, waited
+        super().__init__(f"waited {IDLE_CAP:g} s without computing (a sleep, an input() or a "
+                         "lock?)" if waited else
+                         f"could not decide within {cap:g} s of CPU time")
+
+
+def _thread_cpu_clock(thread: threading.Thread):
+    """A function giving the CPU seconds ``thread`` has used so far, or None where the platform
+    has no per-thread CPU clock (then the process's CPU time stands in)."""
+    try:
+        clock = time.pthread_getcpuclockid(thread.ident)
+        time.clock_gettime(clock)
+    except (AttributeError, OSError):   # pragma: no cover - Windows, macOS
+        start = time.process_time()
+        return lambda: time.process_time() - start
+    return lambda: time.clock_gettime(clock)
+
+
 def _run_capped(job, cap):
-    """``job()`` in a daemon thread; its result, or ``TimeoutError`` after ``cap`` seconds."""
+    """``job()`` in a daemon thread; its result, or :class:`CheckTimeout` once the thread has
+    used ``cap`` seconds of CPU time.
+
+    The CPU time of the job's own thread is what counts, read from its clock
+    (``pthread_getcpuclockid``): on a loaded machine the job gets fewer seconds of CPU per second
+    of wall clock and simply waits longer, with the same verdict; a job left running by an
+    earlier check does not eat into this one's time. A job that stops computing for
+    :data:`IDLE_CAP` seconds of wall clock (a ``sleep``, an ``input()``) is given up too. The
+    thread cannot be killed: a job that runs out is left running, as a daemon, in the background.
+    """
     box: list = []
 
     def target():
@@ -260,9 +315,25 @@ def _run_capped(job, cap):
 
     worker = threading.Thread(target=target, daemon=True)
     worker.start()
-    worker.join(cap)
-    if not box:
-        raise TimeoutError
+    used = _thread_cpu_clock(worker)
+    last_used, last_progress, poll = 0.0, time.monotonic(), 0.002
+    while True:
+        worker.join(poll)
+        if box or not worker.is_alive():
+            break
+        poll = min(2 * poll, 0.05)
+        try:
+            now_used = used()
+        except OSError:   # pragma: no cover - the thread ended between the two calls
+            continue
+        if now_used > cap:
+            raise CheckTimeout(cap)
+        now = time.monotonic()
+        if now_used - last_used > 1e-3:
+            last_used, last_progress = now_used, now
+        elif now - last_progress > IDLE_CAP:
+            raise CheckTimeout(cap, waited=True)
+    worker.join()
     ok, value = box[0]
     if not ok:
         raise value

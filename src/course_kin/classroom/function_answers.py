@@ -11,7 +11,14 @@ import contextlib
 
 import numpy as np
 
-from course_kin.classroom.answers import TIME_CAP, _report, _run_capped, kind_of
+from course_kin.classroom.answers import (
+    TIME_CAP,
+    CheckTimeout,
+    _report,
+    _run_capped,
+    _undecided,
+    kind_of,
+)
 
 
 class _Forbidden(Exception):
@@ -73,8 +80,9 @@ def check_function(what: str, function, trials, hint: str = "", forbid_inverse: 
                    ) -> bool:
     """A student's function, called on fresh inputs: ``trials`` yields ``(args, verify)`` pairs.
 
-    ``verify(result)`` returns ``""`` for a right result or a reason. Each call runs within
-    :data:`TIME_CAP` seconds; an exception in the student's function is a "Not yet" naming it.
+    ``verify(result)`` returns ``""`` for a right result or a reason. Each call, and each
+    verification, runs within :data:`TIME_CAP` seconds of CPU time (``Undecided: ...`` past
+    that); an exception in the student's function is a "Not yet" naming it.
     With ``forbid_inverse``, a function that calls ``np.linalg.inv`` (or ``pinv``, ``solve``)
     gets "Not yet": the exercise asks for the short formula.
 
@@ -94,15 +102,19 @@ def check_function(what: str, function, trials, hint: str = "", forbid_inverse: 
             try:
                 with _no_general_inverse(forbid_inverse):
                     result = _run_capped(lambda args=args: function(*args), TIME_CAP)
-            except TimeoutError:
-                return _report(False, what, f"the function took more than {TIME_CAP:g} s", hint)
+            except CheckTimeout as timeout:
+                return _undecided(what, timeout, "your function was still running", hint)
             except _Forbidden as exc:
                 return _report(False, what, f"the function calls {exc}, which the exercise "
                                "forbids", hint)
             except Exception as exc:  # noqa: BLE001 - the student's error, reported
                 return _report(False, what, f"the function raised {type(exc).__name__}: "
                                f"{str(exc)[:80]}", hint)
-            reason = _run_capped(lambda result=result, verify=verify: verify(result), TIME_CAP)
+            try:
+                reason = _run_capped(lambda result=result, verify=verify: verify(result),
+                                     TIME_CAP)
+            except CheckTimeout as timeout:
+                return _undecided(what, timeout, "checking what your function returned", hint)
             if reason:
                 return _report(False, what, reason, hint)
         return _report(True, what)

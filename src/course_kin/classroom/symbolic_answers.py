@@ -11,17 +11,20 @@ from __future__ import annotations
 
 import math
 import random
-import time
+import threading
 
 import numpy as np
 
 from course_kin.classroom.answers import (
     _MAX_DIGITS,
     TIME_CAP,
+    CheckTimeout,
     _by_name,
     _nesting_ok,
     _report,
     _run_capped,
+    _thread_cpu_clock,
+    _undecided,
     _sympy_size_ok,
     kind_of,
 )
@@ -52,7 +55,9 @@ def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
 
     Compared first at seeded random real values of its symbols (fast, and enough to say
     "Not yet"), then, when those agree, exactly by simplifying the difference, within
-    :data:`TIME_CAP` seconds (agreement at every point is accepted if simplifying takes longer).
+    :data:`TIME_CAP` seconds of CPU time for both (agreement at every point is accepted if
+    simplifying takes longer). An answer too heavy to evaluate within that time gets
+    ``Undecided: ...``, not "Not yet".
     Symbols made without ``real=True`` are matched by name to the course's symbols. A string is
     refused (text is never evaluated).
 
@@ -68,19 +73,24 @@ def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
     Not yet: cos q: expected a sympy expression, got a string (text is not evaluated: ...
     False
     """
-    ok, detail = _symbolic_verdict(answer, expected)
+    try:
+        ok, detail = _symbolic_verdict(answer, expected)
+    except CheckTimeout as timeout:
+        return _undecided(what, timeout, "comparing it at random values; simplify it first",
+                          hint)
     return _report(ok, what, detail, "" if ok or detail.startswith("no answer yet") else hint)
 
 
 def symbolic_difference(answer, expected) -> str:
     """``""`` when ``answer`` equals the sympy ``expected`` (as :func:`check_symbolic` decides),
-    else the reason; never raises."""
+    else the reason. Raises only :class:`~course_kin.classroom.answers.CheckTimeout`, when it
+    cannot decide within :data:`TIME_CAP` seconds of CPU time; the calling check reports it."""
     ok, detail = _symbolic_verdict(answer, expected)
     return "" if ok else detail
 
 
 def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
-    start = time.monotonic()
+    """``(ok, reason)``; raises :class:`CheckTimeout` when the numeric comparison runs out."""
     try:
         if answer is None:
             return False, ("no answer yet (the value is None)")
@@ -123,25 +133,31 @@ def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
                            f"{answer.shape}")
         answer, extra, _ = _by_name(answer, expected)
         symbols = sorted(answer.free_symbols | expected.free_symbols, key=lambda s: s.name)
-        try:
-            gap = _run_capped(lambda: _numeric_difference(answer, expected, symbols), TIME_CAP)
-        except TimeoutError:
-            return False, (f"the comparison took more than {TIME_CAP:g} s; "
-                           "simplify the answer first")
+        spent: list = []
+
+        def numeric():
+            cpu = _thread_cpu_clock(threading.current_thread())
+            try:
+                return _numeric_difference(answer, expected, symbols)
+            finally:
+                spent.append(cpu())
+        gap = _run_capped(numeric, TIME_CAP)   # CheckTimeout goes to the calling check
         if not gap <= 1e-20:
             more = (" (it has symbols the expected answer does not: " + ", ".join(extra) + ")"
                     if extra else "")
             return False, ("the difference is not 0 at random values of the symbols" + more)
-        left = TIME_CAP - (time.monotonic() - start)
+        left = TIME_CAP - (spent[0] if spent else 0.0)   # CPU seconds, not the wall clock
         try:
             def exact():
                 diff = sympy.simplify(answer - expected)
                 return diff.is_zero_matrix if is_matrix else diff == 0
             zero = _run_capped(exact, max(0.5, left))
-        except TimeoutError:
+        except CheckTimeout:
             zero = True   # equal at every random point, to 30 digits: accepted
         if zero is False:
             return False, ("the difference does not simplify to 0")
         return True, ""
+    except CheckTimeout:
+        raise
     except Exception as exc:  # noqa: BLE001 - a check never raises
         return False, (f"could not compare ({type(exc).__name__})")
