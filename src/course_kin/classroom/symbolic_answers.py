@@ -23,9 +23,9 @@ from course_kin.classroom.answers import (
     _nesting_ok,
     _report,
     _run_capped,
+    _sympy_size_ok,
     _thread_cpu_clock,
     _undecided,
-    _sympy_size_ok,
     kind_of,
 )
 
