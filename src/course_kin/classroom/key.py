@@ -7,9 +7,10 @@ the course's own check cell back. Every expected value is computed here by the p
 typed in a notebook.
 
 Per-student numbers: :func:`parameters` gives the pose and errors of the numeric exercises for a
-seed. The seed comes from the environment variable ``COURSE_KIN_SEED`` or from a file
-``student.toml`` (``seed = 1234``) in the working folder; without one, the numbers are the
-paper's, which is what the course's stored outputs use.
+seed. The seed comes from the environment variable ``COURSE_KIN_SEED`` (first) or from a file
+``student.toml`` (``seed = 1234``) in the working folder; without either, the numbers are the
+paper's, which is what the course's stored outputs use. A seed that is not a whole number >= 0
+is refused with one line naming where it came from (:class:`SeedError`).
 
 >>> parameters("06-joints-only")["q_deg"]
 (45.0, 12.0, 22.5, -15.0, 90.0)
@@ -38,21 +39,43 @@ from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DL_MM, PAPER_DQ_DEG, PAP
 SEED_ENV = "COURSE_KIN_SEED"
 
 
+class SeedError(ValueError):
+    """A seed that is not a non-negative integer; the message names where it came from."""
+
+
+def _valid_seed(value, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise SeedError(f"the seed in {where} must be a whole number >= 0, like 1234; got "
+                        f"{value!r}. Ask your instructor for your seed (or remove it to work "
+                        "with the paper's numbers)")
+    return value
+
+
 def seed(folder: str | os.PathLike | None = None) -> int | None:
     """The student's seed: ``$COURSE_KIN_SEED``, else ``student.toml`` in ``folder`` (default
-    the working folder), else None (the paper's numbers)."""
+    the working folder), else None (the paper's numbers).
+
+    A seed that is not a whole number >= 0 raises :class:`SeedError`, whose one-line message
+    names where it came from (the variable, or the file's path).
+    """
     text = os.environ.get(SEED_ENV, "").strip()
     if text:
         try:
-            return int(text)
+            value = int(text, 10)
         except ValueError:
-            raise ValueError(f"{SEED_ENV}: expected an integer, got {text!r}") from None
+            value = text
+        return _valid_seed(value, f"the environment variable {SEED_ENV}")
     path = Path(folder or ".") / "student.toml"
     if path.is_file():
-        value = tomllib.loads(path.read_text(encoding="utf-8")).get("seed")
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{path}: seed: expected an integer, got {value!r}")
-        return value
+        where = f"{path.resolve()}"
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise SeedError(f"{where} could not be read as TOML ({exc}); it should hold one "
+                            "line: seed = 1234") from None
+        if "seed" not in data:
+            raise SeedError(f"{where} has no seed; it should hold one line: seed = 1234")
+        return _valid_seed(data["seed"], where)
     return None
 
 
@@ -235,8 +258,18 @@ def expected(exercise: str, seed: int | None | str = "auto"):
 
 
 def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
-    """Check ``answer`` against the key: prints one line, returns the verdict."""
+    """Check ``answer`` against the key: prints one line, returns the verdict.
+
+    An invalid seed gives one line naming where the seed came from, for every exercise (per
+    student or not: the student should fix the seed before going on), and False.
+    """
     ex = EXERCISES[exercise]
+    try:
+        if seed == "auto":
+            seed = globals()["seed"]()
+    except SeedError as exc:
+        print(f"Cannot check: {ex.what}: {exc}")
+        return False
     value = expected(exercise, seed)
     if ex.kind == "close":
         return checks.check_close(ex.what, answer, value, tol=ex.tol, hint=ex.hint)
