@@ -184,11 +184,13 @@ EXERCISES: dict[str, Exercise] = {
                              "sigma_k = t_k / sqrt(3); only the dq1 term changes, "
                              "to a quarter"),
     "09-dq1-chord": Exercise("09", "the displacement caused by dq1 alone", "close", early.e09_chord,
-                             "r is the distance of the tool point from the z0 axis: hypot(x, y)",
-                             1e-6, True),
+                             "r is the distance of the tool point from the z0 axis, hypot(x, y); "
+                             "a displacement is a distance, >= 0: take |dq1| (yours may be "
+                             "negative), in radians", 1e-6, True),
     "09-most-sensitive": Exercise("09", "the most sensitive joint per degree", "equal",
-                                  early.e09_most, "compute |dp| / dq for each joint; the biggest "
-                                  "lever arm wins", per_student=True),
+                                  early.e09_most, "compute |dp| / |dq_k| for each joint alone, "
+                                  "at your pose with your errors; the biggest lever arm wins",
+                                  per_student=True),
     "09-on-axis": Exercise("09", "dq1 alone moves the tool point by less than 0.01 mm", "verify",
                            early.e09_on_axis,
                            "the nominal tool point must lie on z0: x = y = 0 (two "
