@@ -113,7 +113,7 @@ class Exercise:
 EXERCISES: dict[str, Exercise] = {
     "00-deg": Exercise("00", "-15 degrees in radians", "symbolic", early.e00_deg,
                        "pass a sympy Integer or Rational to deg"),
-    "00-frame-of-T03": Exercise("00", "T_0_3 expresses frame {3} in frame {0}", "equal",
+    "00-frame-of-T03": Exercise("00", "the frame in which T_0_3 expresses frame {3}", "equal",
                                 lambda _: int("T_0_3".split("_")[1]),
                                 "read T_a_b as 'frame b, seen from frame a'"),
     "00-delta-sign": Exercise("00", "nominal minus real", "close",
@@ -163,15 +163,18 @@ EXERCISES: dict[str, Exercise] = {
                                    early.e06_file,
                                    "the key is 'orientation_error_deg', then 'angle'",
                                    1e-9),
-    "07-y6": Exercise("07", "the tool axis y6 equals the dl4 column of J_p", "close", early.e07_y6,
+    "07-y6": Exercise("07", "the y axis of frame 6 at the pose of the exercise", "close",
+                      early.e07_y6,
                       "the rotation part of T_0_6 holds the axes of frame 6 as columns"),
     "07-dq2-equivalent": Exercise("07", "the height change of that dq2 is 1 mm", "close",
                                   early.e07_dq2, "the z row of the dq2 column is mm per degree"),
     "07-residual-c": Exercise("07", "c, the residual at t = 0.1 divided by 0.1**2", "close",
                               early.e07_c, "the norm of exact minus linear at 0.1 * e_paper, "
                               "divided by 0.01", 1e-7),
-    "07-dl0-column": Exercise("07", "the column of dl0 in J_p", "close", early.e07_dl0,
-                              "the first link only shifts everything above it along z0"),
+    "07-dq3-at-zero": Exercise("07", "the column of dq3 in J_p with every joint at zero", "close",
+                               early.e07_dq3_at_zero,
+                               "axis x0 crossed with the lever O_6 - O_3 (mm per radian), then "
+                               "times pi / 180 for mm per degree", 1e-3),
     "08-rms-lengths": Exercise("08", "the linear rms for length tolerances alone", "close",
                                early.e08_rms,
                                "sigma = t / sqrt(3) for a uniform band, and |J_p,k| = 1"),
@@ -236,7 +239,7 @@ EXERCISES: dict[str, Exercise] = {
 #: Exercises worked by hand: derived on paper (or from the kinematic scheme), then entered.
 BY_HAND = frozenset({"00-frame-of-T03", "00-delta-sign", "01-angle-z-xprime", "02-fanuc-O2",
                      "03-O6-at-zero", "04-p6-at-zero", "05-dl2-height", "06-dq5-alone",
-                     "07-dl0-column", "08-rms-lengths", "09-dq1-chord", "10-fewest-poses",
+                     "07-dq3-at-zero", "08-rms-lengths", "09-dq1-chord", "10-fewest-poses",
                      "11-q1-corrected", "12-fanuc-dh"})
 EXERCISES = {k: replace(v, by_hand=k in BY_HAND) for k, v in EXERCISES.items()}
 

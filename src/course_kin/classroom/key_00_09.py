@@ -194,8 +194,13 @@ def e06_file(_):
     return _rotation_angle_deg(fk(q)[:3, :3], fk(q, dq=dq, dl=np.array(PAPER_DL_MM))[:3, :3])
 
 
+#: The pose (deg) of notebook 07's Exercise 1, away from the paper's (whose J_p is printed above
+#: the exercise, with the answer in its dl4 row).
+Y6_POSE_DEG = (30.0, -40.0, 60.0, 20.0, 45.0)
+
+
 def e07_y6(_):
-    return _fk()(np.deg2rad(PAPER_POSE_DEG))[:3, 1]
+    return _fk()(np.deg2rad(Y6_POSE_DEG))[:3, 1]
 
 
 def e07_dq2(_):
@@ -212,8 +217,8 @@ def e07_c(_):
     return float(np.linalg.norm(exact - linear) / 0.1**2)
 
 
-def e07_dl0(_):
-    return _jp_edge(PAPER_POSE_DEG)[:, SCHEME.n_joints]
+def e07_dq3_at_zero(_):
+    return _jp_edge(np.zeros(SCHEME.n_joints))[:, 2]
 
 
 def e08_rms(_):
