@@ -2,8 +2,10 @@
 
 Each check prints one line, ``Correct: ...`` or ``Not yet: ...`` with a hint, and returns True
 or False. It never raises, whatever the answer (a student should read a hint, not a traceback),
-never evaluates text, and answers within a few seconds (:data:`TIME_CAP` for a symbolic
-comparison). The notebooks store the ``Correct`` line from the reference solution, so strict nbval
+and never evaluates text. Its slow steps (a symbolic comparison, a call of the student's function,
+a verifier) each get :data:`TIME_CAP` seconds of *CPU time*, so a loaded machine gives the same
+verdicts, only later; a check that runs out prints ``Undecided: ... could not decide within 3 s of
+CPU time`` (and returns False), since the answer may be right. The notebooks store the ``Correct`` line from the reference solution, so strict nbval
 fails if a solution or the package ever changes the answer.
 
 The notebooks call :func:`check_answer` with an exercise id: the expected value comes from the
