@@ -7,9 +7,10 @@ the course's own check cell back. Every expected value is computed here by the p
 typed in a notebook.
 
 Per-student numbers: :func:`parameters` gives the pose and errors of the numeric exercises for a
-seed. The seed comes from the environment variable ``COURSE_KIN_SEED`` or from a file
-``student.toml`` (``seed = 1234``) in the working folder; without one, the numbers are the
-paper's, which is what the course's stored outputs use.
+seed. The seed comes from the environment variable ``COURSE_KIN_SEED`` (first) or from a file
+``student.toml`` (``seed = 1234``) in the working folder; without either, the numbers are the
+paper's, which is what the course's stored outputs use. A seed that is not a whole number >= 0
+is refused with one line naming where it came from (:class:`SeedError`).
 
 >>> parameters("06-joints-only")["q_deg"]
 (45.0, 12.0, 22.5, -15.0, 90.0)
@@ -38,21 +39,43 @@ from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DL_MM, PAPER_DQ_DEG, PAP
 SEED_ENV = "COURSE_KIN_SEED"
 
 
+class SeedError(ValueError):
+    """A seed that is not a non-negative integer; the message names where it came from."""
+
+
+def _valid_seed(value, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise SeedError(f"the seed in {where} must be a whole number >= 0, like 1234; got "
+                        f"{value!r}. Ask your instructor for your seed (or remove it to work "
+                        "with the paper's numbers)")
+    return value
+
+
 def seed(folder: str | os.PathLike | None = None) -> int | None:
     """The student's seed: ``$COURSE_KIN_SEED``, else ``student.toml`` in ``folder`` (default
-    the working folder), else None (the paper's numbers)."""
+    the working folder), else None (the paper's numbers).
+
+    A seed that is not a whole number >= 0 raises :class:`SeedError`, whose one-line message
+    names where it came from (the variable, or the file's path).
+    """
     text = os.environ.get(SEED_ENV, "").strip()
     if text:
         try:
-            return int(text)
+            value = int(text, 10)
         except ValueError:
-            raise ValueError(f"{SEED_ENV}: expected an integer, got {text!r}") from None
+            value = text
+        return _valid_seed(value, f"the environment variable {SEED_ENV}")
     path = Path(folder or ".") / "student.toml"
     if path.is_file():
-        value = tomllib.loads(path.read_text(encoding="utf-8")).get("seed")
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{path}: seed: expected an integer, got {value!r}")
-        return value
+        where = f"{path.resolve()}"
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise SeedError(f"{where} could not be read as TOML ({exc}); it should hold one "
+                            "line: seed = 1234") from None
+        if "seed" not in data:
+            raise SeedError(f"{where} has no seed; it should hold one line: seed = 1234")
+        return _valid_seed(data["seed"], where)
     return None
 
 
@@ -90,7 +113,7 @@ class Exercise:
 EXERCISES: dict[str, Exercise] = {
     "00-deg": Exercise("00", "-15 degrees in radians", "symbolic", early.e00_deg,
                        "pass a sympy Integer or Rational to deg"),
-    "00-frame-of-T03": Exercise("00", "T_0_3 expresses frame {3} in frame {0}", "equal",
+    "00-frame-of-T03": Exercise("00", "the frame in which T_0_3 expresses frame {3}", "equal",
                                 lambda _: int("T_0_3".split("_")[1]),
                                 "read T_a_b as 'frame b, seen from frame a'"),
     "00-delta-sign": Exercise("00", "nominal minus real", "close",
@@ -140,15 +163,18 @@ EXERCISES: dict[str, Exercise] = {
                                    early.e06_file,
                                    "the key is 'orientation_error_deg', then 'angle'",
                                    1e-9),
-    "07-y6": Exercise("07", "the tool axis y6 equals the dl4 column of J_p", "close", early.e07_y6,
+    "07-y6": Exercise("07", "the y axis of frame 6 at the pose of the exercise", "close",
+                      early.e07_y6,
                       "the rotation part of T_0_6 holds the axes of frame 6 as columns"),
     "07-dq2-equivalent": Exercise("07", "the height change of that dq2 is 1 mm", "close",
                                   early.e07_dq2, "the z row of the dq2 column is mm per degree"),
     "07-residual-c": Exercise("07", "c, the residual at t = 0.1 divided by 0.1**2", "close",
                               early.e07_c, "the norm of exact minus linear at 0.1 * e_paper, "
                               "divided by 0.01", 1e-7),
-    "07-dl0-column": Exercise("07", "the column of dl0 in J_p", "close", early.e07_dl0,
-                              "the first link only shifts everything above it along z0"),
+    "07-dq3-at-zero": Exercise("07", "the column of dq3 in J_p with every joint at zero", "close",
+                               early.e07_dq3_at_zero,
+                               "axis x0 crossed with the lever O_6 - O_3 (mm per radian), then "
+                               "times pi / 180 for mm per degree", 1e-3),
     "08-rms-lengths": Exercise("08", "the linear rms for length tolerances alone", "close",
                                early.e08_rms,
                                "sigma = t / sqrt(3) for a uniform band, and |J_p,k| = 1"),
@@ -161,11 +187,13 @@ EXERCISES: dict[str, Exercise] = {
                              "sigma_k = t_k / sqrt(3); only the dq1 term changes, "
                              "to a quarter"),
     "09-dq1-chord": Exercise("09", "the displacement caused by dq1 alone", "close", early.e09_chord,
-                             "r is the distance of the tool point from the z0 axis: hypot(x, y)",
-                             1e-6, True),
+                             "r is the distance of the tool point from the z0 axis, hypot(x, y); "
+                             "a displacement is a distance, >= 0: take |dq1| (yours may be "
+                             "negative), in radians", 1e-6, True),
     "09-most-sensitive": Exercise("09", "the most sensitive joint per degree", "equal",
-                                  early.e09_most, "compute |dp| / dq for each joint; the biggest "
-                                  "lever arm wins", per_student=True),
+                                  early.e09_most, "compute |dp| / |dq_k| for each joint alone, "
+                                  "at your pose with your errors; the biggest lever arm wins",
+                                  per_student=True),
     "09-on-axis": Exercise("09", "dq1 alone moves the tool point by less than 0.01 mm", "verify",
                            early.e09_on_axis,
                            "the nominal tool point must lie on z0: x = y = 0 (two "
@@ -211,7 +239,7 @@ EXERCISES: dict[str, Exercise] = {
 #: Exercises worked by hand: derived on paper (or from the kinematic scheme), then entered.
 BY_HAND = frozenset({"00-frame-of-T03", "00-delta-sign", "01-angle-z-xprime", "02-fanuc-O2",
                      "03-O6-at-zero", "04-p6-at-zero", "05-dl2-height", "06-dq5-alone",
-                     "07-dl0-column", "08-rms-lengths", "09-dq1-chord", "10-fewest-poses",
+                     "07-dq3-at-zero", "08-rms-lengths", "09-dq1-chord", "10-fewest-poses",
                      "11-q1-corrected", "12-fanuc-dh"})
 EXERCISES = {k: replace(v, by_hand=k in BY_HAND) for k, v in EXERCISES.items()}
 
@@ -235,8 +263,18 @@ def expected(exercise: str, seed: int | None | str = "auto"):
 
 
 def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
-    """Check ``answer`` against the key: prints one line, returns the verdict."""
+    """Check ``answer`` against the key: prints one line, returns the verdict.
+
+    An invalid seed gives one line naming where the seed came from, for every exercise (per
+    student or not: the student should fix the seed before going on), and False.
+    """
     ex = EXERCISES[exercise]
+    try:
+        if seed == "auto":
+            seed = globals()["seed"]()
+    except SeedError as exc:
+        print(f"Cannot check: {ex.what}: {exc}")
+        return False
     value = expected(exercise, seed)
     if ex.kind == "close":
         return checks.check_close(ex.what, answer, value, tol=ex.tol, hint=ex.hint)
