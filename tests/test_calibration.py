@@ -43,8 +43,8 @@ def test_positions_recover_every_identifiable_error_and_only_dq5_is_invisible(
     assert [n for n, ok in zip(NAMES, result.identifiable, strict=True) if not ok] == ["dq5"]
     assert result.null_space == ["dq5"]
     ok = result.identifiable
-    assert np.max(np.abs(result.estimate[ok] - truth[ok])) < 0.02
-    assert result.estimate[4] == 0.0 and np.isnan(result.std_error[4])
+    assert np.max(np.abs(result.estimate_deg[ok] - truth[ok])) < 0.02
+    assert result.estimate_deg[4] == 0.0 and np.isnan(result.std_error_deg[4])
     record = result.as_dict()
     assert record["estimate"][4] is None and record["std_error"][4] is None
     assert record["identifiable"] == [True] * 4 + [False] + [True] * 5
@@ -57,7 +57,7 @@ def test_full_poses_recover_all_ten(fanuc_reference, seed):
     truth, m = _campaign(fanuc_reference, np.random.default_rng(100 + seed), noise_deg=0.005)
     result = identify(SCHEME, m)
     assert result.used_orientation and all(result.identifiable) and result.null_space == []
-    assert np.max(np.abs(result.estimate - truth)) < 0.02
+    assert np.max(np.abs(result.estimate_deg - truth)) < 0.02
     record = result.as_dict()
     assert set(record) >= {"parameters", "units", "identifiable", "estimate", "std_error",
                            "singular_values", "condition_number", "rms_residual_mm",
@@ -76,7 +76,7 @@ def test_standard_errors_are_honest(fanuc_reference):
         truth, m = _campaign(fanuc_reference, rng, noise_mm=0.05)
         r = identify(SCHEME, m)
         ok = r.identifiable
-        z.append((r.estimate[ok] - truth[ok]) / r.std_error[ok])
+        z.append((r.estimate_deg[ok] - truth[ok]) / r.std_error_deg[ok])
     spread = np.std(np.concatenate(z))
     assert 0.75 < spread < 1.3
 
@@ -85,7 +85,7 @@ def test_noise_free_campaign_is_recovered_exactly(fanuc_reference, rng):
     truth, m = _campaign(fanuc_reference, rng, poses=12, noise_mm=0.0)
     r = identify(SCHEME, m)
     ok = r.identifiable
-    assert np.max(np.abs(r.estimate[ok] - truth[ok])) < 1e-8
+    assert np.max(np.abs(r.estimate_deg[ok] - truth[ok])) < 1e-8
     assert r.rms_after < 1e-8
 
 
@@ -95,14 +95,24 @@ def test_a_second_identification_gives_the_same_result(fanuc_reference, rng):
     _, m = _campaign(fanuc_reference, rng, noise_deg=0.005)
     first = identify(SCHEME, m)
     second = identify(SCHEME, m)
-    np.testing.assert_array_equal(first.estimate, second.estimate)
+    np.testing.assert_array_equal(first.estimate_deg, second.estimate_deg)
 
 
-def test_finite_differences_agree_with_the_analytic_jacobian(fanuc_reference, rng):
-    _, m = _campaign(fanuc_reference, rng)
+def test_a_plain_scipy_fit_with_finite_differences_agrees(fanuc_reference, rng):
+    """The same least-squares problem solved by scipy on the independent model, finite
+    differences for the Jacobian, dq5 left out (invisible): the same estimate."""
+    from scipy.optimize import least_squares
+
+    _, m = _campaign(fanuc_reference, rng, poses=25)
     a = identify(SCHEME, m)
-    b = identify(SCHEME, m, jacobian="2-point")
-    np.testing.assert_allclose(a.estimate, b.estimate, atol=1e-6)
+
+    def residuals(x):
+        dq = np.deg2rad(np.r_[x[:4], 0.0])
+        return np.concatenate([fanuc_reference(qi, L, dq, x[4:])[-1][:3, 3] - pi
+                               for qi, pi in zip(m.q, m.position, strict=True)])
+
+    b = least_squares(residuals, np.zeros(9), method="lm", xtol=1e-12, ftol=1e-12)
+    np.testing.assert_allclose(a.estimate_deg[a.identifiable], b.x, atol=1e-6)
 
 
 def test_simulate_matches_the_reference_model(fanuc_reference):
@@ -156,7 +166,7 @@ def test_selected_poses_identify_as_well_as_many_random_ones(fanuc_reference):
         noise = np.random.default_rng(seed)
         T = np.array([fanuc_reference(qi, L, np.deg2rad(dq_deg), dl)[-1] for qi in q])
         r = identify(SCHEME, Measurements(q, T[:, :3, 3] + noise.normal(0, 0.05, (len(q), 3))))
-        return np.sqrt(np.mean((r.estimate - truth)[r.identifiable] ** 2))
+        return np.sqrt(np.mean((r.estimate_deg - truth)[r.identifiable] ** 2))
 
     seeds = range(20)
     chosen_err = np.median([error(candidates[chosen], s) for s in seeds])
@@ -171,7 +181,7 @@ def test_selected_poses_identify_as_well_as_many_random_ones(fanuc_reference):
 def test_refusals():
     m = simulate(SCHEME, np.zeros(5), np.zeros(5), poses=3, seed=0)
     assert minimum_poses(SCHEME, False) == 4
-    with pytest.raises(ValueError, match=r"expected at least 4 to identify 10 errors, got 3"):
+    with pytest.raises(ValueError, match=r"expected at least 4 to identify 10 unknowns, got 3"):
         identify(SCHEME, m)
     with pytest.raises(ValueError, match=r"orientation: expected measured rotations"):
         identify(SCHEME, simulate(SCHEME, np.zeros(5), np.zeros(5), poses=5), orientation=True)

@@ -1,37 +1,29 @@
-"""Calibration: identify the joint and length errors of a robot from measured poses.
+"""Calibration: identify a robot's joint and length errors from measured poses, with the
+measuring frame and the reflector's offset when asked, robustly when asked, and say what is
+doubtful.
 
-The model is the exact one (:func:`course_kin.numeric.pose.pose_function`) with the errors
-``e = (dq1..dqn, dl0..dl(m-1))``. Because ``dq`` and ``dl`` enter only as ``q + dq`` and ``l + dl``,
-the Jacobian of the pose w.r.t. the errors at an estimate ``e`` is the error Jacobian of
-:func:`course_kin.analysis.sensitivity.symbolic_jacobians` evaluated at ``(q + dq, l + dl)`` with
-zero
-errors: ``scipy.optimize.least_squares`` gets it analytically, no finite differences.
+The model and its solver are :mod:`course_kin.analysis.calibration_model`; what the poses can
+tell (rank, the unidentifiable combinations named) is :mod:`course_kin.analysis.identifiability`;
+the warnings are :mod:`course_kin.analysis.calibration_checks`. Because ``dq`` and ``dl`` enter
+only as ``q + dq`` and ``l + dl``, the Jacobian at an estimate is the symbolic error Jacobian at
+``(q + dq, l + dl)``: analytic, no finite differences.
 
-Units and weights. Inside, radians and mm. The solver's unknowns are the errors in the units a
-person reads (degrees for joints, mm for lengths), which is also the column scaling of the
-Jacobian whose SVD decides identifiability: one degree of a joint error and one millimetre of a
-length error count the same. Residuals are the position error in mm and, when orientations are
-measured, the orientation error (rotation vector of ``R_model R_measured^T``) in degrees times
-``mm_per_deg`` (default 1): a degree of orientation residual counts like a millimetre of position
-residual. Choose ``mm_per_deg`` as (position noise in mm) / (orientation noise in deg) to weight
-by the measurement noise.
+Units. Inside, radians and mm; the results a person reads say their unit in their name:
+``estimate_deg`` and ``std_error_deg`` are in the edge units of ``units`` (deg for a revolute
+joint's error, mm for a prismatic joint's and a length's), ``dq`` (rad) and ``dl`` (mm) are
+ready for the model.
 
-Identifiability. The SVD of the scaled, stacked Jacobian at the measured poses (nominal errors):
-singular values below ``RANK_RTOL`` times the largest are zero; each such direction of the null
-space is named, and for each one the parameter with the largest share in it is held at zero and
-reported as unidentifiable (never given a made-up value). From positions alone the FANUC's dq5 is
-invisible: the tool point lies on joint 5's axis.
+Weights. ``noise_mm`` (per position coordinate) and ``noise_deg`` (per orientation axis) whiten
+the residuals; given, they also fix the standard errors (and a residual far above them is
+warned about); not given, both are estimated from the residuals of a first fit.
 
 >>> import numpy as np
->>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
->>> from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DQ_DEG, PAPER_DL_MM
+>>> from course_kin.analysis.campaign_design import simulate
+>>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_DQ_DEG, PAPER_DL_MM
 >>> truth = np.deg2rad(PAPER_DQ_DEG), np.array(PAPER_DL_MM)
->>> campaign = simulate(SCHEME, *truth, poses=30, seed=1)
->>> result = identify(SCHEME, campaign)
->>> [name for name, ok in zip(result.parameters, result.identifiable) if not ok]
-['dq5']
->>> result.null_space
-['dq5']
+>>> result = identify(SCHEME, simulate(SCHEME, *truth, poses=30, seed=1))
+>>> result.null_space, result.warnings
+(['dq5'], [])
 >>> bool(np.allclose(result.dl, truth[1], atol=1e-9))     # no noise: the lengths exactly
 True
 """
@@ -43,228 +35,73 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from course_kin._validate import real_array
+from course_kin.analysis.calibration_model import (
+    DEG,
+    Model,
+    SoftL1,
+    preference,
+    register,
+    scan,
+    solve,
+)
 from course_kin.analysis.campaigns import Measurements
-from course_kin.model.scheme import check_scheme, joints_from_edge, lengths_or_nominal
-from course_kin.numeric.pose_error import rotation_angle, rotation_vector
+from course_kin.analysis.identifiability import (  # noqa: F401 - the names notebooks use
+    BASE_NAMES,
+    BASE_UNITS,
+    RANK_RTOL,
+    TOOL_NAMES,
+    Identifiability,
+    analyse,
+    error_jacobian,
+    identifiability,
+)
+from course_kin.model.scheme import check_scheme, lengths_or_nominal
 
-#: Singular values below this fraction of the largest count as zero (rank tolerance).
-RANK_RTOL = 1e-8
-#: A parameter takes part in a null-space direction when its share there exceeds this.
-NULL_SHARE = 1e-6
-
-
-# --- the model and its analytic Jacobian ---------------------------------------------------------
-
-def error_jacobian(scheme, q, l=None):  # noqa: E741
-    """The (N, 6, k) Jacobian of [position (mm); rotation vector (rad)] w.r.t. the errors
-    (rad, mm) at joint values ``q`` (N, n, radians) and lengths ``l`` (mm, one or one per pose).
-
-    Rows 0-2 are ``J_p``, rows 3-5 ``J_w`` of
-    :func:`course_kin.analysis.sensitivity.symbolic_jacobians`.
-    At an estimate ``(dq, dl)`` call it with ``q + dq`` and ``l + dl``.
-
-    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> J = error_jacobian(SCHEME, np.zeros((1, 5)))
-    >>> J.shape, float(J[0, 2, 5])                 # dl0 lifts the tool 1 mm per mm
-    ((1, 6, 10), 1.0)
-    """
-    from course_kin.analysis.sensitivity import error_jacobians
-
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    N = q.shape[0]
-    l = np.broadcast_to(lengths_or_nominal(scheme, l), (N, len(scheme.lengths)))  # noqa: E741
-    Jp, Jw = error_jacobians(scheme, q, l)
-    return np.concatenate([Jp, Jw], axis=-2)
+#: The soft-L1 scale of ``robust``, in noise units per coordinate.
+ROBUST_SCALE = 3.0
+#: A pose is an outlier when its squared whitened residual has this small a chance (over all
+#: poses together) under the noise: chi-square with 3 or 6 degrees of freedom.
+OUTLIER_CHANCE = 0.01
 
 
-def _edge_columns(scheme) -> np.ndarray:
-    """Per-parameter factor from edge units (deg or mm per joint kind, mm) to internal (rad, mm)."""
-    return np.concatenate([joints_from_edge(scheme, np.ones(scheme.n_joints)),
-                           np.ones(len(scheme.lengths))])
-
-
-def _split(scheme, e):
-    n = scheme.n_joints
-    return e[:n], e[n:]
-
-
-class _Problem:
-    """Residuals and Jacobian of one campaign as functions of the errors in edge units."""
-
-    def __init__(self, scheme, measurements, l, use_orientation, mm_per_deg):  # noqa: E741
-        from course_kin.numeric.pose import pose_function
-
-        self.scheme = scheme
-        self.m = measurements
-        self.l = l
-        self.fk = pose_function(scheme)
-        self.orient = use_orientation
-        self.w = mm_per_deg * 180.0 / math.pi          # rad of orientation -> "mm"
-        self.scale = _edge_columns(scheme)
-
-    def internal(self, x_edge):
-        return _split(self.scheme, x_edge * self.scale)
-
-    def residuals(self, x_edge):
-        dq, dl = self.internal(x_edge)
-        T = self.fk(self.m.q, self.l, dq, dl)
-        r = [(T[:, :3, 3] - self.m.position).ravel()]
-        if self.orient:
-            turn = T[:, :3, :3] @ np.swapaxes(self.m.rotation, 1, 2)
-            r.append(self.w * rotation_vector(turn).ravel())
-        return np.concatenate(r)
-
-    def jacobian(self, x_edge):
-        dq, dl = self.internal(x_edge)
-        J = error_jacobian(self.scheme, self.m.q + dq, self.l + dl) * self.scale
-        blocks = [J[:, :3].reshape(-1, J.shape[-1])]
-        if self.orient:
-            blocks.append(self.w * J[:, 3:].reshape(-1, J.shape[-1]))
-        return np.concatenate(blocks)
-
-    def rms(self, x_edge):
-        """RMS position residual (mm) and RMS orientation residual (deg or None)."""
-        dq, dl = self.internal(x_edge)
-        T = self.fk(self.m.q, self.l, dq, dl)
-        pos = float(np.sqrt(np.mean(np.sum((T[:, :3, 3] - self.m.position) ** 2, axis=1))))
-        if self.m.rotation is None:
-            return pos, None
-        angles = rotation_angle(T[:, :3, :3] @ np.swapaxes(self.m.rotation, 1, 2))
-        return pos, float(np.degrees(np.sqrt(np.mean(angles**2))))
-
-
-# --- identifiability -----------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Identifiability:
-    """What a set of poses can tell about the errors.
-
-    ``singular_values`` of the scaled stacked Jacobian (all k, largest first; units mm per deg or
-    per mm), ``rank``, ``identifiable`` (k booleans), ``null_space`` (each null direction named:
-    ``'dq5'`` or a combination like ``'0.71 dq2 - 0.71 dq3'``), and on the identifiable columns:
-    ``condition_number``, ``observability_index`` (Borm & Menq's O1: the geometric mean of the
-    singular values over sqrt(number of poses)) and ``smallest_singular_value``.
-    """
-
-    parameters: tuple[str, ...]
-    singular_values: np.ndarray
-    rank: int
-    identifiable: np.ndarray
-    null_space: list[str]
-    condition_number: float
-    observability_index: float
-    smallest_singular_value: float
-
-
-def _name_combination(v, names) -> str:
-    v = v / v[np.argmax(np.abs(v))]
-    parts = [(c, n) for c, n in zip(v, names, strict=True) if abs(c) > NULL_SHARE]
-    if len(parts) == 1:
-        return parts[0][1]
-    v = v / np.linalg.norm(v)
-    parts = [(c, n) for c, n in zip(v, names, strict=True) if abs(c) > NULL_SHARE]
-    text = ""
-    for c, n in parts:
-        sign = "-" if c < 0 else "+"
-        text += (f"{'-' if c < 0 else ''}" if not text else f" {sign} ") + f"{abs(c):.2f} {n}"
-    return text
-
-
-def _svd(J):
-    """Singular values and right singular vectors of a tall J, through the R of its QR
-    decomposition (same values and vectors, much cheaper for thousands of rows)."""
-    if J.shape[0] > J.shape[1]:
-        J = np.linalg.qr(J, mode="r")
-    _, s, Vt = np.linalg.svd(J, full_matrices=True)
-    return s, Vt
-
-
-def _observability(J, poses) -> tuple[float, float, float]:
-    s = _svd(J)[0]
-    if s.size == 0 or s[-1] <= 0.0:
-        return math.inf, 0.0, 0.0
-    o1 = float(np.exp(np.mean(np.log(s))) / math.sqrt(poses))
-    return float(s[0] / s[-1]), o1, float(s[-1])
-
-
-def _identifiability(scheme, J, poses) -> Identifiability:
-    names = scheme.error_names
-    k = len(names)
-    s, Vt = _svd(J)
-    s_all = np.zeros(k)
-    s_all[: s.size] = s
-    tol = RANK_RTOL * (s_all[0] if s_all[0] > 0 else 1.0)
-    rank = int(np.sum(s_all > tol))
-    null = Vt[rank:]
-    identifiable = np.ones(k, dtype=bool)
-    described = []
-    for v in null:
-        described.append(_name_combination(v, names))
-        share = np.abs(v) * identifiable
-        identifiable[int(np.argmax(share))] = False
-    cond, o1, smin = _observability(J[:, identifiable], poses)
-    return Identifiability(names, s_all, rank, identifiable, described, cond, o1, smin)
-
-
-def _campaign_rows(scheme, q, l, orientation, mm_per_deg):  # noqa: E741
-    J = error_jacobian(scheme, q, l) * _edge_columns(scheme)
-    rows = J[:, :3] if not orientation else np.concatenate(
-        [J[:, :3], mm_per_deg * 180.0 / math.pi * J[:, 3:]], axis=1)
-    return rows          # (N, 3 or 6, k)
-
-
-def identifiability(scheme, q, l=None, orientation=False, mm_per_deg=1.0) -> Identifiability:  # noqa: E741
-    """Identifiability of the errors from poses ``q`` (N x n, radians) with positions measured
-    (and orientations too if ``orientation``), at the nominal lengths ``l`` (mm).
+def minimum_poses(scheme, orientation: bool, base: bool = False, tool: bool = False) -> int:
+    """The fewest poses with more residuals than unknowns: ``ceil((p + 1) / (3 or 6))``.
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> q = np.random.default_rng(0).uniform(-np.pi, np.pi, (20, 5))
-    >>> identifiability(SCHEME, q).null_space, identifiability(SCHEME, q, orientation=True).rank
-    (['dq5'], 10)
+    >>> minimum_poses(SCHEME, False), minimum_poses(SCHEME, True), minimum_poses(SCHEME, False,
+    ...                                                                          True, True)
+    (4, 2, 7)
     """
-    check_scheme(scheme)
-    q = real_array(q, (scheme.n_joints,), "q").reshape(-1, scheme.n_joints)
-    l = lengths_or_nominal(scheme, l)  # noqa: E741
-    rows = _campaign_rows(scheme, q, l, orientation, mm_per_deg)
-    return _identifiability(scheme, rows.reshape(-1, rows.shape[-1]), q.shape[0])
+    p = scheme.n_errors + 6 * bool(base) + 3 * bool(tool)
+    return math.ceil((p + 1) / (6 if orientation else 3))
 
-
-# --- identification ------------------------------------------------------------------------------
 
 def _finite(value: float) -> float | None:
-    """A number for JSON: None instead of inf or NaN (which json.dumps would write as invalid
-    JSON)."""
     return float(value) if math.isfinite(value) else None
-
-
-def minimum_poses(scheme, orientation: bool) -> int:
-    """The fewest poses with more residuals than errors: ``ceil((k + 1) / (3 or 6))``.
-
-    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> minimum_poses(SCHEME, False), minimum_poses(SCHEME, True)
-    (4, 2)
-    """
-    k = scheme.n_errors
-    return math.ceil((k + 1) / (6 if orientation else 3))
 
 
 @dataclass(frozen=True)
 class CalibrationResult:
-    """The identified errors and how well they are known.
+    """The identified errors, how well they are known, and what is doubtful.
 
-    ``estimate`` and ``std_error`` are in edge units (deg for joints, mm for lengths), with 0 and
-    NaN where a parameter is unidentifiable (held at zero); ``dq`` (rad) and ``dl`` (mm) are the
-    estimate ready for the model. ``rms_before``/``rms_after``: RMS position residual (mm) with the
-    nominal model and with the estimate; ``rms_deg_before``/``rms_deg_after`` the same for the
-    orientation (deg) when orientations were measured, else None.
+    ``parameters`` and ``units`` (the kinematic errors); ``estimate_deg`` and ``std_error_deg``
+    in those units (deg for a revolute joint's error, mm otherwise), 0 and NaN where a
+    parameter is unidentifiable; ``dq`` (rad) and ``dl`` (mm) for the model. With ``base``:
+    ``base_rotation`` (3 x 3) and ``base_translation`` (mm), frame {0} in the measuring frame;
+    with ``tool``: ``tool_offset`` (mm, in the tool frame). ``base_std`` (mm, deg) and
+    ``tool_std`` (mm): standard errors along the axes of {0} and of the tool frame.
+    ``rms_before``/``rms_after``: RMS position residual (mm), with the nominal model (and the
+    starting base) and with the estimate, over the inliers; the same in deg for orientations.
+    ``residuals_mm``: the position residual of every pose; ``outliers``: 0-based indices;
+    ``warnings``: one sentence each; ``noise_mm``/``noise_deg``: the noise used (given or
+    estimated).
     """
 
     parameters: tuple[str, ...]
     units: tuple[str, ...]
     identifiability: Identifiability
-    estimate: np.ndarray
-    std_error: np.ndarray
+    estimate_deg: np.ndarray
+    std_error_deg: np.ndarray
     dq: np.ndarray
     dl: np.ndarray
     rms_before: float
@@ -273,19 +110,56 @@ class CalibrationResult:
     rms_deg_after: float | None
     poses: int
     used_orientation: bool
+    base_rotation: np.ndarray | None = None
+    base_translation: np.ndarray | None = None
+    base_std: np.ndarray | None = None
+    tool_offset: np.ndarray | None = None
+    tool_std: np.ndarray | None = None
+    residuals_mm: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    outliers: tuple[int, ...] = ()
+    warnings: list[str] = field(default_factory=list)
+    noise_mm: float = math.nan
+    noise_deg: float | None = None
+    noise_given: bool = False
+    rotation_deviation: float = 0.0
     solver: dict = field(default_factory=dict)
 
     @property
     def identifiable(self) -> np.ndarray:
-        return self.identifiability.identifiable
+        """Per kinematic error: identified (True) or held at zero."""
+        return self.identifiability.identifiable[: len(self.parameters)]
 
     @property
     def null_space(self) -> list[str]:
         return self.identifiability.null_space
 
+    @property
+    def estimate(self) -> np.ndarray:
+        """The old name of :attr:`estimate_deg` (deg or mm per ``units``)."""
+        return self.estimate_deg
+
+    @property
+    def std_error(self) -> np.ndarray:
+        """The old name of :attr:`std_error_deg` (deg or mm per ``units``)."""
+        return self.std_error_deg
+
+    def predict(self, scheme, q) -> np.ndarray:
+        """The positions (N, 3, mm, in the measuring frame) the calibrated model predicts at
+        joint values ``q`` (N, n, radians)."""
+        from course_kin.numeric.pose import pose_function
+
+        T = pose_function(scheme)(np.atleast_2d(q), None, self.dq, self.dl)
+        u = np.zeros(3) if self.tool_offset is None else self.tool_offset
+        p = T[:, :3, 3] + T[:, :3, :3] @ u
+        if self.base_rotation is not None:
+            p = p @ self.base_rotation.T + self.base_translation
+        return p
+
     def as_dict(self) -> dict:
         """JSON-ready record (the ``calibrate --json`` output): numbers in deg and mm, ``None``
         where a parameter is unidentifiable."""
+        from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
+
         ok = self.identifiable
         ident = self.identifiability
 
@@ -296,8 +170,8 @@ class CalibrationResult:
             "parameters": list(self.parameters),
             "units": list(self.units),
             "identifiable": [bool(v) for v in ok],
-            "estimate": values(self.estimate),
-            "std_error": values(self.std_error),
+            "estimate": values(self.estimate_deg),
+            "std_error": values(self.std_error_deg),
             "null_space": list(ident.null_space),
             "singular_values": [float(v) for v in ident.singular_values],
             "rank": ident.rank,
@@ -306,25 +180,53 @@ class CalibrationResult:
             "rms_residual_mm": {"before": self.rms_before, "after": self.rms_after},
             "poses": self.poses,
             "orientation_used": self.used_orientation,
+            "noise": {"mm": self.noise_mm, "deg": self.noise_deg,
+                      "given": self.noise_given},
+            "rotation_deviation": self.rotation_deviation,
+            "outliers": [int(i) for i in self.outliers],
+            "residuals_mm": [float(v) for v in self.residuals_mm],
+            "warnings": list(self.warnings),
         }
         if self.rms_deg_before is not None:
             out["rms_residual_deg"] = {"before": self.rms_deg_before, "after": self.rms_deg_after}
+        if self.base_rotation is not None:
+            out["base"] = {
+                "translation_mm": [float(v) for v in self.base_translation],
+                "rotation_vector_deg": [float(v) for v in
+                                        np.rad2deg(rotation_vector_of(self.base_rotation))],
+                "std_error": dict(zip(BASE_NAMES, (_finite(v) for v in self.base_std),
+                                      strict=True)),
+            }
+        if self.tool_offset is not None:
+            out["tool"] = {"offset_mm": [float(v) for v in self.tool_offset],
+                           "std_error_mm": [_finite(v) for v in self.tool_std]}
         return out
 
     def table(self) -> str:
-        """A plain-text report: one line per parameter, then the residuals and the conditioning."""
-        lines = [f"identified from {self.poses} poses "
-                 f"({'positions and orientations' if self.used_orientation else 'positions'})",
+        """A plain-text report: one line per parameter, the frame and tool, the residuals."""
+        from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
+
+        what = "positions and orientations" if self.used_orientation else "positions"
+        lines = [f"identified from {self.poses} poses ({what})"
+                 + (f", {len(self.outliers)} outliers set aside" if self.outliers else ""),
                  f"{'parameter':<10} {'estimate':>12} {'std error':>12}  unit"]
         for name, unit, ok, v, s in zip(self.parameters, self.units, self.identifiable,
-                                        self.estimate, self.std_error, strict=True):
+                                        self.estimate_deg, self.std_error_deg, strict=True):
             if ok:
                 lines.append(f"{name:<10} {v:12.5f} {s:12.5f}  {unit}")
             else:
                 lines.append(f"{name:<10} {'--':>12} {'--':>12}  {unit}"
                              "  (unidentifiable, held at 0)")
+        if self.base_rotation is not None:
+            t = self.base_translation
+            w = np.rad2deg(rotation_vector_of(self.base_rotation))
+            lines.append(f"base: translation {t[0]:.4f} {t[1]:.4f} {t[2]:.4f} mm, rotation "
+                         f"vector {w[0]:.5f} {w[1]:.5f} {w[2]:.5f} deg")
+        if self.tool_offset is not None:
+            u = self.tool_offset
+            lines.append(f"tool offset: {u[0]:.4f} {u[1]:.4f} {u[2]:.4f} mm")
         ident = self.identifiability
-        lines.append(f"rank {ident.rank} of {len(self.parameters)}"
+        lines.append(f"rank {ident.rank} of {len(ident.parameters)}"
                      + (f"; null space: {', '.join(ident.null_space)}" if ident.null_space else ""))
         lines.append(f"condition number {ident.condition_number:.4g}, "
                      f"observability index O1 {ident.observability_index:.4g}")
@@ -333,69 +235,201 @@ class CalibrationResult:
         if self.rms_deg_before is not None:
             lines.append(f"RMS orientation residual: {self.rms_deg_before:.4f} deg before, "
                          f"{self.rms_deg_after:.4f} deg after")
+        if self.outliers:
+            lines.append("outliers (0-based poses): " + ", ".join(map(str, self.outliers)))
         return "\n".join(lines)
 
 
-def identify(scheme, measurements: Measurements, l=None, orientation=None,  # noqa: E741
-             mm_per_deg=1.0, jacobian="analytic") -> CalibrationResult:
-    """Identify the errors from a campaign by least squares.
+def _check_noise(name, value):
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not (
+            math.isfinite(value) and value > 0):
+        raise ValueError(f"{name}: expected a finite number > 0, got {value!r}")
+    return float(value)
 
-    ``orientation``: use the measured orientations (default: when the campaign has them).
-    ``mm_per_deg``: weight of one degree of orientation residual in mm (see the module).
-    ``jacobian``: ``'analytic'`` (default) or ``'2-point'`` (finite differences, for comparison).
-    Raises ValueError when there are fewer than :func:`minimum_poses` poses.
-    """
-    from scipy.optimize import least_squares
 
+def check_campaign(scheme, measurements, orientation=None, base=False, tool=False):
+    """Refuse, with one line, what cannot be a campaign to identify from: the wrong number of
+    joints, too few poses, or poses that are all the same. Returns ``orientation`` resolved."""
     check_scheme(scheme)
     if not isinstance(measurements, Measurements):
         raise TypeError(f"measurements: expected Measurements, got {type(measurements).__name__}")
-    if measurements.q.shape[1] != scheme.n_joints:
-        raise ValueError(
-            f"measurements: expected {scheme.n_joints} joints, got {measurements.q.shape[1]}")
+    m = measurements
+    if m.q.shape[1] != scheme.n_joints:
+        raise ValueError(f"measurements: expected {scheme.n_joints} joints, got {m.q.shape[1]}")
     if orientation is None:
-        orientation = measurements.rotation is not None
-    if orientation and measurements.rotation is None:
+        orientation = m.rotation is not None
+    if orientation and m.rotation is None:
         raise ValueError("orientation: expected measured rotations, the campaign has none")
-    need = minimum_poses(scheme, orientation)
-    if len(measurements) < need:
-        raise ValueError(f"poses: expected at least {need} to identify "
-                         f"{scheme.n_errors} errors, got {len(measurements)}")
-    if jacobian not in ("analytic", "2-point"):
-        raise ValueError(f"jacobian: expected 'analytic' or '2-point', got {jacobian!r}")
+    need = minimum_poses(scheme, orientation, base, tool)
+    p = scheme.n_errors + 6 * bool(base) + 3 * bool(tool)
+    if len(m) < need:
+        raise ValueError(f"poses: expected at least {need} to identify {p} unknowns, "
+                         f"got {len(m)}")
+    if np.all(np.ptp(m.q, axis=0) == 0):
+        raise ValueError(f"poses: all {len(m)} have the same joint values, expected poses that "
+                         "move the joints (one pose tells at most 6 numbers)")
+    return bool(orientation)
+
+
+def _names(scheme, model):
+    return (tuple(scheme.error_names) + (BASE_NAMES if model.base else ())
+            + (TOOL_NAMES if model.tool else ()))
+
+
+def _noise_from(model, index, robust):
+    """Position (mm) and orientation (deg) noise estimated from the residuals of ``index``."""
+    r = model.all_residuals()[index]
+    rp = r[:, :3] * model.noise_mm
+    if robust:
+        est_p = 1.4826 * float(np.median(np.abs(rp)))
+    else:
+        est_p = float(np.sqrt(np.mean(rp**2)))
+    est_w = None
+    if model.orient:
+        rw = r[:, 3:] * model.noise_deg
+        est_w = (1.4826 * float(np.median(np.abs(rw))) if robust
+                 else float(np.sqrt(np.mean(rw**2))))
+    tiny = 1e-9
+    return max(est_p, tiny), (max(est_w, tiny) if est_w is not None else None)
+
+
+def identify(scheme, measurements: Measurements, l=None, orientation=None,  # noqa: E741
+             base=False, tool=False, robust=False, noise_mm=None, noise_deg=None
+             ) -> CalibrationResult:
+    """Identify the errors (and with ``base`` the measuring frame, with ``tool`` the measured
+    point's offset from the tool frame) from a campaign.
+
+    ``orientation``: use the measured orientations (default: when the campaign has them).
+    ``robust``: a soft-L1 loss finds gross outliers, which are then left out of the final fit.
+    ``noise_mm``/``noise_deg``: the measurement noise (see the module). Raises ValueError for
+    what :func:`check_campaign` refuses.
+    """
+    from scipy.stats import chi2
+
+    from course_kin.analysis.calibration_checks import warnings_for
+
+    orientation = check_campaign(scheme, measurements, orientation, base, tool)
+    noise_mm = _check_noise("noise_mm", noise_mm)
+    noise_deg = _check_noise("noise_deg", noise_deg)
+    m = measurements
+    if not orientation and m.rotation is not None:
+        m = Measurements(m.q, m.position)
     l = lengths_or_nominal(scheme, l)  # noqa: E741
-    problem = _Problem(scheme, measurements, l, orientation, mm_per_deg)
-    k = scheme.n_errors
-    J0 = problem.jacobian(np.zeros(k))
-    ident = _identifiability(scheme, J0, len(measurements))
-    ok = ident.identifiable
+    given = noise_mm is not None and (noise_deg is not None or not orientation)
+    w_mm = noise_mm or 1.0
+    w_deg = noise_deg or (w_mm if noise_mm else 1.0)
+    model = Model(scheme, m, l, orientation, base, tool, w_mm, w_deg)
+    if base:
+        p_nominal, _ = model.predict(m.q)
+        model.R_B, model.t_B = register(p_nominal, m.position)
+    start = (model.e.copy(), model.R_B.copy(), model.t_B.copy(), model.u.copy())
+    names = _names(scheme, model)
+    if tool:
+        model.u = np.array([1.0, 1.0, 1.0])        # a generic offset shows the combinations
+    ident0 = analyse(scan(model), names, len(m), preference(model))
+    model.u = np.zeros(3)
+    active = ident0.identifiable
+    N, d = len(m), model.rows
+    inliers = np.ones(N, dtype=bool)
+    iterations = solve(model, active)
 
-    def full(x):
-        e = np.zeros(k)
-        e[ok] = x
-        return e
+    def estimate_noise(index, robustly):
+        if not given:
+            p, w = _noise_from(model, index, robustly)
+            model.set_noise(noise_mm or p, noise_deg or (w if orientation else w_deg))
 
-    fit = least_squares(
-        lambda x: problem.residuals(full(x)), np.zeros(int(ok.sum())),
-        jac=(lambda x: problem.jacobian(full(x))[:, ok]) if jacobian == "analytic" else "2-point",
-        method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12)
-    estimate = full(fit.x)
-    J = problem.jacobian(estimate)[:, ok]
-    r = fit.fun
-    dof = max(r.size - int(ok.sum()), 1)
-    sigma2 = float(r @ r) / dof
-    cov = sigma2 * np.linalg.inv(J.T @ J)
-    std = np.full(k, np.nan)
-    std[ok] = np.sqrt(np.diag(cov))
-    before = problem.rms(np.zeros(k))
-    after = problem.rms(estimate)
-    dq, dl = problem.internal(estimate)
-    names = ident.parameters
+    estimate_noise(slice(None), robust)
+    if robust:
+        for _ in range(2):
+            iterations += solve(model, active, SoftL1(ROBUST_SCALE * math.sqrt(d)))
+            estimate_noise(slice(None), True)
+        r = model.all_residuals()
+        sq = np.einsum("ij,ij->i", r, r)
+        inliers = sq <= chi2.isf(OUTLIER_CHANCE / N, d)
+        if inliers.sum() < minimum_poses(scheme, orientation, base, tool):
+            inliers[:] = True
+    weights = inliers.astype(float)
+    iterations += solve(model, active, _Fixed(weights))
+    if not given:
+        estimate_noise(inliers, False)
+        iterations += solve(model, active, _Fixed(weights))
+    return _result(scheme, model, m, start, ident0, active, inliers, iterations, given,
+                   warnings_for)
+
+
+class _Fixed:
+    """Fixed per-pose weights (0 leaves an outlier out), for :func:`solve`."""
+
+    def __init__(self, w):
+        self.w = w
+
+    def __call__(self, sq):
+        return self.w
+
+    def cost(self, sq):
+        return float(np.sum(self.w * sq))
+
+
+def _result(scheme, model, m, start, ident, active, inliers, iterations, given, warnings_for):
+    k, N, d = model.k, len(m), model.rows
+    A, _ = model.normal_equations(active, inliers.astype(float))
+    r = model.all_residuals()
+    sq = np.einsum("ij,ij->i", r, r)
+    dof = max(int(inliers.sum()) * d - int(active.sum()), 1)
+    chi2_dof = float(sq[inliers].sum()) / dof
+    factor = 1.0 if given else chi2_dof
+    try:
+        cov = factor * np.linalg.inv(A)
+        std_active = np.sqrt(np.clip(np.diag(cov), 0, None))
+    except np.linalg.LinAlgError:
+        std_active = np.full(int(active.sum()), np.nan)
+    std_all = np.full(model.p, np.nan)
+    std_all[active] = std_active
+    est = model.e.copy()
+    residual_mm = np.linalg.norm(r[:, :3], axis=1) * model.noise_mm
+    pos_after = float(np.sqrt(np.mean(residual_mm[inliers] ** 2)))
+    r0 = model.all_residuals(start)
+    pos_before = float(np.sqrt(np.mean(np.sum((r0[:, :3] * model.noise_mm) ** 2, axis=1)
+                                       [inliers])))
+    deg_before = deg_after = None
+    if model.orient:
+        deg_after = float(np.sqrt(np.mean(np.sum((r[:, 3:] * model.noise_deg) ** 2, 1)[inliers])))
+        deg_before = float(np.sqrt(np.mean(np.sum((r0[:, 3:] * model.noise_deg) ** 2,
+                                                  1)[inliers])))
+    dq, dl = model._errors()
+    extra = {}
+    at = k
+    if model.base:
+        extra.update(base_rotation=model.R_B, base_translation=model.t_B,
+                     base_std=std_all[at:at + 6])
+        at += 6
+    if model.tool:
+        extra.update(tool_offset=model.u, tool_std=std_all[at:at + 3])
     units = tuple(scheme.joint_units) + ("mm",) * len(scheme.lengths)
-    return CalibrationResult(
-        names, units, ident, estimate, std, dq, dl, before[0], after[0], before[1], after[1],
-        len(measurements), bool(orientation),
-        {"nfev": int(fit.nfev), "njev": int(fit.njev or 0), "status": int(fit.status)})
+    result = CalibrationResult(
+        tuple(scheme.error_names), units, ident, est, std_all[:k], dq, dl, pos_before,
+        pos_after, deg_before, deg_after, N, model.orient, residuals_mm=residual_mm,
+        outliers=tuple(int(i) for i in np.flatnonzero(~inliers)), noise_mm=model.noise_mm,
+        noise_deg=model.noise_deg if model.orient else None, noise_given=given,
+        rotation_deviation=m.rotation_deviation,
+        solver={"iterations": int(iterations), "chi2_per_dof": chi2_dof}, **extra)
+    result.warnings.extend(warnings_for(scheme, model, result, chi2_dof))
+    return result
 
 
-# --- simulated campaigns and pose selection ------------------------------------------------------
+def validate(scheme, result: CalibrationResult, measurements: Measurements) -> dict:
+    """Predicted against measured positions of fresh poses (mm, in the measuring frame):
+    ``rms_mm``, ``max_mm`` and ``poses``."""
+    check_scheme(scheme)
+    m = measurements
+    if m.q.shape[1] != scheme.n_joints:
+        raise ValueError(f"measurements: expected {scheme.n_joints} joints, got {m.q.shape[1]}")
+    dist = np.linalg.norm(result.predict(scheme, m.q) - m.position, axis=1)
+    return {"rms_mm": float(np.sqrt(np.mean(dist**2))), "max_mm": float(dist.max()),
+            "poses": len(m)}
+
+
+__all__ = ["CalibrationResult", "Identifiability", "check_campaign", "error_jacobian",
+           "identifiability", "identify", "minimum_poses", "validate", "DEG"]

@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 from course_kin._validate import real_array
-from course_kin.analysis.calibration import _campaign_rows, _identifiability
 from course_kin.analysis.campaigns import Measurements
+from course_kin.analysis.identifiability import analyse, campaign_rows
 from course_kin.model.scheme import check_scheme, lengths_or_nominal
 
 
@@ -74,8 +74,8 @@ def select_poses(scheme, candidates, count: int, l=None, orientation=False,  # n
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= len(q):
         raise ValueError(f"count: expected an integer 1..{len(q)}, got {count!r}")
     l = lengths_or_nominal(scheme, l)  # noqa: E741
-    rows = _campaign_rows(scheme, q, l, orientation, mm_per_deg)
-    ok = _identifiability(scheme, rows.reshape(-1, rows.shape[-1]), len(q)).identifiable
+    rows = campaign_rows(scheme, q, l, orientation, mm_per_deg)
+    ok = analyse(rows.reshape(-1, rows.shape[-1]), scheme.error_names, len(q)).identifiable
     rows = rows[:, :, ok]
     info = np.einsum("nri,nrj->nij", rows, rows)            # each candidate's J^T J
     p = info.shape[-1]

@@ -27,9 +27,7 @@ message names the file and the line or column at fault.
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -39,8 +37,12 @@ from course_kin.model.scheme import check_scheme, joints_from_edge, joints_to_ed
 POSITION_COLUMNS = ("x", "y", "z")
 #: The rotation columns, row-major.
 ROTATION_COLUMNS = tuple(f"r{i}{j}" for i in (1, 2, 3) for j in (1, 2, 3))
-#: How far R^T R may be from I, and det R from 1, for a measured rotation (largest entry).
-ROTATION_TOLERANCE = 1e-6
+#: How far R^T R may be from I (largest entry) for a rotation taken as exact.
+ROTATION_TOLERANCE = 1e-9
+#: How far it may be for a measured rotation still accepted: rounded exports (5 or 6 decimals
+#: give deviations of about 1e-5 and 1e-6) are re-orthonormalised (the nearest rotation, by
+#: SVD) and the largest deviation is kept in :attr:`Measurements.rotation_deviation`.
+ROTATION_ACCEPT = 1e-3
 
 
 class MeasurementFileError(ValueError):
@@ -55,6 +57,9 @@ class Measurements:
     q: np.ndarray
     position: np.ndarray
     rotation: np.ndarray | None = None
+    #: The largest entry of |R^T R - I| over the measured rotations before they were made exact
+    #: (0 when they were exact or absent).
+    rotation_deviation: float = 0.0
 
     def __post_init__(self):
         q = np.array(self.q, dtype=float, ndmin=2)
@@ -71,11 +76,13 @@ class Measurements:
             if R.shape != (q.shape[0], 3, 3):
                 raise MeasurementFileError(
                     f"measurements: expected rotation ({q.shape[0]}, 3, 3), got {R.shape}")
-            for i, Ri in enumerate(R):
-                problem = rotation_problem(Ri)
-                if problem:
-                    raise MeasurementFileError(f"measurements: pose {i + 1}: {problem}")
+            bad, problem = first_rotation_problem(R)
+            if problem:
+                raise MeasurementFileError(f"measurements: pose {bad + 1}: {problem}")
+            R, deviation = orthonormalised(R)
             object.__setattr__(self, "rotation", R)
+            object.__setattr__(self, "rotation_deviation",
+                               max(float(self.rotation_deviation), deviation))
 
     def __len__(self) -> int:
         return self.q.shape[0]
@@ -83,28 +90,64 @@ class Measurements:
     def subset(self, index) -> Measurements:
         """The poses ``index`` (an index array or a slice) as a new campaign."""
         R = None if self.rotation is None else self.rotation[index]
-        return Measurements(self.q[index], self.position[index], R)
+        return Measurements(self.q[index], self.position[index], R, self.rotation_deviation)
+
+
+def _deviations(R):
+    """Per rotation: det(R) and the largest entry of |R^T R - I| ((N,) each)."""
+    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
+    off = np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)).max(axis=(1, 2))
+    return np.linalg.det(R), off
 
 
 def rotation_problem(R) -> str:
-    """Why ``R`` (3 x 3) is not a rotation, or ``''`` when it is one (within the tolerance).
+    """Why ``R`` (3 x 3) cannot be a measured rotation, or ``''`` when it can (a proper
+    rotation within :data:`ROTATION_ACCEPT`, which rounding to 5 or 6 decimals keeps).
 
     >>> rotation_problem(np.eye(3))
     ''
     >>> rotation_problem(np.diag([1.0, 1.0, -1.0]))
-    'not a rotation: det(R) = -1 (expected 1)'
+    'not a rotation: det(R) = -1 (expected +1: a reflection, or a left-handed frame)'
+    >>> rotation_problem(np.eye(3) + 0.01)
+    'not a rotation: R^T R differs from I by 0.0203 (accepted up to 0.001)'
     """
     R = np.asarray(R, dtype=float)
     if not np.all(np.isfinite(R)):
         return "not a rotation: NaN or inf entries"
-    det = float(np.linalg.det(R))
-    if abs(det - 1.0) > ROTATION_TOLERANCE:
-        return f"not a rotation: det(R) = {det:.6g} (expected 1)"
-    off = float(np.max(np.abs(R.T @ R - np.eye(3))))
-    if off > ROTATION_TOLERANCE:
+    det, off = (float(v[0]) for v in _deviations(R))
+    if det < 0:
+        return (f"not a rotation: det(R) = {det:.6g} (expected +1: a reflection, or a "
+                "left-handed frame)")
+    if off > ROTATION_ACCEPT:
         return (f"not a rotation: R^T R differs from I by {off:.3g}"
-                f" (tolerance {ROTATION_TOLERANCE:g})")
+                f" (accepted up to {ROTATION_ACCEPT:g})")
     return ""
+
+
+def first_rotation_problem(R) -> tuple[int, str]:
+    """The index of the first of the rotations ``R`` (N, 3, 3) that cannot be one, and why;
+    ``(-1, '')`` when every one can (vectorised: a million rotations in a fraction of a
+    second)."""
+    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
+    finite = np.all(np.isfinite(R), axis=(1, 2))
+    det, off = _deviations(np.where(finite[:, None, None], R, np.eye(3)))
+    bad = ~finite | (det < 0) | (off > ROTATION_ACCEPT)
+    if not bad.any():
+        return -1, ""
+    i = int(np.argmax(bad))
+    return i, rotation_problem(R[i])
+
+
+def orthonormalised(R) -> tuple[np.ndarray, float]:
+    """The nearest rotations (polar factor, by SVD) to ``R`` (N, 3, 3), and the largest
+    deviation |R^T R - I| that was removed (0.0 and ``R`` itself when already exact)."""
+    R = np.asarray(R, dtype=float)
+    _, off = _deviations(R)
+    deviation = float(off.max()) if off.size else 0.0
+    if deviation <= ROTATION_TOLERANCE:
+        return R, deviation
+    U, _, Vt = np.linalg.svd(R)
+    return U @ Vt, deviation
 
 
 def joint_columns(scheme) -> tuple[str, ...]:
@@ -134,16 +177,6 @@ def write_measurements(path, scheme, measurements: Measurements) -> None:
             out.writerow([repr(float(v)) for v in row])
 
 
-def _number(text: str, where: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise MeasurementFileError(f"{where}: expected a number, got {text.strip()!r}") from None
-    if not math.isfinite(value):
-        raise MeasurementFileError(f"{where}: expected a finite number, got {text.strip()!r}")
-    return value
-
-
 def read_measurements(path, scheme, min_poses: int = 1) -> Measurements:
     """Read a campaign from CSV (see the module's description of the columns).
 
@@ -152,61 +185,30 @@ def read_measurements(path, scheme, min_poses: int = 1) -> Measurements:
     the ``r`` columns, a row with too few or too many cells, text or NaN or inf in a cell, fewer
     than ``min_poses`` rows, a rotation that is not a rotation.
     """
+    from course_kin.analysis.csv_numbers import read_table
+
     check_scheme(scheme)
-    path = Path(path)
     name = str(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise MeasurementFileError(f"{name}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MeasurementFileError(f"{name}: cannot read the file ({exc})") from None
-    rows = [r for r in csv.reader(text.splitlines()) if any(c.strip() for c in r)]
     joints = joint_columns(scheme)
     needed = joints + POSITION_COLUMNS
-    if not rows:
-        raise MeasurementFileError(
-            f"{name}: empty file, expected a header line {','.join(needed)}")
-    header = [c.strip() for c in rows[0]]
-    known = set(needed) | set(ROTATION_COLUMNS)
-    for column in header:
-        if column not in known:
-            raise MeasurementFileError(
-                f"{name}: unknown column {column!r}, expected {', '.join(needed)} "
-                f"and optionally r11..r33")
-        if header.count(column) > 1:
-            raise MeasurementFileError(f"{name}: column {column!r} appears more than once")
-    for column in needed:
-        if column not in header:
-            raise MeasurementFileError(f"{name}: missing column {column!r}")
+    header, values, lines = read_table(path, needed + ROTATION_COLUMNS, needed,
+                                error=MeasurementFileError, min_rows=0)
     given_r = [c for c in ROTATION_COLUMNS if c in header]
     if given_r and len(given_r) != 9:
         missing = [c for c in ROTATION_COLUMNS if c not in header]
         raise MeasurementFileError(
             f"{name}: only some rotation columns, missing {', '.join(missing)} "
             f"(give all nine r11..r33 or none)")
-    data = rows[1:]
-    if len(data) < min_poses:
+    if len(values) < min_poses:
         raise MeasurementFileError(
-            f"{name}: expected at least {min_poses} poses, got {len(data)}")
-    # Line numbers as an editor shows them (blank lines skipped above are rare; count them).
-    lines = [i + 1 for i, r in enumerate(csv.reader(text.splitlines()))
-             if any(c.strip() for c in r)][1:]
-    values = np.empty((len(data), len(header)))
-    for k, (row, line) in enumerate(zip(data, lines, strict=True)):
-        if len(row) != len(header):
-            raise MeasurementFileError(
-                f"{name}: line {line}: expected {len(header)} cells, got {len(row)}")
-        for j, cell in enumerate(row):
-            values[k, j] = _number(cell, f"{name}: line {line}, column {header[j]!r}")
+            f"{name}: expected at least {min_poses} poses, got {len(values)}")
     col = {c: values[:, header.index(c)] for c in header}
     q = joints_from_edge(scheme, np.column_stack([col[c] for c in joints]))
     p = np.column_stack([col[c] for c in POSITION_COLUMNS])
     R = None
     if given_r:
         R = np.stack([col[c] for c in ROTATION_COLUMNS], axis=-1).reshape(-1, 3, 3)
-        for k, line in enumerate(lines):
-            problem = rotation_problem(R[k])
-            if problem:
-                raise MeasurementFileError(f"{name}: line {line}: r11..r33 {problem}")
+        bad, problem = first_rotation_problem(R)
+        if problem:
+            raise MeasurementFileError(f"{name}: line {lines[bad]}: r11..r33 {problem}")
     return Measurements(q, p, R)

@@ -61,7 +61,7 @@ def dl2_half(_):
     from course_kin.analysis.campaigns import Measurements
     half = _campaign_10().subset(slice(0, 20))
     result = identify(SCHEME, Measurements(half.q, half.position))
-    return float(result.estimate[list(result.parameters).index("dl2")])
+    return float(result.estimate_deg[list(result.parameters).index("dl2")])
 
 
 def null_direction(_):
