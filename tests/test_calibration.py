@@ -145,7 +145,8 @@ def test_a_combination_in_the_null_space_is_named():
     ident = identifiability(SCHEME, q, orientation=True)
     assert ident.rank < 10
     assert any(" " in name for name in ident.null_space)       # a combination, not one name
-    assert int(np.sum(~ident.identifiable)) == 10 - ident.rank
+    assert int(np.sum(~ident.fitted)) == 10 - ident.rank
+    assert int(np.sum(~ident.identifiable)) >= 10 - ident.rank
 
 
 def test_selected_poses_identify_as_well_as_many_random_ones(fanuc_reference):
@@ -181,7 +182,7 @@ def test_selected_poses_identify_as_well_as_many_random_ones(fanuc_reference):
 def test_refusals():
     m = simulate(SCHEME, np.zeros(5), np.zeros(5), poses=3, seed=0)
     assert minimum_poses(SCHEME, False) == 4
-    with pytest.raises(ValueError, match=r"expected at least 4 to identify 10 unknowns, got 3"):
+    with pytest.raises(ValueError, match=r"expected at least 4 poses to identify 10 unknowns, got 3"):
         identify(SCHEME, m)
     with pytest.raises(ValueError, match=r"orientation: expected measured rotations"):
         identify(SCHEME, simulate(SCHEME, np.zeros(5), np.zeros(5), poses=5), orientation=True)

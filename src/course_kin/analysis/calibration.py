@@ -85,8 +85,10 @@ class CalibrationResult:
     """The identified errors, how well they are known, and what is doubtful.
 
     ``parameters`` and ``units`` (the kinematic errors); ``estimate_deg`` and ``std_error_deg``
-    in those units (deg for a revolute joint's error, mm otherwise), 0 and NaN where a
-    parameter is unidentifiable; ``dq`` (rad) and ``dl`` (mm) for the model. With ``base``:
+    in those units (deg for a revolute joint's error, mm otherwise); where a parameter is not
+    identifiable on its own the standard error is NaN and the estimate 0 (held) or the value
+    the fit gave it within its combination (the model needs it; ``as_dict`` and ``table`` show
+    neither); ``dq`` (rad) and ``dl`` (mm) for the model. With ``base``:
     ``base_rotation`` (3 x 3) and ``base_translation`` (mm), frame {0} in the measuring frame;
     with ``tool``: ``tool_offset`` (mm, in the tool frame). ``base_std`` (mm, deg) and
     ``tool_std`` (mm): standard errors along the axes of {0} and of the tool frame.
@@ -265,7 +267,7 @@ def check_campaign(scheme, measurements, orientation=None, base=False, tool=Fals
     need = minimum_poses(scheme, orientation, base, tool)
     p = scheme.n_errors + 6 * bool(base) + 3 * bool(tool)
     if len(m) < need:
-        raise ValueError(f"poses: expected at least {need} to identify {p} unknowns, "
+        raise ValueError(f"poses: expected at least {need} poses to identify {p} unknowns, "
                          f"got {len(m)}")
     if np.all(np.ptp(m.q, axis=0) == 0):
         raise ValueError(f"poses: all {len(m)} have the same joint values, expected poses that "
@@ -330,7 +332,7 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
         model.u = np.array([1.0, 1.0, 1.0])        # a generic offset shows the combinations
     ident0 = analyse(scan(model), names, len(m), preference(model))
     model.u = np.zeros(3)
-    active = ident0.identifiable
+    active = ident0.fitted
     N, d = len(m), model.rows
     inliers = np.ones(N, dtype=bool)
     iterations = solve(model, active)
@@ -387,6 +389,7 @@ def _result(scheme, model, m, start, ident, active, inliers, iterations, given, 
         std_active = np.full(int(active.sum()), np.nan)
     std_all = np.full(model.p, np.nan)
     std_all[active] = std_active
+    std_all[~ident.identifiable] = np.nan
     est = model.e.copy()
     residual_mm = np.linalg.norm(r[:, :3], axis=1) * model.noise_mm
     pos_after = float(np.sqrt(np.mean(residual_mm[inliers] ** 2)))

@@ -74,8 +74,8 @@ class Identifiability:
 
     ``parameters`` (the kinematic errors, then ``base_*`` and ``tool_*`` when estimated),
     ``singular_values`` of the whitened stacked Jacobian (all p, largest first), ``rank``,
-    ``identifiable`` (p booleans), ``null_space`` (each unidentifiable parameter's combination,
-    named: ``'dq5'`` or ``'0.71 dl0 - 0.71 base_z'``), and on the identifiable columns:
+    ``identifiable`` (p booleans: the parameters the poses tell one by one), ``null_space``
+    (each unidentifiable parameter's combination, named: ``'dq5'`` or ``'0.71 dl0 - 0.71 base_z'``), and on the identifiable columns:
     ``condition_number``, ``observability_index`` (Borm & Menq's O1: the geometric mean of the
     singular values over sqrt(number of poses)) and ``smallest_singular_value``.
     """
@@ -88,6 +88,10 @@ class Identifiability:
     condition_number: float
     observability_index: float
     smallest_singular_value: float
+    #: The parameters fitted (the kept columns); ``identifiable`` leaves out, beside the held
+    #: ones, every kept parameter that takes part in a named combination (its value there is
+    #: the combination's, not its own).
+    fitted: np.ndarray | None = None
 
 
 def name_combination(v, names) -> str:
@@ -144,6 +148,7 @@ def analyse(J, names, poses, order=None) -> Identifiability:
     order = list(range(p)) if order is None else list(order)
     ok, dependent, kept = select_columns(R, order)
     described = []
+    alone = ok.copy()
     for j in order:
         if j in dependent:
             v = np.zeros(p)
@@ -151,6 +156,7 @@ def analyse(J, names, poses, order=None) -> Identifiability:
             if dependent[j].size:
                 v[kept[:dependent[j].size]] -= dependent[j]
             described.append(name_combination(v, names))
+            alone &= ~(np.abs(v / np.abs(v).max()) > NULL_SHARE)
     s = np.zeros(p)
     sv = np.linalg.svd(R, compute_uv=False)
     s[: sv.size] = sv
@@ -161,7 +167,7 @@ def analyse(J, names, poses, order=None) -> Identifiability:
         cond = float(sk[0] / sk[-1])
         o1 = float(np.exp(np.mean(np.log(sk))) / math.sqrt(poses))
         smin = float(sk[-1])
-    return Identifiability(tuple(names), s, int(ok.sum()), ok, described, cond, o1, smin)
+    return Identifiability(tuple(names), s, int(ok.sum()), alone, described, cond, o1, smin, ok)
 
 
 def campaign_rows(scheme, q, l, orientation, mm_per_deg):  # noqa: E741

@@ -5,6 +5,7 @@ errors) and ``compensate`` (the corrected joint command).
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from course_kin.cli.common import (
@@ -27,6 +28,15 @@ from course_kin.cli.parsing import (
 )
 
 
+def _positive(flag):
+    def parse(text):
+        value = finite_float(text)
+        if not value > 0:
+            raise UsageError(f"{flag}: expected a number > 0, got {text}")
+        return value
+    return parse
+
+
 def _calibrate_options(p):
     _robot_option(p)
     p.add_argument("file", metavar="FILE.csv",
@@ -35,24 +45,66 @@ def _calibrate_options(p):
                         "nine r11..r33 (the measured rotation, row-major), in any order")
     p.add_argument("--positions-only", action=_OnceFlag,
                    help="ignore measured orientations (identify from positions alone)")
+    p.add_argument("--base", action=_OnceFlag,
+                   help="also identify the measuring frame (6 parameters: where the robot's "
+                        "base is in the tracker's frame), started from a point-set registration")
+    p.add_argument("--tool", action=_OnceFlag,
+                   help="also identify the measured point's offset from the tool frame "
+                        "(3 parameters, mm: a reflector that is not the tool point)")
+    p.add_argument("--robust", action=_OnceFlag,
+                   help="a robust (soft-L1) loss scaled by the noise: gross outliers are named "
+                        "and left out of the final fit")
+    p.add_argument("--validate", metavar="FILE.csv", action=_Once,
+                   help="fresh poses (same columns) to predict with the identified model: "
+                        "RMS and largest distance, mm")
+    p.add_argument("--noise-mm", type=_positive("--noise-mm"), metavar="MM", action=_Once,
+                   help="position noise per coordinate, mm (default: estimated from the "
+                        "residuals); weights the residuals and fixes the standard errors")
+    p.add_argument("--noise-deg", type=_positive("--noise-deg"), metavar="DEG", action=_Once,
+                   help="orientation noise per axis, deg (default: estimated from the "
+                        "residuals)")
 
 
 def cmd_calibrate(args) -> str:
-    from course_kin.analysis.calibration import identify, minimum_poses
-    from course_kin.analysis.campaigns import read_measurements
+
+    from course_kin.analysis.calibration import (
+        check_campaign,
+        identify,
+        minimum_poses,
+        validate,
+    )
+    from course_kin.analysis.campaigns import Measurements, read_measurements
 
     scheme = _robot(args)
     with user_input():   # the fewest poses of all (with orientations); checked again below
         measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
-    orientation = measured.rotation is not None and not args.positions_only
-    need = minimum_poses(scheme, orientation)
-    if len(measured) < need:
-        raise UsageError(f"{args.file}: expected at least {need} poses to identify "
-                         f"{scheme.n_errors} errors, got {len(measured)}")
-    result = identify(scheme, measured, orientation=orientation)
+        orientation = measured.rotation is not None and not args.positions_only
+        if not orientation and measured.rotation is not None:
+            measured = Measurements(measured.q, measured.position)
+        if args.noise_deg is not None and not orientation:
+            raise UsageError("--noise-deg: expected measured rotations (r11..r33) in "
+                             f"{args.file}, got positions only")
+        try:
+            check_campaign(scheme, measured, orientation, args.base, args.tool)
+        except ValueError as exc:
+            raise UsageError(f"{args.file}: {exc}") from None
+        fresh = (read_measurements(args.validate, scheme, min_poses=1)
+                 if args.validate else None)
+    result = identify(scheme, measured, orientation=orientation, base=args.base,
+                      tool=args.tool, robust=args.robust, noise_mm=args.noise_mm,
+                      noise_deg=args.noise_deg)
+    record = result.as_dict()
+    text = result.table()
+    if fresh is not None:
+        record["validation"] = validate(scheme, result, fresh)
+        v = record["validation"]
+        text += (f"\nvalidation on {v['poses']} fresh poses: RMS {v['rms_mm']:.4f} mm, "
+                 f"largest {v['max_mm']:.4f} mm")
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     if args.json:
-        return json.dumps(result.as_dict(), allow_nan=False)
-    return result.table()
+        return json.dumps(record, allow_nan=False)
+    return text
 
 
 def _simulate_options(p):

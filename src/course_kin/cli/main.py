@@ -92,7 +92,8 @@ SUBCOMMANDS = (
                cmd_calibrate,
                (_calibrate_options, partial(_json_option, help="print JSON: parameters, units, "
                 "identifiable, estimate and std_error (null where unidentifiable), "
-                "singular_values, condition_number, rms_residual_mm {before, after}, poses"))),
+                "null_space, singular_values, condition_number, rms_residual_mm {before, "
+                "after}, poses, base, tool, outliers, residuals_mm, validation, warnings"))),
     Subcommand("simulate", "a simulated measurement campaign with hidden errors, to CSV",
                cmd_simulate, (_simulate_options,),
                "simulate --dq 0.3 -0.2 0.1 0.2 0.4 --dl 0.5 -0.3 0.2 0.1 -0.4 --noise 0.005 "
