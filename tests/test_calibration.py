@@ -182,7 +182,7 @@ def test_selected_poses_identify_as_well_as_many_random_ones(fanuc_reference):
 def test_refusals():
     m = simulate(SCHEME, np.zeros(5), np.zeros(5), poses=3, seed=0)
     assert minimum_poses(SCHEME, False) == 4
-    with pytest.raises(ValueError, match=r"expected at least 4 poses to identify 10 unknowns, got 3"):
+    with pytest.raises(ValueError, match=r"at least 4 poses to identify 10 unknowns, got 3"):
         identify(SCHEME, m)
     with pytest.raises(ValueError, match=r"orientation: expected measured rotations"):
         identify(SCHEME, simulate(SCHEME, np.zeros(5), np.zeros(5), poses=5), orientation=True)

@@ -75,7 +75,8 @@ class Identifiability:
     ``parameters`` (the kinematic errors, then ``base_*`` and ``tool_*`` when estimated),
     ``singular_values`` of the whitened stacked Jacobian (all p, largest first), ``rank``,
     ``identifiable`` (p booleans: the parameters the poses tell one by one), ``null_space``
-    (each unidentifiable parameter's combination, named: ``'dq5'`` or ``'0.71 dl0 - 0.71 base_z'``), and on the identifiable columns:
+    (each unidentifiable parameter's combination, named: ``'dq5'`` or
+    ``'0.71 dl0 - 0.71 base_z'``), and on the identifiable columns:
     ``condition_number``, ``observability_index`` (Borm & Menq's O1: the geometric mean of the
     singular values over sqrt(number of poses)) and ``smallest_singular_value``.
     """
