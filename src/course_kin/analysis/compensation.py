@@ -3,24 +3,31 @@
 The program asks for joint values ``q``; the nominal model says the tool should then be at
 ``T_nominal(q)``. The real robot (the model with the errors ``dq``, ``dl``) commanded with ``q_c``
 is at ``T_real(q_c) = T(q_c + dq, l + dl)``. The corrected command solves
-``p_real(q_c) = p_nominal(q)`` (3 equations, n unknowns) and, among such commands, makes the
-orientation error ``angle(R_real(q_c), R_nominal(q))`` smallest.
+``T_real(q_c) = T_nominal(q)``: position and orientation, 6 equations in n unknowns.
 
-How: ``scipy.optimize.least_squares`` on ``[W * position residual (mm); orientation residual
-(rotation vector, deg counted as mm)]`` with ``W = POSITION_WEIGHT``, from ``q_c = q - dq``; then a
-few minimum-norm Newton steps on the position alone make it exact to rounding (they move the
-joints by about 1/W of the orientation residual). The joint Jacobian of the real robot at ``q_c``
-is the error Jacobian's joint block at ``(q_c + dq, l + dl)``: analytic again.
+How: a batched Levenberg-Marquardt (Gauss-Newton with a per-pose damping that grows only when a
+step fails) in numpy over all poses at once, on ``[position residual (mm); W * rotation vector
+(rad)]`` with ``W = ORIENTATION_WEIGHT`` mm per rad, from ``q_c = q - dq``. The joint Jacobian of
+the real robot at ``q_c`` is the error Jacobian's joint block at ``(q_c + dq, l + dl)``:
+analytic. Where an exact solution exists the residual goes to zero quadratically, near the
+elbow's singularity too (there the damping keeps the steps finite); a pose is called ``exact``
+only when both errors are below :data:`EXACT_MM` and :data:`EXACT_DEG`. A pose without an exact
+solution gets the position made exact when it can be (a position-first fit, then minimum-norm
+Newton steps on the position) and is flagged, never called exact.
 
-On the FANUC both can be exact at once (DESIGN.md): the orientation depends only on q1,
-q2 + q3 + q4 and q5, and the length errors act in the arm's plane.
+Joint limits: ``scheme.joint_limits`` (one ``(low, high)`` per joint, radians or mm, or None for
+none). A revolute joint's command is moved by whole turns into its range when it can be;
+``within_limits`` flags the poses whose command still leaves it.
+
+On the FANUC both errors can be removed at once away from the cases above (DESIGN.md): the
+orientation depends only on q1, q2 + q3 + q4 and q5, and the length errors act in the arm's plane.
 
 >>> import numpy as np
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_POSE_DEG
 >>> from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DQ_DEG, PAPER_DL_MM
 >>> c = compensate(SCHEME, np.deg2rad(PAPER_POSE_DEG), np.deg2rad(PAPER_DQ_DEG), PAPER_DL_MM)
->>> bool(c.position_error_after < 1e-9), bool(c.orientation_error_after_deg < 1e-6)
-(True, True)
+>>> bool(c.position_error_after < 1e-9), bool(c.orientation_error_after_deg < 1e-6), c.exact
+(True, True, True)
 """
 
 from __future__ import annotations
@@ -31,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from course_kin._validate import real_array
-from course_kin.analysis.calibration import error_jacobian
+from course_kin.analysis.identifiability import error_jacobian
 from course_kin.model.scheme import check_scheme, lengths_or_nominal
 from course_kin.numeric.pose_error import (
     orientation_error_angle,
@@ -39,8 +46,13 @@ from course_kin.numeric.pose_error import (
     rotation_vector,
 )
 
-#: Weight of a millimetre of position residual against a degree of orientation residual.
-POSITION_WEIGHT = 1e4
+#: Weight of a radian of orientation residual, in mm (about the arm's reach).
+ORIENTATION_WEIGHT = 500.0
+#: A pose is exact when the real tool is this close to the nominal one (mm, deg).
+EXACT_MM = 1e-7
+EXACT_DEG = 1e-6
+#: Iterations of the batched solver.
+ITERATIONS = 60
 
 
 @dataclass(frozen=True)
@@ -49,7 +61,9 @@ class CompensationResult:
 
     ``q`` and ``command`` (radians, mm for a prismatic joint) are (n,) for one pose or (N, n) for
     a batch; the errors (position in mm, orientation in radians; ``_deg`` properties in degrees)
-    are floats or (N,). ``joint_units`` ('deg' or 'mm' per joint, the scheme's) says how the
+    are floats or (N,). ``exact``: both errors removed (below EXACT_MM and EXACT_DEG);
+    ``within_limits``: the command inside the scheme's joint limits.
+    ``joint_units`` ('deg' or 'mm' per joint, the scheme's) says how the
     joints are shown; empty means every joint revolute.
     """
 
@@ -60,6 +74,8 @@ class CompensationResult:
     orientation_error_before: np.ndarray
     orientation_error_after: np.ndarray
     joint_units: tuple[str, ...] = ()
+    exact: np.ndarray | bool = True
+    within_limits: np.ndarray | bool = True
 
     def _edge(self, values):
         """Joint values in the units a person reads: degrees (revolute) or mm (prismatic)."""
@@ -102,6 +118,8 @@ class CompensationResult:
                                   "after": plain(self.position_error_after)},
             "orientation_error_deg": {"before": plain(self.orientation_error_before_deg),
                                       "after": plain(self.orientation_error_after_deg)},
+            "exact": np.asarray(self.exact).tolist(),
+            "within_limits": np.asarray(self.within_limits).tolist(),
         }
 
     def table(self) -> str:
@@ -114,12 +132,16 @@ class CompensationResult:
                                            self.orientation_error_after_deg)]
         n = q.shape[1]
         lines = [f"{'pose':>4}  " + " ".join(f"{f'c{j + 1} {units[j]}':>9}" for j in range(n))
-                 + f"  {'pos before':>10} {'pos after':>10} {'ori before':>10} {'ori after':>10}",
+                 + f"  {'pos before':>10} {'pos after':>10} {'ori before':>10} {'ori after':>10}"
+                 + "  exact",
                  " " * 6 + " " * (10 * n) + f"{'mm':>11} {'mm':>10} {'deg':>10} {'deg':>10}"]
+        exact = np.atleast_1d(self.exact)
+        inside = np.atleast_1d(self.within_limits)
         for i in range(q.shape[0]):
             cmd = " ".join(f"{v:9.4f}" for v in c[i])
+            flag = ("yes" if exact[i] else "NO") + ("" if inside[i] else ", outside the limits")
             lines.append(f"{i + 1:>4}  {cmd}  {cols[0][i]:10.4f} {_small(cols[1][i]):>10}"
-                         f" {cols[2][i]:10.4f} {_small(cols[3][i]):>10}")
+                         f" {cols[2][i]:10.4f} {_small(cols[3][i]):>10}  {flag}")
         return "\n".join(lines)
 
 
@@ -128,36 +150,99 @@ def _small(value: float) -> str:
     return "< 1e-9" if value < 1e-9 else f"{value:.2e}"
 
 
-def _one(fk, scheme, q, dq, dl, l):  # noqa: E741
-    from scipy.optimize import least_squares
+def _residuals(fk, c, dq, dl, l, p_t, R_t, w):  # noqa: E741
+    T = fk(c, l, dq, dl)
+    r = np.concatenate([T[:, :3, 3] - p_t,
+                        w * rotation_vector(T[:, :3, :3] @ np.swapaxes(R_t, 1, 2))], axis=1)
+    return r
 
+
+def _solve(fk, scheme, c, dq, dl, l, p_t, R_t, w, iterations=ITERATIONS):  # noqa: E741
+    """Batched Levenberg-Marquardt on [position (mm); w * rotation vector (rad)]."""
     n = scheme.n_joints
-    target = fk(q, l)
-    p_t, R_t = target[:3, 3], target[:3, :3]
-    w_rot = 180.0 / math.pi
-
-    def real(c):
-        return fk(c, l, dq, dl)
-
-    def residuals(c):
-        T = real(c)
-        return np.concatenate([POSITION_WEIGHT * (T[:3, 3] - p_t),
-                               w_rot * rotation_vector(T[:3, :3] @ R_t.T)])
-
-    def jac(c):
-        J = error_jacobian(scheme, (c + dq)[None], l + dl)[0, :, :n]
-        return np.concatenate([POSITION_WEIGHT * J[:3], w_rot * J[3:]])
-
-    fit = least_squares(residuals, q - dq, jac=jac, method="lm", xtol=1e-14, ftol=1e-14,
-                        gtol=1e-14)
-    c = fit.x
-    for _ in range(5):                       # position exact: minimum-norm Newton steps
-        r = real(c)[:3, 3] - p_t
-        if np.linalg.norm(r) < 1e-12:
+    N = len(c)
+    r = _residuals(fk, c, dq, dl, l, p_t, R_t, w)
+    cost = np.einsum("ij,ij->i", r, r)
+    lam = np.full(N, 1e-12)
+    eye = np.eye(n)
+    todo = cost > 1e-26
+    for _ in range(iterations):
+        if not todo.any():
             break
-        Jp = error_jacobian(scheme, (c + dq)[None], l + dl)[0, :3, :n]
-        c = c - np.linalg.pinv(Jp) @ r
+        idx = np.flatnonzero(todo)
+        J = error_jacobian(scheme, c[idx] + dq, l + dl)[:, :, :n]
+        J[:, 3:] *= w
+        JtJ = np.swapaxes(J, 1, 2) @ J
+        g = np.einsum("nri,nr->ni", J, r[idx])
+        scale = np.maximum(np.trace(JtJ, axis1=1, axis2=2) / n, 1e-30)
+        A = JtJ + (lam[idx] * scale)[:, None, None] * eye
+        step = -np.linalg.solve(A, g[:, :, None])[:, :, 0]
+        trial = c[idx] + step
+        r_new = _residuals(fk, trial, dq, dl, l, p_t[idx], R_t[idx], w)
+        cost_new = np.einsum("ij,ij->i", r_new, r_new)
+        better = cost_new < cost[idx]
+        good = idx[better]
+        c[good], r[good], cost[good] = trial[better], r_new[better], cost_new[better]
+        lam[good] = np.maximum(lam[good] / 10.0, 1e-15)
+        lam[idx[~better]] *= 10.0
+        small = np.max(np.abs(step), axis=1) < 1e-15
+        todo[idx] = (cost[idx] > 1e-26) & ~(better & small) & (lam[idx] < 1e8)
     return c
+
+
+def _position_newton(fk, scheme, c, dq, dl, l, p_t, steps=6):  # noqa: E741
+    """Minimum-norm Newton steps on the position alone (batched)."""
+    n = scheme.n_joints
+    for _ in range(steps):
+        r = fk(c, l, dq, dl)[:, :3, 3] - p_t
+        if np.max(np.abs(r)) < 1e-12:
+            break
+        Jp = error_jacobian(scheme, c + dq, l + dl)[:, :3, :n]
+        c = c - np.einsum("nij,nj->ni", np.linalg.pinv(Jp), r)
+    return c
+
+
+def _into_limits(scheme, q, c):
+    """Revolute commands moved by whole turns next to the program's value, then into the
+    joint limits when that fits; returns (command, within limits per pose)."""
+    turns = ~np.array(scheme.prismatic, dtype=bool)
+    two_pi = 2.0 * math.pi
+    c = np.where(turns, q + (c - q + math.pi) % two_pi - math.pi, c)
+    limits = getattr(scheme, "joint_limits", None)
+    if limits is None:
+        return c, np.ones(len(c), dtype=bool)
+    inside = np.ones(len(c), dtype=bool)
+    for j, band in enumerate(limits):
+        if band is None:
+            continue
+        low, high = float(band[0]), float(band[1])
+        if turns[j]:
+            for shift in (two_pi, -two_pi):
+                moved = c[:, j] + shift
+                fix = ((c[:, j] < low) | (c[:, j] > high)) & (moved >= low) & (moved <= high)
+                c[fix, j] = moved[fix]
+        inside &= (c[:, j] >= low - 1e-12) & (c[:, j] <= high + 1e-12)
+    return c, inside
+
+
+def commands(fk, scheme, q, dq, dl, l):  # noqa: E741
+    """The corrected commands (N, n), and per pose: exact, within the joint limits."""
+    target = fk(q, l)
+    p_t, R_t = target[:, :3, 3], target[:, :3, :3]
+    c = _solve(fk, scheme, q - dq, dq, dl, l, p_t, R_t, ORIENTATION_WEIGHT)
+    pos, ang = _errors(fk, q, c, dq, dl, l)
+    exact = (pos < EXACT_MM) & (np.degrees(ang) < EXACT_DEG)
+    if not exact.all():                      # no exact solution: the position first
+        bad = np.flatnonzero(~exact)
+        cb = _solve(fk, scheme, c[bad], dq, dl, l, p_t[bad], R_t[bad], 1e-3)
+        cb = _position_newton(fk, scheme, cb, dq, dl, l, p_t[bad])
+        pos_b, ang_b = _errors(fk, q[bad], cb, dq, dl, l)
+        keep = (pos_b < pos[bad]) | ~np.isfinite(pos[bad])
+        c[bad[keep]] = cb[keep]
+    c, inside = _into_limits(scheme, q, c)
+    pos, ang = _errors(fk, q, c, dq, dl, l)
+    exact = (pos < EXACT_MM) & (np.degrees(ang) < EXACT_DEG)
+    return c, exact, inside
 
 
 def _errors(fk, q, c, dq, dl, l):  # noqa: E741
@@ -183,12 +268,13 @@ def compensate(scheme, q, dq, dl, l=None) -> CompensationResult:  # noqa: E741
         raise ValueError("dq, dl: expected one vector of errors for all poses")
     l = lengths_or_nominal(scheme, l)  # noqa: E741
     fk = pose_function(scheme)
-    rows = np.atleast_2d(q)
-    command = np.array([_one(fk, scheme, qi, dq, dl, l) for qi in rows])
+    rows = np.atleast_2d(q).astype(float)
+    command, exact, inside = commands(fk, scheme, rows, dq, dl, l)
     before = _errors(fk, rows, rows, dq, dl, l)
     after = _errors(fk, rows, command, dq, dl, l)
     if q.ndim == 1:
         return CompensationResult(q, command[0], float(before[0][0]), float(after[0][0]),
-                                  float(before[1][0]), float(after[1][0]), scheme.joint_units)
+                                  float(before[1][0]), float(after[1][0]), scheme.joint_units,
+                                  bool(exact[0]), bool(inside[0]))
     return CompensationResult(q, command, before[0], after[0], before[1], after[1],
-                              scheme.joint_units)
+                              scheme.joint_units, exact, inside)
