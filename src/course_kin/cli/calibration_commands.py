@@ -161,9 +161,49 @@ def cmd_simulate(args) -> str:
 
 def _compensate_options(p):
     _robot_option(p)
-    _numbers(p, "--q", "Q", f"the program pose q1..qn, {_JOINTS}", required=True)
+    _numbers(p, "--q", "Q", f"the program pose q1..qn, {_JOINTS} (or --program)")
+    p.add_argument("--program", metavar="PROG.csv", action=_Once,
+                   help="a whole program: columns q1..qn, one pose a row (deg for a revolute "
+                        "joint, mm for a prismatic one); written corrected to -o")
+    p.add_argument("-o", "--output", metavar="FILE.csv", action=_Once,
+                   help="with --program: the corrected program (q1..qn, position_error_mm, "
+                        "orientation_error_deg, exact, within_limits), refused if it exists "
+                        "unless --force")
+    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
     _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS}", required=True)
     _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS}", required=True)
+
+
+def _compensate_program(args, scheme, dq, dl) -> str:
+    from course_kin.analysis.compensation import compensate
+    from course_kin.analysis.program import read_program, write_program
+    from course_kin.model.scheme import joints_from_edge
+
+    if not args.output:
+        raise UsageError("-o: expected the file to write the corrected program to, got none")
+    path = Path(args.output)
+    if path.exists() and not args.force:
+        raise UsageError(f"-o: expected a new file (or --force to overwrite), got {str(path)!r}, "
+                         "which exists")
+    with user_input():
+        q = read_program(args.program, scheme)
+    result = compensate(scheme, q, joints_from_edge(scheme, dq), dl)
+    try:
+        write_program(path, scheme, result)
+    except OSError as exc:
+        raise UsageError(f"-o: expected a writable file, got {str(path)!r} "
+                         f"({exc.strerror or exc})") from None
+    exact, inside = int(result.exact.sum()), int(result.within_limits.sum())
+    summary = {"poses": len(q), "exact": exact, "within_limits": inside,
+               "position_error_mm_max": float(result.position_error_after.max()),
+               "orientation_error_deg_max": float(result.orientation_error_after_deg.max()),
+               "output": str(path)}
+    if args.json:
+        return json.dumps(summary, allow_nan=False)
+    return (f"wrote {len(q)} poses to {path}: {exact} exact, {len(q) - exact} without an exact "
+            f"solution, {len(q) - inside} outside the joint limits; largest errors left "
+            f"{summary['position_error_mm_max']:.3g} mm, "
+            f"{summary['orientation_error_deg_max']:.3g} deg")
 
 
 def cmd_compensate(args) -> str:
@@ -171,9 +211,17 @@ def cmd_compensate(args) -> str:
     from course_kin.model.scheme import joints_from_edge
 
     scheme = _robot(args)
-    q = _joints("--q", args.q, scheme)
     dq = _joints("--dq", args.dq, scheme)
     dl = _count("--dl", args.dl, scheme, "lengths")
+    if args.q is not None and args.program:
+        raise UsageError("--q, --program: expected --q or --program, not both")
+    if args.program:
+        return _compensate_program(args, scheme, dq, dl)
+    if args.q is None:
+        raise UsageError("--q: expected a pose (or --program FILE.csv), got none")
+    if args.output:
+        raise UsageError("-o: expected --program with it, got a single pose (--q)")
+    q = _joints("--q", args.q, scheme)
     result = compensate(scheme, joints_from_edge(scheme, q), joints_from_edge(scheme, dq), dl)
     if args.json:
         return json.dumps(result.as_dict(), allow_nan=False)

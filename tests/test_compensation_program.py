@@ -1,0 +1,152 @@
+"""Compensating a whole program: 10,000 poses, the elbow's singularity among them, checked pose
+by pose on the independent numpy model of tests/conftest.py. Its speed is measured in
+benchmarks/bench_calibration.py, never asserted here."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from course_kin.analysis.compensation import compensate
+from course_kin.cli.main import main
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+
+L = np.array(SCHEME.nominal_lengths)
+
+
+def _program(rng, count=10_000):
+    q = rng.uniform(-np.pi, np.pi, (count, 5))
+    near = rng.choice(count, 300, replace=False)            # the stretched elbow, q3 ~ -90 deg
+    q[near, 2] = np.deg2rad(-90.0 + rng.uniform(-0.6, 0.6, 300))
+    return q, near
+
+
+def _reached(reference, angle, q, c, dq, dl):
+    nominal = reference(q, L)[-1]
+    real = reference(c, L, dq, dl)[-1]
+    return np.linalg.norm(real[:3, 3] - nominal[:3, 3]), angle(nominal[:3, :3], real[:3, :3])
+
+
+def _rz(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _reachable(reference, q, dl, margin=1e-6):
+    """Whether the real arm can put its tool on the nominal pose (plain geometry of this
+    robot): with the orientation exact, q1 and the sum q2 + q3 + q4 are fixed, so the wrist
+    must lie at the nominal tool point minus the real last link, and the shoulder-to-wrist
+    distance must be within the real |l2 - l3| .. l2 + l3."""
+    Lr = L + dl
+    out = []
+    for qi in q:
+        T = reference(qi, L)[-1]
+        wrist = T[:3, 3] - T[:3, :3] @ [0.0, Lr[4], 0.0]
+        shoulder = _rz(qi[0]) @ [0.0, Lr[1], 0.0] + [0.0, 0.0, Lr[0]]
+        d = np.linalg.norm(wrist - shoulder)
+        out.append(abs(Lr[2] - Lr[3]) + margin < d < Lr[2] + Lr[3] - margin)
+    return np.array(out)
+
+
+def _check_rows(reference, angle, q, result, dq, dl):
+    exact = np.asarray(result.exact)
+    for i in np.flatnonzero(exact):
+        pos, ang = _reached(reference, angle, q[i], result.command[i], dq, dl)
+        assert pos < 1e-6 and ang < 1e-5, (i, pos, ang)
+    for i in np.flatnonzero(~exact):         # never called exact when it is not
+        pos, ang = _reached(reference, angle, q[i], result.command[i], dq, dl)
+        assert pos >= 1e-7 or ang >= 1e-6
+    return exact
+
+
+def test_ten_thousand_poses_exact_where_called_exact(fanuc_reference, rotation_angle):
+    """Errors with which the real arm covers the nominal workspace (l3 longer by more than
+    l2's error): an exact solution exists everywhere, the folded elbow (q3 ~ -90) included."""
+    rng = np.random.default_rng(17)
+    q, near = _program(rng)
+    dq, dl = np.deg2rad(rng.uniform(-0.5, 0.5, 5)), np.array([0.05, -0.05, 0.2, 0.6, 0.05])
+    assert _reachable(fanuc_reference, q[near], dl).all()
+    result = compensate(SCHEME, q, dq, dl)
+    exact = _check_rows(fanuc_reference, rotation_angle, q, result, dq, dl)
+    assert exact.mean() >= 0.99 and exact[near].mean() >= 0.99
+    assert np.all(np.abs(result.command - q) < np.deg2rad(20))   # a correction, not a new pose
+
+
+def test_poses_the_real_arm_cannot_reach_are_flagged(fanuc_reference, rotation_angle):
+    """Errors with which the real elbow cannot fold as far as the nominal one: near q3 = -90
+    no exact solution exists; those poses are flagged, the others exact."""
+    rng = np.random.default_rng(4)
+    q, near = _program(rng, 2000)
+    dq, dl = np.deg2rad(rng.uniform(-0.5, 0.5, 5)), np.array([0.3, 0.2, 0.5, -0.3, 0.4])
+    reach = _reachable(fanuc_reference, q, dl)
+    assert 0.05 < 1 - reach[near].mean()
+    result = compensate(SCHEME, q, dq, dl)
+    exact = _check_rows(fanuc_reference, rotation_angle, q, result, dq, dl)
+    assert not exact[~reach].any()
+    assert exact[reach].mean() >= 0.99
+    assert np.all(result.position_error_after[~reach] < 1e-6)     # the position still exact
+
+
+def test_joint_limits_are_respected_or_flagged(fanuc_reference):
+    from dataclasses import replace
+
+    rng = np.random.default_rng(3)
+    limits = ((-np.pi, np.pi),) + ((-np.deg2rad(100), np.deg2rad(100)),) * 4
+    q = rng.uniform(-1, 1, (200, 5)) * np.deg2rad([179.9, 99.9, 99.9, 99.9, 99.9])
+    try:
+        scheme = replace(SCHEME, joint_limits=limits)
+    except TypeError:                 # the scheme has no joint limits yet: add them as data
+        scheme = replace(SCHEME)
+        object.__setattr__(scheme, "joint_limits", limits)
+    dq, dl = np.deg2rad(rng.uniform(-0.5, 0.5, 5)), rng.uniform(-0.8, 0.8, 5)
+    result = compensate(scheme, q, dq, dl)
+    low, high = np.array(limits).T
+    inside = np.all((result.command >= low - 1e-12) & (result.command <= high + 1e-12), axis=1)
+    np.testing.assert_array_equal(np.asarray(result.within_limits), inside)
+    assert not inside.all() and inside.mean() > 0.9     # some poses at the edge leave the range
+
+
+def test_compensate_program_cli(fanuc_reference, rotation_angle, tmp_path, capsys):
+    rng = np.random.default_rng(5)
+    q, _ = _program(rng, 500)
+    q_deg = np.rad2deg(q)
+    dq_deg, dl = [0.35, 0.151, 0.255, 0.009, 0.425], [0.5, 0.3, 0.4, 0.2, 0.1]
+    program = tmp_path / "prog.csv"
+    with open(program, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["q1", "q2", "q3", "q4", "q5"])
+        w.writerows([repr(float(v)) for v in row] for row in q_deg)
+    out_path = tmp_path / "corrected.csv"
+    argv = ["compensate", "--program", str(program), "-o", str(out_path),
+            "--dq", *map(str, dq_deg), "--dl", *map(str, dl)]
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
+    assert "500 poses" in out and err == ""
+    rows = list(csv.DictReader(out_path.open()))
+    assert list(rows[0]) == ["q1", "q2", "q3", "q4", "q5", "position_error_mm",
+                             "orientation_error_deg", "exact", "within_limits"]
+    assert len(rows) == 500
+    for row, qi in zip(rows[:50], q, strict=False):
+        c = np.deg2rad([float(row[f"q{j}"]) for j in range(1, 6)])
+        pos, ang = _reached(fanuc_reference, rotation_angle, qi, c, np.deg2rad(dq_deg), dl)
+        if row["exact"] == "true":
+            assert pos < 1e-6 and ang < 1e-5
+        assert float(row["position_error_mm"]) == pytest.approx(pos, abs=1e-9)
+    assert main(argv) == 2                               # never overwrites unasked
+    assert "--force" in capsys.readouterr().err
+    assert main([*argv, "--force"]) == 0
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--q", "1", "2", "3", "4", "5", "--program", "p.csv"], "--q or --program, not both"),
+    (["--program", "missing.csv", "-o", "x.csv"], "no such file"),
+    (["--program", "p.csv"], "-o: expected"),
+])
+def test_compensate_program_bad_input(tmp_path, capsys, monkeypatch, argv, words):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "p.csv").write_text("q1,q2,q3,q4,q5\n1,2,3,4,5\n")
+    code = main(["compensate", *argv, "--dq", "0", "0", "0", "0", "0", "--dl", "0", "0", "0",
+                 "0", "0"])
+    err = capsys.readouterr().err
+    assert code == 2 and words in err and err.count("\n") == 1, err
