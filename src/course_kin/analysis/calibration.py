@@ -57,6 +57,8 @@ from course_kin.analysis.identifiability import (  # noqa: F401 - the names note
 )
 from course_kin.model.scheme import check_scheme, lengths_or_nominal
 
+#: Above this many poses the fit converges on a seeded sample of this size first.
+PRESOLVE_POSES = 20_000
 #: The soft-L1 scale of ``robust``, in noise units per coordinate.
 ROBUST_SCALE = 3.0
 #: A pose is an outlier when its squared whitened residual has this small a chance (over all
@@ -335,7 +337,18 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     active = ident0.fitted
     N, d = len(m), model.rows
     inliers = np.ones(N, dtype=bool)
-    iterations = solve(model, active)
+    iterations = 0
+    if N > PRESOLVE_POSES:          # converge on a seeded sample first: the whole set then
+        pick = np.sort(np.random.default_rng(0).choice(N, PRESOLVE_POSES, replace=False))
+        sample = Model(scheme, m.subset(pick), l, orientation, base, tool, w_mm, w_deg)
+        sample.accept((model.e, model.R_B, model.t_B, model.u))
+        iterations += solve(sample, active, SoftL1(ROBUST_SCALE * math.sqrt(d))
+                            if robust else None)
+        if not given:
+            p_est, w_est = _noise_from(sample, slice(None), robust)
+            model.set_noise(noise_mm or p_est, noise_deg or (w_est if orientation else w_deg))
+        model.accept((sample.e, sample.R_B, sample.t_B, sample.u))
+    iterations += solve(model, active)
 
     def estimate_noise(index, robustly):
         if not given:
@@ -352,11 +365,12 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
         inliers = sq <= chi2.isf(OUTLIER_CHANCE / N, d)
         if inliers.sum() < minimum_poses(scheme, orientation, base, tool):
             inliers[:] = True
-    weights = inliers.astype(float)
-    iterations += solve(model, active, _Fixed(weights))
+        estimate_noise(inliers, False)
+        iterations += solve(model, active, _Fixed(inliers.astype(float)))
+    elif orientation and not given and N <= PRESOLVE_POSES:   # the weights changed
+        iterations += solve(model, active)
     if not given:
         estimate_noise(inliers, False)
-        iterations += solve(model, active, _Fixed(weights))
     return _result(scheme, model, m, start, ident0, active, inliers, iterations, given,
                    warnings_for)
 
@@ -376,7 +390,9 @@ class _Fixed:
 
 def _result(scheme, model, m, start, ident, active, inliers, iterations, given, warnings_for):
     k, N, d = model.k, len(m), model.rows
-    A, _ = model.normal_equations(active, inliers.astype(float))
+    A, noise = model.last_normal or (None, None)
+    if A is None or not inliers.all() or noise != (model.noise_mm, model.noise_deg):
+        A, _ = model.normal_equations(active, inliers.astype(float))
     r = model.all_residuals()
     sq = np.einsum("ij,ij->i", r, r)
     dof = max(int(inliers.sum()) * d - int(active.sum()), 1)

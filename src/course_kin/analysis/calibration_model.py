@@ -8,7 +8,8 @@ A tracker measures in its own frame {M} a reflector, not the tool point. The mod
     p_i = R_B\\,(p_6(q_i + \\Delta q, l + \\Delta l) + R_6\\, u) + t_B, \\qquad
     R_i = R_B\\, R_6(q_i + \\Delta q, l + \\Delta l),
 
-with the base ``(R_B, t_B)`` (frame {0} in {M}) and the tool offset ``u`` (mm, in the tool
+with the base ``(R_B, t_B)`` (frame {0} in {M}; the residuals are taken in the axes of {0},
+which changes no length) and the tool offset ``u`` (mm, in the tool
 frame). The unknowns, in the units a person reads: the kinematic errors (deg for a revolute
 joint, mm otherwise), then with ``base`` a translation ``base_x..base_z`` (mm, along the axes of
 {0}) and a turn ``base_rx..base_rz`` (deg, about the axes of {0}) applied on the right of the
@@ -31,11 +32,26 @@ import math
 
 import numpy as np
 
-from course_kin.numeric.pose_error import rotation_vector
-
 #: Poses per block of the accumulated normal equations.
 BLOCK_POSES = 65_536
 DEG = math.pi / 180.0
+
+
+def small_rotvec(A, B):
+    """The rotation vectors (rad) of A_i B_i^T for rotations A, B (N, 3, 3), from the rows
+    alone: ``vee(C - C^T) = 2 sin(t) axis`` and ``trace C = 1 + 2 cos t`` (no 3 x 3 products,
+    no checks: both are rotations here)."""
+    def dot(i, j):
+        return np.einsum("nk,nk->n", A[:, i], B[:, j])
+
+    skew_part = np.stack([dot(2, 1) - dot(1, 2), dot(0, 2) - dot(2, 0),
+                          dot(1, 0) - dot(0, 1)], axis=1)
+    cos_t = 0.5 * (np.einsum("nij,nij->n", A, B) - 1.0)
+    sin_t = 0.5 * np.linalg.norm(skew_part, axis=1)
+    theta = np.arctan2(sin_t, cos_t)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        factor = np.where(sin_t > 1e-12, theta / (2.0 * sin_t), 0.5 + theta**2 / 12.0)
+    return skew_part * factor[:, None]
 
 
 def skew(v):
@@ -71,6 +87,7 @@ class Model:
         self.e = np.zeros(self.k)               # kinematic errors, edge units
         self.R_B, self.t_B = np.eye(3), np.zeros(3)
         self.u = np.zeros(3)
+        self.last_normal = None
 
     def set_noise(self, noise_mm, noise_deg):
         self.noise_mm, self.noise_deg = float(noise_mm), float(noise_deg)
@@ -92,46 +109,70 @@ class Model:
         p0 = T[:, :3, 3] + T[:, :3, :3] @ u
         return p0 @ R_B.T + t_B, R_B @ T[:, :3, :3]
 
-    def residuals(self, index, state=None):
-        """Whitened residuals (N, rows) of the poses ``index`` at ``state`` (default current)."""
-        m = self.m
-        p, R = self.predict(m.q[index], *(state or ()))
-        r = [(p - m.position[index]) / self.noise_mm]
+    def _pose(self, index, state=None):
+        """T (N, 4, 4) at the poses ``index``, and the measurements in frame {0}."""
+        e, R_B, t_B, u = state or (self.e, self.R_B, self.t_B, self.u)
+        dq, dl = self._errors(e)
+        T = self.fk(self.m.q[index], self.l, dq, dl)
+        identity = not self.base
+        p_meas = self.m.position[index] if identity else (self.m.position[index] - t_B) @ R_B
+        R_meas = None
         if self.orient:
-            turn = R @ np.swapaxes(m.rotation[index], 1, 2)
-            r.append(rotation_vector(turn) / DEG / self.noise_deg)
-        return np.concatenate(r, axis=1)
+            R_meas = self.m.rotation[index]
+            if not identity:                   # R_B^T R, one BLAS product for all poses
+                R_meas = np.tensordot(R_meas, R_B, axes=([1], [0])).transpose(0, 2, 1)
+        return T, p_meas, R_meas, u
+
+    def _residuals_from(self, T, p_meas, R_meas, u):
+        R6 = T[:, :3, :3]
+        p0 = T[:, :3, 3] + R6 @ u
+        rp = (p0 - p_meas) / self.noise_mm
+        if not self.orient:
+            return rp, p0
+        rw = small_rotvec(R6, R_meas) / DEG / self.noise_deg
+        return np.concatenate([rp, rw], axis=1), p0
+
+    def residuals(self, index, state=None):
+        """Whitened residuals (N, rows) of the poses ``index`` at ``state`` (default current),
+        in the axes of frame {0} (the same lengths as in {M})."""
+        return self._residuals_from(*self._pose(index, state))[0]
+
+    def jacobian_and_residuals(self, index):
+        """Whitened Jacobian (N, rows, p) and residuals (N, rows) at the current estimate."""
+        from course_kin.analysis.identifiability import error_jacobian
+
+        T, p_meas, R_meas, u = self._pose(index)
+        r, p0 = self._residuals_from(T, p_meas, R_meas, u)
+        q = self.m.q[index]
+        dq, dl = self._errors()
+        J = error_jacobian(self.scheme, q + dq, self.l + dl)        # (N, 6, k), rad and mm
+        N, k = len(q), self.k
+        out = np.zeros((N, self.rows, self.p))
+        Jp = out[:, :3, :k]
+        Jp[...] = J[:, :3] * self.scale
+        Jw = J[:, 3:] * self.scale
+        if self.tool and np.any(u):
+            v = T[:, :3, :3] @ u                                      # the offset, in {0}
+            Jp += np.cross(Jw, v[:, :, None], axis=1)                 # d(R6 u) = dw x (R6 u)
+        Jp /= self.noise_mm
+        if self.orient:
+            out[:, 3:, :k] = Jw / (DEG * self.noise_deg)
+        at = k
+        if self.base:
+            out[:, 0, at], out[:, 1, at + 1], out[:, 2, at + 2] = (1.0 / self.noise_mm,) * 3
+            S = -skew(p0) * (DEG / self.noise_mm)                      # right turn of the base
+            out[:, :3, at + 3:at + 6] = S
+            if self.orient:
+                for i in range(3):
+                    out[:, 3 + i, at + 3 + i] = 1.0 / self.noise_deg
+            at += 6
+        if self.tool:
+            out[:, :3, at:at + 3] = T[:, :3, :3] / self.noise_mm
+        return out, r
 
     def jacobian(self, index):
         """Whitened Jacobian (N, rows, p) of the poses ``index`` at the current estimate."""
-        from course_kin.analysis.identifiability import error_jacobian
-
-        q = self.m.q[index]
-        dq, dl = self._errors()
-        T = self.fk(q, self.l, dq, dl)
-        J = error_jacobian(self.scheme, q + dq, self.l + dl) * self.scale   # (N, 6, k)
-        Jp, Jw = J[:, :3], J[:, 3:]
-        R6 = T[:, :3, :3]
-        v = R6 @ self.u                                  # the offset, in {0}
-        Jp = Jp + np.cross(Jw, v[:, :, None], axis=1)    # d(R6 u) = dw x (R6 u)
-        p0 = T[:, :3, 3] + v
-        blocks_p = [self.R_B @ Jp]
-        blocks_w = [self.R_B @ Jw / DEG] if self.orient else []
-        N = len(q)
-        if self.base:
-            blocks_p.append(np.broadcast_to(self.R_B, (N, 3, 3)))
-            blocks_p.append(-self.R_B @ skew(p0) * DEG)
-            if self.orient:
-                blocks_w.append(np.zeros((N, 3, 3)))
-                blocks_w.append(np.broadcast_to(self.R_B, (N, 3, 3)))
-        if self.tool:
-            blocks_p.append(self.R_B @ R6)
-            if self.orient:
-                blocks_w.append(np.zeros((N, 3, 3)))
-        out = [np.concatenate(blocks_p, axis=2) / self.noise_mm]
-        if self.orient:
-            out.append(np.concatenate(blocks_w, axis=2) / self.noise_deg)
-        return np.concatenate(out, axis=1)
+        return self.jacobian_and_residuals(index)[0]
 
     def step(self, delta):
         """The state after the step ``delta`` (p,): errors and tool added, base composed."""
@@ -164,8 +205,8 @@ class Model:
         p = int(active.sum())
         A, g = np.zeros((p, p)), np.zeros(p)
         for b in self.blocks():
-            J = self.jacobian(b)[:, :, active]
-            r = self.residuals(b)
+            J, r = self.jacobian_and_residuals(b)
+            J = J[:, :, active]
             w = weights[b][:, None, None]
             Jw = (J * w).reshape(-1, p)
             A += Jw.T @ J.reshape(-1, p)
@@ -197,9 +238,10 @@ def solve(model, active, weights_of=None, iterations=60):
     lam = 1e-6
     for it in range(1, iterations + 1):
         A, g = model.normal_equations(active, w)
+        model.last_normal = A, (model.noise_mm, model.noise_deg)
         d = np.diag(A).copy()
         d[d <= 0] = 1.0
-        improved = False
+        improved = converged = False
         for _ in range(12):
             try:
                 delta_a = -np.linalg.solve(A + lam * np.diag(d), g)
@@ -212,9 +254,11 @@ def solve(model, active, weights_of=None, iterations=60):
             new_cost, new_w = cost_and_weights(state)
             if new_cost <= cost * (1 + 1e-15):
                 model.accept(state)
-                small = float(np.max(np.abs(delta_a))) < 1e-12 * max(
-                    1.0, float(np.max(np.abs(model.e))))
-                converged = cost - new_cost <= 1e-13 * max(cost, 1e-300) or small
+                # converged: the step is far inside the estimate's uncertainty (its squared
+                # Mahalanobis length; 1 would be one standard deviation) or the cost is flat
+                converged = (float(delta_a @ A @ delta_a) < 1e-8 * max(cost, 1.0) / max(N, 1)
+                             or cost - new_cost <= 1e-13 * max(cost, 1e-300)
+                             or float(delta_a @ A @ delta_a) < 1e-10)
                 cost, w = new_cost, new_w
                 lam = max(lam / 10, 1e-12)
                 improved = True
