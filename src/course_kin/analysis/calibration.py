@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from course_kin.analysis.calibration_checks import validate
 from course_kin.analysis.calibration_model import (
     DEG,
     Model,
@@ -436,18 +437,6 @@ def _result(scheme, model, m, start, ident, active, inliers, iterations, given, 
         solver={"iterations": int(iterations), "chi2_per_dof": chi2_dof}, **extra)
     result.warnings.extend(warnings_for(scheme, model, result, chi2_dof))
     return result
-
-
-def validate(scheme, result: CalibrationResult, measurements: Measurements) -> dict:
-    """Predicted against measured positions of fresh poses (mm, in the measuring frame):
-    ``rms_mm``, ``max_mm`` and ``poses``."""
-    check_scheme(scheme)
-    m = measurements
-    if m.q.shape[1] != scheme.n_joints:
-        raise ValueError(f"measurements: expected {scheme.n_joints} joints, got {m.q.shape[1]}")
-    dist = np.linalg.norm(result.predict(scheme, m.q) - m.position, axis=1)
-    return {"rms_mm": float(np.sqrt(np.mean(dist**2))), "max_mm": float(dist.max()),
-            "poses": len(m)}
 
 
 __all__ = ["CalibrationResult", "Identifiability", "check_campaign", "error_jacobian",

@@ -137,3 +137,17 @@ def warnings_for(scheme, model, result, chi2_dof) -> list[str]:
     return (_spread(scheme, model) + _transposed(model) + _residual(model, result, chi2_dof)
             + _implausible(scheme, result) + _rank(scheme, model, result)
             + _dof(model, result))
+
+
+def validate(scheme, result, measurements) -> dict:
+    """Predicted against measured positions of fresh poses (mm, in the measuring frame):
+    ``rms_mm``, ``max_mm`` and ``poses``."""
+    from course_kin.model.scheme import check_scheme
+
+    check_scheme(scheme)
+    m = measurements
+    if m.q.shape[1] != scheme.n_joints:
+        raise ValueError(f"measurements: expected {scheme.n_joints} joints, got {m.q.shape[1]}")
+    dist = np.linalg.norm(result.predict(scheme, m.q) - m.position, axis=1)
+    return {"rms_mm": float(np.sqrt(np.mean(dist**2))), "max_mm": float(dist.max()),
+            "poses": len(m)}

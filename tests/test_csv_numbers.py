@@ -1,0 +1,51 @@
+"""The block reader of numeric CSV files: the same numbers and the same precise refusals
+whichever block a line falls in."""
+
+import numpy as np
+import pytest
+
+from course_kin.analysis import csv_numbers
+from course_kin.analysis.csv_numbers import TableError, read_table
+
+
+@pytest.fixture(autouse=True)
+def small_blocks(monkeypatch):
+    monkeypatch.setattr(csv_numbers, "BLOCK_LINES", 7)
+
+
+def test_blocks_join_into_the_whole_table(tmp_path):
+    rows = np.random.default_rng(0).normal(size=(50, 3))
+    text = "a,b,c\n" + "".join(",".join(repr(float(v)) for v in r) + ("\n\n" if i == 20 else "\n")
+                               for i, r in enumerate(rows))
+    path = tmp_path / "t.csv"
+    path.write_text(text)
+    header, values, lines = read_table(path, ("a", "b", "c"), ("a", "b", "c"))
+    assert header == ["a", "b", "c"]
+    np.testing.assert_array_equal(values, rows)                 # every bit, across the blocks
+    assert lines[0] == 2 and lines[20] == 22 and lines[21] == 24  # the blank line counted
+
+
+@pytest.mark.parametrize("cell, words", [("x", "expected a number, got 'x'"),
+                                         ("nan", "expected a finite number, got 'nan'"),
+                                         ("", "expected a number, got ''")])
+def test_a_bad_cell_in_a_late_block_is_named(tmp_path, cell, words):
+    lines = ["a,b"] + [f"{i},{i}" for i in range(40)]
+    lines[33] = f"1,{cell}"
+    path = tmp_path / "t.csv"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(TableError, match=f"line 34, column 'b': {words}"):
+        read_table(path, ("a", "b"), ("a", "b"))
+
+
+def test_a_short_row_and_a_long_row_do_not_cancel(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("a,b\n1,2\n3\n4,5,6\n")
+    with pytest.raises(TableError, match="line 3: expected 2 cells, got 1"):
+        read_table(path, ("a", "b"), ("a", "b"))
+
+
+def test_bom_and_windows_line_ends(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_bytes("\ufeffa,b\r\n1,2\r\n3,4\r\n".encode())
+    header, values, _ = read_table(path, ("a", "b"), ("a", "b"))
+    assert header == ["a", "b"] and values.tolist() == [[1.0, 2.0], [3.0, 4.0]]
