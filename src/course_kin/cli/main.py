@@ -101,7 +101,8 @@ SUBCOMMANDS = (
     Subcommand("compensate", "the corrected joint command that cancels known errors",
                cmd_compensate,
                (_compensate_options, partial(_json_option, help="print JSON: command_deg, "
-                "position_error_mm and orientation_error_deg, each {before, after}")),
+                "position_error_mm and orientation_error_deg, each {before, after}, exact, "
+                "within_limits (with --program: a summary)")),
                "compensate --q 45 12 22.5 -15 90 --dq 0.35 0.151 0.255 0.009 0.425 "
                "--dl 0.5 0.3 0.4 0.2 0.1"),
     Subcommand("grade", "grade students' notebook folders with the course's own checks (CSV)",
