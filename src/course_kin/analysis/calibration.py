@@ -370,7 +370,7 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
         iterations += solve(model, active, _Fixed(inliers.astype(float)))
     elif orientation and not given and N <= PRESOLVE_POSES:   # the weights changed
         iterations += solve(model, active)
-    if not given:
+    if not given and N <= PRESOLVE_POSES:   # a large campaign keeps its sample's estimate
         estimate_noise(inliers, False)
     return _result(scheme, model, m, start, ident0, active, inliers, iterations, given,
                    warnings_for)

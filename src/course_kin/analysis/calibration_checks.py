@@ -57,8 +57,12 @@ def _implausible(scheme, result):
             f"{PLAUSIBLE_DEG:g} deg and {PLAUSIBLE_MM:g} mm): {_HINT}"]
 
 
+#: The heuristics look at no more poses than this (the first ones).
+LOOK_POSES = 20_000
+
+
 def _spread(scheme, model):
-    m = model.m
+    m = model.m.subset(slice(0, LOOK_POSES))
     nominal = model.fk(m.q, model.l)[:, :3, 3]
     a = np.sqrt(np.mean(np.sum((nominal - nominal.mean(0)) ** 2, axis=1)))
     b = np.sqrt(np.mean(np.sum((m.position - m.position.mean(0)) ** 2, axis=1)))
@@ -78,7 +82,7 @@ def _spread(scheme, model):
 
 
 def _transposed(model):
-    m = model.m
+    m = model.m.subset(slice(0, LOOK_POSES))
     if m.rotation is None or not model.orient:
         return []
     from course_kin.numeric.pose_error import rotation_angle
