@@ -92,7 +92,8 @@ SUBCOMMANDS = (
                cmd_calibrate,
                (_calibrate_options, partial(_json_option, help="print JSON: parameters, units, "
                 "identifiable, estimate and std_error (null where unidentifiable), "
-                "singular_values, condition_number, rms_residual_mm {before, after}, poses"))),
+                "null_space, singular_values, condition_number, rms_residual_mm {before, "
+                "after}, poses, base, tool, outliers, residuals_mm, validation, warnings"))),
     Subcommand("simulate", "a simulated measurement campaign with hidden errors, to CSV",
                cmd_simulate, (_simulate_options,),
                "simulate --dq 0.3 -0.2 0.1 0.2 0.4 --dl 0.5 -0.3 0.2 0.1 -0.4 --noise 0.005 "
@@ -100,7 +101,8 @@ SUBCOMMANDS = (
     Subcommand("compensate", "the corrected joint command that cancels known errors",
                cmd_compensate,
                (_compensate_options, partial(_json_option, help="print JSON: command_deg, "
-                "position_error_mm and orientation_error_deg, each {before, after}")),
+                "position_error_mm and orientation_error_deg, each {before, after}, exact, "
+                "within_limits (with --program: a summary)")),
                "compensate --q 45 12 22.5 -15 90 --dq 0.35 0.151 0.255 0.009 0.425 "
                "--dl 0.5 0.3 0.4 0.2 0.1"),
     Subcommand("grade", "grade students' notebook folders with the course's own checks (CSV)",
