@@ -184,9 +184,9 @@ def test_random_dh_chain_numeric(convention):
         q, dq, dl = _joint_values(rng, scheme)
         ours = chain_numeric(scheme, q, None, dq, dl)
         ref = reference_dh(rows, convention, *_real(scheme, lengths, q, dq, dl))
-        assert len(ours) == 2 * len(rows)
-        for i, R in enumerate(ref):  # frame 2i of the scheme is DH frame {i}
-            np.testing.assert_allclose(ours[2 * i + 1], R, rtol=0, atol=1e-9)
+        assert len(ours) == len(rows) == scheme.n_frames   # one frame per DH row
+        for i, R in enumerate(ref):  # frame i of the scheme is DH frame {i}
+            np.testing.assert_allclose(ours[i], R, rtol=0, atol=1e-9)
 
 
 @pytest.mark.slow

@@ -195,7 +195,7 @@ def test_negative_length_offset():
 @pytest.mark.parametrize(
     "args, text",
     [
-        (("w", 1, (0, 0, 0)), "Link axis: expected 'x', 'y', 'z' or None, got 'w'"),
+        (("w", 1, (0, 0, 0)), "Link axis: expected 'x', 'y', 'z', a vector or None, got 'w'"),
         (("x", None, (0, 0, 0)), "a joint needs both an axis and a joint number"),
         ((None, 1, (0, 0, 0)), "a joint needs both"),
         (("x", 0, (0, 0, 0)), "Link joint: expected a joint number >= 1, got 0"),
@@ -223,9 +223,8 @@ def test_bad_link(args, text):
     "kwargs, text",
     [
         ({"lengths": ("a",), "nominal_lengths": (1.0, 2.0)}, "1 length names but 2 nominal values"),
-        ({"lengths": ("a",), "nominal_lengths": (0.0,)}, "nominal lengths must be positive"),
-        ({"lengths": ("a",), "nominal_lengths": (-1.0,)}, "nominal lengths must be positive"),
-        ({"lengths": ("a",), "nominal_lengths": (float("nan"),)}, "must be positive"),
+        ({"lengths": ("a",), "nominal_lengths": (0.0,)}, "must be finite and non-zero"),
+        ({"lengths": ("a",), "nominal_lengths": (float("nan"),)}, "must be finite and non-zero"),
         ({"links": (Link("x", 2, (0, 0, 0)),)}, r"joints must be numbered 1, 2, \.\.\. in order"),
         ({"links": (Link("x", 1, (0, "b", 0)),)}, "offset 'b' names no length"),
         ({"lengths": ("a", "a"), "nominal_lengths": (1.0, 1.0)}, "length names must differ"),

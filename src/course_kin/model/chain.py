@@ -3,7 +3,7 @@
 A serial robot is a list of links. Link i carries frame {i} relative to frame {i-1} by one rule,
 the same for every link:
 
-    T_(i-1)_i = Trans(offset) . Motion(axis, q_j) . Rot(fixed axis, fixed angle)
+    T_(i-1)_i = before . Trans(offset) . Motion(axis, q_j) . Rot(fixed axis, fixed angle) . after
 
 - ``offset``: the origin of the moving part in {i-1}, three entries each a number (mm) or a
   length name such as ``"l1"`` (or ``"-l1"``), so that it carries the error ``dl1``;
@@ -11,7 +11,10 @@ the same for every link:
   of {i-1}; for a ``prismatic`` joint a translation by ``q_j`` (mm) along that axis; for a
   ``fixed`` link (a tool, or a constant step between two joints) the identity;
 - ``Rot``: an optional constant rotation, applied last (``rotation_deg``, degrees so that a
-  quarter turn is exact in sympy: 90 becomes ``pi/2``).
+  quarter turn is exact in sympy: 90 becomes ``pi/2``);
+- ``before``, ``after``: constant steps (:mod:`course_kin.model.steps`), exact in sympy too.
+
+The axis may be a general unit vector (Rodrigues' formula; exact for the coordinate axes).
 
 Joint errors ``dq_j`` enter as ``q_j + dq_j`` for both kinds of joint (radians or mm); length
 errors as ``l + dl``. Several links may share no joint (fixed links), so frames and joints are
@@ -53,16 +56,21 @@ import math
 import numpy
 
 from course_kin._validate import real_array
-from course_kin.model.rotations import AXES, rot
+from course_kin.model.rotations import rot
 from course_kin.model.scheme import KinematicScheme, Link, lengths_or_nominal  # noqa: F401
+from course_kin.model.steps import (
+    exact_degrees,
+    exact_rational,
+    rotation_exact,
+    rotation_float,
+    turn_exact,
+    turn_float,
+    unit_exact,
+    unit_float,
+)
 from course_kin.model.transforms import situation
 
-
-def _exact_degrees(angle):
-    """An angle in degrees as an exact sympy multiple of pi (90 -> pi/2, 22.5 -> pi/8)."""
-    import sympy
-
-    return sympy.nsimplify(angle, rational=True) * sympy.pi / 180
+_exact_degrees = exact_degrees
 
 
 def _offset_entry(entry, lengths: dict):
@@ -72,8 +80,39 @@ def _offset_entry(entry, lengths: dict):
     return entry
 
 
-def _unit(axis: str) -> list[int]:
-    return [int(axis == a) for a in AXES]
+def _steps_exact(steps, lengths: dict):
+    """The product of constant steps as one sympy 4 x 4 matrix (None when there are none)."""
+    import sympy
+
+    out = None
+    for step in steps:
+        if step[0] == "trans":
+            T = situation(sympy.eye(3), sympy.Matrix(
+                [_offset_entry(e, lengths) if isinstance(e, str) else exact_rational(e)
+                 for e in step[1]]))
+        else:
+            T = situation(rotation_exact(step), sympy.zeros(3, 1))
+        out = T if out is None else out @ T
+    return out
+
+
+def _steps_float(steps, lengths: dict):
+    out = None
+    for step in steps:
+        if step[0] == "trans":
+            T = situation(numpy.eye(3), [float(_offset_entry(e, lengths)) for e in step[1]])
+        else:
+            T = situation(rotation_float(step), numpy.zeros(3))
+        out = T if out is None else out @ T
+    return out
+
+
+def _framed(T, before, after):
+    if before is not None:
+        T = before @ T
+    if after is not None:
+        T = T @ after
+    return T
 
 
 def link_matrices(scheme: KinematicScheme, q=None, l=None) -> list:  # noqa: E741
@@ -97,15 +136,16 @@ def link_matrices(scheme: KinematicScheme, q=None, l=None) -> list:  # noqa: E74
         p = sympy.Matrix([_offset_entry(e, lengths) if isinstance(e, str) else sympy.nsimplify(e)
                           for e in link.offset])
         if link.kind == "revolute":
-            R = rot(link.axis, q[link.joint - 1])
+            R = turn_exact(link.axis, q[link.joint - 1])
         else:
             R = sympy.eye(3)
             if link.kind == "prismatic":
-                p = p + sympy.Matrix(_unit(link.axis)) * q[link.joint - 1]
+                p = p + unit_exact(link.axis) * q[link.joint - 1]
         if link.rotation_deg is not None:
             axis, angle = link.rotation_deg
             R = R @ rot(axis, _exact_degrees(angle))
-        out.append(situation(R, p))
+        out.append(_framed(situation(R, p), _steps_exact(link.before, lengths),
+                           _steps_exact(link.after, lengths)))
     return out
 
 
@@ -145,13 +185,14 @@ def chain_numeric(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> list[
     for link in scheme.links:
         p = numpy.array([float(_offset_entry(e, lengths)) for e in link.offset])
         if link.kind == "revolute":
-            R = rot(link.axis, float(qr[link.joint - 1]))
+            R = turn_float(link.axis, float(qr[link.joint - 1]))
         else:
             R = numpy.eye(3)
             if link.kind == "prismatic":
-                p = p + numpy.array(_unit(link.axis), dtype=float) * float(qr[link.joint - 1])
+                p = p + unit_float(link.axis) * float(qr[link.joint - 1])
         if link.rotation_deg is not None:
             axis, angle = link.rotation_deg
             R = R @ rot(axis, math.radians(float(angle)))
-        links.append(situation(R, p))
+        links.append(_framed(situation(R, p), _steps_float(link.before, lengths),
+                             _steps_float(link.after, lengths)))
     return compose(links)

@@ -11,23 +11,24 @@ Two conventions, one row per joint, ``theta`` and ``alpha`` in degrees, ``d`` an
 For a revolute joint ``theta`` is an offset added to ``q_i``; for a prismatic joint ``d`` is,
 ``d_i + q_i`` the slide (mm). A ``fixed`` row has no joint at all.
 
-A scheme's links follow one rule, ``Trans(offset) . Motion(axis, q) . Rot(axis, angle)``, so each
-DH row becomes TWO links (frames), the joint's and a fixed one:
+A scheme's links follow one rule, ``before . Trans(offset) . Motion(z, q) . Rot(axis, angle) .
+after`` (:mod:`course_kin.model.chain`), so each DH row is ONE link, frame i of the scheme the DH
+frame {i}:
 
-- standard: ``[Motion(z, q) . Rot(z, theta)]`` then ``[Trans(a, 0, d) . Rot(x, alpha)]``
-  (``Tz(d) Tx(a)`` is one translation, and ``Rz`` commutes with ``Tz``);
-- modified: ``[Trans(a, 0, 0) . Rot(x, alpha)]`` then ``[Trans(0, 0, d) . Motion(z, q) . Rot(z,
-  theta)]`` (``Rx(alpha) Tx(a) = Tx(a) Rx(alpha)``, and ``Tz`` commutes with ``Rz``).
+- standard: ``Trans(0, 0, d) . Motion(z, q) . Rot(z, theta)`` then ``after`` =
+  ``Trans(a, 0, 0) . Rot(x, alpha)`` (``Tz(d)`` commutes with ``Rz``);
+- modified: ``before`` = ``Trans(a, 0, 0) . Rot(x, alpha)``, then ``Trans(0, 0, d) . Motion(z, q)
+  . Rot(z, theta)`` (``Rx(alpha) Tx(a) = Tx(a) Rx(alpha)``, and ``Tz`` commutes with ``Rz``).
 
-Frame 2i of the scheme is the DH frame {i}; the odd frames are the half-way steps. Each joint
-keeps one coordinate ``q_i`` and one error ``dq_i`` (the fixed links carry none).
+Steps of zero size (``a = 0``, ``alpha = 0``) are left out. Each joint keeps one coordinate
+``q_i`` and one error ``dq_i``; a ``fixed`` row carries none.
 
 >>> import numpy as np
 >>> from course_kin.model.chain import chain_numeric
 >>> arm = dh_scheme("planar 2R", {"a1": 1.0, "a2": 1.0},
 ...                 [("revolute", 0, 0, "a1", 0), ("revolute", 0, 0, "a2", 0)])
 >>> arm.n_joints, arm.n_frames
-(2, 4)
+(2, 2)
 >>> chain_numeric(arm, [0.0, np.pi / 2])[-1][:3, 3].round(12).tolist()
 [1.0, 1.0, 0.0]
 """
@@ -55,12 +56,16 @@ def _rotation(axis: str, angle):
     return None if angle == 0 else (axis, angle)
 
 
+def _zero(value) -> bool:
+    return not isinstance(value, str) and value == 0
+
+
 def dh_links(rows, convention: str = "standard") -> tuple[Link, ...]:
-    """The scheme's links (two per row) of a DH table in the given convention.
+    """The scheme's links (one per row) of a DH table in the given convention.
 
     >>> dh_links([("revolute", 90, "d1", 0, -90)])
-    (Link(axis='z', joint=1, offset=(0, 0, 0), kind='revolute', rotation_deg=('z', 90)), \
-Link(axis=None, joint=None, offset=(0, 0, 'd1'), kind='fixed', rotation_deg=('x', -90)))
+    (Link(axis='z', joint=1, offset=(0, 0, 'd1'), kind='revolute', rotation_deg=('z', 90), \
+before=(), after=(('rot', 'x', -90),)),)
     """
     if convention not in CONVENTIONS:
         raise ValueError(f"convention: expected 'standard' or 'modified', got {convention!r}")
@@ -83,13 +88,12 @@ Link(axis=None, joint=None, offset=(0, 0, 'd1'), kind='fixed', rotation_deg=('x'
             joint += 1
             axis, number = "z", joint
         theta = _rotation("z", row.theta_deg)
-        alpha = _rotation("x", row.alpha_deg)
+        steps = (() if _zero(row.a) else (("trans", (row.a, 0, 0)),)) + (
+            () if row.alpha_deg == 0 else (("rot", "x", row.alpha_deg),))
         if convention == "standard":
-            links.append(Link(axis, number, (0, 0, 0), row.joint, theta))
-            links.append(Link(None, None, (row.a, 0, row.d), "fixed", alpha))
+            links.append(Link(axis, number, (0, 0, row.d), row.joint, theta, after=steps))
         else:
-            links.append(Link(None, None, (row.a, 0, 0), "fixed", alpha))
-            links.append(Link(axis, number, (0, 0, row.d), row.joint, theta))
+            links.append(Link(axis, number, (0, 0, row.d), row.joint, theta, before=steps))
     if not links:
         raise ValueError("DH table: expected at least one row, got none")
     return tuple(links)

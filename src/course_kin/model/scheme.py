@@ -3,7 +3,7 @@
 A serial robot is a list of links. Link i carries frame {i} relative to frame {i-1} by one rule,
 the same for every link:
 
-    T_(i-1)_i = Trans(offset) . Motion(axis, q_j) . Rot(fixed axis, fixed angle)
+    T_(i-1)_i = before . Trans(offset) . Motion(axis, q_j) . Rot(fixed axis, fixed angle) . after
 
 - ``offset``: the origin of the moving part in {i-1}, three entries each a number (mm) or a
   length name such as ``"l1"`` (or ``"-l1"``), so that it carries the error ``dl1``;
@@ -11,7 +11,12 @@ the same for every link:
   of {i-1}; for a ``prismatic`` joint a translation by ``q_j`` (mm) along that axis; for a
   ``fixed`` link (a tool, or a constant step between two joints) the identity;
 - ``Rot``: an optional constant rotation, applied last (``rotation_deg``, degrees so that a
-  quarter turn is exact in sympy: 90 becomes ``pi/2``).
+  quarter turn is exact in sympy: 90 becomes ``pi/2``);
+- ``before``, ``after``: optional constant steps (translations, rotations: :mod:`course_kin.model.
+  steps`), for what the rule above cannot say in one link: a DH row, a URDF joint, a base.
+
+The joint ``axis`` may be any unit vector (a URDF axis); the scheme may know its joints' limits
+(``joint_limits``) and name its frames (``frame_names``, a URDF's link names).
 
 Joint errors ``dq_j`` enter as ``q_j + dq_j`` for both kinds of joint (radians or mm); length
 errors as ``l + dl``. Several links may share no joint (fixed links), so frames and joints are
@@ -40,7 +45,7 @@ import numpy
 import numpy as np
 
 from course_kin._validate import describe, real_array
-from course_kin.model.rotations import AXES
+from course_kin.model.steps import axis_vector, check_step
 
 #: The kinds of link: a joint turning, a joint sliding, or no joint.
 KINDS = ("revolute", "prismatic", "fixed")
@@ -63,24 +68,35 @@ def _is_number(value) -> bool:
 class Link:
     """One link: frame {i} relative to frame {i-1}, ``Trans(offset) . Motion . Rot``.
 
-    axis:         'x', 'y' or 'z', the joint's axis in {i-1}; None for a fixed link.
+    axis:         'x', 'y' or 'z' (or a vector of 3 numbers), the joint's axis; None for a fixed
+                  link.
     joint:        the number of its generalized coordinate (1 for q1), None for a fixed link.
     offset:       the origin of the moving part in {i-1}, three entries each a number (mm) or a
                   length name such as "l1" (or "-l1").
     kind:         'revolute', 'prismatic' or 'fixed'; by default 'revolute' when the link has a
                   joint, 'fixed' when it has none (``Link(axis, joint, offset)`` as before).
-    rotation_deg: an optional constant rotation applied last, ``(axis, angle in degrees)``.
+    rotation_deg: an optional constant rotation after the motion, ``(axis, angle in degrees)``.
+    before:       constant steps applied first (:mod:`course_kin.model.steps`), default none.
+    after:        constant steps applied last, default none.
     """
 
-    axis: str | None
+    axis: str | tuple | None
     joint: int | None
     offset: tuple
     kind: str | None = None
     rotation_deg: tuple | None = None
+    before: tuple = ()
+    after: tuple = ()
 
     def __post_init__(self):
-        if self.axis is not None and self.axis not in AXES:
-            raise ValueError(f"Link axis: expected 'x', 'y', 'z' or None, got {self.axis!r}")
+        if self.axis is not None:
+            object.__setattr__(self, "axis", axis_vector(self.axis))
+        for key in ("before", "after"):
+            steps = getattr(self, key)
+            if not isinstance(steps, tuple):
+                raise ValueError(f"Link {key}: expected a tuple of steps, got {steps!r}")
+            for step in steps:
+                check_step(step, f"Link {key}")
         if (self.axis is None) != (self.joint is None):
             raise ValueError(
                 "Link: a joint needs both an axis and a joint number, a fixed link neither"
@@ -109,12 +125,21 @@ class Link:
                 + ("no axis and no joint number" if kind == "fixed" else "an axis and a joint")
             )
         r = self.rotation_deg
-        if r is not None and not (isinstance(r, tuple) and len(r) == 2 and r[0] in AXES
+        if r is not None and not (isinstance(r, tuple) and len(r) == 2 and r[0] in ("x", "y", "z")
                                   and _is_number(r[1])):
             raise ValueError(
                 "Link rotation_deg: expected (axis 'x', 'y' or 'z', finite angle in degrees), "
                 f"got {r!r}"
             )
+
+    @property
+    def length_names(self) -> frozenset:
+        """The length names this link uses (in its offset and its steps), without sign."""
+        entries = list(self.offset)
+        for step in self.before + self.after:
+            if step[0] == "trans":
+                entries += step[1]
+        return frozenset(e.removeprefix("-") for e in entries if isinstance(e, str))
 
 
 @dataclass(frozen=True)
@@ -152,7 +177,10 @@ class KinematicScheme:
     """A serial robot: its links in order, its length names and their nominal values (mm).
 
     ``presets`` are named poses and errors (:class:`Preset`, edge units: degrees or mm) read
-    from its robot file; they take no part in comparing or hashing schemes.
+    from its robot file. ``joint_limits``: None when unknown, else one ``(low, high)`` per joint
+    in internal units (radians, or mm for a prismatic joint), ``-inf``/``inf`` for a side
+    without limit (a continuous joint). ``frame_names``: None, or one name per frame (a URDF's
+    link names). None of the three takes part in comparing or hashing schemes.
     """
 
     name: str
@@ -160,6 +188,8 @@ class KinematicScheme:
     lengths: tuple[str, ...]
     nominal_lengths: tuple[float, ...]
     presets: tuple[Preset, ...] = field(default=(), compare=False, repr=False)
+    joint_limits: tuple | None = field(default=None, compare=False, repr=False)
+    frame_names: tuple | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         if len(self.lengths) != len(self.nominal_lengths):
@@ -167,9 +197,10 @@ class KinematicScheme:
                 f"{self.name}: {len(self.lengths)} length names but "
                 f"{len(self.nominal_lengths)} nominal values"
             )
-        if any(not v > 0 for v in self.nominal_lengths):
+        if not all(_is_number(v) and v != 0 for v in self.nominal_lengths):
             raise ValueError(
-                f"{self.name}: nominal lengths must be positive, got {self.nominal_lengths}"
+                f"{self.name}: nominal lengths must be finite and non-zero (mm, either sign), "
+                f"got {self.nominal_lengths}"
             )
         if len(set(self.lengths)) != len(self.lengths):
             raise ValueError(f"{self.name}: length names must differ, got {self.lengths}")
@@ -192,12 +223,36 @@ class KinematicScheme:
                 f"{self.name}: joints must be numbered 1, 2, ... in order, got {joints}"
             )
         for link in self.links:
-            for entry in link.offset:
-                if isinstance(entry, str) and entry.removeprefix("-") not in self.lengths:
+            for name in sorted(link.length_names):
+                if name not in self.lengths:
                     raise ValueError(
-                        f"{self.name}: offset {entry!r} names no length of {self.lengths}"
+                        f"{self.name}: offset {name!r} names no length of {self.lengths}"
                     )
         self._check_presets()
+        self._check_limits()
+        names = self.frame_names
+        if names is not None and (not isinstance(names, tuple) or len(names) != len(self.links)
+                                  or not all(isinstance(n, str) for n in names)):
+            raise ValueError(f"{self.name}: frame_names: expected {len(self.links)} strings, "
+                             f"got {names!r}")
+
+    def _check_limits(self):
+        limits = self.joint_limits
+        if limits is None:
+            return
+        if not isinstance(limits, tuple) or len(limits) != self.n_joints:
+            raise ValueError(f"{self.name}: joint_limits: expected {self.n_joints} (low, high) "
+                             f"pairs, got {limits!r}")
+        checked = []
+        for i, pair in enumerate(limits, start=1):
+            ok = isinstance(pair, tuple) and len(pair) == 2 and all(
+                isinstance(v, numbers.Real) and not isinstance(v, bool) and not math.isnan(v)
+                for v in pair)
+            if not ok or not float(pair[0]) < float(pair[1]):
+                raise ValueError(f"{self.name}: joint_limits of q{i}: expected (low, high) with "
+                                 f"low < high, got {pair!r}")
+            checked.append((float(pair[0]), float(pair[1])))
+        object.__setattr__(self, "joint_limits", tuple(checked))
 
     def _check_presets(self):
         if not isinstance(self.presets, tuple) or not all(isinstance(p, Preset)
