@@ -140,7 +140,7 @@ BAD = [
     (_replace(DH, 'theta = 90', 'theta = -inf'),
      r"^bad\.toml, dh row 2, 'theta': expected a finite number"),
     (_replace(GOOD, 'l0 = 100', 'l0 = 0'),
-     r"^bad\.toml, lengths, 'l0': expected a positive length \(mm\), got 0$"),
+     r"^bad\.toml, lengths, 'l0': expected a non-zero length \(mm, either sign\), got 0$"),
     (GOOD.split("[[links]]")[0] + "links = []\n",
      r"^bad\.toml, 'links': expected at least one \[\[links\]\] table, got \[\]$"),
     (_replace(GOOD, "lengths = { l0 = 100, l1 = 50 }", "lengths = 5"),
@@ -204,7 +204,7 @@ def test_dh_tables_refused():
 
 def test_dh_fixed_row_has_no_joint():
     scheme = dh_scheme("f", {"a": 10.0}, [("fixed", 90, 0, "a", 0), ("revolute", 0, 0, 0, 0)])
-    assert scheme.n_joints == 1 and scheme.n_frames == 4
+    assert scheme.n_joints == 1 and scheme.n_frames == 2   # one frame per DH row
     T = chain_numeric(scheme, [0.0])[-1]  # Rz(90 deg) then 10 mm along the turned x
     np.testing.assert_allclose(T[:3, 3], [0, 10, 0], atol=1e-12)
 

@@ -11,6 +11,7 @@ either its links, each following the rule of :mod:`course_kin.model.chain`
     axis = "z"                            # x, y or z of frame {i-1}; not for "fixed"
     offset = [0, 0, "l0"]                 # mm: numbers or length names, "-l0" allowed
     rotation = { axis = "x", deg = 90 }   # optional constant rotation, applied last
+    limits = [-170, 170]                  # optional, degrees (revolute) or mm (prismatic)
 
 or a Denavit-Hartenberg table (:mod:`course_kin.model.dh`)::
 
@@ -21,6 +22,20 @@ or a Denavit-Hartenberg table (:mod:`course_kin.model.dh`)::
     d = "d1"                              # mm or a length name
     a = 0                                 # mm or a length name
     alpha = 90                            # degrees
+    limits = [-170, 170]                  # optional, degrees (revolute) or mm (prismatic)
+
+A DH row is one frame. Lengths may be negative (``a2 = -425``).
+
+A base (the robot's base frame in the world, before the first link) and a tool (a last, fixed
+frame after the flange) are optional tables, each a translation and a rotation (``rpy`` in
+degrees, ``Rz(yaw) Ry(pitch) Rx(roll)``; or a ``matrix``; or ``axis`` and ``deg``)::
+
+    [base]
+    offset = [0, 0, 120]                  # mm: numbers or length names
+    rotation = { rpy = [0, 0, 90] }       # degrees: roll, pitch, yaw
+    [tool]
+    offset = [0, 0, "t"]
+    rotation = { matrix = [[1, 0, 0], [0, -1, 0], [0, 0, -1]] }
 
 Named poses and errors may follow, as ``[[presets]]`` tables (edge units: degrees for a revolute
 joint, mm for a prismatic one; ``dq`` and ``dl`` default to zeros)::
@@ -32,7 +47,10 @@ joint, mm for a prismatic one; ``dq`` and ``dl`` default to zeros)::
     dl = [0.2, 0, 0, 0, 0]                # optional, mm, one per length
 
 An optional ``source`` string may say where the numbers come from. Anything else is refused with
-one line naming the file, the link and the field (:class:`RobotFileError`).
+one line naming the file, the link and the field (:class:`RobotFileError`), and so is a file
+past the bounds of :mod:`course_kin.model.file_limits` (size, frames, joints, values). A file
+ending in ``.urdf`` is read by :mod:`course_kin.model.urdf_scheme` (``tip`` and ``root`` name
+its chain).
 
 >>> scheme = load_robot(robot_file("puma560"))
 >>> scheme.name, scheme.n_joints, scheme.lengths
@@ -50,36 +68,37 @@ from importlib import resources
 from pathlib import Path
 
 from course_kin.model.dh import CONVENTIONS, dh_links
+from course_kin.model.file_limits import (
+    MAX_ANGLE_DEG,
+    MAX_FRAMES,
+    MAX_LENGTH_MM,
+    RobotFileError,
+    angle_ok,
+    check_counts,
+    length_ok,
+    read_bounded,
+)
+from course_kin.model.file_limits import describe as _describe
+from course_kin.model.robot_places import PlaceReader
 from course_kin.model.scheme import JOINT_UNITS, KinematicScheme, Link, Preset
 
-_TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets"}
+__all__ = ["RobotFileError", "load_robot", "read_robot", "robot_file", "shipped_robots"]
+
+_TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets", "base", "tool"}
 _PRESET = {"name": True, "q": True, "dq": False, "dl": False}
-_LINK = {"joint": True, "axis": False, "offset": True, "rotation": False}
-_DH = {"joint": True, "theta": True, "d": True, "a": True, "alpha": True}
+_LINK = {"joint": True, "axis": False, "offset": True, "rotation": False, "limits": False,
+         "origin_rotation": False, "frame": False}
+_DH = {"joint": True, "theta": True, "d": True, "a": True, "alpha": True, "limits": False}
 _ROTATION = {"axis": True, "deg": True}
 _AXES = ("x", "y", "z")
 _KINDS = ("revolute", "prismatic", "fixed")
-
-
-class RobotFileError(ValueError):
-    """A robot file that cannot be read: one line naming the file, the link and the field."""
-
-    def __init__(self, path, where: str, field: str, message: str):
-        self.path, self.where, self.field = str(path), where, field
-        place = ", ".join(part for part in (Path(path).name, where, field and f"'{field}'") if part)
-        super().__init__(f"{place}: {message}")
-
-
-def _describe(value) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _is_number(value) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
-class _Reader:
+class _Reader(PlaceReader):
     def __init__(self, path):
         self.path = path
 
@@ -101,6 +120,11 @@ class _Reader:
             self.fail(where, field, f"expected a number ({unit}), got {_describe(value)}")
         if not math.isfinite(value):
             self.fail(where, field, f"expected a finite number ({unit}), got {value}")
+        if unit == "mm" and not length_ok(value):
+            self.fail(where, field, f"expected |value| <= {MAX_LENGTH_MM:g} mm, got {value:.6g}")
+        if unit == "degrees" and not angle_ok(value):
+            self.fail(where, field, f"expected |angle| <= {MAX_ANGLE_DEG:g} degrees, got "
+                                    f"{value:.6g}")
         return value
 
     def length(self, value, lengths, where, field):
@@ -132,8 +156,8 @@ class _Reader:
             if not (name.isidentifier() and name.isascii() and name[0].isalpha()):
                 self.fail("lengths", name, "expected a name of letters, digits or _")
             self.number(value, "lengths", name, "mm")
-            if not value > 0:
-                self.fail("lengths", name, f"expected a positive length (mm), got {value}")
+            if value == 0:
+                self.fail("lengths", name, "expected a non-zero length (mm, either sign), got 0")
         return table
 
     def rows(self, data, key):
@@ -142,6 +166,8 @@ class _Reader:
             self.fail("", key, f"expected at least one [[{key}]] table, got "
                                f"{'none' if rows is None else _describe(rows)}")
         label = "link" if key == "links" else "dh row"
+        if len(rows) > MAX_FRAMES:
+            self.fail("", key, f"expected at most {MAX_FRAMES} rows (frames), got {len(rows)}")
         for i, row in enumerate(rows, start=1):
             if not isinstance(row, dict):
                 self.fail(f"{label} {i}", "", f"expected a table, got {_describe(row)}")
@@ -157,7 +183,7 @@ class _Reader:
         else:
             if "axis" not in row:
                 self.fail(where, "axis", "missing field")
-            axis, number = self.choice(row["axis"], _AXES, where, "axis"), joint_number
+            axis, number = self.axis(row["axis"], where), joint_number
         offset = row["offset"]
         if not isinstance(offset, list) or len(offset) != 3:
             self.fail(where, "offset", f"expected 3 entries (numbers in mm or length names), "
@@ -169,7 +195,38 @@ class _Reader:
             self.keys(rot, _ROTATION, where + ", rotation")
             rotation = (self.choice(rot["axis"], _AXES, where + ", rotation", "axis"),
                         self.number(rot["deg"], where + ", rotation", "deg", "degrees"))
+        if "frame" in row and not (isinstance(row["frame"], str) and row["frame"]):
+            self.fail(where, "frame", f"expected a name, got {_describe(row['frame'])}")
+        if "origin_rotation" in row:
+            turn = self.rotation_steps(row["origin_rotation"], where, "origin_rotation")
+            return Link(axis, number, (0, 0, 0), kind, rotation,
+                        before=(("trans", offset),) + turn)
         return Link(axis, number, offset, kind, rotation)
+
+    def axis(self, value, where):
+        """'x', 'y', 'z' or a non-zero vector of 3 numbers."""
+        if isinstance(value, list):
+            if len(value) != 3 or not all(_is_number(v) for v in value):
+                self.fail(where, "axis", f"expected 'x', 'y', 'z' or 3 numbers, got "
+                                         f"{_describe(value)}")
+            if not math.hypot(*value) > 1e-9:
+                self.fail(where, "axis", f"expected a non-zero vector, got {_describe(value)}")
+            return tuple(float(v) for v in value)
+        return self.choice(value, _AXES, where, "axis")
+
+    def limits(self, row, kind, where):
+        """The ``limits = [low, high]`` of a joint in internal units, or None."""
+        if "limits" not in row:
+            return None
+        if kind == "fixed":
+            self.fail(where, "limits", "a fixed link has no joint to limit")
+        unit = "degrees" if kind == "revolute" else "mm"
+        low, high = self.values(row, "limits", 2, f"{unit}: low, high", where)
+        for value in (low, high):
+            self.number(value, where, "limits", unit)
+        if not low < high:
+            self.fail(where, "limits", f"expected low < high, got [{low:g}, {high:g}]")
+        return (math.radians(low), math.radians(high)) if kind == "revolute" else (low, high)
 
     def dh_row(self, row, lengths, where):
         self.keys(row, _DH, where)
@@ -229,24 +286,44 @@ class _Reader:
         if "links" in data:
             if "convention" in data:
                 self.fail("", "convention", "only for [[dh]] rows, not with [[links]]")
-            links, joint = [], 0
-            for i, row in enumerate(self.rows(data, "links"), start=1):
+            links, joint, limits = [], 0, []
+            rows = self.rows(data, "links")
+            frames = None
+            if any("frame" in row for row in rows):
+                frames = tuple(str(row.get("frame", i)) for i, row in enumerate(rows, 1))
+            for i, row in enumerate(rows, start=1):
                 link = self.link(row, lengths, f"link {i}", joint + 1)
                 joint += link.joint is not None
                 links.append(link)
+                limit = self.limits(row, link.kind, f"link {i}")
+                if link.joint is not None:
+                    limits.append(limit)
             links = tuple(links)
         else:
             if "convention" not in data:
                 self.fail("", "convention", "missing field ('standard' or 'modified')")
             convention = self.choice(data["convention"], CONVENTIONS, "", "convention")
-            rows = [self.dh_row(row, lengths, f"dh row {i}")
-                    for i, row in enumerate(self.rows(data, "dh"), start=1)]
+            rows, limits = [], []
+            for i, row in enumerate(self.rows(data, "dh"), start=1):
+                rows.append(self.dh_row(row, lengths, f"dh row {i}"))
+                limit = self.limits(row, rows[-1][0], f"dh row {i}")
+                if rows[-1][0] != "fixed":
+                    limits.append(limit)
             links = dh_links(rows, convention)
+            frames = None
+        n_before = len(links)
+        links = self.placed(data, links, lengths)
+        if frames is not None and len(links) > n_before:
+            frames += ("tool",)
+        check_counts(self.path, len(links), len(limits))
         presets = self.presets(data, links, lengths)
+        known = None
+        if any(limit is not None for limit in limits):
+            known = tuple((-math.inf, math.inf) if limit is None else limit for limit in limits)
         try:
             return KinematicScheme(name=data["name"], links=links, lengths=tuple(lengths),
                                    nominal_lengths=tuple(float(v) for v in lengths.values()),
-                                   presets=presets)
+                                   presets=presets, joint_limits=known, frame_names=frames)
         except ValueError as exc:  # a length name clashing with q1 or shadowing numpy's sin
             self.fail("lengths", "", str(exc))
 
@@ -271,15 +348,31 @@ def read_robot(text: str, path="<string>") -> KinematicScheme:
     return _Reader(path).scheme(data)
 
 
-def load_robot(path) -> KinematicScheme:
-    """The scheme described by the robot file at ``path`` (TOML, UTF-8)."""
+def load_robot(path, tip: str | None = None, root: str | None = None) -> KinematicScheme:
+    """The scheme described by the robot file at ``path``: TOML (UTF-8), or a URDF (a name
+    ending in ``.urdf``) whose chain runs from ``root`` (default: the tree's root) to the link
+    ``tip`` (required for a URDF).
+
+    At most :data:`course_kin.model.file_limits.MAX_FILE_BYTES` bytes are read.
+    """
     if not isinstance(path, str | os.PathLike):
         raise TypeError(f"path: expected a file path, got {_describe(path)}")
+    suffix = Path(path).suffix.lower()
+    if suffix == ".xacro" or str(path).lower().endswith(".urdf.xacro"):
+        raise RobotFileError(path, "", "", "a xacro macro file, not a URDF: expand it first "
+                                           "(xacro FILE.urdf.xacro > FILE.urdf)")
+    if suffix == ".urdf":
+        from course_kin.model.urdf_scheme import urdf_scheme
+
+        return urdf_scheme(read_bounded(path), path, tip=tip, root=root)
+    for option, value in (("tip", tip), ("root", root)):
+        if value is not None:
+            raise RobotFileError(path, "", option, "only for a URDF robot (a .urdf file)")
+    data = read_bounded(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RobotFileError(path, "", "", f"cannot be read ({exc.__class__.__name__}: "
-                                           f"{getattr(exc, 'strerror', None) or exc})") from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise RobotFileError(path, "", "", f"cannot be read (UnicodeDecodeError: {exc})") from None
     return read_robot(text, path)
 
 
@@ -291,7 +384,14 @@ def shipped_robots() -> tuple[str, ...]:
 
 
 def robot_file(name: str) -> Path:
-    """The path of a shipped robot file, e.g. ``robot_file("puma560")``."""
+    """The path of a shipped robot file, e.g. ``robot_file("puma560")``, or of a shipped URDF
+    by its file name, e.g. ``robot_file("course_arm6.urdf")``."""
+    folder = resources.files("course_kin.robots")
+    if isinstance(name, str) and name.endswith(".urdf") and "/" not in name and "\\" not in name:
+        urdfs = sorted(p.name for p in folder.iterdir() if p.name.endswith(".urdf"))
+        if name in urdfs:
+            return Path(str(folder / name))
+        raise ValueError(f"robot: expected one of {', '.join(urdfs)}, got {name!r}")
     if name not in shipped_robots():
         raise ValueError(f"robot: expected one of {', '.join(shipped_robots())}, got {name!r}")
     return Path(str(resources.files("course_kin.robots") / f"{name}.toml"))
