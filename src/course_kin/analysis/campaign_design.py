@@ -19,13 +19,19 @@ from course_kin.model.scheme import check_scheme, lengths_or_nominal
 
 def random_poses(scheme, count: int, seed=None, limit=math.pi, limit_mm=100.0) -> np.ndarray:
     """``count`` joint vectors uniform in [-limit, limit] (radians) for every revolute joint and
-    in [-limit_mm, limit_mm] (mm) for every prismatic one, seeded."""
+    in [-limit_mm, limit_mm] (mm) for every prismatic one, seeded; inside the robot's
+    ``joint_limits`` where it has them (a side without a limit keeps the default span)."""
     check_scheme(scheme)
     if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
         raise ValueError(f"poses: expected a positive integer, got {count!r}")
     rng = np.random.default_rng(seed)
     span = np.where(np.array(scheme.prismatic, dtype=bool), limit_mm, limit)
-    return rng.uniform(-span, span, (int(count), scheme.n_joints))
+    low, high = -span, span
+    if scheme.joint_limits is not None:
+        bounds = np.array(scheme.joint_limits, dtype=float)
+        low = np.where(np.isfinite(bounds[:, 0]), bounds[:, 0], np.minimum(-span, bounds[:, 1]))
+        high = np.where(np.isfinite(bounds[:, 1]), bounds[:, 1], np.maximum(span, low))
+    return rng.uniform(low, high, (int(count), scheme.n_joints))
 
 
 def simulate(scheme, dq, dl, poses=40, noise_mm=0.0, noise_deg=0.0, orientation=False,

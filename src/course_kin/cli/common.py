@@ -5,6 +5,7 @@ units of joint and length values, and the boundary between a user's mistake and 
 from __future__ import annotations
 
 import contextlib
+import sys
 from pathlib import Path
 
 from course_kin.cli.parsing import (
@@ -51,18 +52,29 @@ DEFAULT_ROBOT = "fanuc_lr_mate_100ib"
 
 def _robot(args=None):
     """The kinematic scheme of ``--robot`` (a file or a shipped name; default the FANUC): the one
-    place choosing the robot. A bad file is one line (a UsageError)."""
+    place choosing the robot. A URDF takes ``--tip LINK`` (and maybe ``--root LINK``). A bad
+    file is one line (a UsageError)."""
     from course_kin.model.robot_files import load_robot, robot_file, shipped_robots
 
     value = getattr(args, "robot", None) or DEFAULT_ROBOT
+    tip, root = getattr(args, "tip", None), getattr(args, "root", None)
+    path = Path(value)
+    if path.suffix.lower() not in (".urdf", ".xacro"):
+        for option, given in (("--tip", tip), ("--root", root)):
+            if given is not None:
+                raise UsageError(f"{option}: only for a URDF robot (--robot FILE.urdf), got "
+                                 f"--robot {value!r}")
     with user_input():
         if value in shipped_robots():
             return load_robot(robot_file(value))
-        path = Path(value)
-        if not path.exists() and path.suffix != ".toml" and len(path.parts) == 1:
-            raise UsageError(f"--robot: expected a robot file (.toml) or one of "
+        if not path.exists() and path.suffix == ".urdf" and len(path.parts) == 1:
+            with contextlib.suppress(ValueError):   # a URDF shipped with the package
+                path = robot_file(value)
+        if (not path.exists() and path.suffix not in (".toml", ".urdf")
+                and len(path.parts) == 1):
+            raise UsageError(f"--robot: expected a robot file (.toml or .urdf) or one of "
                              f"{', '.join(shipped_robots())}, got {value!r}")
-        return load_robot(path)
+        return load_robot(path, tip=tip, root=root)
 
 
 # --- options, shared by the subcommands --------------------------------------------------------
@@ -75,8 +87,14 @@ def _shipped() -> str:
 
 def _robot_option(p):
     p.add_argument("--robot", metavar="FILE", action=_Once,
-                   help=f"the robot: a robot file (TOML) or a shipped robot, one of {_shipped()} "
-                        f"(default {DEFAULT_ROBOT}, the paper's FANUC LR Mate 100iB)")
+                   help=f"the robot: a robot file (TOML or URDF) or a shipped robot, one of "
+                        f"{_shipped()} (default {DEFAULT_ROBOT}, the paper's FANUC LR Mate "
+                        "100iB)")
+    p.add_argument("--tip", metavar="LINK", action=_Once,
+                   help="for a URDF: the chain's last link (may be left out when the tree has "
+                        "one leaf)")
+    p.add_argument("--root", metavar="LINK", action=_Once,
+                   help="for a URDF: the chain's first link (default: the top of the tree)")
 
 
 def _numbers(p, flag, metavar, help, required=False):  # noqa: A002
@@ -119,16 +137,50 @@ def _count(option: str, values, scheme, what: str):
 
 
 def _joints(option: str, values, scheme):
-    return _count(option, values, scheme, "joints")
+    """Joint values (edge units) checked for their count; for ``--q``, a warning line on stderr
+    for each value outside the robot's joint limits (``scheme.joint_limits``)."""
+    values = _count(option, values, scheme, "joints")
+    if option == "--q":
+        for line in limit_warnings(scheme, values):
+            print(f"{PROG}: warning: {line}", file=sys.stderr)
+    return values
+
+
+def limit_warnings(scheme, values) -> list[str]:
+    """One line per joint value (edge units: deg or mm) outside ``scheme.joint_limits``."""
+    import math
+
+    if scheme.joint_limits is None:
+        return []
+    out = []
+    for i, (value, (low, high), unit) in enumerate(
+            zip(values, scheme.joint_limits, scheme.joint_units, strict=True), start=1):
+        if unit == "deg":
+            low, high = math.degrees(low), math.degrees(high)
+        if not low <= value <= high:
+            out.append(f"--q: q{i} = {value:g} {unit} is outside its limits "
+                       f"[{low:.6g}, {high:.6g}] {unit} ({scheme.name})")
+    return out
 
 
 def _lengths(args, scheme) -> list[float]:
     if args.l is None:
         return list(scheme.nominal_lengths)
+    from course_kin.model.file_limits import MAX_LENGTH_MM
+
     lengths = _count("--l", args.l, scheme, "lengths")
-    bad = [f"{name}={v:g}" for name, v in zip(scheme.lengths, lengths, strict=True) if v <= 0]
+    pairs = list(zip(scheme.lengths, scheme.nominal_lengths, lengths, strict=True))
+    bad = [f"{name}={v:g}" for name, nominal, v in pairs if v * nominal <= 0]
     if bad:
-        raise UsageError(f"--l: expected positive lengths, got {', '.join(bad)}")
+        signs = "; ".join(f"{sign}: {', '.join(n for n, nominal, _ in pairs if test(nominal))}"
+                          for sign, test in (("positive", lambda x: x > 0),
+                                             ("negative", lambda x: x < 0))
+                          if any(test(nominal) for _, nominal, _ in pairs))
+        raise UsageError(f"--l: expected non-zero lengths of their nominal's sign ({signs}), "
+                         f"got {', '.join(bad)}")
+    bad = [f"{name}={v:g}" for name, _, v in pairs if abs(v) > MAX_LENGTH_MM]
+    if bad:
+        raise UsageError(f"--l: expected |length| <= {MAX_LENGTH_MM:g} mm, got {', '.join(bad)}")
     return lengths
 
 

@@ -50,6 +50,7 @@ from course_kin.cli.parsing import (
     UsageError,
     _Parser,
 )
+from course_kin.cli.robot_commands import _robot_options, cmd_robot
 
 
 @dataclass(frozen=True)
@@ -103,6 +104,8 @@ SUBCOMMANDS = (
                 "position_error_mm and orientation_error_deg, each {before, after}")),
                "compensate --q 45 12 22.5 -15 90 --dq 0.35 0.151 0.255 0.009 0.425 "
                "--dl 0.5 0.3 0.4 0.2 0.1"),
+    Subcommand("robot", "robot files: convert a URDF's chain to a robot file (TOML)", cmd_robot,
+               (_robot_options,), "robot convert arm.urdf --tip tool0 -o arm.toml"),
     Subcommand("grade", "grade students' notebook folders with the course's own checks (CSV)",
                cmd_grade, (_grade_options,), "grade submissions/* --out grades.csv"),
 )

@@ -39,10 +39,38 @@ def reach_mm(scheme: KinematicScheme) -> float:
     lengths = dict(zip(scheme.lengths, scheme.nominal_lengths, strict=True))
     total = 0.0
     for link in scheme.links:
-        offset = [lengths[e.removeprefix("-")] if isinstance(e, str) else float(e)
-                  for e in link.offset]
-        total += math.hypot(*offset)
+        steps = [link.offset] + [s[1] for s in link.before + link.after if s[0] == "trans"]
+        for entries in steps:
+            offset = [lengths[e.removeprefix("-")] if isinstance(e, str) else float(e)
+                      for e in entries]
+            total += math.hypot(*offset)
     return round(total, 6) if total > 0 else 1000.0
+
+
+def joint_ranges(scheme: KinematicScheme) -> list[tuple[float, float, float, str]]:
+    """One slider range ``(min, max, step, format)`` per joint, in its edge unit: the robot's
+    ``joint_limits`` where it has them (degrees or mm), else :data:`JOINT_RANGE` for a revolute
+    joint and ``[-reach, reach]`` (:func:`reach_mm`) for a prismatic one.
+
+    >>> from course_kin.model.scheme import KinematicScheme, Link
+    >>> arm = KinematicScheme("RP", (Link("z", 1, (0, 0, 0)), Link("x", 2, (0, 0, 0),
+    ...     kind="prismatic")), (), (), joint_limits=((-math.pi / 2, math.pi / 2), (300, 1200)))
+    >>> joint_ranges(arm)
+    [(-90.0, 90.0, 0.5, '.1f'), (300.0, 1200.0, 1.0, '.1f')]
+    """
+    check_scheme(scheme)
+    reach = reach_mm(scheme)
+    limits = scheme.joint_limits or ((-math.inf, math.inf),) * scheme.n_joints
+    out = []
+    for unit, (low, high) in zip(scheme.joint_units, limits, strict=True):
+        if unit == "deg":
+            lo, hi, step, fmt = JOINT_RANGE
+            low, high = math.degrees(low), math.degrees(high)
+        else:
+            lo, hi, step, fmt = -reach, reach, 1.0, ".1f"
+        out.append((round(low, 6) if math.isfinite(low) else lo,
+                    round(high, 6) if math.isfinite(high) else hi, step, fmt))
+    return out
 
 
 def paper_presets(scheme: KinematicScheme | None = None) -> dict[str, dict[str, float]]:

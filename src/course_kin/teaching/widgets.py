@@ -54,6 +54,7 @@ from course_kin.teaching.explorer_settings import (  # noqa: F401 - the explorer
     LENGTH_ERROR_RANGE,
     MAGNIFICATION_RANGE,
     default_scheme,
+    joint_ranges,
     paper_presets,
     reach_mm,
 )
@@ -71,8 +72,9 @@ class Explorer:
     scheme : KinematicScheme, optional
         The robot, any serial one (default: the FANUC LR Mate 100iB, read from its robot file).
         One slider per joint in its unit: degrees for a revolute joint (-180..180), mm for a
-        prismatic one (plus or minus the robot's reach, :func:`reach_mm`); its error slider in
-        the same unit.
+        prismatic one (plus or minus the robot's reach, :func:`reach_mm`), or the robot's
+        ``joint_limits`` where it has them (:func:`joint_ranges`); its error slider in the
+        same unit.
     preset : str
         The starting values, a key of ``presets`` (default: the first preset with errors, such
         as the paper's pose and errors, else the first).
@@ -145,11 +147,9 @@ class Explorer:
 
     def _make_sliders(self, magnification: float, preset: str) -> None:
         self.sliders = {}
-        reach = reach_mm(self.scheme)
-        slide = (-reach, reach, 1.0, ".1f")
-        for name, unit in zip(self._q_names, self._units, strict=True):
-            self.sliders[name] = self._slider(name, f"({unit})",
-                                              slide if unit == "mm" else JOINT_RANGE)
+        for name, unit, spec in zip(self._q_names, self._units, joint_ranges(self.scheme),
+                                    strict=True):
+            self.sliders[name] = self._slider(name, f"({unit})", spec)
         for name, unit in zip(self._dq_names, self._units, strict=True):
             self.sliders[name] = self._slider(name, f"({unit})", JOINT_ERROR_RANGE)
         for name in self._dl_names:
