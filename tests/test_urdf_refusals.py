@@ -70,11 +70,6 @@ BAD = {
 }
 
 
-def _one_line_exit_2(argv, phrase):
-    code = main([str(a) for a in argv])
-    return code
-
-
 @pytest.mark.parametrize("case", list(BAD), ids=list(BAD))
 def test_bad_urdf_is_one_line_exit_2(tmp_path, capsys, case):
     text, options, phrase = BAD[case]
