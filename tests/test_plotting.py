@@ -189,19 +189,27 @@ def test_one_marker_per_distinct_origin(ax, name, rng):
             assert np.min(np.linalg.norm(robot.markers() - p, axis=1)) < 1e-9
 
 
-def test_puma560_labels_its_joints_once_and_never_twice_at_one_point(ax):
+def test_puma560_numbers_its_frames_once_per_dh_row_and_never_twice_at_one_point(ax):
     scheme = _robot("puma560")
-    assert scheme.n_frames == 12                      # two frames per DH row
-    names = plotting.frame_names(scheme)
-    assert names == ["q1", None, "q2", None, "q3", None, "q4", None, "q5", None, "q6", "tool"]
-    robot = plotting.draw_robot(ax, chain_numeric(scheme, np.deg2rad([0, 90, -90, 0, 0, 0])),
-                                names=names)
-    assert len(robot.frames) == 7                     # the joint frames and the tool
+    assert scheme.n_frames == 6                       # one frame per DH row
+    assert plotting.frame_names(scheme) is None        # numbered as the table's rows
+    robot = plotting.draw_robot(ax, chain_numeric(scheme, np.deg2rad([0, 90, -90, 0, 0, 0])))
+    assert len(robot.frames) == 6                     # the six DH frames (the base unlabelled)
     texts = [t for t in ax.texts if t.get_text().strip()]
     positions = [tuple(np.round(t.get_position_3d(), 6)) for t in texts]
     assert len(set(positions)) == len(positions)      # no two labels on one point
-    assert robot.labels()[0] == "{0}, q1"              # joint 1 turns about z0 at the base
-    assert "q5, q6, tool" in robot.labels()            # the PUMA's wrist: three frames, one point
+    assert robot.labels()[0] == "{0}"                  # frame 1 sits d1 above the base
+    assert "{4,5,6}" in robot.labels()                 # the PUMA's wrist: three frames, one point
+
+
+def test_a_urdf_labels_its_frames_by_its_link_names():
+    from pathlib import Path
+
+    from course_kin.model.robot_files import load_robot
+
+    scheme = load_robot(Path(__file__).parent / "data" / "ur5_like.urdf", tip="tool0")
+    assert plotting.frame_names(scheme)[0] == "shoulder_link"
+    assert plotting.frame_names(scheme)[-1] == "tool0"
 
 
 def test_the_paper_way_keeps_frame_numbers():

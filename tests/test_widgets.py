@@ -194,9 +194,9 @@ def test_puma560_explorer_follows_the_robotics_toolbox():
     expected = _rz(np.deg2rad(0.5)) @ [20.3, -150.05, 1535.43] - [20.3, -150.05, 1535.43]
     np.testing.assert_allclose(explorer.position_error, expected, atol=1e-9)
     assert f"|dp| = {np.linalg.norm(expected):.3f} mm" in explorer.readout
-    labels = [t for t in explorer._nominal.labels() if t]
-    joints = [name for t in labels for name in t.split(", ") if name.startswith("q")]
-    assert joints == ["q1", "q2", "q3", "q4", "q5", "q6"]  # each joint labelled once
+    labels = [t for t in explorer._nominal.labels() if t]   # one frame per DH row, numbered
+    numbers = [n for t in labels for n in t.strip("{}").split(",")]
+    assert sorted(numbers, key=int) == [str(i) for i in range(7)]  # each frame labelled once
 
 
 def test_lr_mate_200id_explorer_home_and_sliders():

@@ -258,19 +258,21 @@ def distinct_points(pts) -> np.ndarray:
 def frame_names(scheme) -> list[str | None] | None:
     """Labels for the frames {1}..{n} of ``scheme``, or None for the default numbers {i}.
 
-    A scheme written the paper's way has one frame per joint (and maybe a last tool frame): its
-    frames keep their numbers. A scheme with fixed frames between its joints (a DH table gives
-    two frames per row, half of them coincident) gets its *joint* frames labelled ``q1``..``qn``
-    (the joint's axis passes through that frame's origin), the last frame ``tool``, and no label
-    on the steps between.
+    A scheme written the paper's way (or a DH table, one frame per row) has one frame per joint
+    (and maybe a last tool frame): its frames keep their numbers. A scheme that names its frames
+    (a URDF's links, ``scheme.frame_names``) gets those names. A scheme with fixed frames between
+    its joints gets its *joint* frames labelled ``q1``..``qn`` (the joint's axis passes through
+    that frame's origin), the last frame ``tool``, and no label on the steps between.
 
-    >>> from course_kin.model.dh import dh_scheme
-    >>> arm = dh_scheme("2R", {"a1": 1.0, "a2": 1.0},
-    ...                 [("revolute", 0, 0, "a1", 0), ("revolute", 0, 0, "a2", 0)])
+    >>> from course_kin.model.scheme import KinematicScheme, Link
+    >>> arm = KinematicScheme("2R", (Link("z", 1, (0, 0, 0)), Link(None, None, ("a1", 0, 0)),
+    ...     Link("z", 2, (0, 0, 0)), Link(None, None, ("a2", 0, 0))), ("a1", "a2"), (1.0, 1.0))
     >>> frame_names(arm)
     ['q1', None, 'q2', 'tool']
     """
     links = scheme.links
+    if getattr(scheme, "frame_names", None) is not None:
+        return list(scheme.frame_names)
     if all(link.joint is not None for link in links[:-1]):
         return None
     names: list[str | None] = [None if link.joint is None else f"q{link.joint}"
