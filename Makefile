@@ -11,7 +11,8 @@ LAB_ARGS ?=
 # Jupyter refuses to run as root unless told; root is what containers and CI machines are.
 ROOT_ARG := $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
-.PHONY: install lab test lint unit doctest notebooks test-browser bench student book lock clean
+.PHONY: install lab test lint unit doctest notebooks test-browser bench student book lock clean \
+	grading-tools
 
 install: $(STAMP)
 
@@ -31,8 +32,19 @@ test: lint unit doctest notebooks
 lint: install
 	$(BIN)/ruff check src tests benchmarks notebooks
 
-unit: install
+unit: install grading-tools
 	$(BIN)/pytest -q -p no:cacheprovider -n 2 tests --ignore=tests/browser
+
+# The grader's sandbox: Debian's bubblewrap (bwrap), installed with apt-get if missing, as
+# tests/browser/run.sh installs chromium. `course-kin grade` refuses to run without it.
+grading-tools:
+	@command -v bwrap >/dev/null 2>&1 || { \
+		echo "grading-tools: bwrap not found, installing Debian's bubblewrap package"; \
+		SUDO=$$( [ "$$(id -u)" -ne 0 ] && echo sudo ); \
+		$$SUDO apt-get update -q && \
+		DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends bubblewrap; }
+	@command -v prlimit >/dev/null 2>&1 && command -v setpriv >/dev/null 2>&1 || { \
+		echo "grading-tools: prlimit and setpriv (util-linux) are needed" >&2; exit 1; }
 
 doctest: install
 	$(BIN)/pytest -q -p no:cacheprovider --doctest-modules src

@@ -1,8 +1,24 @@
-"""The check a notebook's exercise cell calls: the answer against the key, the verdict recorded."""
+"""The check a notebook's exercise cell calls: the answer against the key, the verdict recorded.
+
+In a graded kernel (the environment variable :data:`GRADING` names the grader's plan), the check
+does not judge: it hands the answer back as data (:mod:`course_kin.classroom.answer_data`), as a
+display of type :data:`MIME`, and the grader compares it with the key in its own process. A
+function answer is called there on the inputs the plan gives (the key's trials, picked by the
+grader) and its results handed back.
+"""
 
 from __future__ import annotations
 
+import json
+import os
+
 from course_kin.classroom.answers import RESULTS, _report
+
+#: Set in a graded kernel: the path of the grader's plan (JSON).
+GRADING = "COURSE_KIN_GRADING"
+MIME = "application/vnd.course-kin.answer+json"
+#: Seconds one call of a function answer may take in a graded kernel.
+CALL_CAP = 20.0
 
 
 def check_answer(exercise: str, answer) -> bool:
@@ -17,6 +33,8 @@ def check_answer(exercise: str, answer) -> bool:
     >>> RESULTS["00-frame-of-T03"]
     True
     """
+    if os.environ.get(GRADING):
+        return hand_back(exercise, answer, os.environ[GRADING])
     from course_kin.classroom import key as exercises
 
     try:
@@ -27,3 +45,45 @@ def check_answer(exercise: str, answer) -> bool:
         ok = _report(False, exercise, f"could not check ({type(exc).__name__})")
     RESULTS[exercise] = ok
     return ok
+
+
+def hand_back(exercise: str, answer, plan_path: str) -> bool:
+    """In a graded kernel: display ``answer`` (or a function's results on the plan's inputs) as
+    data for the grader; returns False (the verdict is the grader's, never the kernel's)."""
+    from IPython.display import display
+
+    from course_kin.classroom import answer_data
+
+    try:
+        with open(plan_path, encoding="utf-8") as f:
+            plan = json.load(f).get(exercise, {})
+    except (OSError, ValueError):
+        plan = {}
+    if plan.get("kind") == "function" and callable(answer):
+        data = {"t": "calls", "v": [_call(answer, trial, plan.get("forbid_inverse", False))
+                                    for trial in plan.get("trials", [])]}
+    else:
+        data = answer_data.dump(answer)
+    display({MIME: {"exercise": exercise, "answer": data}}, raw=True)
+    print(f"Handed in for grading: {exercise}")
+    return False
+
+
+def _call(function, trial, forbid_inverse: bool) -> dict:
+    """One call of a function answer on a trial's arguments: its result as data, or what went
+    wrong (``raised``, ``timeout``, ``forbidden``)."""
+    from course_kin.classroom import answer_data
+    from course_kin.classroom.answers import _run_capped
+    from course_kin.classroom.function_answers import _Forbidden, _no_general_inverse
+
+    args = [answer_data.load(a) for a in trial]
+    try:
+        with _no_general_inverse(forbid_inverse):
+            result = _run_capped(lambda: function(*args), CALL_CAP)
+    except TimeoutError:
+        return {"timeout": True}
+    except _Forbidden as exc:
+        return {"forbidden": str(exc)[:80]}
+    except Exception as exc:  # noqa: BLE001 - the student's error, reported as data
+        return {"raised": f"{type(exc).__name__}: {str(exc)[:80]}"}
+    return {"result": answer_data.dump(result)}

@@ -1,37 +1,49 @@
-"""Grade students' notebooks: a fresh kernel, the course's own checks, one CSV row per exercise.
+"""Grade one submission: its notebooks run in a sandbox, its answers judged in the grader.
 
 Each student hands in a folder (its name is the student's) holding their copies of the course's
-notebooks. :func:`grade` copies the folder to a temporary place (the submission is never
-touched), puts the course's check cells back by exercise id (the id in the cell's metadata, as
-nbgrader does with its cell ids; a check the student deleted is appended at the end), runs the
-notebook in a fresh kernel with a time limit per cell and per notebook, and writes
-``student,notebook,exercise,status`` rows, status one of :data:`STATUSES`.
+notebooks. :func:`grade_submission` copies the folder with limits
+(:mod:`course_kin.classroom.intake`; the submission is never touched), puts the course's check
+cells back by exercise id (the id in the cell's metadata, as nbgrader does with its cell ids; a
+check the student deleted is appended at the end), and runs the notebooks in one sandbox
+(:mod:`course_kin.classroom.sandbox`), each in a fresh kernel with a time limit per cell and per
+notebook. In there the check cells only hand the answers back as data
+(:mod:`course_kin.classroom.check`, :mod:`course_kin.classroom.answer_data`); the key is not
+importable (its module is replaced by :func:`key_stub`, the student's numbers only). The
+verdicts are made here, in the grader's process, by the key
+(:mod:`course_kin.classroom.verdicts`), for the student's seed (the roster's, when given).
 
-Credit comes from the checks' verdicts only: each re-inserted check cell reloads the checks,
-checks the answer and emits the verdict as its own output (a display of a dedicated type carrying
-a random token of this run); the grader reads the outputs of those cells and of no other. Nothing
-is kept in the student's namespace, and text a student's cell prints ("Correct: ...") counts for
-nothing.
-
-Run it as ``course-kin grade STUDENT_DIR... --out grades.csv`` (see ``course-kin grade --help``).
+Rows: ``student,notebook,exercise,status,seed``, status one of :data:`STATUSES`. Many
+submissions: :mod:`course_kin.classroom.batch`.
 """
 
 from __future__ import annotations
 
-import csv
+import json
 import os
-import re
-import secrets
-import shutil
+import sys
 import tempfile
-import threading
+import tomllib
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 
+from course_kin.classroom import sandbox, verdicts
+from course_kin.classroom.intake import copy_submission
+
 STATUSES = ("correct", "not yet", "error", "not attempted", "timed out")
-COLUMNS = ("student", "notebook", "exercise", "status")
+COLUMNS = ("student", "notebook", "exercise", "status", "seed")
+#: The course's notebooks in a checkout of the repository (``--course`` elsewhere).
 COURSE = Path(__file__).resolve().parents[3] / "notebooks"
-_CALL = re.compile(r'check_answer\(\s*"([^"]+)"\s*,\s*(.+?)\)\s*$', re.S)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How to grade: seconds per cell and per notebook, the sandbox's limits, or no sandbox."""
+
+    timeout: float = 30.0
+    notebook_limit: float = 300.0
+    limits: sandbox.Limits = sandbox.Limits()
+    sandboxed: bool = True
 
 
 def _exercise_of(cell) -> str | None:
@@ -52,222 +64,193 @@ def course_checks(course: Path = COURSE) -> dict[str, list[tuple[str, str]]]:
     return out
 
 
-def _injected(source: str, exercise: str, token: str) -> str:
-    """The course's check cell with its ``check_answer`` call routed through the grader's."""
-    match = _CALL.search(source)
-    if not match or match.group(1) != exercise:
-        raise ValueError(f"check cell of {exercise}: expected a check_answer({exercise!r}, ...) "
-                         "call at its end")
-    answer = match.group(2)
-    call = (f'__import__("importlib").reload('
-            f'__import__("course_kin.classroom.grading", fromlist=["_"]))'
-            f'.verdict("{exercise}", lambda: {answer}, "{token}")')
-    return source[: match.start()] + call + source[match.end():]
-
-
-MIME = "application/vnd.course-kin.verdict+json"
-
-
-def verdict(exercise: str, get, token: str) -> bool:
-    """Run in the graded kernel by a re-inserted check cell: check the answer ``get()`` with
-    freshly reloaded checks, and emit the status as this cell's own output (a display of type
-    :data:`MIME` carrying ``token``); nothing is kept in the student's namespace."""
-    import importlib
-
-    from IPython.display import display
-
-    import course_kin.classroom.answers
-    import course_kin.classroom.check
-    import course_kin.classroom.key
-    import course_kin.classroom.key_00_09
-    import course_kin.classroom.key_10_12
-    importlib.reload(course_kin.classroom.answers)
-    for module in (course_kin.classroom.key_00_09, course_kin.classroom.key_10_12,
-                   course_kin.classroom.key):
-        importlib.reload(module)
-    checks = importlib.reload(course_kin.classroom.check)
-    try:
-        answer = get()
-    except Exception:  # noqa: BLE001 - a deleted stub: NameError
-        answer = None
-    if answer is None:
-        checks.check_answer(exercise, None)
-        status = "not attempted"
-    else:
-        status = "correct" if checks.check_answer(exercise, answer) is True else "not yet"
-    display({MIME: {"token": token, "exercise": exercise, "status": status}}, raw=True)
-    return status == "correct"
-
-
-def build(student_nb, checks: list[tuple[str, str]], token: str):
-    """The notebook to run: the student's cells with the course's checks put back by id.
-
-    Returns ``(notebook, segments)``: ``segments[i]`` is the exercise whose check closes the
-    part of the notebook cell ``i`` belongs to (None after the last check).
-    """
+def build(student_nb, checks: list[tuple[str, str]]):
+    """The notebook to run: the student's cells (without their metadata or outputs) with the
+    course's check cells put back by id; a check missing from the submission is appended."""
     import nbformat
 
     wanted = dict(checks)
     cells, placed = [], set()
+
+    def check_cell(ex):
+        placed.add(ex)
+        return nbformat.v4.new_code_cell(wanted[ex], metadata={"course_kin": {"exercise": ex}})
     for cell in student_nb.cells:
-        if cell.get("cell_type") not in ("code", "markdown", "raw"):
-            continue
-        ex = _exercise_of(cell) if cell.get("cell_type") == "code" else None
+        kind = cell.get("cell_type")
+        ex = _exercise_of(cell) if kind == "code" else None
         if ex in wanted and ex not in placed:
-            cells.append(nbformat.v4.new_code_cell(_injected(wanted[ex], ex, token),
-                                                   metadata={"course_kin": {"exercise": ex}}))
-            placed.add(ex)
-        elif cell.get("cell_type") == "code":
-            cells.append(nbformat.v4.new_code_cell(cell.get("source", "")))
-        else:
-            cells.append(nbformat.v4.new_markdown_cell(cell.get("source", "")))
-    for ex, source in checks:
-        if ex not in placed:
-            cells.append(nbformat.v4.new_code_cell(_injected(source, ex, token),
-                                                   metadata={"course_kin": {"exercise": ex}}))
-    nb = nbformat.v4.new_notebook(cells=cells, metadata={"kernelspec": {
+            cells.append(check_cell(ex))
+        elif kind == "code":
+            source = cell.get("source", "")
+            cells.append(nbformat.v4.new_code_cell(source if isinstance(source, str) else ""))
+    cells += [check_cell(ex) for ex, _ in checks if ex not in placed]
+    return nbformat.v4.new_notebook(cells=cells, metadata={"kernelspec": {
         "name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}})
-    segments, pending = [None] * len(cells), None
-    for i in range(len(cells) - 1, -1, -1):
-        ex = _exercise_of(cells[i])
-        pending = ex or pending
-        segments[i] = pending
-    return nb, segments
 
 
-def _results(nb, token: str) -> dict[str, str]:
-    """Exercise -> status, read from the outputs of the re-inserted check cells only."""
-    found = {}
-    for cell in nb.cells:
-        ex = _exercise_of(cell)
-        if ex is None:
-            continue
-        for out in cell.get("outputs", []):
-            data = out.get("data", {}).get(MIME) if out.get("output_type") == "display_data" \
-                else None
-            if isinstance(data, dict) and data.get("token") == token \
-                    and data.get("exercise") == ex and data.get("status") in STATUSES:
-                found[ex] = data["status"]
-    return found
+def submitted_seed(folder: Path) -> int | None:
+    """The seed of the submission's ``student.toml`` (None without one, or if unreadable)."""
+    path = Path(folder) / "student.toml"
+    try:
+        if not path.is_file() or path.stat().st_size > 10_000:
+            return None
+        value = tomllib.loads(path.read_text(encoding="utf-8")).get("seed")
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None
+    return value if isinstance(value, int) and not isinstance(value, bool) else None
 
 
-def _problems(nb, segments) -> dict[str, str]:
-    """Exercise -> "timed out" or "error" for the parts of the notebook where a cell failed."""
-    found: dict[str, str] = {}
-    for cell, ex in zip(nb.cells, segments, strict=True):
-        for out in cell.get("outputs", []):
-            if out.get("output_type") == "error" and ex is not None:
-                kind = "timed out" if out.get("ename") == "KeyboardInterrupt" else "error"
-                if found.get(ex) != "timed out":
-                    found[ex] = kind
-    return found
+_STUB = '''"""The answer key inside a graded kernel: the student's numbers only, no answers."""
+
+import json
+
+SEED_ENV = "COURSE_KIN_SEED"
+_DATA = json.loads({data!r})
 
 
-def run_notebook(nb, cwd: Path, timeout: float, limit: float) -> tuple[object, bool]:
-    """Execute ``nb`` in a fresh kernel in ``cwd``; returns ``(nb, timed_out)``, never raises."""
-    from nbclient import NotebookClient
-
-    env = {k: v for k, v in os.environ.items() if k != "COURSE_KIN_SEED"}
-    client = NotebookClient(nb, timeout=timeout, allow_errors=True, interrupt_on_timeout=True,
-                            kernel_name="python3", resources={"metadata": {"path": str(cwd)}},
-                            iopub_timeout=5)
-    state = {"timed_out": False}
-
-    def work():
-        try:
-            client.execute(env=env, cwd=str(cwd))
-        except Exception:  # noqa: BLE001 - a dead or hung kernel: the rows say so
-            pass
-
-    worker = threading.Thread(target=work, daemon=True)
-    worker.start()
-    worker.join(limit)
-    if worker.is_alive():
-        state["timed_out"] = True
-        try:
-            if client.km is not None:
-                client.km.shutdown_kernel(now=True)
-        except Exception:  # noqa: BLE001
-            pass
-        worker.join(10)
-    return nb, state["timed_out"]
+def seed(folder=None):
+    return _DATA["seed"]
 
 
-def grade_notebook(student: str, folder: Path, stem: str, checks, timeout: float, limit: float
-                   ) -> list[dict]:
-    """The rows of one student's notebook."""
+def student_numbers(seed):
+    if seed is None:
+        return {{k: tuple(v) for k, v in _DATA["paper"].items()}}
+    if seed == _DATA["seed"]:
+        return {{k: tuple(v) for k, v in _DATA["student"].items()}}
+    raise ValueError(f"this kernel is graded with seed {{_DATA['seed']}}, not {{seed}}")
+
+
+def parameters(exercise, seed="auto"):
+    if exercise not in _DATA["exercises"]:
+        raise KeyError(exercise)
+    if seed == "auto":
+        seed = _DATA["seed"]
+    return student_numbers(seed if exercise in _DATA["per_student"] else None)
+
+
+def __getattr__(name):
+    raise AttributeError(f"course_kin.classroom.key.{{name}} is not available while grading")
+'''
+
+
+def key_stub(seed: int | None) -> str:
+    """The text of the module that stands for the key in a graded kernel: ``seed``,
+    ``student_numbers`` and ``parameters`` for this student; no expected value, no check."""
+    from course_kin.classroom import key as answer_key
+
+    data = {"seed": seed, "exercises": sorted(answer_key.EXERCISES),
+            "per_student": sorted(k for k, e in answer_key.EXERCISES.items() if e.per_student),
+            "paper": answer_key.student_numbers(None),
+            "student": answer_key.student_numbers(seed) if seed is not None else None}
+    return _STUB.format(data=json.dumps(data))
+
+
+def _prepare(folder: Path, tmp: Path, checks: dict, seed: int | None) -> tuple[list, dict]:
+    """The grading folder: the copy, the built notebooks, the plan, the key's stand-in."""
     import nbformat
 
-    exercises = [ex for ex, _ in checks]
-
-    def rows(status_of):
-        return [{"student": student, "notebook": stem, "exercise": ex, "status": status_of(ex)}
-                for ex in exercises]
-
-    path = folder / f"{stem}.ipynb"
-    if not path.is_file():
-        return rows(lambda ex: "not attempted")
-    try:
-        submitted = nbformat.reads(path.read_text(encoding="utf-8"), as_version=4)
-        if not isinstance(submitted.get("cells"), list):
-            raise ValueError("no cells")
-    except Exception:  # noqa: BLE001 - not JSON, not a notebook: an honest "error"
-        return rows(lambda ex: "error")
-    token = "g" + secrets.token_hex(12)
-    with tempfile.TemporaryDirectory(prefix="course-kin-grade-") as tmp:
-        work = Path(tmp) / "work"
-        shutil.copytree(folder, work, symlinks=True)
+    copy_submission(folder, tmp / "work")
+    if seed is not None:   # the roster's seed (or the submission's own) wherever it is read
+        (tmp / "work" / "student.toml").unlink(missing_ok=True)
+        (tmp / "work" / "student.toml").write_text(f"seed = {seed}\n", encoding="utf-8")
+    (tmp / "notebooks").mkdir()
+    runnable, broken = [], []
+    for stem, cell_checks in checks.items():
+        path = folder / f"{stem}.ipynb"
+        if not path.is_file() or path.is_symlink():
+            continue
         try:
-            nb, segments = build(submitted, checks, token)
-        except Exception:  # noqa: BLE001
-            return rows(lambda ex: "error")
-        nb, timed_out = run_notebook(nb, work, timeout, limit)
-    results = _results(nb, token)
-    problems = _problems(nb, segments)
-
-    def status(ex):
-        got = results.get(ex)
-        if got == "correct":
-            return "correct"
-        if ex in problems:
-            return problems[ex]
-        if got is None:
-            return "timed out" if timed_out else "error"
-        return got
-    return rows(status)
+            if path.stat().st_size > 20 * 2**20:
+                raise ValueError("too large")
+            submitted = nbformat.reads(path.read_text(encoding="utf-8"), as_version=4)
+            if not isinstance(submitted.get("cells"), list):
+                raise ValueError("no cells")
+            nbformat.write(build(submitted, cell_checks), tmp / "notebooks" / f"{stem}.ipynb")
+            runnable.append(stem)
+        except Exception:  # noqa: BLE001 - not JSON, not a notebook: an honest "error"
+            broken.append(stem)
+    exercises = [ex for stem in runnable for ex, _ in checks[stem]]
+    handed, kept = verdicts.plan(exercises, seed)
+    (tmp / "plan.json").write_text(json.dumps(handed), encoding="utf-8")
+    (tmp / "key.py").write_text(key_stub(seed), encoding="utf-8")
+    return runnable, {"broken": broken, "trials": kept}
 
 
-def grade(dirs, out_csv, timeout: float = 30.0, notebook_limit: float = 300.0,
-          course: Path = COURSE, notebooks=None) -> list[dict]:
-    """Grade each student folder in ``dirs``; write the CSV ``out_csv``; return the rows.
+def _run(tmp: Path, runnable: list, seed: int | None, settings: Settings) -> list[dict]:
+    """Run the notebooks (sandboxed unless told otherwise); the runner's lines, parsed."""
+    (tmp / "settings.json").write_text(json.dumps({
+        "notebooks": runnable, "timeout": settings.timeout,
+        "notebook_limit": settings.notebook_limit}), encoding="utf-8")
+    env = {"COURSE_KIN_GRADING": "/grading/plan.json", "MPLBACKEND": "Agg",
+           "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "PYTHONDONTWRITEBYTECODE": "1",
+           "PYDEVD_DISABLE_FILE_VALIDATION": "1"}
+    if seed is not None:
+        env["COURSE_KIN_SEED"] = str(seed)
+    limit = settings.notebook_limit * len(runnable) + 60
+    inner = [sys.executable, "-m", "course_kin.classroom.sandbox_runner"]
+    if settings.sandboxed:
+        key_path = Path(sandbox._package_dir()) / "classroom" / "key.py"
+        os.chmod(tmp, 0o755)
+        for path in tmp.rglob("*"):   # readable by the sandbox's user (nobody, under root)
+            if not path.is_symlink():
+                os.chmod(path, 0o755 if path.is_dir() else 0o644)
+        cmd = sandbox.command([*inner, "/grading", sandbox.WORK],
+                              {"/grading": str(tmp), str(key_path): str(tmp / "key.py")},
+                              settings.limits, env)
+        out, _ = sandbox.run(cmd, limit)
+    else:
+        env = {**{k: v for k, v in os.environ.items() if k != "COURSE_KIN_SEED"}, **env,
+               "COURSE_KIN_GRADING": str(tmp / "plan.json")}
+        out, _ = sandbox.run([*inner, str(tmp), str(tmp / "work")], limit, env=env,
+                             cwd=str(tmp / "work"))
+    lines = []
+    for line in out.decode("utf-8", "replace").splitlines():
+        try:
+            record = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(record, dict) and isinstance(record.get("notebook"), str):
+            lines.append(record)
+    return lines
 
-    ``timeout`` limits each cell (seconds; an endless loop is interrupted), ``notebook_limit``
-    each notebook (its kernel is killed). ``notebooks`` (stems) restricts the course's notebooks.
-    """
-    for name, value in (("timeout", timeout), ("notebook_limit", notebook_limit)):
-        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-            raise ValueError(f"{name}: expected a positive number of seconds, got {value!r}")
-    checks = course_checks(Path(course))
-    if notebooks is not None:
-        unknown = sorted(set(notebooks) - set(checks))
-        if unknown:
-            raise ValueError(f"notebooks: expected names among {', '.join(checks)}, got "
-                             f"{', '.join(unknown)}")
-        checks = {stem: checks[stem] for stem in notebooks}
-    folders = [Path(folder) for folder in dirs]
-    for folder in folders:   # every folder checked before the first kernel starts
-        if not folder.is_dir():
-            raise ValueError(f"student folder: expected a directory, got {str(folder)!r}")
+
+def grade_submission(student: str, folder, checks: dict, seed: int | None = None,
+                     settings: Settings = Settings()) -> list[dict]:
+    """The rows of one submission, for the course's ``checks`` (:func:`course_checks`)."""
+    folder = Path(folder)
+    with tempfile.TemporaryDirectory(prefix="course-kin-grade-") as tmp:
+        runnable, info = _prepare(folder, Path(tmp), checks, seed)
+        lines = _run(Path(tmp), runnable, seed, settings) if runnable else []
+    by_notebook = {}
+    for record in lines:   # a kernel may write lines too: it can only change its own answers
+        by_notebook.setdefault(record["notebook"], record)
     rows = []
-    for folder in folders:
-        for stem, cell_checks in checks.items():
-            rows.extend(grade_notebook(folder.name, folder, stem, cell_checks, timeout,
-                                       notebook_limit))
-    with open(out_csv, "w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
+    for stem, cell_checks in checks.items():
+        record = by_notebook.get(stem)
+        for ex, _ in cell_checks:
+            if stem in info["broken"]:
+                status = "error"
+            elif stem not in runnable:
+                status = "not attempted"
+            elif record is None:
+                status = "timed out"
+            else:
+                status = _status(ex, record, seed, info["trials"].get(ex))
+            rows.append({"student": student, "notebook": stem, "exercise": ex,
+                         "status": status, "seed": "" if seed is None else str(seed)})
     return rows
+
+
+def _status(ex: str, record: dict, seed, trials) -> str:
+    answers = record.get("answers") if isinstance(record.get("answers"), dict) else {}
+    problems = record.get("problems") if isinstance(record.get("problems"), dict) else {}
+    problem = problems.get(ex) if problems.get(ex) in STATUSES else None
+    if ex in answers:
+        got = verdicts.judge(ex, answers[ex], seed, trials)
+        if got == "correct":
+            return got
+        return problem or got
+    return problem or ("timed out" if record.get("timed_out") else "error")
 
 
 def summary_table(rows) -> str:
@@ -288,3 +271,4 @@ def summary_table(rows) -> str:
         lines.append(student.ljust(width) + "".join(f"  {c[s]:>{len(s)}}" for s in STATUSES)
                      + f"  {sum(c.values()):>5}")
     return "\n".join(lines)
+

@@ -1,0 +1,125 @@
+"""Inside the sandbox: run a submission's notebooks, print what each check cell handed back.
+
+``python -m course_kin.classroom.sandbox_runner GRADING_DIR WORK`` copies ``GRADING_DIR/work``
+(the submission, already copied with limits by the grader) into ``WORK``, then runs each
+notebook of ``GRADING_DIR/notebooks`` (built by the grader: the student's cells with the course's
+check cells put back) in a fresh kernel in ``WORK``, with a time limit per cell and per notebook,
+and prints one JSON line per notebook on its standard output::
+
+    {"notebook": stem, "answers": {exercise: data}, "problems": {exercise: status},
+     "timed_out": bool}
+
+It judges nothing and never imports the key: whatever runs in the kernels can only change the
+data handed back, which the grader compares with the key in its own process.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import threading
+from pathlib import Path
+
+from course_kin.classroom.check import MIME
+
+
+def _exercise_of(cell) -> str | None:
+    meta = cell.get("metadata", {}).get("course_kin", {})
+    ex = meta.get("exercise") if isinstance(meta, dict) else None
+    return ex if isinstance(ex, str) else None
+
+
+def collect(nb) -> tuple[dict, dict]:
+    """From an executed notebook: exercise -> the data its check cell handed back (the last
+    display of type MIME of that cell), and exercise -> "error"/"timed out"/"not attempted" for
+    the parts of the notebook where a cell failed (a check cell failing on a name that was never
+    defined: "not attempted")."""
+    answers, problems, pending = {}, {}, None
+    cells = list(nb.cells)
+    segment = [None] * len(cells)
+    for i in range(len(cells) - 1, -1, -1):
+        pending = _exercise_of(cells[i]) or pending
+        segment[i] = pending
+    for cell, ex in zip(cells, segment, strict=True):
+        own = _exercise_of(cell)
+        for out in cell.get("outputs", []):
+            kind = out.get("output_type")
+            data = out.get("data", {}).get(MIME) if kind == "display_data" else None
+            if own and isinstance(data, dict) and data.get("exercise") == own:
+                answers[own] = data.get("answer")
+            if kind == "error" and ex is not None:
+                name = out.get("ename")
+                status = "timed out" if name == "KeyboardInterrupt" else "error"
+                if own == ex and name == "NameError" and ex not in problems:
+                    status = "not attempted"
+                if problems.get(ex) != "timed out":
+                    problems[ex] = status
+    return answers, problems
+
+
+def run_notebook(nb, cwd: Path, timeout: float, limit: float) -> bool:
+    """Execute ``nb`` in place in a fresh kernel in ``cwd``; returns whether it hit ``limit``."""
+    from nbclient import NotebookClient
+
+    client = NotebookClient(nb, timeout=timeout, allow_errors=True, interrupt_on_timeout=True,
+                            kernel_name="python3", resources={"metadata": {"path": str(cwd)}},
+                            iopub_timeout=5)
+
+    def work():
+        try:
+            client.execute(env=dict(os.environ), cwd=str(cwd))
+        except Exception:  # noqa: BLE001 - a dead or hung kernel: the rows say so
+            pass
+
+    worker = threading.Thread(target=work, daemon=True)
+    worker.start()
+    worker.join(limit)
+    if not worker.is_alive():
+        return False
+    try:
+        if client.km is not None:
+            client.km.shutdown_kernel(now=True)
+    except Exception:  # noqa: BLE001
+        pass
+    worker.join(10)
+    return True
+
+
+def _copy_into(src: Path, dst: Path) -> None:
+    """Copy the entries of ``src`` into the existing folder ``dst`` (links as links)."""
+    for entry in sorted(src.iterdir()):
+        target = dst / entry.name
+        if entry.is_symlink():
+            os.symlink(os.readlink(entry), target)
+        elif entry.is_dir():
+            shutil.copytree(entry, target, symlinks=True)
+        elif entry.is_file():
+            shutil.copy(entry, target)
+
+
+def main(argv: list[str]) -> int:
+    import nbformat
+
+    grading, work = Path(argv[0]), Path(argv[1])
+    settings = json.loads((grading / "settings.json").read_text(encoding="utf-8"))
+    out = os.fdopen(os.dup(1), "w", encoding="utf-8")   # a private descriptor for the results
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    if (grading / "work").resolve() != work.resolve():
+        _copy_into(grading / "work", work)
+    for stem in settings["notebooks"]:
+        path = grading / "notebooks" / f"{stem}.ipynb"
+        nb = nbformat.read(path, as_version=4)
+        timed_out = run_notebook(nb, work, settings["timeout"], settings["notebook_limit"])
+        answers, problems = collect(nb)
+        out.write(json.dumps({"notebook": stem, "answers": answers, "problems": problems,
+                              "timed_out": timed_out}) + "\n")
+        out.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
