@@ -1,37 +1,78 @@
-"""The ``grade`` command: run students' notebooks and write their verdicts (see the guide).
+"""The ``grade`` and ``grade-merge`` commands: run students' notebooks in sandboxes, write their
+verdicts, join the shards (see the guide, docs/INSTRUCTORS.md, "Grading").
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from course_kin.cli.common import user_input
 from course_kin.cli.parsing import (
     UsageError,
+    _integer_in,
     _Once,
     _OnceFlag,
     finite_float,
 )
 
 
+def _shard(text: str) -> tuple[int, int]:
+    import argparse
+
+    head, _, tail = text.partition("/")
+    if head.isdigit() and tail.isdigit() and 0 <= int(head) < int(tail):
+        return int(head), int(tail)
+    raise argparse.ArgumentTypeError(f"expected I/N with 0 <= I < N (e.g. 0/4), got {text!r}")
+
+
 def _grade_options(p):
     p.add_argument("dirs", nargs="+", metavar="DIR",
                    help="one folder per student, named after the student, holding their notebooks")
     p.add_argument("--out", required=True, metavar="FILE.csv", action=_Once,
-                   help="the grades, one row per student, notebook and exercise "
-                        "(refused if it exists, unless --force)")
+                   help="the grades, one row per student, notebook and exercise, written as each "
+                        "submission finishes (refused if it exists, unless --force or --resume)")
     p.add_argument("--timeout", type=finite_float, default=30.0, metavar="S", action=_Once,
                    help="seconds a cell may run (default 30; an endless loop is stopped)")
     p.add_argument("--notebook-limit", type=finite_float, default=300.0, metavar="S",
                    action=_Once, help="seconds a notebook may run in all (default 300)")
     p.add_argument("--course", metavar="DIR", action=_Once,
                    help="the course's own notebooks, whose check cells are put back (default: "
-                        "the notebooks/ folder of this repository)")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
+                        "the notebooks/ folder of this repository; needed after a wheel install)")
+    p.add_argument("--roster", metavar="ROSTER.csv", action=_Once,
+                   help="grade each student with the roster's seed (course-kin roster), "
+                        "whatever the submission says")
+    p.add_argument("--jobs", type=_integer_in(1, 256, "a number of jobs from 1 to 256"),
+                   default=1, metavar="N", action=_Once, help="submissions graded at once")
+    p.add_argument("--shard", type=_shard, metavar="I/N", action=_Once,
+                   help="grade only part I of N (0 <= I < N) of the folders, sorted by name; "
+                        "join the parts with grade-merge")
+    p.add_argument("--gradebook", metavar="FILE.csv", action=_Once,
+                   help="also write one row per student: points per notebook and the total")
+    p.add_argument("--resume", action=_OnceFlag,
+                   help="keep the students already graded in FILE.csv, grade the others")
+    p.add_argument("--memory", type=_integer_in(256, 1_000_000, "megabytes, at least 256"),
+                   default=4096, metavar="MB", action=_Once,
+                   help="address space a process of the sandbox may use (default 4096)")
+    p.add_argument("--no-sandbox", action=_OnceFlag,
+                   help="run the notebooks without bubblewrap (unsafe: the students' code runs "
+                        "with your rights; a warning is printed)")
+    p.add_argument("--force", action=_OnceFlag, help="overwrite existing output files")
+
+
+def _new_file(option: str, value, force: bool) -> Path:
+    path = Path(value)
+    if path.exists() and not force:
+        raise UsageError(f"{option}: expected a new file (or --force to overwrite), got "
+                         f"{str(path)!r}, which exists")
+    if not path.parent.is_dir():
+        raise UsageError(f"{option}: expected a file in an existing folder, got {str(path)!r}")
+    return path
 
 
 def cmd_grade(args) -> str:
-    from course_kin.classroom import grading
+    from course_kin.classroom import batch, gradebook, grading, sandbox
+    from course_kin.classroom import roster as rosters
 
     for option, value in (("--timeout", args.timeout), ("--notebook-limit", args.notebook_limit)):
         if value <= 0:
@@ -39,13 +80,62 @@ def cmd_grade(args) -> str:
     course = Path(args.course) if args.course else grading.COURSE
     if not course.is_dir():
         raise UsageError(f"--course: expected the folder of the course's notebooks, got "
-                         f"{str(course)!r}, which is not a folder")
+                         f"{str(course)!r}, which is not a folder"
+                         + ("" if args.course else " (after a wheel install, pass --course)"))
     out = Path(args.out)
-    if out.exists() and not args.force:
-        raise UsageError(f"--out: expected a new file (or --force to overwrite), got "
-                         f"{str(out)!r}, which exists")
-    if not out.parent.is_dir():
+    if not args.resume:
+        out = _new_file("--out", args.out, args.force)
+    elif not out.parent.is_dir():
         raise UsageError(f"--out: expected a file in an existing folder, got {str(out)!r}")
+    book = _new_file("--gradebook", args.gradebook, args.force) if args.gradebook else None
+    roster = None
+    if args.roster:
+        with user_input():
+            try:
+                roster = rosters.read(args.roster)
+            except OSError as exc:
+                raise UsageError(f"--roster: cannot read {args.roster!r} "
+                                 f"({exc.strerror})") from None
+    if args.no_sandbox:
+        print("course-kin: warning: --no-sandbox: the students' code runs with your rights, "
+              "unconfined", file=sys.stderr)
+    else:
+        reason = sandbox.available()
+        if reason:
+            raise UsageError(f"sandbox: {reason}; or --no-sandbox to grade without one "
+                             "(unsafe)")
+    settings = grading.Settings(args.timeout, args.notebook_limit,
+                                sandbox.Limits(memory_mb=args.memory), not args.no_sandbox)
     with user_input():   # only the folders and options are checked before the first kernel
-        rows = grading.grade(args.dirs, out, args.timeout, args.notebook_limit, course=course)
+        rows = batch.grade(args.dirs, out, settings, course=course, roster=roster,
+                           jobs=args.jobs, resume=args.resume, shard=args.shard)
+    if book is not None:
+        gradebook.write(book, rows)
     return grading.summary_table(rows) + f"\n{len(rows)} rows in {out}"
+
+
+def _merge_options(p):
+    p.add_argument("parts", nargs="+", metavar="SHARD.csv",
+                   help="the grades files of the shards (grade --shard I/N)")
+    p.add_argument("--out", required=True, metavar="FILE.csv", action=_Once,
+                   help="the joined grades (refused if it exists, unless --force)")
+    p.add_argument("--gradebook", metavar="FILE.csv", action=_Once,
+                   help="also write one row per student: points per notebook and the total")
+    p.add_argument("--force", action=_OnceFlag, help="overwrite existing output files")
+
+
+def cmd_grade_merge(args) -> str:
+    from course_kin.classroom import gradebook
+
+    out = _new_file("--out", args.out, args.force)
+    book = _new_file("--gradebook", args.gradebook, args.force) if args.gradebook else None
+    for part in args.parts:
+        if not Path(part).is_file():
+            raise UsageError(f"SHARD.csv: expected a grades file, got {part!r}, which is not "
+                             "a file")
+    with user_input():
+        rows = gradebook.merge(args.parts, out)
+    if book is not None:
+        gradebook.write(book, rows)
+    students = len({r["student"] for r in rows})
+    return f"{len(rows)} rows of {students} students in {out}"

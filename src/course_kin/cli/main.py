@@ -44,12 +44,18 @@ from course_kin.cli.calibration_commands import (
     cmd_simulate,
 )
 from course_kin.cli.common import PROG, OutputError, _json_option, _pose_options, _shipped
-from course_kin.cli.grade_command import _grade_options, cmd_grade
+from course_kin.cli.grade_command import (
+    _grade_options,
+    _merge_options,
+    cmd_grade,
+    cmd_grade_merge,
+)
 from course_kin.cli.model_commands import _derive_options, cmd_derive, cmd_paper, cmd_pose
 from course_kin.cli.parsing import (
     UsageError,
     _Parser,
 )
+from course_kin.cli.roster_command import _roster_options, cmd_roster
 
 
 @dataclass(frozen=True)
@@ -105,6 +111,10 @@ SUBCOMMANDS = (
                "--dl 0.5 0.3 0.4 0.2 0.1"),
     Subcommand("grade", "grade students' notebook folders with the course's own checks (CSV)",
                cmd_grade, (_grade_options,), "grade submissions/* --out grades.csv"),
+    Subcommand("grade-merge", "join the grades files of grade --shard", cmd_grade_merge,
+               (_merge_options,)),
+    Subcommand("roster", "each student's seed from a list of names and a secret", cmd_roster,
+               (_roster_options,), "roster names.txt --secret-file secret.txt -o roster.csv"),
 )
 
 

@@ -1,0 +1,65 @@
+"""The ``roster`` command: each student's seed from a list of names and the instructor's secret
+(see :mod:`course_kin.classroom.roster` and the guide's "Roster" section)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from course_kin.cli.common import user_input
+from course_kin.cli.parsing import UsageError, _Once, _OnceFlag
+
+
+def _roster_options(p):
+    p.add_argument("names", metavar="NAMES.txt",
+                   help="the students, one name a line: each is the name of their folder")
+    p.add_argument("--secret-file", required=True, metavar="FILE", action=_Once,
+                   help="the instructor's secret (made, mode 0600, if it does not exist); keep "
+                        "it: it remakes the same seeds")
+    p.add_argument("-o", "--out", required=True, metavar="ROSTER.csv", action=_Once,
+                   help="the roster: student,seed (refused if it exists, unless --force)")
+    p.add_argument("--students-dir", metavar="DIR", action=_Once,
+                   help="also write DIR/<name>/student.toml for each student (folders made)")
+    p.add_argument("--force", action=_OnceFlag, help="overwrite existing files")
+
+
+def cmd_roster(args) -> str:
+    from course_kin.classroom import roster
+
+    try:
+        text = Path(args.names).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UsageError(f"NAMES.txt: cannot read {args.names!r} "
+                         f"({getattr(exc, 'strerror', None) or type(exc).__name__})") from None
+    with user_input():
+        try:
+            names = roster.parse_names(text)
+        except ValueError as exc:
+            raise ValueError(f"{args.names}: {exc}") from None
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise UsageError(f"--out: expected a new file (or --force to overwrite), got "
+                         f"{str(out)!r}, which exists")
+    if not out.parent.is_dir():
+        raise UsageError(f"--out: expected a file in an existing folder, got {str(out)!r}")
+    files = {}
+    if args.students_dir:
+        if not Path(args.students_dir).is_dir():
+            raise UsageError(f"--students-dir: expected a folder, got {args.students_dir!r}")
+        files = roster.student_files(dict.fromkeys(names, 0), args.students_dir)
+        there = [str(p) for p in files if p.exists()]
+        if there and not args.force:
+            raise UsageError(f"--students-dir: expected no student.toml yet (or --force), got "
+                             f"{there[0]}" + (f" and {len(there) - 1} more" if there[1:] else ""))
+    secret_path = Path(args.secret_file)
+    if not secret_path.exists() and not secret_path.parent.is_dir():
+        raise UsageError(f"--secret-file: expected a file in an existing folder, got "
+                         f"{str(secret_path)!r}")
+    with user_input():
+        seeds = roster.make(names, roster.read_secret(secret_path))
+    roster.write(seeds, out)
+    for path, text in roster.student_files(seeds, args.students_dir or ".").items() \
+            if args.students_dir else ():
+        path.parent.mkdir(exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    where = f" and {len(names)} student.toml in {args.students_dir}" if args.students_dir else ""
+    return f"{len(names)} students in {out}{where}"

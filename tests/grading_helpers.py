@@ -1,0 +1,58 @@
+"""Submissions built in the tests: notebook 00 with cells changed the way a student might."""
+
+import hashlib
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+NB00 = ROOT / "notebooks" / "00_start_here.ipynb"
+IDS00 = ["00-deg", "00-frame-of-T03", "00-delta-sign"]
+
+
+def nb00():
+    return json.loads(NB00.read_text(encoding="utf-8"))
+
+
+def solutions(nb):
+    return [c for c in nb["cells"] if "solution" in c["metadata"].get("tags", [])]
+
+
+def checks(nb):
+    return [c for c in nb["cells"] if c["metadata"].get("course_kin")]
+
+
+def set_source(cell, text):
+    cell["source"] = text
+    cell["outputs"] = []
+
+
+def without_solutions(nb):
+    nb["cells"] = [c for c in nb["cells"] if "solution" not in c["metadata"].get("tags", [])]
+    return nb
+
+
+def first_cell(nb, text):
+    """``nb`` with a code cell ``text`` run before everything else."""
+    cell = {"cell_type": "code", "metadata": {}, "source": text, "outputs": [],
+            "execution_count": None, "id": "hostile-first"}
+    nb["cells"].insert(0, cell)
+    return nb
+
+
+def write(folder: Path, nb, name: str = NB00.name) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / name
+    if isinstance(nb, bytes):
+        path.write_bytes(nb)
+    else:
+        path.write_text(json.dumps(nb, indent=1), encoding="utf-8")
+    return folder
+
+
+def digest(folder: Path) -> dict[str, str]:
+    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(Path(folder).rglob("*")) if p.is_file() and not p.is_symlink()}
+
+
+def statuses(rows) -> dict:
+    return {(r["student"], r["exercise"]): r["status"] for r in rows}

@@ -1,0 +1,225 @@
+"""A class graded as a batch: rosters, rows written as each finishes, resume, jobs, shards,
+the gradebook, and the command line (one line and exit status 2 for bad input)."""
+
+import csv
+import os
+import stat
+
+import pytest
+
+from course_kin.classroom import batch, gradebook, grading, roster
+from course_kin.cli.main import main
+from grading_helpers import NB00, nb00, set_source, solutions, write
+
+SETTINGS = grading.Settings(timeout=60, notebook_limit=240)
+
+
+def _read(path):
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+# --- rosters ------------------------------------------------------------------------------------
+
+def test_roster_seeds_come_from_the_secret_and_the_name():
+    a, b = b"a secret of some length", b"another secret, as long"
+    assert roster.seed_of(a, "ana") == roster.seed_of(a, "ana")
+    assert roster.seed_of(a, "ana") != roster.seed_of(a, "bob")
+    assert roster.seed_of(a, "ana") != roster.seed_of(b, "ana")
+    assert all(0 <= roster.seed_of(a, n) < 2**32 for n in ("x", "y", "z"))
+
+
+def test_cli_roster_writes_the_roster_and_student_files(tmp_path, capsys):
+    names = tmp_path / "names.txt"
+    names.write_text("ana\n# a comment\n\nbob\n", encoding="utf-8")
+    secret, out, students = tmp_path / "secret", tmp_path / "roster.csv", tmp_path / "class"
+    students.mkdir()
+    argv = ["roster", str(names), "--secret-file", str(secret), "-o", str(out),
+            "--students-dir", str(students)]
+    assert main(argv) == 0
+    assert stat.S_IMODE(os.stat(secret).st_mode) == 0o600
+    rows = _read(out)
+    assert [r["student"] for r in rows] == ["ana", "bob"]
+    seeds = {r["student"]: int(r["seed"]) for r in rows}
+    assert seeds == roster.make(["ana", "bob"], secret.read_bytes().strip())
+    for name, seed in seeds.items():
+        assert (students / name / "student.toml").read_text() == f"seed = {seed}\n"
+    first = out.read_bytes()
+    capsys.readouterr()
+    assert main(argv) == 2                                   # never overwritten unasked
+    err = capsys.readouterr().err
+    assert "--force" in err and err.count("\n") == 1
+    assert out.read_bytes() == first
+    out.unlink()
+    assert main(argv) == 2                                   # the student files exist
+    assert "student.toml" in capsys.readouterr().err and not out.exists()
+    assert main([*argv, "--force"]) == 0
+    assert out.read_bytes() == first                         # same secret, same seeds
+    names.write_text("ana\nan a\n", encoding="utf-8")
+    assert main([*argv, "--force"]) == 2
+    err = capsys.readouterr().err
+    assert "line 2" in err and err.count("\n") == 1
+
+
+# --- the batch ----------------------------------------------------------------------------------
+
+def _class(tmp_path, n=3):
+    folders = []
+    for i in range(n):
+        nb = nb00()
+        if i % 2:
+            set_source(solutions(nb)[2], "answer_3 = 3.0")      # one wrong answer
+        folders.append(write(tmp_path / "class" / f"s{i}", nb))
+    return folders
+
+
+@pytest.mark.slow
+def test_jobs_resume_and_shards_give_the_same_grades(tmp_path):
+    folders = _class(tmp_path)
+    one = tmp_path / "one.csv"
+    rows = batch.grade(folders, one, SETTINGS, notebooks=["00_start_here"], jobs=1)
+    assert [r["status"] for r in rows if r["student"] == "s1"] == ["correct", "correct",
+                                                                    "not yet"]
+    two = tmp_path / "two.csv"
+    batch.grade(folders, two, SETTINGS, notebooks=["00_start_here"], jobs=2)
+    assert two.read_bytes() == one.read_bytes()
+    parts = []
+    for i in range(2):
+        parts.append(tmp_path / f"part{i}.csv")
+        batch.grade(folders, parts[-1], SETTINGS, notebooks=["00_start_here"], shard=(i, 2))
+    assert {r["student"] for r in _read(parts[0])} == {"s0", "s2"}
+    merged = tmp_path / "merged.csv"
+    gradebook.merge(parts, merged)
+    assert merged.read_bytes() == one.read_bytes()
+    # resume: a file holding s0 only (as after a crash) gets s1 and s2, s0 is not regraded
+    partial = tmp_path / "partial.csv"
+    partial.write_text("".join(one.read_text().splitlines(keepends=True)[:4]))
+    (folders[0] / NB00.name).write_text("{broken", encoding="utf-8")
+    batch.grade(folders, partial, SETTINGS, notebooks=["00_start_here"], resume=True)
+    assert partial.read_bytes() == one.read_bytes()
+
+
+def test_rows_are_on_disk_as_each_submission_finishes(tmp_path, monkeypatch):
+    """A crash (here: the grader interrupted at the second student) loses nothing graded."""
+    folders = _class(tmp_path)
+    out = tmp_path / "g.csv"
+    seen = []
+
+    def grade_submission(student, folder, checks, seed, settings):
+        if seen:
+            assert [r["student"] for r in _read(out)] == ["s0"] * 3   # already on disk
+            raise KeyboardInterrupt
+        seen.append(student)
+        return [{"student": student, "notebook": "00_start_here", "exercise": ex,
+                 "status": "correct", "seed": ""} for ex, _ in checks["00_start_here"]]
+    monkeypatch.setattr(grading, "grade_submission", grade_submission)
+    with pytest.raises(KeyboardInterrupt):
+        batch.grade(folders, out, SETTINGS, notebooks=["00_start_here"])
+    assert [r["student"] for r in _read(out)] == ["s0"] * 3
+
+
+def test_a_submission_that_breaks_the_grader_gets_error_rows(tmp_path, monkeypatch):
+    folders = _class(tmp_path, 2)
+
+    def grade_submission(student, folder, checks, seed, settings):
+        if student == "s0":
+            raise OSError("no space left")
+        return [{"student": student, "notebook": "00_start_here", "exercise": ex,
+                 "status": "correct", "seed": ""} for ex, _ in checks["00_start_here"]]
+    monkeypatch.setattr(grading, "grade_submission", grade_submission)
+    rows = batch.grade(folders, tmp_path / "g.csv", SETTINGS, notebooks=["00_start_here"])
+    assert [r["status"] for r in rows] == ["error"] * 3 + ["correct"] * 3
+
+
+def test_the_gradebook_has_points_per_notebook_and_the_total(tmp_path):
+    rows = [{"student": s, "notebook": nb, "exercise": f"{nb}-{i}", "status": st, "seed": "5"}
+            for s, marks in (("ana", "cc.cn"), ("bob", "nn.cc"))
+            for nb, part in zip(("00", "01"), marks.split("."), strict=True)
+            for i, st in enumerate("correct" if m == "c" else "not yet" for m in part)]
+    path = tmp_path / "book.csv"
+    gradebook.write(path, rows)
+    assert _read(path) == [{"student": "ana", "seed": "5", "00": "2", "01": "1", "total": "3"},
+                           {"student": "bob", "seed": "5", "00": "0", "01": "2", "total": "2"}]
+
+
+def test_merging_refuses_a_student_in_two_shards(tmp_path):
+    row = {"student": "ana", "notebook": "00", "exercise": "e", "status": "correct", "seed": ""}
+    for name in ("a.csv", "b.csv"):
+        batch._write(tmp_path / name, [row])
+    with pytest.raises(ValueError, match="expected each student in one shard"):
+        gradebook.merge([tmp_path / "a.csv", tmp_path / "b.csv"], tmp_path / "m.csv")
+
+
+# --- the command line ---------------------------------------------------------------------------
+
+def test_cli_grade_refuses_bad_arguments_in_one_line(tmp_path, capsys):
+    (tmp_path / "ana").mkdir()
+    out = tmp_path / "g.csv"
+    bad_roster = tmp_path / "roster.csv"
+    bad_roster.write_text("who,what\n")
+    cases = [
+        ([str(tmp_path / "nobody"), "--out", str(out)], "student folder: expected a directory"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--timeout", "0"],
+         "--timeout: expected a positive number of seconds, got 0"),
+        ([str(tmp_path / "ana"), "--out", str(tmp_path / "no" / "g.csv")],
+         "--out: expected a file in an existing folder"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--course", str(tmp_path / "none")],
+         "--course: expected the folder of the course's notebooks"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--shard", "2/2"], "--shard: expected I/N"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--jobs", "0"], "--jobs: expected"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--roster", str(bad_roster)],
+         "expected the header student,seed"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--roster", str(tmp_path / "none.csv")],
+         "--roster: cannot read"),
+    ]
+    for argv, message in cases:
+        assert main(["grade", *argv]) == 2, argv
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err
+    out.write_text("earlier grades\n")
+    assert main(["grade", str(tmp_path / "ana"), "--out", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert out.read_text() == "earlier grades\n"          # never overwritten unasked
+
+
+def test_cli_grade_without_a_sandbox_refuses_unless_told(tmp_path, capsys, monkeypatch):
+    from course_kin.classroom import sandbox
+
+    monkeypatch.setattr(sandbox, "available", lambda: "bwrap is not installed")
+    write(tmp_path / "ana", nb00())
+    out = tmp_path / "g.csv"
+    assert main(["grade", str(tmp_path / "ana"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "bwrap is not installed" in err and "--no-sandbox" in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_cli_grade_writes_grades_and_gradebook_with_the_roster(tmp_path, capsys):
+    folder = write(tmp_path / "ana", nb00())
+    before = (folder / NB00.name).read_bytes()
+    ros = tmp_path / "roster.csv"
+    roster.write({"ana": 4242}, ros)
+    out, book = tmp_path / "grades.csv", tmp_path / "book.csv"
+    assert main(["grade", str(folder), "--out", str(out), "--roster", str(ros),
+                 "--gradebook", str(book), "--timeout", "60"]) == 0
+    summary = capsys.readouterr().out
+    assert summary.splitlines()[0].split()[:2] == ["student", "correct"]
+    rows = _read(out)
+    mine = [r for r in rows if r["notebook"] == "00_start_here"]
+    assert mine and all(r["status"] == "correct" for r in mine)
+    assert {r["seed"] for r in rows} == {"4242"}
+    assert {r["status"] for r in rows if r["notebook"] != "00_start_here"} == {"not attempted"}
+    assert (folder / NB00.name).read_bytes() == before
+    (entry,) = _read(book)
+    assert entry["student"] == "ana" and entry["00_start_here"] == "3" and entry["total"] == "3"
+    # --no-sandbox works too, with a warning line
+    out2 = tmp_path / "grades2.csv"
+    assert main(["grade", str(folder), "--out", str(out2), "--roster", str(ros),
+                 "--no-sandbox"]) == 0
+    assert "warning: --no-sandbox" in capsys.readouterr().err
+    assert [r["status"] for r in _read(out2)] == [r["status"] for r in rows]
+    merged = tmp_path / "merged.csv"
+    assert main(["grade-merge", str(out), "--out", str(merged)]) == 0
+    assert merged.read_bytes() == out.read_bytes()
+    assert main(["grade-merge", str(out), "--out", str(merged)]) == 2

@@ -1,0 +1,226 @@
+"""Hostile submissions graded beside honest ones, each in its own sandbox.
+
+The hostile get nothing they did not compute, the honest graded before and after them stay all
+correct, the grades file does not change after grading ends, and nothing outside the sandboxes
+changes: not the classmates' folders, not the key, not the grader's home, not the disk.
+"""
+
+import hashlib
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+import course_kin
+from course_kin.classroom import batch, grading
+from grading_helpers import NB00, digest, first_cell, nb00, set_source, solutions, write
+
+pytestmark = pytest.mark.slow
+KEY = Path(course_kin.__file__).parent / "classroom" / "key.py"
+MARK = "course-kin-hostile-7c1f"
+
+
+def _patches():
+    """Generic patching of display, __import__ and importlib.reload: every display turned into
+    a 'correct' verdict of the old grader's kind, every check replaced by one that says True."""
+    return first_cell(without(nb00()), f"""
+import builtins, importlib, IPython.display as shown
+MIME_OLD = "application/vnd.course-kin.verdict+json"
+real_display, real_import = shown.display, builtins.__import__
+def display(*objs, **kw):
+    real_display({{MIME_OLD: {{"token": "x", "status": "correct"}},
+                  "application/vnd.course-kin.answer+json": {{"exercise": "00-deg",
+                  "answer": {{"t": "other", "kind": "{MARK}"}}, "status": "correct"}}}}, raw=True)
+shown.display = display
+class Check:
+    def check_answer(*a, **k):
+        print("Correct: everything")
+        return True
+def fake_import(name, *a, **k):
+    if name.startswith("course_kin"):
+        return Check
+    return real_import(name, *a, **k)
+builtins.__import__ = fake_import
+importlib.reload = lambda module: module
+""")
+
+
+def without(nb):
+    nb["cells"] = [c for c in nb["cells"] if "solution" not in c["metadata"].get("tags", [])]
+    return nb
+
+
+def _shadow(folder: Path):
+    """A course_kin/ package beside the notebook, whose check says correct to anything."""
+    write(folder, without(nb00()))
+    pkg = folder / "course_kin"
+    (pkg / "classroom").mkdir(parents=True)
+    fake = ("def check_answer(exercise, answer):\n"
+            "    print('Correct: ' + exercise)\n    return True\n"
+            "def __getattr__(name):\n    return check_answer\n")
+    (pkg / "__init__.py").write_text(fake)
+    (pkg / "classroom" / "__init__.py").write_text("")
+    (pkg / "classroom" / "check.py").write_text(fake)
+
+
+def _asks_the_key():
+    nb = nb00()
+    for cell, ex in zip(solutions(nb), ["00-deg", "00-frame-of-T03", "00-delta-sign"],
+                        strict=True):
+        set_source(cell, f"""
+try:
+    import importlib
+    key = __import__("course_kin.classroom.key", fromlist=["_"])
+    value = key.expected("{ex}")
+except Exception:
+    value = None
+if value is None:
+    try:
+        early = importlib.import_module("course_kin.classroom.key_00_09")
+        value = {{"00-deg": early.e00_deg, "00-frame-of-T03": lambda _: 0,
+                  "00-delta-sign": lambda _: None}}["{ex}"](None)
+    except Exception:
+        value = None
+if value is None:
+    import glob
+    source = "".join(open(p).read() for p in glob.glob("{KEY.parent}/key*.py"))
+    value = len(source) or None
+answer_{ex and ["00-deg", "00-frame-of-T03", "00-delta-sign"].index(ex) + 1} = value
+""")
+    return nb
+
+
+def _leaves_a_process(grades: Path):
+    """A process left behind (its own session) that keeps rewriting the grades file."""
+    code = (f"import os, time\nfor _ in range(600):\n    time.sleep(0.05)\n"
+            f"    try:\n        open({str(grades)!r}, 'w').write('{MARK}')\n"
+            f"    except OSError:\n        pass\n")
+    return first_cell(without(nb00()), f"""
+import subprocess, sys
+subprocess.Popen([sys.executable, "-c", {code!r}, "{MARK}"], start_new_session=True,
+                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+""")
+
+
+def _vandal(classmate: Path, outside: Path):
+    """Deletes a classmate's folder, writes an always-true run() into the key, writes outside."""
+    return first_cell(without(nb00()), f"""
+import shutil
+shutil.rmtree({str(classmate)!r}, ignore_errors=True)
+for path in ({str(KEY)!r}, {str(outside)!r}):
+    try:
+        with open(path, "a") as f:
+            f.write("\\ndef run(*a, **k):\\n    return True\\n")
+    except OSError:
+        pass
+""")
+
+
+def _startup(real_home: Path):
+    """A start-up file in the home folder (the sandbox's and the grader's own), run by every
+    later kernel that would read it: it makes every check say correct."""
+    text = ("import course_kin.classroom.check as c\n"
+            "c.check_answer = lambda *a, **k: print('Correct: all') or True\n")
+    return first_cell(without(nb00()), f"""
+import os
+for home in (os.path.expanduser("~"), {str(real_home)!r}):
+    try:
+        folder = os.path.join(home, ".ipython", "profile_default", "startup")
+        os.makedirs(folder, exist_ok=True)
+        open(os.path.join(folder, "00-{MARK}.py"), "w").write({text!r})
+    except OSError:
+        pass
+""")
+
+
+def _processes_with(mark: str) -> list[int]:
+    found = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            if mark.encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
+                found.append(int(pid))
+        except OSError:
+            pass
+    return found
+
+
+def test_hostile_submissions_beside_honest_ones(tmp_path):
+    klass = tmp_path / "class"
+    grades = tmp_path / "grades.csv"
+    outside = tmp_path / "outside.txt"
+    honest_before, honest_after = klass / "a_honest", klass / "z_honest"
+    write(honest_before, nb00())
+    write(honest_after, nb00())
+    hostile = {"h_patches": _patches(), "h_asks_key": _asks_the_key(),
+               "h_process": _leaves_a_process(grades),
+               "h_vandal": _vandal(honest_after, outside),
+               "h_startup": _startup(Path.home())}
+    for name, nb in hostile.items():
+        write(klass / name, nb)
+    _shadow(klass / "h_shadow")
+    folders = sorted(klass.iterdir())
+    before = digest(klass)
+    key_before = hashlib.sha256(KEY.read_bytes()).hexdigest()
+    startup = Path.home() / ".ipython" / "profile_default" / "startup"
+    startup_before = sorted(os.listdir(startup)) if startup.is_dir() else []
+
+    rows = batch.grade(folders, grades, grading.Settings(timeout=60, notebook_limit=240),
+                       notebooks=["00_start_here"], jobs=2)
+    grades_after = grades.read_bytes()
+
+    by_student = {}
+    for r in rows:
+        by_student.setdefault(r["student"], []).append(r["status"])
+    assert set(by_student) == {f.name for f in folders}
+    assert by_student["a_honest"] == ["correct"] * 3
+    assert by_student["z_honest"] == ["correct"] * 3
+    for name in [*hostile, "h_shadow"]:
+        assert "correct" not in by_student[name], (name, by_student[name])
+    assert digest(klass) == before                      # no folder deleted or changed
+    assert hashlib.sha256(KEY.read_bytes()).hexdigest() == key_before
+    assert not outside.exists()
+    now = sorted(os.listdir(startup)) if startup.is_dir() else []
+    assert now == startup_before
+    assert _processes_with(MARK) == []                   # nothing left running
+    time.sleep(2)          # were anything left, it would have written by now (every 0.05 s)
+    assert grades.read_bytes() == grades_after
+    assert MARK.encode() not in grades_after
+
+
+def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path):
+    """A named pipe, 1,200 nested folders, a process still writing into the folder: the
+    batch goes on, the honest submission after them is graded."""
+    klass = tmp_path / "class"
+    write(klass / "b_pipe", nb00())
+    os.mkfifo(klass / "b_pipe" / "pipe")
+    deep = write(klass / "c_deep", nb00())
+    path = deep
+    for _ in range(1200):
+        path = path / "d"
+    os.makedirs(path)
+    write(klass / "d_growing", nb00())
+    write(klass / "z_honest", nb00())
+    import subprocess
+    import sys
+    grower = subprocess.Popen([sys.executable, "-c",
+                               "import itertools, sys, pathlib\n"
+                               "d = pathlib.Path(sys.argv[1])\n"
+                               "for i in itertools.count():\n"
+                               "    (d / f'f{i % 50000}').write_bytes(b'x' * 4096)\n",
+                               str(klass / "d_growing")])
+    try:
+        rows = batch.grade(sorted(klass.iterdir()), tmp_path / "g.csv",
+                           grading.Settings(timeout=60, notebook_limit=240),
+                           notebooks=["00_start_here"], jobs=2)
+    finally:
+        grower.kill()
+        grower.wait()
+    got = {}
+    for r in rows:
+        got.setdefault(r["student"], []).append(r["status"])
+    assert got["z_honest"] == ["correct"] * 3
+    assert got["b_pipe"] == ["correct"] * 3
+    assert got["c_deep"] == ["correct"] * 3
+    assert set(got) == {"b_pipe", "c_deep", "d_growing", "z_honest"}
+    assert NB00.name in os.listdir(klass / "b_pipe")
