@@ -4,6 +4,7 @@ the gradebook, and the command line (one line and exit status 2 for bad input)."
 import csv
 import os
 import stat
+import textwrap
 
 import pytest
 
@@ -223,3 +224,38 @@ def test_cli_grade_writes_grades_and_gradebook_with_the_roster(tmp_path, capsys)
     assert main(["grade-merge", str(out), "--out", str(merged)]) == 0
     assert merged.read_bytes() == out.read_bytes()
     assert main(["grade-merge", str(out), "--out", str(merged)]) == 2
+
+
+# --- the guide --------------------------------------------------------------------------------
+
+GUIDE = NB00.parents[1] / "docs" / "INSTRUCTORS.md"
+
+
+def test_the_guides_nbgrader_snippet_runs_after_each_check_cell():
+    """The two lines the guide gives for nbgrader, appended to a course check cell of any
+    notebook: no NameError; the assert passes for a right answer and fails for a wrong one."""
+    text = GUIDE.read_text(encoding="utf-8")
+    block = text.split("<!-- nbgrader-snippet -->", 1)[1].split("```python", 1)[1]
+    snippet = textwrap.dedent(block.split("```", 1)[0])
+    cell = 'from course_kin import check_answer\n\ncorrect = check_answer("03-same-origin", answer)'
+    for answer, passes in (((4, 5), True), ((1, 2), False)):
+        code = cell + "\n" + snippet.replace('"<id>"', '"03-same-origin"')
+        namespace = {"answer": answer}
+        if passes:
+            exec(code, namespace)
+        else:
+            with pytest.raises(AssertionError):
+                exec(code, namespace)
+
+
+def test_the_guide_names_every_grading_option():
+    from course_kin.cli.main import build_parser
+
+    text = GUIDE.read_text(encoding="utf-8")
+    sub = build_parser()._subparsers._group_actions[0].choices
+    for command in ("grade", "grade-merge", "roster"):
+        assert f"course-kin {command}" in text or f"`{command}" in text
+        for action in sub[command]._actions:
+            for option in action.option_strings:
+                if option.startswith("--") and option != "--help":
+                    assert option in text, (command, option)

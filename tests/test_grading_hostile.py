@@ -195,10 +195,13 @@ def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path):
     write(klass / "b_pipe", nb00())
     os.mkfifo(klass / "b_pipe" / "pipe")
     deep = write(klass / "c_deep", nb00())
-    path = deep
-    for _ in range(1200):
-        path = path / "d"
-    os.makedirs(path)
+    fd = os.open(deep, os.O_RDONLY)
+    for _ in range(1200):      # one level at a time (os.makedirs recurses too deep)
+        os.mkdir("d", dir_fd=fd)
+        inner = os.open("d", os.O_RDONLY, dir_fd=fd)
+        os.close(fd)
+        fd = inner
+    os.close(fd)
     write(klass / "d_growing", nb00())
     write(klass / "z_honest", nb00())
     import subprocess
