@@ -7,9 +7,9 @@ answer comes back as its results on the trials :func:`plan` picked; the key's ve
 them. The check's printed line is captured, not shown.
 
 >>> from course_kin.classroom import answer_data
->>> judge("00-frame-of-T03", answer_data.dump(3), None)
+>>> judge("00-frame-of-T03", answer_data.dump(0), None)
 'correct'
->>> judge("00-frame-of-T03", answer_data.dump(2), None)
+>>> judge("00-frame-of-T03", answer_data.dump(3), None)
 'not yet'
 >>> judge("00-frame-of-T03", answer_data.dump(None), None)
 'not attempted'
