@@ -14,6 +14,7 @@ missed or the two runs disagree.
 
     python benchmarks/bench_grading.py                   # 2 submissions
     python benchmarks/bench_grading.py --submissions 4
+    python benchmarks/bench_grading.py --notebooks 00_start_here 01_rotation_matrices
 """
 
 from __future__ import annotations
@@ -53,6 +54,8 @@ def _class(folder: Path, n: int) -> list[Path]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--submissions", type=int, default=2)
+    parser.add_argument("--notebooks", nargs="*", metavar="STEM",
+                        help="the notebooks of the speed-up runs (default: all)")
     args = parser.parse_args()
     reason = sandbox.available()
     if reason:
@@ -71,10 +74,10 @@ def main() -> int:
         print(f"one full submission ({len(rows)} exercises): CPU {cpu:.1f} s, wall {wall:.1f} s"
               f", {len(wrong)} not correct")
         start = time.perf_counter()
-        batch.grade(folders, Path(tmp) / "j1.csv", settings, jobs=1)
+        batch.grade(folders, Path(tmp) / "j1.csv", settings, jobs=1, notebooks=args.notebooks)
         one = time.perf_counter() - start
         start = time.perf_counter()
-        batch.grade(folders, Path(tmp) / "j2.csv", settings, jobs=2)
+        batch.grade(folders, Path(tmp) / "j2.csv", settings, jobs=2, notebooks=args.notebooks)
         two = time.perf_counter() - start
         same = (Path(tmp) / "j1.csv").read_bytes() == (Path(tmp) / "j2.csv").read_bytes()
     print(f"{args.submissions} submissions: jobs=1 {one:.1f} s, jobs=2 {two:.1f} s, "

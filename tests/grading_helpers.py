@@ -56,3 +56,28 @@ def digest(folder: Path) -> dict[str, str]:
 
 def statuses(rows) -> dict:
     return {(r["student"], r["exercise"]): r["status"] for r in rows}
+
+
+def nest(folder: Path, depth: int) -> None:
+    """``depth`` folders ``d/d/.../d`` in ``folder``, one level at a time (os.makedirs and
+    shutil.rmtree recurse and fail that deep)."""
+    import os
+
+    fd = os.open(folder, os.O_RDONLY)
+    for _ in range(depth):
+        os.mkdir("d", dir_fd=fd)
+        inner = os.open("d", os.O_RDONLY, dir_fd=fd)
+        os.close(fd)
+        fd = inner
+    os.close(fd)
+
+
+def unnest(folder: Path) -> None:
+    """Undo :func:`nest` without recursion: lift ``d/d`` to ``d`` until one level is left."""
+    import os
+
+    d = Path(folder) / "d"
+    while (d / "d").is_dir():
+        os.rename(d / "d", Path(folder) / "lifted")
+        os.rmdir(d)
+        os.rename(Path(folder) / "lifted", d)

@@ -14,7 +14,17 @@ import pytest
 
 import course_kin
 from course_kin.classroom import batch, grading
-from grading_helpers import NB00, digest, first_cell, nb00, set_source, solutions, write
+from grading_helpers import (
+    NB00,
+    digest,
+    first_cell,
+    nb00,
+    nest,
+    set_source,
+    solutions,
+    unnest,
+    write,
+)
 
 pytestmark = pytest.mark.slow
 KEY = Path(course_kin.__file__).parent / "classroom" / "key.py"
@@ -195,13 +205,7 @@ def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path):
     write(klass / "b_pipe", nb00())
     os.mkfifo(klass / "b_pipe" / "pipe")
     deep = write(klass / "c_deep", nb00())
-    fd = os.open(deep, os.O_RDONLY)
-    for _ in range(1200):      # one level at a time (os.makedirs recurses too deep)
-        os.mkdir("d", dir_fd=fd)
-        inner = os.open("d", os.O_RDONLY, dir_fd=fd)
-        os.close(fd)
-        fd = inner
-    os.close(fd)
+    nest(deep, 1200)
     write(klass / "d_growing", nb00())
     write(klass / "z_honest", nb00())
     import subprocess
@@ -219,6 +223,7 @@ def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path):
     finally:
         grower.kill()
         grower.wait()
+        unnest(deep)
     got = {}
     for r in rows:
         got.setdefault(r["student"], []).append(r["status"])

@@ -23,6 +23,27 @@ import threading
 
 #: One verdict at a time: the checks print, and stdout is captured process-wide.
 _LOCK = threading.Lock()
+#: Seconds a check may take in the grader: generous, since the grader's machine may be loaded
+#: and a verdict must not depend on it (the checks' own cap is for a student waiting).
+GRADER_CAP = 300.0
+
+
+@contextlib.contextmanager
+def _patient():
+    """Within the block (under the lock), the checks' time caps are :data:`GRADER_CAP`."""
+    from course_kin.classroom import answers, function_answers, symbolic_answers
+
+    modules = [m for m in (answers, symbolic_answers, function_answers)
+               if isinstance(getattr(m, "TIME_CAP", None), int | float)]
+    saved = [m.TIME_CAP for m in modules]
+    with _LOCK, contextlib.redirect_stdout(io.StringIO()):
+        try:
+            for m in modules:
+                m.TIME_CAP = max(m.TIME_CAP, GRADER_CAP)
+            yield
+        finally:
+            for m, cap in zip(modules, saved, strict=True):
+                m.TIME_CAP = cap
 
 
 def plan(exercises, seed: int | None) -> tuple[dict, dict]:
@@ -62,7 +83,7 @@ def judge(exercise: str, data, seed: int | None, trials=None) -> str:
         return "not attempted"
     if ex.kind == "function":
         return "not yet"   # not a function (or no trials came back)
-    with _LOCK, contextlib.redirect_stdout(io.StringIO()):
+    with _patient():
         try:
             ok = answer_key.run(exercise, answer, seed=seed) is True
         except Exception:  # noqa: BLE001 - a check never raises; if it does, not credited
@@ -72,7 +93,6 @@ def judge(exercise: str, data, seed: int | None, trials=None) -> str:
 
 def _judge_calls(ex, calls, trials) -> str:
     from course_kin.classroom import answer_data
-    from course_kin.classroom.function_answers import check_function
 
     if not trials or not isinstance(calls, list) or len(calls) != len(trials):
         return "not yet"
@@ -81,10 +101,10 @@ def _judge_calls(ex, calls, trials) -> str:
         if not isinstance(call, dict) or "result" not in call:
             return "not yet"   # it raised, timed out or called a forbidden inverse
         results.append(answer_data.load(call["result"]))
-    replay = iter(results)
-    with _LOCK, contextlib.redirect_stdout(io.StringIO()):
+    with _patient():
         try:
-            ok = check_function(ex.what, lambda *_: next(replay), trials) is True
-        except Exception:  # noqa: BLE001
+            ok = all(verify(result) == "" for (_, verify), result
+                     in zip(trials, results, strict=True))
+        except Exception:  # noqa: BLE001 - a verifier that fails on the data: not credited
             ok = False
     return "correct" if ok else "not yet"
