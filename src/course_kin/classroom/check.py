@@ -28,7 +28,7 @@ def check_answer(exercise: str, answer) -> bool:
     student's numbers (:func:`course_kin.classroom.key.seed`).
 
     >>> check_answer("00-frame-of-T03", 0)
-    Correct: T_0_3 expresses frame {3} in frame {0}
+    Correct: the frame in which T_0_3 expresses frame {3}
     True
     >>> RESULTS["00-frame-of-T03"]
     True
