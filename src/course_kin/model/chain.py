@@ -49,6 +49,7 @@ Matrix([
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy
 
@@ -58,11 +59,23 @@ from course_kin.model.scheme import KinematicScheme, Link, lengths_or_nominal  #
 from course_kin.model.transforms import situation
 
 
+def _exact(number):
+    """A number of a robot file as an exact sympy rational, from its decimal digits (22.5 ->
+    45/2, 97.276 -> 24319/250): ``nsimplify`` gives the same for such numbers, but searches for
+    a closed form first (about 0.05 s a number, most of a cold start for a robot with
+    non-round angles)."""
+    import sympy
+
+    if isinstance(number, numbers.Integral):
+        return sympy.Integer(int(number))
+    return sympy.Rational(repr(float(number)))
+
+
 def _exact_degrees(angle):
     """An angle in degrees as an exact sympy multiple of pi (90 -> pi/2, 22.5 -> pi/8)."""
     import sympy
 
-    return sympy.nsimplify(angle, rational=True) * sympy.pi / 180
+    return _exact(angle) * sympy.pi / 180
 
 
 def _offset_entry(entry, lengths: dict):
@@ -94,7 +107,7 @@ def link_matrices(scheme: KinematicScheme, q=None, l=None) -> list:  # noqa: E74
     lengths = dict(zip(scheme.lengths, l, strict=True))
     out = []
     for link in scheme.links:
-        p = sympy.Matrix([_offset_entry(e, lengths) if isinstance(e, str) else sympy.nsimplify(e)
+        p = sympy.Matrix([_offset_entry(e, lengths) if isinstance(e, str) else _exact(e)
                           for e in link.offset])
         if link.kind == "revolute":
             R = rot(link.axis, q[link.joint - 1])
