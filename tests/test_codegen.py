@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin.numeric import codegen
-from course_kin.numeric.codegen import code_key, fill_source, load_or_build
+from course_kin.numeric import code_cache
+from course_kin.numeric.code_cache import code_key, load_or_build
+from course_kin.numeric.codegen import fill_source
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
 x, y = sp.symbols("x y", real=True)
@@ -38,7 +39,7 @@ def _check_fill(fill):
 
 
 def test_fill_source_writes_every_entry_and_broadcasts_numbers():
-    fill = codegen._compile(SOURCE, "<test>", "fill")
+    fill = code_cache._compile(SOURCE, "<test>", "fill")
     _check_fill(fill)
     one = np.empty((2, 2))  # a single point: numbers in, slots of a (2, 2) array out
     fill(one, 1.0, 0.5)
@@ -54,7 +55,7 @@ def test_fill_source_refuses_a_wrong_count():
 def test_arguments_cannot_clash_with_generated_names():
     odd = sp.symbols("out numpy t0", real=True)
     source = fill_source([odd[0] + odd[1] * odd[2]], (1,), odd)
-    fill = codegen._compile(source, "<test>", "fill")
+    fill = code_cache._compile(source, "<test>", "fill")
     out = np.empty((1,))
     fill(out, 1.0, 2.0, 3.0)
     assert out[0] == 7.0
@@ -85,13 +86,13 @@ def test_a_corrupted_file_is_rebuilt_not_run(tmp_path, damage):
     path.write_text(damage(path.read_text()), encoding="latin-1")
     _check_fill(load_or_build(key, _builder(calls), folder=tmp_path))
     assert calls == [1, 1]
-    assert path.read_text() == codegen._with_header(key, SOURCE)  # repaired
+    assert path.read_text() == code_cache._with_header(key, SOURCE)  # repaired
 
 
 def test_a_file_with_the_right_hash_but_broken_code_is_rebuilt(tmp_path):
     calls = []
     key = code_key("test", 3)
-    (tmp_path / f"{key}.py").write_text(codegen._with_header(key, "def fill(:\n"))
+    (tmp_path / f"{key}.py").write_text(code_cache._with_header(key, "def fill(:\n"))
     _check_fill(load_or_build(key, _builder(calls), folder=tmp_path))
     assert calls == [1]
 
@@ -160,28 +161,28 @@ def test_key_changes_with_every_part():
 
 def test_key_changes_with_the_versions(monkeypatch):
     base = code_key("pose", 1)
-    monkeypatch.setattr(codegen, "_sympy_version", lambda: "0.0.1")
+    monkeypatch.setattr(code_cache, "_sympy_version", lambda: "0.0.1")
     assert code_key("pose", 1) != base
-    monkeypatch.setattr(codegen, "GENERATOR_VERSION", "test")
+    monkeypatch.setattr(code_cache, "GENERATOR_VERSION", "test")
     assert code_key("pose", 1) != base
 
 
 def test_sympy_version_matches_the_installed_one():
     from importlib.metadata import version
 
-    assert codegen._sympy_version() == version("sympy") == sp.__version__
+    assert code_cache._sympy_version() == version("sympy") == sp.__version__
 
 
 def test_cache_folder_from_the_environment(tmp_path):
     """Read from a mapping given here: the test process's own environment is left alone."""
     c, x, h = str(tmp_path / "c"), str(tmp_path / "x"), str(tmp_path / "h")
     environ = {"COURSE_KIN_CACHE": c, "XDG_CACHE_HOME": x, "HOME": h}
-    assert Path(codegen.cache_folder(environ)) == tmp_path / "c"
+    assert Path(code_cache.cache_folder(environ)) == tmp_path / "c"
     del environ["COURSE_KIN_CACHE"]
-    assert Path(codegen.cache_folder(environ)) == tmp_path / "x" / "course_kin"
+    assert Path(code_cache.cache_folder(environ)) == tmp_path / "x" / "course_kin"
     environ["XDG_CACHE_HOME"] = ""
-    assert Path(codegen.cache_folder(environ)) == tmp_path / "h" / ".cache" / "course_kin"
-    assert codegen.cache_folder() == codegen.cache_folder(dict(os.environ))
+    assert Path(code_cache.cache_folder(environ)) == tmp_path / "h" / ".cache" / "course_kin"
+    assert code_cache.cache_folder() == code_cache.cache_folder(dict(os.environ))
 
 
 WARM = """
@@ -204,7 +205,7 @@ def test_warm_cache_needs_no_sympy(tmp_path):
             for _ in range(2)]
     assert runs[0]["sympy"] is True  # cold: derived and generated with sympy
     assert runs[1]["sympy"] is False  # warm: read from the cache folder
-    assert len(list(tmp_path.iterdir())) == 2  # nominal and with errors
+    assert len(list(tmp_path.iterdir())) == 1  # one code: nominal, and real at q + dq, l + dl
     for run in runs:  # the paper's printed nominal position (mm)
         np.testing.assert_allclose(run["p"], [-347.4894, 347.4894, 794.2528], atol=6e-5)
         np.testing.assert_allclose(run["real"], run["p"], atol=1e-9)
@@ -236,3 +237,166 @@ def test_warm_cache_serves_the_jacobian_commands_without_sympy(tmp_path):
             for _ in range(2)]
     assert runs[0]["codes"] == runs[1]["codes"] == [0] * 6
     assert runs[0]["sympy"] is True and runs[1]["sympy"] is False
+
+
+# --- a cache folder that cannot be turned against its user -----------------------------------
+
+PLANTED = """
+import json, sys
+import numpy as np
+from course_kin.numeric.pose import pose_function
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+T = pose_function(SCHEME)(np.deg2rad([45, 12, 22.5, -15, 90]), dq=np.deg2rad([0.35, 0, 0, 0, 0]))
+print(json.dumps(T.tolist()))
+"""
+
+
+def _plant(folder, marker):
+    """In ``folder``: for every key the child computes, a file with a valid header whose code
+    would leave ``marker`` behind (and return a wrong pose) if it ever ran."""
+    from course_kin.numeric.pose import _pose_filler  # noqa: F401 - the key's parts below
+    evil = (f"import numpy\nopen({str(marker)!r}, 'w').close()\n"
+            "def fill(out, *args):\n    out[...] = 0.0\n")
+    key = code_key("pose", code_cache.scheme_key(SCHEME), SCHEME.n_frames)
+    (folder / f"{key}.py").write_text(code_cache._with_header(key, evil))
+    return key
+
+
+def _child(folder):
+    env = dict(os.environ, COURSE_KIN_CACHE=str(folder))
+    return subprocess.run([sys.executable, "-c", PLANTED], env=env, check=True,
+                          capture_output=True, text=True, timeout=300)
+
+
+def _expected(fanuc_reference):
+    q, dq = np.deg2rad([45, 12, 22.5, -15, 90]), np.deg2rad([0.35, 0, 0, 0, 0])
+    return fanuc_reference(q, SCHEME.nominal_lengths, dq)[-1]
+
+
+@pytest.mark.skipif(os.name != "posix", reason="owners and modes are POSIX")
+@pytest.mark.parametrize("mode", [0o777, 0o1777, 0o770, 0o720])
+def test_a_folder_others_can_write_is_never_read(tmp_path, mode, fanuc_reference):
+    folder = tmp_path / "shared"
+    folder.mkdir()
+    marker = tmp_path / "ran"
+    key = _plant(folder, marker)
+    folder.chmod(mode)
+    run = _child(folder)
+    assert not marker.exists()  # nothing planted ran
+    np.testing.assert_allclose(json.loads(run.stdout), _expected(fanuc_reference), atol=1e-9)
+    lines = run.stderr.splitlines()
+    assert len(lines) == 1 and "writable by group or others" in lines[0]
+    assert f"mode {mode & 0o777:04o}" in lines[0] and "built in memory" in lines[0]
+    assert sorted(p.name for p in folder.iterdir()) == [f"{key}.py"]  # nothing written either
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() != 0,
+                    reason="giving a folder to another user needs root")
+def test_a_folder_of_another_user_is_never_read(tmp_path, fanuc_reference):
+    folder = tmp_path / "theirs"
+    folder.mkdir(mode=0o700)
+    marker = tmp_path / "ran"
+    _plant(folder, marker)
+    os.chown(folder, 12345, 12345)
+    run = _child(folder)
+    assert not marker.exists()
+    np.testing.assert_allclose(json.loads(run.stdout), _expected(fanuc_reference), atol=1e-9)
+    assert run.stderr.count("\n") == 1 and "owned by uid 12345" in run.stderr
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() != 0,
+                    reason="giving a file to another user needs root")
+def test_a_file_of_another_user_in_a_safe_folder_is_never_run(tmp_path, fanuc_reference):
+    folder = tmp_path / "mine"
+    folder.mkdir(mode=0o700)
+    marker = tmp_path / "ran"
+    key = _plant(folder, marker)
+    os.chown(folder / f"{key}.py", 12345, 12345)
+    run = _child(folder)
+    assert not marker.exists() and run.stderr == ""
+    np.testing.assert_allclose(json.loads(run.stdout), _expected(fanuc_reference), atol=1e-9)
+
+
+def test_an_unsafe_folder_warns_once_and_builds_in_memory(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(code_cache, "_REFUSED", set())
+    tmp_path.chmod(0o777)
+    calls = []
+    for _ in range(2):
+        _check_fill(load_or_build(code_key("test", 9), _builder(calls), folder=tmp_path))
+    assert calls == [1, 1] and list(tmp_path.iterdir()) == []
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_a_new_folder_is_made_for_the_user_alone(tmp_path):
+    folder = tmp_path / "fresh"
+    old = os.umask(0)  # the most permissive umask: the folder is still 0700
+    try:
+        _check_fill(load_or_build(code_key("test", 10), _builder([]), folder=folder))
+    finally:
+        os.umask(old)
+    assert folder.stat().st_mode & 0o777 == 0o700
+    assert all(p.stat().st_mode & 0o077 == 0 for p in folder.iterdir())
+
+
+def test_the_folder_is_pruned_least_recently_used_first(tmp_path):
+    def entry(i, size):
+        path = tmp_path / f"{i:040x}.py"
+        path.write_text("x" * size)
+        os.utime(path, (1000 + i, 1000 + i))
+        return path
+
+    paths = [entry(i, 10) for i in range(10)]
+    other = tmp_path / "notes.txt"
+    other.write_text("not ours")
+    stale = tmp_path / f"{paths[0].name}abc.tmp"
+    stale.write_text("cut off")
+    os.utime(stale, (0, 0))
+    assert code_cache.prune(str(tmp_path), max_entries=4, max_bytes=10**6) == 7
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [p.name for p in paths[6:]] + ["notes.txt"])
+    assert code_cache.prune(str(tmp_path), max_entries=100, max_bytes=25) == 2  # bytes cap
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [p.name for p in paths[8:]] + ["notes.txt"])
+
+
+def test_saving_prunes(tmp_path, monkeypatch):
+    monkeypatch.setattr(code_cache, "MAX_ENTRIES", 3)
+    for i in range(6):
+        load_or_build(code_key("test", "prune", i), _builder([]), folder=tmp_path)
+    assert len(list(tmp_path.iterdir())) == 3
+
+
+def test_unreadable_sources_mean_no_disk_cache(tmp_path, monkeypatch):
+    monkeypatch.setattr(code_cache, "MODEL_SOURCES", ("model", "no_such_module.py"))
+    assert code_key("test", 11) is None
+    calls = []
+    for _ in range(2):
+        _check_fill(load_or_build(None, _builder(calls), folder=tmp_path))
+    assert calls == [1, 1] and list(tmp_path.iterdir()) == []
+
+
+SOURCES = """
+import json, sys
+from course_kin.numeric import code_cache
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+from course_kin.analysis import sensitivity
+from course_kin.numeric import pose
+before = set(sys.modules)
+pose._pose_source(SCHEME, SCHEME.n_frames)
+sensitivity._jacobian_source(SCHEME)
+used = [m.__file__ for name, m in sys.modules.items()
+        if name.startswith("course_kin") and getattr(m, "__file__", None)]
+print(json.dumps({"used": used, "hashed": code_cache.source_files()}))
+"""
+
+
+def test_the_key_covers_every_source_that_shapes_the_code():
+    """Every module of the package loaded while the pose and Jacobian code is written (the
+    writers' own modules included) is hashed into the key, except the robot's data module,
+    which supplies the scheme the key holds by value."""
+    run = json.loads(subprocess.run([sys.executable, "-c", SOURCES], check=True,
+                                    capture_output=True, text=True, timeout=300).stdout)
+    hashed = {os.path.realpath(f) for f in run["hashed"]}
+    used = {os.path.realpath(f) for f in run["used"]}
+    data = {f for f in used if os.sep + "robots" + os.sep in f}
+    assert used - data - hashed == set()

@@ -158,19 +158,28 @@ def edge_scales(scheme: KinematicScheme) -> tuple[np.ndarray, np.ndarray]:
     return sp, sp / per_deg
 
 
+def _jacobian_source(scheme: KinematicScheme) -> str:
+    """The generated source writing J_p and J_w into a (2, 3, k, ...) buffer: the frames and the
+    twists of :func:`course_kin.numeric.chain_code.jacobian_steps`, no simplification."""
+    import sympy
+
+    from course_kin.numeric.chain_code import SYMBOLS, jacobian_steps
+    from course_kin.numeric.codegen import fill_source
+
+    names = sympy.numbered_symbols(SYMBOLS)
+    blocks, entries = jacobian_steps(scheme, names)
+    return fill_source(entries, (2, 3, scheme.n_errors), scheme.q + scheme.l, steps=blocks,
+                       names=names)
+
+
 @lru_cache(maxsize=16)
 def _jacobian_filler(scheme: KinematicScheme):
-    """The generated numpy code writing J_p and J_w into a (2, 3, k, ...) buffer, cached on disk
-    like the pose (:mod:`course_kin.numeric.codegen`): with a warm cache no sympy is imported."""
-    from course_kin.numeric.codegen import code_key, fill_source, load_or_build
+    """The generated numpy code of :func:`_jacobian_source`, cached on disk like the pose
+    (:mod:`course_kin.numeric.codegen`): with a warm cache no sympy is imported."""
+    from course_kin.numeric.code_cache import code_key, load_or_build, scheme_key
 
-    def source():
-        # The raw derivatives are as good numerically (cse shares the work) and skip the tidying.
-        Jp, Jw = symbolic_jacobians(scheme, simplify=False)
-        k = scheme.n_errors
-        return fill_source(list(Jp) + list(Jw), (2, 3, k), scheme.q + scheme.l)
-
-    return load_or_build(code_key("error-jacobians", repr(scheme)), source)
+    return load_or_build(code_key("error-jacobians", scheme_key(scheme)),
+                         lambda: _jacobian_source(scheme))
 
 
 def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741

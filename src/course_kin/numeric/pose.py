@@ -7,7 +7,9 @@ name, any symbol left without a value, so a forgotten parameter can never pass a
 millions of poses per second: its code is generated from the model
 (:mod:`course_kin.numeric.codegen`:
 common subexpressions once, every entry written straight into the result) and cached on disk, so
-that once the cache is warm the numeric path does not even import sympy.
+that once the cache is warm the numeric path does not even import sympy. One generated function
+of ``(q, l)`` gives the nominal and the real pose: the errors enter only as ``q + dq`` and
+``l + dl``.
 
 >>> import numpy as np
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
@@ -82,22 +84,26 @@ def substitute(expr, values: dict, *, allow_free: bool = False):
     return result
 
 
-def _pose_source(scheme, frame: int, errors: bool) -> str:
-    """The generated source of ``fill(out, q..., l..., [dq..., dl...])`` for T_0_frame."""
-    from course_kin.model.perturbation import derive
+def _pose_source(scheme, frame: int) -> str:
+    """The generated source of ``fill(out, q..., l...)`` for T_0_frame: the link product frame
+    by frame (:func:`course_kin.numeric.chain_code.pose_steps`), common subexpressions once, no
+    trigonometric simplification. The real pose is the same code at ``q + dq``, ``l + dl``."""
+    import sympy
+
+    from course_kin.numeric.chain_code import SYMBOLS, pose_steps
     from course_kin.numeric.codegen import fill_source
 
-    T = derive(scheme, errors)[frame - 1]
-    arguments = scheme.q + scheme.l + ((scheme.dq + scheme.dl) if errors else ())
-    return fill_source(list(T), (4, 4), arguments)
+    names = sympy.numbered_symbols(SYMBOLS)
+    blocks, T = pose_steps(scheme, frame, names)
+    return fill_source(list(T), (4, 4), scheme.q + scheme.l, steps=blocks, names=names)
 
 
 @lru_cache(maxsize=32)
-def _pose_filler(scheme, frame: int, errors: bool):
-    from course_kin.numeric.codegen import code_key, load_or_build
+def _pose_filler(scheme, frame: int):
+    from course_kin.numeric.code_cache import code_key, load_or_build, scheme_key
 
-    key = code_key("pose", repr(scheme), frame, errors)
-    return load_or_build(key, lambda: _pose_source(scheme, frame, errors))
+    key = code_key("pose", scheme_key(scheme), frame)
+    return load_or_build(key, lambda: _pose_source(scheme, frame))
 
 
 def _check_finite(names, parts) -> None:
@@ -130,6 +136,7 @@ def pose_function(scheme, frame: int | None = None):
     n, m = scheme.n_joints, len(scheme.lengths)
     nominal = np.asarray(scheme.nominal_lengths, dtype=np.float64)
     unused_q, unused_l = _unused_inputs(scheme, frame)
+    filler = _pose_filler(scheme, frame)
 
     def fk(q, l=None, dq=None, dl=None):  # noqa: E741
         # finiteness is checked below, on the inputs or on the result (whichever costs less)
@@ -151,8 +158,6 @@ def pose_function(scheme, frame: int | None = None):
         if len(batch) > 1:
             raise ValueError(
                 f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
-        # one column per argument: views (a single vector gives numbers, broadcast by numpy)
-        columns = [c for p in parts for c in (p.T if p.ndim > 1 else p)]
         # Non-finite inputs are refused by name and a result that overflows by frame, checked
         # in the fewer passes: the entries are sums and products of the inputs and of their
         # sines and cosines, so a NaN or an infinity in an input they use makes an entry
@@ -165,11 +170,14 @@ def pose_function(scheme, frame: int | None = None):
             for name, p, unused in zip(names, parts, (unused_q, unused_l) * 2, strict=False):
                 if unused and not all_finite(p[..., unused]):  # inputs the result cannot show
                     raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
+        # the errors enter only as q + dq and l + dl: the real pose is the same code there
         # Filled entry by entry in a (4, 4, N) buffer: each write is contiguous, about 10x
         # faster for large N than strided writes into (N, 4, 4). The result is a (N, 4, 4) view.
         out = np.empty((4, 4) + batch)
         with np.errstate(over="ignore", invalid="ignore"):
-            _pose_filler(scheme, frame, has_errors)(out, *columns)
+            real = [q if dq is None else q + parts[2], l if dl is None else l + parts[3]]
+            # one column per argument: views (a single vector gives numbers, broadcast by numpy)
+            filler(out, *(c for p in real for c in (p.T if p.ndim > 1 else p)))
         if not all_finite(out[:3, 3] if inputs_first else out[:3]):
             _check_finite(names, parts)
             raise ValueError(
