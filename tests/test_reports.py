@@ -117,3 +117,20 @@ def test_tolerance_table_text():
     assert row.split()[3:] == ["3.5000", "0.5000", "3.9500", "4.0000", "3.5355", "|", "3.6000",
                                "4.5000"]
     assert lines[-1].startswith("linear: first-order model")
+
+
+def test_the_table_names_the_frame_the_case_compares():
+    """The labels come from the robot (its number of frames), never a FANUC 6 typed in."""
+    import numpy as np
+
+    from course_kin.analysis.comparison import PoseComparison, compare
+    from course_kin.model.dh import dh_scheme
+
+    arm = dh_scheme("2R", {"a1": 100.0, "a2": 50.0},
+                    [("revolute", 0, 0, "a1", 0), ("revolute", 0, 0, "a2", 0)])
+    text = reports.comparison_table(compare(arm, [0.1, 0.2], None, [0.01, 0], [0, 0]))
+    assert text.startswith("Nominal situation matrix 0_4T (T40nn):")
+    assert "Difference dT40n = nominal - real:" in text
+    bare = PoseComparison(nominal=np.eye(4), real=np.eye(4))
+    assert reports.comparison_table(bare).startswith("Nominal situation matrix 0_nT (Tn0nn):")
+    assert reports.comparison_table(bare, frame=3).startswith("Nominal situation matrix 0_3T")

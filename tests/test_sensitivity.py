@@ -82,7 +82,7 @@ def test_orientation_columns_are_joint_axes_and_lengths_do_not_turn():
 def test_deg_jacobians_are_the_radian_ones_per_degree():
     q = np.deg2rad(PAPER_POSE_DEG)
     Jp, Jw = sens.error_jacobians(SCHEME, q)
-    Dp, Dw = sens.error_jacobians_deg(SCHEME, q)
+    Dp, Dw = sens.error_jacobians_per_deg(SCHEME, q)
     per_deg = np.pi / 180
     np.testing.assert_allclose(Dp[:, :5], Jp[:, :5] * per_deg, rtol=1e-15)   # mm/rad -> mm/deg
     np.testing.assert_array_equal(Dp[:, 5:], Jp[:, 5:])                     # mm/mm
@@ -98,7 +98,7 @@ def test_stretched_out_arm_by_hand():
     top = sens.ranking(SCHEME, np.zeros(5))[0]
     assert (top["name"], top["unit"]) == ("dq1", "rad")
     assert top["position"] == pytest.approx(595.0, abs=1e-9)
-    top_deg = sens.ranking_deg(SCHEME, np.zeros(5))[0]
+    top_deg = sens.ranking_per_deg(SCHEME, np.zeros(5))[0]
     assert (top_deg["name"], top_deg["unit"]) == ("dq1", "deg")
     assert top_deg["position"] == pytest.approx(595.0 * np.pi / 180, abs=1e-12)
     assert sens.parameter_units(SCHEME)[0] == "rad" and sens.parameter_units_deg(SCHEME)[0] == "deg"
@@ -143,7 +143,7 @@ def test_exact_pose_error_batch_matches_chain_numeric():
 
 
 def test_ranking_sorted_and_named():
-    rows = sens.ranking_deg(SCHEME, np.deg2rad(PAPER_POSE_DEG))
+    rows = sens.ranking_per_deg(SCHEME, np.deg2rad(PAPER_POSE_DEG))
     assert sorted(r["name"] for r in rows) == sorted(sens.parameter_names(SCHEME))
     values = [r["position"] for r in rows]
     assert values == sorted(values, reverse=True)
@@ -168,6 +168,6 @@ def test_one_pose_only_where_one_is_meant():
 
 
 def test_bad_scheme():
-    for f in (sens.error_jacobians, sens.error_jacobians_deg, sens.ranking):
+    for f in (sens.error_jacobians, sens.error_jacobians_per_deg, sens.ranking):
         with pytest.raises(TypeError, match="scheme: expected a KinematicScheme, got str"):
             f("fanuc", np.zeros(5))

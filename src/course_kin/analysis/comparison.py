@@ -35,6 +35,8 @@ class PoseComparison:
 
     nominal: np.ndarray
     real: np.ndarray
+    #: The number of the frame compared (``n_frames`` for the tool), when known: for labels.
+    frame: int | None = None
 
     @property
     def delta(self) -> np.ndarray:
@@ -73,7 +75,7 @@ def compare(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> PoseCompari
     ``l`` defaults to the nominal lengths; the real lengths are ``l + dl``.
     """
     fk = pose_function(check_scheme(scheme))
-    return PoseComparison(nominal=fk(q, l), real=fk(q, l, dq, dl))
+    return PoseComparison(nominal=fk(q, l), real=fk(q, l, dq, dl), frame=scheme.n_frames)
 
 
 def preset_case(scheme: KinematicScheme, name: str) -> PoseComparison:

@@ -16,10 +16,11 @@ derived symbolically from the error model of :func:`course_kin.model.perturbatio
 
 Units, as everywhere in the package: radians and mm (``J_p`` in mm/rad and mm/mm, ``J_w`` in
 rad/rad and rad/mm; errors ``dq`` in radians, ``dl`` in mm; rotation vectors in radians). Only the
-functions named ``*_deg`` speak degrees, for the tables a person reads:
-:func:`error_jacobians_deg` gives mm per degree and mm per mm for the position, degrees per degree
-and degrees per mm for the orientation, and :func:`ranking_deg` ranks by a unit error of 1 deg or
-1 mm. Errors are in the order of ``scheme.error_parameters`` (joints first).
+functions named ``*_per_deg`` give results per degree, for the tables a person reads (their ``q``
+is in radians, as everywhere): :func:`error_jacobians_per_deg` gives mm per degree and mm per mm
+for the position, degrees per degree and degrees per mm for the orientation, and
+:func:`ranking_per_deg` ranks by a unit error of 1 deg or 1 mm. Errors are in the order of
+``scheme.error_parameters`` (joints first).
 
 >>> import numpy as np
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_POSE_DEG
@@ -69,7 +70,7 @@ def parameter_units(scheme: KinematicScheme) -> tuple[str, ...]:
 def parameter_units_deg(scheme: KinematicScheme) -> tuple[str, ...]:
     """The unit of each error parameter at the edge: ``'deg'`` for a revolute joint, ``'mm'`` for
     a prismatic joint and for lengths (``scheme.joint_units``; the units of
-    :func:`error_jacobians_deg` and :func:`ranking_deg`).
+    :func:`error_jacobians_per_deg` and :func:`ranking_per_deg`).
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
     >>> parameter_units_deg(SCHEME)[:6]
@@ -207,14 +208,14 @@ def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
     return out[0], out[1]
 
 
-def error_jacobians_deg(scheme: KinematicScheme, q, l=None):  # noqa: E741
-    """:func:`error_jacobians` in the units of the tables: ``J_p`` in mm/deg and mm/mm, ``J_w``
-    in deg/deg and deg/mm, per :func:`parameter_units_deg` (``q`` still in radians or mm, ``l`` in
-    mm).
+def error_jacobians_per_deg(scheme: KinematicScheme, q, l=None):  # noqa: E741
+    """:func:`error_jacobians` per degree, the units of the tables: ``J_p`` in mm/deg and mm/mm,
+    ``J_w`` in deg/deg and deg/mm, per :func:`parameter_units_deg`. The joint values ``q`` are in
+    radians (mm for a prismatic joint) and ``l`` in mm, as everywhere.
 
     >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> Jp, Jw = error_jacobians_deg(SCHEME, np.zeros(5))
+    >>> Jp, Jw = error_jacobians_per_deg(SCHEME, np.zeros(5))
     >>> Jw[:, 0].round(12).tolist()                   # dq1 turns the tool 1 deg per deg about z
     [0.0, 0.0, 1.0]
     """
@@ -301,7 +302,7 @@ def ranking(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
     ``position`` (mm per unit, the length of the J_p column) and ``orientation`` (rad per unit,
     the length of the J_w column). Sorted by ``position``, then ``orientation``, largest first. A
     radian is a large joint error: for the ranking a person reads (per degree) see
-    :func:`ranking_deg`.
+    :func:`ranking_per_deg`.
 
     >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
@@ -313,16 +314,17 @@ def ranking(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
     return _ranked(scheme, Jp, Jw, parameter_units(scheme))
 
 
-def ranking_deg(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
-    """:func:`ranking` per 1 deg (revolute joints) or 1 mm (prismatic joints, lengths): ``position``
+def ranking_per_deg(scheme: KinematicScheme, q, l=None) -> list[dict]:  # noqa: E741
+    """:func:`ranking` per 1 deg (revolute joints) or 1 mm (prismatic joints, lengths), at joint
+    values ``q`` in radians (mm for a prismatic joint): ``position``
     in mm per deg or mm per mm, ``orientation`` in deg per deg or deg per mm; ``unit`` is
     ``'deg'`` or ``'mm'`` (:func:`parameter_units_deg`).
 
     >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> top = ranking_deg(SCHEME, np.zeros(5))[0]  # 595 mm lever: 595 * pi / 180 mm per degree
+    >>> top = ranking_per_deg(SCHEME, np.zeros(5))[0]  # 595 mm lever: 595 pi / 180 mm a degree
     >>> top["name"], top["unit"], round(top["position"] - 595 * np.pi / 180, 12)
     ('dq1', 'deg', 0.0)
     """
-    Jp, Jw = error_jacobians_deg(scheme, q, l)
+    Jp, Jw = error_jacobians_per_deg(scheme, q, l)
     return _ranked(scheme, Jp, Jw, parameter_units_deg(scheme))

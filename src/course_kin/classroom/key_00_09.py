@@ -23,9 +23,9 @@ def _fk(frame: int | None = None):
 
 def _jp_edge(q_deg) -> np.ndarray:
     """J_p at ``q_deg`` in mm per degree (joint columns) and mm per mm (length columns)."""
-    from course_kin.analysis.sensitivity import error_jacobians_deg
+    from course_kin.analysis.sensitivity import error_jacobians_per_deg
 
-    return error_jacobians_deg(SCHEME, np.deg2rad(q_deg))[0]
+    return error_jacobians_per_deg(SCHEME, np.deg2rad(q_deg))[0]
 
 
 def _rotation_angle_deg(Ra, Rb) -> float:
@@ -138,7 +138,7 @@ def e02_O2(_):
 
 
 def e03_O6(_):
-    return _fk()(np.zeros(5))[:3, 3]
+    return _fk()(np.zeros(SCHEME.n_joints))[:3, 3]
 
 
 def e03_parallel(_):
@@ -219,18 +219,19 @@ def e07_dl0(_):
 def e08_rms(_):
     J = _jp_edge(PAPER_POSE_DEG)
     sigma = 0.1 / np.sqrt(3)
-    return float(np.sqrt(np.sum(sigma**2 * np.sum(J[:, 5:] ** 2, axis=0))))
+    return float(np.sqrt(np.sum(sigma**2 * np.sum(J[:, SCHEME.n_joints:] ** 2, axis=0))))
 
 
 def e08_tq(_):
     J = _jp_edge(PAPER_POSE_DEG)
-    length_part = np.sum((0.05 / np.sqrt(3)) ** 2 * np.sum(J[:, 5:] ** 2, axis=0))
-    return float(np.sqrt((0.2**2 - length_part) * 3 / np.sum(J[:, :5] ** 2)))
+    n = SCHEME.n_joints
+    length_part = np.sum((0.05 / np.sqrt(3)) ** 2 * np.sum(J[:, n:] ** 2, axis=0))
+    return float(np.sqrt((0.2**2 - length_part) * 3 / np.sum(J[:, :n] ** 2)))
 
 
 def e08_halve_dq1(_):
     J = _jp_edge(PAPER_POSE_DEG)
-    t = np.full(10, 0.1)
+    t = np.full(SCHEME.n_errors, 0.1)
     t[0] = 0.05
     return float(np.sqrt(np.sum((t / np.sqrt(3)) ** 2 * np.sum(J**2, axis=0))))
 
@@ -241,7 +242,7 @@ def e09_chord(nums):
 
 def e09_most(nums):
     per_degree = [np.linalg.norm(_single_errors(_with_only(nums, k))[2]) / abs(nums["dq_deg"][k])
-                  for k in range(5)]
+                  for k in range(SCHEME.n_joints)]
     return str(SCHEME.dq[int(np.argmax(per_degree))])
 
 

@@ -213,5 +213,5 @@ def scara_file(_):
 def flange_shift(_):
     from course_kin.analysis import sensitivity
     arm = _shipped("fanuc_lr_mate_200id")
-    ranking = sensitivity.ranking_deg(arm, np.deg2rad(WORK_12_DEG))
+    ranking = sensitivity.ranking_per_deg(arm, np.deg2rad(WORK_12_DEG))
     return 0.01 * next(r["position"] for r in ranking if r["name"] == "dq1")

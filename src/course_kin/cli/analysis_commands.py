@@ -28,17 +28,17 @@ from course_kin.cli.parsing import (
 def _sensitivity(scheme, q_edge, l_mm):
     """``(names, units, J_p, J_w, ranking)`` in edge units (mm/deg, mm/mm, deg/deg, deg/mm)."""
     from course_kin.analysis.sensitivity import (
-        error_jacobians_deg,
+        error_jacobians_per_deg,
         parameter_names,
         parameter_units_deg,
-        ranking_deg,
+        ranking_per_deg,
     )
     from course_kin.model.scheme import joints_from_edge
 
     q = joints_from_edge(scheme, q_edge)
-    Jp, Jw = error_jacobians_deg(scheme, q, l_mm)
+    Jp, Jw = error_jacobians_per_deg(scheme, q, l_mm)
     return (parameter_names(scheme), parameter_units_deg(scheme), Jp, Jw,
-            ranking_deg(scheme, q, l_mm))
+            ranking_per_deg(scheme, q, l_mm))
 
 
 def _tolerance(scheme, q_edge, l_mm, tol_dq_edge, tol_dl_mm, samples, seed, distribution):

@@ -32,7 +32,7 @@ def _compare(scheme, q_edge, l_mm, dq_edge, dl_mm):
                    joints_from_edge(scheme, dq_edge), dl_mm)
 
 
-def _comparison_report(case, inputs: dict, as_json: bool, n_frames: int = 6) -> str:
+def _comparison_report(case, inputs: dict, as_json: bool) -> str:
     import numpy as np
 
     from course_kin.teaching.tables import comparison_record, comparison_table
@@ -42,7 +42,7 @@ def _comparison_report(case, inputs: dict, as_json: bool, n_frames: int = 6) -> 
                          "(the values given are far too large)")
     if as_json:
         return json.dumps(comparison_record(case, inputs), allow_nan=False)
-    return comparison_table(case, inputs, frame=n_frames).rstrip("\n")
+    return comparison_table(case, inputs).rstrip("\n")  # labelled with the case's frame
 
 
 def cmd_paper(args) -> str:
@@ -69,7 +69,7 @@ def cmd_pose(args) -> str:
     case = _compare(scheme, q, lengths, dq, dl)
     inputs = {**_joint_inputs(scheme, q=q), "l_mm": lengths}
     inputs.update({_joint_key(scheme, "dq"): dq, "dl_mm": dl})
-    return _comparison_report(case, inputs, args.json, scheme.n_frames)
+    return _comparison_report(case, inputs, args.json)
 
 
 def _derive_options(p):

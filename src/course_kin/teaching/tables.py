@@ -72,13 +72,17 @@ def comparison_record(case, inputs: dict | None = None) -> dict:
     }
 
 
-def comparison_table(case, inputs: dict | None = None, decimals: int = 4, frame: int = 6) -> str:
+def comparison_table(case, inputs: dict | None = None, decimals: int = 4,
+                     frame: int | None = None) -> str:
     """The comparison as a text table: the three matrices, then the two error measures.
 
-    ``frame`` is the number of the last frame, for the labels (6 for the FANUC: 0_6T, T60nn).
+    ``frame`` is the number of the frame compared, for the labels (0_6T, T60nn for the FANUC's
+    last); by default the case's own ``frame`` (``n`` when it does not know it).
     """
     _check_case(case)
     _check_inputs(inputs)
+    frame = getattr(case, "frame", None) if frame is None else frame
+    frame = "n" if frame is None else frame
     fmt = f".{decimals}f"
 
     def vector(v):
@@ -192,16 +196,16 @@ def _as_list(array):
     return array.tolist() if hasattr(array, "tolist") else [list(row) for row in array]
 
 
-def sensitivity_table(q_deg, names, Jp, Jw, ranked, joint_units=None) -> str:
+def sensitivity_table(q_edge, names, Jp, Jw, ranked, joint_units=None) -> str:
     """The ranked sensitivity table: one row per error, its unit effect on position and
-    orientation (edge units, as :func:`sensitivity_record`), at joint values ``q_deg``
-    (degrees, or mm for the joints ``joint_units`` says are 'mm')."""
+    orientation (edge units, as :func:`sensitivity_record`), at joint values ``q_edge`` in the
+    edge units (degrees, or mm for the joints ``joint_units`` says are 'mm')."""
     column = {name: k for k, name in enumerate(names)}
     slides = joint_units is not None and "mm" in joint_units
     unit = ("1 deg on a revolute joint, 1 mm on a prismatic joint or a length" if slides
             else "1 deg on a joint, 1 mm on a length")
     lines = [
-        f"Sensitivity of the tool pose to each error at q = {_pose_text(q_deg, joint_units)}",
+        f"Sensitivity of the tool pose to each error at q = {_pose_text(q_edge, joint_units)}",
         f"Effect of a unit error ({unit}), ranked by position effect.",
         "dp = change of the tool point (mm), dw = rotation vector in {0} (deg).",
         "",
@@ -228,10 +232,11 @@ def tolerance_record(analysis, inputs: dict | None = None) -> dict:
     return out
 
 
-def tolerance_table(analysis, q_deg, seed, joint_units=None) -> str:
+def tolerance_table(analysis, q_edge, seed, joint_units=None) -> str:
     """The Monte Carlo statistics beside the first-order prediction, as a text table (mm, deg).
 
-    ``q_deg`` in degrees, or mm for the joints ``joint_units`` says are 'mm' (prismatic).
+    ``q_edge`` in the edge units: degrees, or mm for the joints ``joint_units`` says are 'mm'
+    (prismatic).
     """
     import math
 
@@ -240,13 +245,13 @@ def tolerance_table(analysis, q_deg, seed, joint_units=None) -> str:
     rows = [("position error (mm)", result.position, lin.position_rms, lin.position_worst),
             ("orientation error (deg)", result.orientation_deg,
              math.degrees(lin.orientation_rms), math.degrees(lin.orientation_worst))]
-    n = len(q_deg)
+    n = len(q_edge)
     units = ("deg",) * n if joint_units is None else tuple(joint_units)
     tol_dq = [math.degrees(v) if u == "deg" else v
               for v, u in zip(result.tolerances[:n], units, strict=True)]
     dq_unit = "deg" if all(u == "deg" for u in units) else "/".join(units)
     lines = [
-        f"Monte Carlo at q = {_pose_text(q_deg, joint_units)}: {result.samples} samples, "
+        f"Monte Carlo at q = {_pose_text(q_edge, joint_units)}: {result.samples} samples, "
         f"errors {band}, seed {seed}",
         f"tol dq ({dq_unit}): " + " ".join(f"{v:g}" for v in tol_dq)
         + "   tol dl (mm): " + " ".join(f"{v:g}" for v in result.tolerances[n:]),
