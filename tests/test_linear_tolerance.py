@@ -79,7 +79,7 @@ def test_overflow_is_refused():
 def test_tightening_ranks_every_parameter():
     rows = lt.tightening_gains(SCHEME, Q, tl.tolerances(SCHEME, np.deg2rad(0.05), 0.1))
     assert len(rows) == 10
-    values = [r["position_rms"] for r in rows]
+    values = [round(r["position_rms"], 12) for r in rows]   # ties within rounding: either order
     assert values == sorted(values)
     # dq5 turns the tool about its own point: halving its band changes no position error
     full = lt.linear_prediction(SCHEME, Q, tl.tolerances(SCHEME, np.deg2rad(0.05), 0.1))
@@ -100,3 +100,35 @@ def test_bad_tolerances(tol, error, match):
 def test_bad_scheme():
     with pytest.raises(TypeError, match="scheme: expected a KinematicScheme, got str"):
         lt.linear_prediction("fanuc", Q, [0.1] * 10)
+
+
+def test_one_analysis_checks_the_scheme_and_the_arrays_once(monkeypatch):
+    """Validate once: the public call checks its scheme and its arrays; below it, functions
+    trust them (counted on every module of the package that holds the checks)."""
+    import sys
+
+    import numpy as np
+
+    from course_kin import _validate
+    from course_kin.analysis.linear_tolerance import analyse
+    from course_kin.model import scheme as scheme_module
+    from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+
+    analyse(SCHEME, np.zeros(5), 0.001, 0.1, samples=100)   # every module loaded first
+    calls = {"scheme": 0, "array": 0}
+
+    def counted(kind, function):
+        def wrapper(*args, **kwargs):
+            calls[kind] += 1
+            return function(*args, **kwargs)
+        return wrapper
+
+    check, array = scheme_module.check_scheme, _validate.real_array
+    for module in [m for name, m in sys.modules.items() if name.startswith("course_kin")]:
+        if getattr(module, "check_scheme", None) is check:
+            monkeypatch.setattr(module, "check_scheme", counted("scheme", check))
+        if getattr(module, "real_array", None) is array:
+            monkeypatch.setattr(module, "real_array", counted("array", array))
+    analyse(SCHEME, np.zeros(5), 0.001, 0.1, samples=100_000, chunk_size=1000)
+    assert calls["scheme"] == 1
+    assert calls["array"] <= 6   # q, l, two bands, the nominal pose and its rotation: not per chunk

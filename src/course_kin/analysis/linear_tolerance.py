@@ -40,7 +40,13 @@ from itertools import product
 import numpy as np
 
 from course_kin._validate import real_array
-from course_kin.analysis.tolerance import ToleranceResult, monte_carlo, standard_deviations
+from course_kin.analysis.tolerance import (
+    NORMAL_SIGMAS,
+    ToleranceResult,
+    _distribution,
+    monte_carlo_arguments,
+    trusted_monte_carlo,
+)
 from course_kin.model.scheme import KinematicScheme, check_scheme, lengths_or_nominal
 
 #: The largest band of a revolute joint (radians, 10 deg) for which the first-order model is
@@ -85,6 +91,12 @@ class LinearPrediction:
         }
 
 
+def _sigmas(tol: np.ndarray, distribution: str) -> np.ndarray:
+    """The standard deviations of :func:`course_kin.analysis.tolerance.standard_deviations`,
+    for checked input."""
+    return tol / (math.sqrt(3.0) if distribution == "uniform" else NORMAL_SIGMAS)
+
+
 def _corner_worst(J: np.ndarray, tol: np.ndarray) -> float:
     """max |J v| over the corners v of the box |v_k| <= tol_k (a convex maximum)."""
     active = np.flatnonzero((tol > 0) & np.any(J != 0, axis=0))
@@ -122,18 +134,31 @@ def linear_prediction(scheme: KinematicScheme, q, tol, distribution: str = "unif
     :func:`course_kin.analysis.tolerance.standard_deviations`.
     Flags (``valid``, ``note``) tolerances beyond the model's range; refuses an overflow.
     """
-    from course_kin.analysis.sensitivity import error_jacobians
+    return trusted_linear_prediction(*_checked(scheme, q, l, tol, distribution))
 
+
+def _checked(scheme, q, l, tol, distribution) -> tuple:  # noqa: E741
+    """``(scheme, q, l, tol, distribution)`` checked once (one pose, float64 arrays)."""
     check_scheme(scheme)
     l = lengths_or_nominal(scheme, l)  # noqa: E741
-    Jp, Jw = error_jacobians(scheme, q, l)
-    if Jp.ndim != 2:
+    q = real_array(q, (scheme.n_joints,), "q")
+    if q.ndim != 1 or l.ndim != 1:
         raise ValueError("q: expected one pose of shape (n,), got a batch")
-    tol = real_array(tol, (Jp.shape[1],), "tol")
+    tol = real_array(tol, (scheme.n_errors,), "tol")
     if tol.ndim != 1 or np.any(tol < 0):
-        raise ValueError(f"tol: expected {Jp.shape[1]} non-negative tolerances, got {tol}")
+        raise ValueError(f"tol: expected {scheme.n_errors} non-negative tolerances, got {tol}")
+    return scheme, q, l, tol, _distribution(distribution)
+
+
+def trusted_linear_prediction(scheme: KinematicScheme, q: np.ndarray, l: np.ndarray,  # noqa: E741
+                              tol: np.ndarray, distribution: str) -> LinearPrediction:
+    """:func:`linear_prediction` for callers that checked every argument (one pose ``q`` (n,),
+    ``l`` (m,), ``tol`` (k,), float64, radians and mm): nothing is checked again."""
+    from course_kin.analysis.sensitivity import trusted_error_jacobians
+
+    Jp, Jw = trusted_error_jacobians(scheme, q, l)
     with np.errstate(all="ignore"):
-        var = standard_deviations(tol, distribution) ** 2
+        var = _sigmas(tol, distribution) ** 2
         Cp = (Jp * var) @ Jp.T
         Cw = (Jw * var) @ Jw.T
         values = dict(
@@ -167,13 +192,12 @@ def tightening_gains(scheme: KinematicScheme, q, tol, distribution: str = "unifo
     """
     from course_kin.analysis.sensitivity import parameter_names
 
-    check_scheme(scheme)
-    tol = real_array(tol, (scheme.n_errors,), "tol")
+    scheme, q, l, tol, distribution = _checked(scheme, q, l, tol, distribution)  # noqa: E741
     rows = []
     for k, name in enumerate(parameter_names(scheme)):
         t = tol.copy()
         t[k] *= factor
-        pred = linear_prediction(scheme, q, t, distribution, l)
+        pred = trusted_linear_prediction(scheme, q, l, t, distribution)
         rows.append({"name": name, "position_rms": pred.position_rms,
                      "orientation_rms": pred.orientation_rms})
     return sorted(rows, key=lambda r: (round(r["position_rms"], 12), r["orientation_rms"]))
@@ -199,8 +223,10 @@ def analyse(scheme: KinematicScheme, q, tol_dq, tol_dl, *, l=None,  # noqa: E741
     """:func:`course_kin.analysis.tolerance.monte_carlo` and :func:`linear_prediction` for the same
     bands
     (``tol_dq`` in radians, ``tol_dl`` in mm; the other arguments as for ``monte_carlo``)."""
-    extra = {} if chunk_size is None else {"chunk_size": chunk_size}
-    result = monte_carlo(scheme, q, tol_dq, tol_dl, l=l, samples=samples, seed=seed,
-                         distribution=distribution, **extra)
-    linear = linear_prediction(scheme, q, result.tolerances, distribution, l)
+    extra = () if chunk_size is None else (chunk_size,)
+    arguments = monte_carlo_arguments(scheme, q, tol_dq, tol_dl, l, samples, seed, distribution,
+                                      *extra)      # checked once, for both
+    result = trusted_monte_carlo(*arguments)
+    scheme, q, l = arguments[:3]  # noqa: E741
+    linear = trusted_linear_prediction(scheme, q, l, result.tolerances, result.distribution)
     return ToleranceAnalysis(monte_carlo=result, linear=linear)

@@ -193,12 +193,18 @@ def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
     (:func:`parameter_units`). Columns follow :func:`parameter_names`.
     """
     check_scheme(scheme)
-    n = scheme.n_joints
-    q = real_array(q, (n,), "q")
+    q = real_array(q, (scheme.n_joints,), "q")
     l = lengths_or_nominal(scheme, l)  # noqa: E741
     batch = np.broadcast_shapes(q.shape[:-1], l.shape[:-1])
     if len(batch) > 1:
         raise ValueError(f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
+    return trusted_error_jacobians(scheme, q, l)
+
+
+def trusted_error_jacobians(scheme: KinematicScheme, q: np.ndarray, l: np.ndarray):  # noqa: E741
+    """:func:`error_jacobians` for callers that already checked ``scheme``, ``q`` and ``l``
+    (float64 arrays, ``l`` given, one batch dimension at most): no checks again."""
+    batch = np.broadcast_shapes(q.shape[:-1], l.shape[:-1])
     columns = [np.ascontiguousarray(c) if p.ndim > 1 else c
                for p in (q, l) for c in np.moveaxis(p, -1, 0)]
     k = scheme.n_errors

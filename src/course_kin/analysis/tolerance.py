@@ -66,7 +66,10 @@ def tolerances(scheme: KinematicScheme, tol_dq, tol_dl) -> np.ndarray:
     ...
     ValueError: tol_dq: expected non-negative tolerances, got -0.1
     """
-    check_scheme(scheme)
+    return _tolerances(check_scheme(scheme), tol_dq, tol_dl)
+
+
+def _tolerances(scheme: KinematicScheme, tol_dq, tol_dl) -> np.ndarray:
     parts = []
     for name, value, count in (("tol_dq", tol_dq, scheme.n_joints),
                                ("tol_dl", tol_dl, len(scheme.lengths))):
@@ -227,8 +230,15 @@ def monte_carlo(scheme: KinematicScheme, q, tol_dq, tol_dl, *, l=None,  # noqa: 
     model. Refuses (ValueError) a run whose errors are not finite numbers (an overflow from
     absurd tolerances).
     """
-    from course_kin.numeric.pose import pose_function
+    return trusted_monte_carlo(*monte_carlo_arguments(scheme, q, tol_dq, tol_dl, l, samples,
+                                                      seed, distribution, chunk_size))
 
+
+def monte_carlo_arguments(scheme, q, tol_dq, tol_dl, l, samples, seed, distribution,  # noqa: E741
+                          chunk_size=CHUNK_SIZE) -> tuple:
+    """The arguments of :func:`monte_carlo`, each checked once (one-line errors), in the order
+    of :func:`trusted_monte_carlo`: ``(scheme, q, l, tol, samples, seed, distribution,
+    chunk_size)``."""
     check_scheme(scheme)
     samples, chunk_size = _check_count("samples", samples), _check_count("chunk_size", chunk_size)
     if samples > MAX_SAMPLES:
@@ -240,14 +250,24 @@ def monte_carlo(scheme: KinematicScheme, q, tol_dq, tol_dl, *, l=None,  # noqa: 
                              or seed < 0):
         raise ValueError(f"seed: expected a non-negative integer or None, got {seed!r}")
     distribution = _distribution(distribution)
-    tol = tolerances(scheme, tol_dq, tol_dl)
-    n = scheme.n_joints
-    q = real_array(q, (n,), "q")
+    tol = _tolerances(scheme, tol_dq, tol_dl)
+    q = real_array(q, (scheme.n_joints,), "q")
     l = lengths_or_nominal(scheme, l)  # noqa: E741
     if q.ndim != 1 or l.ndim != 1:
         raise ValueError("monte_carlo: expected one pose (q of shape (n,), l of shape (m,))")
+    return scheme, q, l, tol, samples, seed, distribution, chunk_size
 
-    fk = pose_function(scheme)
+
+def trusted_monte_carlo(scheme: KinematicScheme, q: np.ndarray, l: np.ndarray,  # noqa: E741
+                        tol: np.ndarray, samples: int, seed: int | None, distribution: str,
+                        chunk_size: int = CHUNK_SIZE) -> ToleranceResult:
+    """:func:`monte_carlo` for callers that checked every argument already (``q`` (n,), ``l``
+    (m,), ``tol`` (k,) float64 arrays, radians and mm): nothing is checked again, down to the
+    pose code (:func:`course_kin.numeric.pose.trusted_pose_function`)."""
+    from course_kin.numeric.pose import trusted_pose_function
+
+    n = scheme.n_joints
+    fk = trusted_pose_function(scheme)
     k = tol.size
     # the nominal pose from the same compiled model with zero errors (no second derivation)
     operator = error_norms_operator(fk(q, l, np.zeros(n), np.zeros(k - n)))

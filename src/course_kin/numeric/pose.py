@@ -122,6 +122,32 @@ def _unused_inputs(scheme, frame: int) -> tuple[list[int], list[int]]:
             [k for k, name in enumerate(scheme.lengths) if name not in named])
 
 
+def trusted_pose_function(scheme, frame: int | None = None):
+    """T_0_frame as :func:`pose_function` gives it, for callers below the public edge that
+    already checked everything: ``fk(q, l, dq=None, dl=None)`` with float64 arrays of the right
+    shapes (``l`` given), no checks at all (not even for overflow: the caller's own results
+    show it). The scheme is trusted to be a :class:`~course_kin.model.scheme.KinematicScheme`.
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> fk = trusted_pose_function(SCHEME)
+    >>> float(fk(np.zeros(5), np.array(SCHEME.nominal_lengths))[2, 3])
+    795.0
+    """
+    frame = scheme.n_frames if frame is None else frame
+    filler = _pose_filler(scheme, frame)
+
+    def fk(q, l, dq=None, dl=None):  # noqa: E741
+        batch = np.broadcast_shapes(*(p.shape[:-1] for p in (q, l, dq, dl) if p is not None))
+        out = np.empty((4, 4) + batch)
+        with np.errstate(over="ignore", invalid="ignore"):
+            real = [q if dq is None else q + dq, l if dl is None else l + dl]
+            filler(out, *(c for p in real for c in (p.T if p.ndim > 1 else p)))
+        return np.moveaxis(out, (0, 1), (-2, -1))
+
+    return fk
+
+
 def pose_function(scheme, frame: int | None = None):
     """A numpy function ``fk(q, l=None, dq=None, dl=None)`` giving T_0_frame (default: the last).
 
