@@ -75,7 +75,11 @@ PUMA_ROWS = [("revolute", 0, "d1", 0, 90), ("revolute", 0, 0, "a2", 0),
 SLIDER_ROWS = [("revolute", 12.5, "d1", 0, -33.3), ("prismatic", -71.1, 0, "a2", 58.7),
                ("revolute", 0, "d3", "a3", 90)]
 
+ROUND_ROWS = [("revolute", 30, "d1", 0, 45), ("revolute", 120, 0, "a2", 60),   # sqrt(2), sqrt(3)
+              ("revolute", -135, "d3", "a3", -30)]
+
 CASES = {
+    "round angles": ({"d1": 100.0, "a2": 200.0, "d3": 50.0, "a3": 25.0}, ROUND_ROWS, "standard"),
     "random 1": (*_random_arm(1), "standard"),
     "random 2": (*_random_arm(2), "standard"),
     "panda": (PANDA_LENGTHS, PANDA_ROWS, "modified"),

@@ -47,7 +47,7 @@ def _numbers(expr):
     product is made of numbers and symbols, not of ever longer exact trigonometric terms."""
     if expr.is_Rational or expr.is_Symbol:
         return expr
-    return expr.replace(lambda e: e.is_number and not e.is_Rational, lambda e: sympy.Float(e))
+    return expr.replace(lambda e: e.is_number and not e.is_Rational, lambda e: e.evalf())
 
 
 @lru_cache(maxsize=8)
