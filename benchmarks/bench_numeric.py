@@ -7,6 +7,12 @@
    two are run interleaved, best CPU time of ``--repeat``; they must agree to 1e-9.
 2. Whole process, warm cache: ``course-kin pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0``
    against ``python -c "import numpy"``, best of ``--repeat``, interleaved (subprocess timing).
+3. Cold and warm start of ``course-kin pose --robot FILE`` (CPU time of the whole process, user +
+   system, from ``resource.getrusage`` of the children): cold in a fresh cache folder (sympy
+   imported, the code generated from the link product), warm in the same folder again, for the
+   FANUC LR Mate 100iB, the shipped PUMA 560, a Panda-like arm (7 joints and a flange, modified
+   DH, 16 frames) and a random six-joint DH arm with non-round fixed angles. Budget: cold at
+   most 3 s of CPU for any robot of up to 8 joints and 16 frames.
 
 Ratios are printed as speed relative to the baseline (1.0 = as fast; the package's targets: at
 least 0.9 in-process, whole process at most 3x the time of importing numpy). Exit status 1 if
@@ -31,6 +37,40 @@ import numpy as np
 
 MIN_SPEED = 0.9
 MAX_PROCESS_RATIO = 3.0
+MAX_COLD_CPU = 3.0
+
+PANDA_TOML = """name = "Panda-like arm"
+convention = "modified"
+lengths = { d1 = 333.0, d3 = 316.0, a4 = 82.5, d5 = 384.0, a7 = 88.0, df = 107.0 }
+""" + "".join(f"""
+[[dh]]
+joint = "{kind}"
+theta = 0
+d = {d}
+a = {a}
+alpha = {alpha}
+""" for kind, d, a, alpha in [
+    ("revolute", '"d1"', 0, 0), ("revolute", 0, 0, -90), ("revolute", '"d3"', 0, 90),
+    ("revolute", 0, '"a4"', 90), ("revolute", '"d5"', '"-a4"', -90), ("revolute", 0, 0, 90),
+    ("revolute", 0, '"a7"', 90), ("fixed", '"df"', 0, 0)])
+
+
+def random_arm_toml(seed: int = 7) -> str:
+    """A six-joint standard DH arm with non-round angles and lengths (3 decimals)."""
+    rng = np.random.default_rng(seed)
+    lengths, rows = [], []
+    for i in range(1, 7):
+        lengths += [f"d{i} = {rng.uniform(50, 400):.3f}", f"a{i} = {rng.uniform(50, 400):.3f}"]
+        rows.append(f"""
+[[dh]]
+joint = "revolute"
+theta = {rng.uniform(-180, 180):.3f}
+d = "d{i}"
+a = "a{i}"
+alpha = {rng.uniform(-180, 180):.3f}
+""")
+    return ('name = "random arm"\nconvention = "standard"\n'
+            f"lengths = {{ {', '.join(lengths)} }}\n" + "".join(rows))
 
 
 def closed_form(q, l, dq=None, dl=None):  # noqa: E741
@@ -149,17 +189,69 @@ def whole_process(repeat: int) -> bool:
     return good
 
 
+def _cpu_of(cmd: list[str], env: dict) -> float:
+    """User + system CPU seconds of one subprocess (and its children)."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def cold_and_warm(repeat: int) -> bool:
+    import tempfile
+
+    from course_kin.model.robot_files import robot_file
+
+    exe = shutil.which("course-kin", path=os.path.dirname(sys.executable)) or "course-kin"
+    folder = tempfile.mkdtemp(prefix="bench_numeric_")
+    panda, arm = os.path.join(folder, "panda.toml"), os.path.join(folder, "random.toml")
+    with open(panda, "w") as handle:
+        handle.write(PANDA_TOML)
+    with open(arm, "w") as handle:
+        handle.write(random_arm_toml())
+    robots = [("FANUC LR Mate 100iB", str(robot_file("fanuc_lr_mate_100ib")), 5),
+              ("PUMA 560", str(robot_file("puma560")), 6),
+              ("Panda-like, 7 joints + flange", panda, 7),
+              ("random 6-joint DH, non-round", arm, 6)]
+    ok = True
+    print(f"Cold and warm course-kin pose --robot FILE, CPU (user + system) of the whole process,"
+          f" best of {repeat}")
+    for label, path, n in robots:
+        cmd = [exe, "pose", "--robot", path, "--q", *(["10"] * n), "--dq", *(["0.1"] * n)]
+        cold, warm = float("inf"), float("inf")
+        for _ in range(repeat):
+            cache = tempfile.mkdtemp(prefix="cache_", dir=folder)
+            env = dict(os.environ, COURSE_KIN_CACHE=cache)
+            cold = min(cold, _cpu_of(cmd, env))
+            warm = min(warm, _cpu_of(cmd, env))
+            shutil.rmtree(cache)
+        good = cold <= MAX_COLD_CPU
+        ok &= good
+        print(f"  {label:<31} cold {cold:5.2f} s, warm {warm:5.2f} s (cold <= {MAX_COLD_CPU} s)"
+              + ("" if good else "  FAIL"))
+    shutil.rmtree(folder)
+    return ok
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--cold-only", action="store_true",
+                        help="only the cold and warm start of course-kin pose --robot FILE")
     args = parser.parse_args()
     import sympy
 
     print(f"course_kin numeric benchmark, {time.strftime('%Y-%m-%d %H:%M')}")
     print(f"python {platform.python_version()}, numpy {np.__version__}, sympy {sympy.__version__},"
           f" {platform.machine()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
-    ok = in_process(args.repeat)
-    ok &= whole_process(args.repeat)
+    parser_cold = args.cold_only
+    ok = True
+    if not parser_cold:
+        ok &= in_process(args.repeat)
+        ok &= whole_process(args.repeat)
+    ok &= cold_and_warm(min(args.repeat, 3))
     print("OK" if ok else "FAIL")
     return 0 if ok else 1
 
