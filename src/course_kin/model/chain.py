@@ -71,6 +71,8 @@ from course_kin.model.steps import (
 from course_kin.model.transforms import situation
 
 _exact_degrees = exact_degrees
+#: A robot file's number as an exact rational from its decimal digits (no nsimplify search).
+_exact = exact_rational
 
 
 def _offset_entry(entry, lengths: dict):
@@ -133,7 +135,7 @@ def link_matrices(scheme: KinematicScheme, q=None, l=None) -> list:  # noqa: E74
     lengths = dict(zip(scheme.lengths, l, strict=True))
     out = []
     for link in scheme.links:
-        p = sympy.Matrix([_offset_entry(e, lengths) if isinstance(e, str) else sympy.nsimplify(e)
+        p = sympy.Matrix([_offset_entry(e, lengths) if isinstance(e, str) else _exact(e)
                           for e in link.offset])
         if link.kind == "revolute":
             R = turn_exact(link.axis, q[link.joint - 1])

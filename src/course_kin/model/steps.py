@@ -108,10 +108,12 @@ def exact_rational(value):
 
 
 def exact_degrees(angle):
-    """An angle in degrees as an exact sympy multiple of pi (90 -> pi/2, 22.5 -> pi/8)."""
+    """An angle in degrees as an exact sympy multiple of pi (90 -> pi/2, 22.5 -> pi/8), from its
+    decimal digits (:func:`exact_rational`): ``nsimplify`` gives the same for such numbers but
+    searches for a closed form first, most of a cold start for a robot with non-round angles."""
     import sympy
 
-    return sympy.nsimplify(angle, rational=True) * sympy.pi / 180
+    return exact_rational(angle) * sympy.pi / 180
 
 
 def exact_radians(angle):
