@@ -6,6 +6,12 @@ directly with plain numpy, so agreeing with it is evidence, not a tautology.
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# No test depends on the wall clock: hypothesis' per-example deadline is off everywhere (a loaded
+# classroom server or CI runner is slow, not wrong).
+settings.register_profile("course_kin", deadline=None)
+settings.load_profile("course_kin")
 
 
 def _rx(t):
