@@ -287,7 +287,7 @@ def test_a_new_subcommand_is_one_function_and_one_entry(monkeypatch, capsys):
     assert code == 0 and out == "q = [1.0, 2.0, 3.0, 4.0, 5.0], json = False\n"
     _, _, err = run_main(capsys)
     assert err.rstrip().endswith("paper, pose, derive, sensitivity, tolerance, calibrate, "
-                                 "simulate, compensate, grade, echo, got none")
+                                 "simulate, compensate, grade, grade-merge, roster, echo, got none")
     with pytest.raises(SystemExit, match="0"):
         main(["--help"])
     out = capsys.readouterr().out
