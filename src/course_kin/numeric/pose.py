@@ -131,8 +131,8 @@ def trusted_pose_function(scheme, frame: int | None = None):
     >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
     >>> fk = trusted_pose_function(SCHEME)
-    >>> float(fk(np.zeros(5), np.array(SCHEME.nominal_lengths))[2, 3])
-    795.0
+    >>> float(fk(np.zeros(5), np.array(SCHEME.nominal_lengths))[2, 3])   # l0 + l2
+    600.0
     """
     frame = scheme.n_frames if frame is None else frame
     filler = _pose_filler(scheme, frame)
