@@ -120,7 +120,7 @@ def test_tolerance_table_text():
 
 
 def test_the_table_names_the_frame_the_case_compares():
-    """The labels come from the robot (its number of frames), never a FANUC 6 typed in."""
+    """The labels come from the robot (its number of frames: one per DH row), never a FANUC 6."""
     import numpy as np
 
     from course_kin.analysis.comparison import PoseComparison, compare
@@ -129,8 +129,8 @@ def test_the_table_names_the_frame_the_case_compares():
     arm = dh_scheme("2R", {"a1": 100.0, "a2": 50.0},
                     [("revolute", 0, 0, "a1", 0), ("revolute", 0, 0, "a2", 0)])
     text = reports.comparison_table(compare(arm, [0.1, 0.2], None, [0.01, 0], [0, 0]))
-    assert text.startswith("Nominal situation matrix 0_4T (T40nn):")
-    assert "Difference dT40n = nominal - real:" in text
+    assert text.startswith("Nominal situation matrix 0_2T (T20nn):")
+    assert "Difference dT20n = nominal - real:" in text
     bare = PoseComparison(nominal=np.eye(4), real=np.eye(4))
     assert reports.comparison_table(bare).startswith("Nominal situation matrix 0_nT (Tn0nn):")
     assert reports.comparison_table(bare, frame=3).startswith("Nominal situation matrix 0_3T")
