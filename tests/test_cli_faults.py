@@ -282,11 +282,12 @@ def test_a_new_subcommand_is_one_function_and_one_entry(monkeypatch, capsys):
     entry = cli.Subcommand("echo", "print the joint values back", cmd_echo,
                            (cli_common._pose_options, cli_common._json_option),
                            "echo --q 1 2 3 4 5")
+    before = ", ".join(s.name for s in cli.SUBCOMMANDS)
     monkeypatch.setattr(cli, "SUBCOMMANDS", (*cli.SUBCOMMANDS, entry))
     code, out, err = run_main(capsys, "echo", "--q", "1", "2", "3", "4", "5")
     assert code == 0 and out == "q = [1.0, 2.0, 3.0, 4.0, 5.0], json = False\n"
     _, _, err = run_main(capsys)
-    assert err.rstrip().endswith(", ".join(s.name for s in cli.SUBCOMMANDS) + ", echo, got none")
+    assert err.rstrip().endswith(f"one of {before}, echo, got none")
     with pytest.raises(SystemExit, match="0"):
         main(["--help"])
     out = capsys.readouterr().out

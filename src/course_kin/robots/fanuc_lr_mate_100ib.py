@@ -22,8 +22,10 @@ robot file ``fanuc_lr_mate_100ib.toml`` beside this module, from which the schem
 (5, 6)
 >>> PAPER_POSE_DEG
 (45.0, 12.0, 22.5, -15.0, 90.0)
->>> paper_case().delta[:3, 3].round(4).tolist()
-[0.7389, 3.4897, -2.8801]
+>>> PAPER_DL_MM
+(0.235, 0.12, -0.07, 0.115, -0.089)
+
+Its numeric example, nominal against real, is :func:`course_kin.analysis.comparison.paper_case`.
 """
 
 from __future__ import annotations
