@@ -20,19 +20,25 @@ this list (imports inside functions included), and no import cycle exists anywhe
 (``tests/test_architecture.py`` holds both rules):
 
 1. ``_validate``: checks of numbers and arrays at the public edge (imports nothing of the package).
-2. ``model``: rotations, transforms, symbols, the kinematic scheme (``scheme``), the chain of
-   situation matrices (``chain``), Denavit-Hartenberg tables (``dh``), robot files
-   (``robot_files``) and the symbolic model with errors (``perturbation``).
+2. ``model``: rotations, transforms, symbols, the kinematic scheme (``scheme``) and its links'
+   constant steps (``steps``), the chain of situation matrices (``chain``), Denavit-Hartenberg
+   tables (``dh``), robot files (``robot_files``, ``robot_places`` for base and tool,
+   ``file_limits``), URDF (``urdf_parse``, ``urdf_scheme``, ``urdf_convert``) and the symbolic
+   model with errors (``perturbation``).
 3. ``robots``: the shipped robot files, and the FANUC with the paper's case as loaded data.
-4. ``numeric``: generated code (``codegen``), pose functions (``pose``) and the measures of a
-   pose error (``pose_error``).
+4. ``numeric``: generated code (``chain_code`` from the raw link product, ``codegen``, and its
+   guarded disk cache ``code_cache``), pose functions (``pose``) and the measures of a pose error
+   (``pose_error``).
 5. ``analysis``: nominal against real (``comparison``), ``sensitivity``, ``tolerance`` (Monte
-   Carlo) and ``linear_tolerance``, measurement ``campaigns`` (CSV), ``calibration``,
-   ``compensation``.
+   Carlo) and ``linear_tolerance``, measurement ``campaigns`` (CSV, read by ``csv_numbers``),
+   ``campaign_design``, ``calibration`` (with ``calibration_model``, ``identifiability``,
+   ``calibration_checks``), ``compensation`` and whole programs (``program``).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
-   and JSON records), ``plotting``, ``widgets`` (the explorer).
+   and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
 7. ``classroom``: answer comparison (``answers``, ``symbolic_answers``, ``function_answers``),
-   the answer ``key``, the notebooks' ``check``, ``grading``.
+   the answer ``key`` (``key_00_09``, ``key_10_12``), the notebooks' ``check``, and the grader:
+   ``answer_data`` (answers as data), ``verdicts``, ``sandbox`` and ``sandbox_runner``,
+   ``intake``, ``grading``, ``batch``, ``gradebook``, ``roster``.
 8. ``cli``: the ``course-kin`` command, one module per command family.
 
 The names a student types first are here at the top, imported lazily (PEP 562): importing
