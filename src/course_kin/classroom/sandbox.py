@@ -102,16 +102,19 @@ def command(inner: list[str], readonly: dict[str, str], limits: Limits,
             cmd += ["--ro-bind", top, top]
     cmd += ["--proc", "/proc", "--dev", "/dev"]
     made: set = {"/", "/usr", "/etc"}
+    # The writable places first: a venv or a course that lives under /tmp on the host (a CI
+    # clone, a temporary checkout) is bound over the fresh /tmp afterwards, not hidden by it.
+    size = str(limits.tmpfs_mb * 2**20)
+    for place in ("/tmp", HOME, WORK):
+        cmd += _dirs_above(Path(place), made)
+        cmd += ["--perms", "1777", "--size", size, "--tmpfs", place]
+        made.add(place)
     for root in _readonly_roots():
         cmd += _dirs_above(root, made) + ["--ro-bind", str(root), str(root)]
     for hidden in _hidden_files(_package_dir()):
         cmd += ["--ro-bind", "/dev/null", str(hidden)]
     for inside, host in readonly.items():
         cmd += _dirs_above(Path(inside), made) + ["--ro-bind", str(host), inside]
-    size = str(limits.tmpfs_mb * 2**20)
-    for place in ("/tmp", HOME, WORK):
-        cmd += _dirs_above(Path(place), made)
-        cmd += ["--perms", "1777", "--size", size, "--tmpfs", place]
     cmd += ["--clearenv", "--chdir", WORK]
     for name, value in {"HOME": HOME, "PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin",
                         "LANG": "C.UTF-8", **(env or {})}.items():
