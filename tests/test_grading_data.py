@@ -3,7 +3,6 @@
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -197,10 +196,8 @@ def test_without_bwrap_the_reason_is_one_line(monkeypatch):
 
 
 def test_output_is_capped_and_read_to_the_end():
-    start = time.monotonic()
     out, killed = sandbox.run([sys.executable, "-c",
                                "import sys\nfor _ in range(2000): sys.stdout.write('x' * 10000)"],
                               120, max_output=1000)
-    assert len(out) == 1000 and not killed
-    assert time.monotonic() - start < 120
+    assert len(out) == 1000 and not killed    # read to the end: not killed at its limit
     assert subprocess.run(["true"]).returncode == 0
