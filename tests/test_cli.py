@@ -365,3 +365,28 @@ def test_negative_exponent_numbers_are_values(capsys):
     code, out, err = run_main(capsys, "pose", *Q5, "--dq", "-1e-3", "0", "0", "0", "0", "--json")
     assert code == 0, err
     assert _strict_json(out)["input"]["dq_deg"][0] == -1e-3
+
+
+@pytest.mark.parametrize("given, expected", [(None, "1"), ("3", "3")])
+def test_the_command_runs_its_linear_algebra_on_one_thread_unless_told(given, expected):
+    import os
+
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    if given:
+        env["OPENBLAS_NUM_THREADS"] = given
+    code = ("import os; from course_kin.cli import main as m; m._one_blas_thread(); "
+            "import numpy; print(os.environ['OPENBLAS_NUM_THREADS'])")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == expected
+
+
+def test_a_process_that_loaded_numpy_keeps_its_threads(monkeypatch):
+    import os
+
+    from course_kin.cli import main as m
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    m._one_blas_thread()                      # numpy is loaded here: too late to matter
+    assert "OPENBLAS_NUM_THREADS" not in os.environ

@@ -10,7 +10,7 @@ from course_kin.analysis.csv_numbers import TableError, read_table
 
 @pytest.fixture(autouse=True)
 def small_blocks(monkeypatch):
-    monkeypatch.setattr(csv_numbers, "BLOCK_LINES", 7)
+    monkeypatch.setattr(csv_numbers, "BLOCK_CHARS", 37)       # a few lines, cut anywhere
 
 
 def test_blocks_join_into_the_whole_table(tmp_path):
@@ -49,3 +49,17 @@ def test_bom_and_windows_line_ends(tmp_path):
     path.write_bytes("\ufeffa,b\r\n1,2\r\n3,4\r\n".encode())
     header, values, _ = read_table(path, ("a", "b"), ("a", "b"))
     assert header == ["a", "b"] and values.tolist() == [[1.0, 2.0], [3.0, 4.0]]
+
+
+def test_a_line_of_spaces_and_commas_is_blank(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("a,b\n1,2\n , \n3,4\n")
+    _, values, lines = read_table(path, ("a", "b"), ("a", "b"))
+    assert values.tolist() == [[1.0, 2.0], [3.0, 4.0]] and lines.tolist() == [2, 4]
+
+
+def test_old_mac_line_ends_count_as_lines(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_bytes(b"a,b\r1,2\r3,x\r")
+    with pytest.raises(TableError, match="line 3, column 'b'"):
+        read_table(path, ("a", "b"), ("a", "b"))

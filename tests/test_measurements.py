@@ -122,3 +122,21 @@ def test_measurements_arrays_checked():
         Measurements(np.zeros((2, 5)), np.zeros((3, 3)))
     with pytest.raises(MeasurementFileError, match=r"pose 1: not a rotation"):
         Measurements(np.zeros((1, 5)), np.zeros((1, 3)), 2 * np.eye(3)[None])
+
+
+def test_re_orthonormalised_rotations_are_the_nearest_ones():
+    """Rounded exports are made exact: each one equals the polar factor U V^T of its SVD (an
+    independent computation) and is a proper rotation to rounding."""
+    from scipy.spatial.transform import Rotation
+
+    from course_kin.analysis.campaigns import orthonormalised
+
+    exact = Rotation.random(500, random_state=3).as_matrix()
+    for decimals in (3, 5, 6):
+        R = exact.round(decimals)
+        X, deviation = orthonormalised(R)
+        U, _, Vt = np.linalg.svd(R)
+        np.testing.assert_allclose(X, U @ Vt, atol=1e-14)
+        np.testing.assert_allclose(np.swapaxes(X, 1, 2) @ X, np.broadcast_to(np.eye(3), X.shape),
+                                   atol=1e-14)
+        assert np.all(np.linalg.det(X) > 0) and 0 < deviation < 10.0 ** (1 - decimals)

@@ -31,8 +31,8 @@ this list (imports inside functions included), and no import cycle exists anywhe
    (``pose_error``).
 5. ``analysis``: nominal against real (``comparison``), ``sensitivity``, ``tolerance`` (Monte
    Carlo) and ``linear_tolerance``, measurement ``campaigns`` (CSV, read by ``csv_numbers``),
-   ``campaign_design``, ``calibration`` (with ``calibration_model``, ``identifiability``,
-   ``calibration_checks``), ``compensation`` and whole programs (``program``).
+   ``campaign_design``, ``calibration`` (with ``calibration_model``, ``calibration_solver``,
+   ``identifiability``, ``calibration_checks``), ``compensation`` and whole programs (``program``).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
    and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
 7. ``classroom``: answer comparison (``answers``, ``symbolic_answers``, ``function_answers``),

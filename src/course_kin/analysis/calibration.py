@@ -36,15 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from course_kin.analysis.calibration_checks import validate
-from course_kin.analysis.calibration_model import (
-    DEG,
-    Model,
-    SoftL1,
-    preference,
-    register,
-    scan,
-    solve,
-)
+from course_kin.analysis.calibration_model import DEG, Model, preference
+from course_kin.analysis.calibration_solver import Fixed, SoftL1, register, scan, solve
 from course_kin.analysis.campaigns import Measurements
 from course_kin.analysis.identifiability import (  # noqa: F401 - the names notebooks use
     BASE_NAMES,
@@ -189,7 +182,7 @@ class CalibrationResult:
                       "given": self.noise_given},
             "rotation_deviation": self.rotation_deviation,
             "outliers": [int(i) for i in self.outliers],
-            "residuals_mm": [float(v) for v in self.residuals_mm],
+            "residuals_mm": np.asarray(self.residuals_mm, dtype=float).tolist(),
             "warnings": list(self.warnings),
         }
         if self.rms_deg_before is not None:
@@ -283,21 +276,26 @@ def _names(scheme, model):
             + (TOOL_NAMES if model.tool else ()))
 
 
-def _noise_from(model, index, robust):
-    """Position (mm) and orientation (deg) noise estimated from the residuals of ``index``."""
-    r = model.all_residuals()[index]
-    rp = r[:, :3] * model.noise_mm
-    if robust:
-        est_p = 1.4826 * float(np.median(np.abs(rp)))
-    else:
-        est_p = float(np.sqrt(np.mean(rp**2)))
-    est_w = None
-    if model.orient:
-        rw = r[:, 3:] * model.noise_deg
-        est_w = (1.4826 * float(np.median(np.abs(rw))) if robust
-                 else float(np.sqrt(np.mean(rw**2))))
+def _noise_from(last, index, robust):
+    """Position (mm) and orientation (deg) noise per coordinate, estimated from the residuals
+    of a pass (at the poses ``index``): their RMS, or robustly 1.4826 times their median
+    absolute value."""
+    def estimate(r):
+        r = r[:, index]
+        return (1.4826 * float(np.median(np.abs(r))) if robust
+                else float(np.sqrt(np.mean(r**2))))
+
     tiny = 1e-9
-    return max(est_p, tiny), (max(est_w, tiny) if est_w is not None else None)
+    est_w = None if last.r_deg is None else max(estimate(last.r_deg), tiny)
+    return max(estimate(last.r_mm), tiny), est_w
+
+
+def _squares(last, noise_mm, noise_deg):
+    """Per pose: the squared whitened residual norm of a pass, at the given noise."""
+    sq = np.einsum("an,an->n", last.r_mm, last.r_mm) / noise_mm**2
+    if last.r_deg is not None:
+        sq += np.einsum("an,an->n", last.r_deg, last.r_deg) / noise_deg**2
+    return sq
 
 
 def identify(scheme, measurements: Measurements, l=None, orientation=None,  # noqa: E741
@@ -310,9 +308,11 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     ``robust``: a soft-L1 loss finds gross outliers, which are then left out of the final fit.
     ``noise_mm``/``noise_deg``: the measurement noise (see the module). Raises ValueError for
     what :func:`check_campaign` refuses.
-    """
-    from scipy.stats import chi2
 
+    A campaign of more than :data:`PRESOLVE_POSES` poses is first fitted on a seeded sample of
+    that size (the noise, when not given, is estimated there), then on the whole set, which
+    from there takes a pass or two.
+    """
     from course_kin.analysis.calibration_checks import warnings_for
 
     orientation = check_campaign(scheme, measurements, orientation, base, tool)
@@ -329,73 +329,64 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     if base:
         p_nominal, _ = model.predict(m.q)
         model.R_B, model.t_B = register(p_nominal, m.position)
-    start = (model.e.copy(), model.R_B.copy(), model.t_B.copy(), model.u.copy())
     names = _names(scheme, model)
-    if tool:
-        model.u = np.array([1.0, 1.0, 1.0])        # a generic offset shows the combinations
-    ident0 = analyse(scan(model), names, len(m), preference(model))
-    model.u = np.zeros(3)
+    # one pass at the start: the residuals before, and the identifiability of the whole set
+    # (the kinematic columns at a generic tool offset, which shows the combinations)
+    first = scan(model, np.ones(3) if tool else None)
+    ident0 = analyse(first.R, names, len(m), preference(model))
     active = ident0.fitted
     N, d = len(m), model.rows
-    inliers = np.ones(N, dtype=bool)
-    iterations = 0
-    if N > PRESOLVE_POSES:          # converge on a seeded sample first: the whole set then
+    loss = SoftL1(ROBUST_SCALE * math.sqrt(d)) if robust else None
+    passes = 1
+
+    def estimate_noise(target, last, index, robustly):
+        if not given:
+            p, w = _noise_from(last, index, robustly)
+            target.set_noise(noise_mm or p, noise_deg or (w if orientation else w_deg))
+
+    large = N > PRESOLVE_POSES
+    if large:                       # converge on a seeded sample first: the whole set then
         pick = np.sort(np.random.default_rng(0).choice(N, PRESOLVE_POSES, replace=False))
-        sample = Model(scheme, m.subset(pick), l, orientation, base, tool, w_mm, w_deg)
-        sample.accept((model.e, model.R_B, model.t_B, model.u))
-        iterations += solve(sample, active, SoftL1(ROBUST_SCALE * math.sqrt(d))
-                            if robust else None)
-        if not given:
-            p_est, w_est = _noise_from(sample, slice(None), robust)
-            model.set_noise(noise_mm or p_est, noise_deg or (w_est if orientation else w_deg))
-        model.accept((sample.e, sample.R_B, sample.t_B, sample.u))
-    iterations += solve(model, active)
-
-    def estimate_noise(index, robustly):
-        if not given:
-            p, w = _noise_from(model, index, robustly)
-            model.set_noise(noise_mm or p, noise_deg or (w if orientation else w_deg))
-
-    estimate_noise(slice(None), robust)
+        sample = model.sample(pick)
+        passes += solve(sample, active, loss)
+        estimate_noise(sample, sample.last, slice(None), robust)
+        if robust or (orientation and not given):        # the weights changed
+            passes += solve(sample, active, loss)
+            estimate_noise(sample, sample.last, slice(None), robust)
+        model.set_noise(sample.noise_mm, sample.noise_deg)
+        model.accept(sample.state)
+    passes += solve(model, active, loss)
+    if not large:
+        estimate_noise(model, model.last, slice(None), robust)
+        if robust:
+            for _ in range(2):
+                passes += solve(model, active, loss)
+                estimate_noise(model, model.last, slice(None), True)
+        elif orientation and not given:                   # the weights changed
+            passes += solve(model, active)
+    inliers = np.ones(N, dtype=bool)
     if robust:
-        for _ in range(2):
-            iterations += solve(model, active, SoftL1(ROBUST_SCALE * math.sqrt(d)))
-            estimate_noise(slice(None), True)
-        r = model.all_residuals()
-        sq = np.einsum("ij,ij->i", r, r)
-        inliers = sq <= chi2.isf(OUTLIER_CHANCE / N, d)
+        from scipy.special import chdtri
+
+        sq = _squares(model.last, model.noise_mm, model.noise_deg)
+        inliers = sq <= chdtri(d, OUTLIER_CHANCE / N)
         if inliers.sum() < minimum_poses(scheme, orientation, base, tool):
             inliers[:] = True
-        estimate_noise(inliers, False)
-        iterations += solve(model, active, _Fixed(inliers.astype(float)))
-    elif orientation and not given and N <= PRESOLVE_POSES:   # the weights changed
-        iterations += solve(model, active)
-    if not given and N <= PRESOLVE_POSES:   # a large campaign keeps its sample's estimate
-        estimate_noise(inliers, False)
-    return _result(scheme, model, m, start, ident0, active, inliers, iterations, given,
+        estimate_noise(model, model.last, inliers, False)
+        passes += solve(model, active, Fixed(inliers))
+    if not given and not large:     # a large campaign keeps its sample's estimate
+        estimate_noise(model, model.last, inliers, False)
+    return _result(scheme, model, m, first, ident0, active, inliers, passes, given,
                    warnings_for)
 
 
-class _Fixed:
-    """Fixed per-pose weights (0 leaves an outlier out), for :func:`solve`."""
-
-    def __init__(self, w):
-        self.w = w
-
-    def __call__(self, sq):
-        return self.w
-
-    def cost(self, sq):
-        return float(np.sum(self.w * sq))
-
-
-def _result(scheme, model, m, start, ident, active, inliers, iterations, given, warnings_for):
+def _result(scheme, model, m, first, ident, active, inliers, passes, given, warnings_for):
     k, N, d = model.k, len(m), model.rows
-    A, noise = model.last_normal or (None, None)
-    if A is None or not inliers.all() or noise != (model.noise_mm, model.noise_deg):
-        A, _ = model.normal_equations(active, inliers.astype(float))
-    r = model.all_residuals()
-    sq = np.einsum("ij,ij->i", r, r)
+    last = model.last                  # the pass at the final state, with the inliers' weights
+    nm, nd = model.noise_mm, model.noise_deg
+    A, _ = last.normal(nm, nd)
+    A = A[np.ix_(active, active)]
+    sq = _squares(last, nm, nd)
     dof = max(int(inliers.sum()) * d - int(active.sum()), 1)
     chi2_dof = float(sq[inliers].sum()) / dof
     factor = 1.0 if given else chi2_dof
@@ -408,16 +399,15 @@ def _result(scheme, model, m, start, ident, active, inliers, iterations, given, 
     std_all[active] = std_active
     std_all[~ident.identifiable] = np.nan
     est = model.e.copy()
-    residual_mm = np.linalg.norm(r[:, :3], axis=1) * model.noise_mm
-    pos_after = float(np.sqrt(np.mean(residual_mm[inliers] ** 2)))
-    r0 = model.all_residuals(start)
-    pos_before = float(np.sqrt(np.mean(np.sum((r0[:, :3] * model.noise_mm) ** 2, axis=1)
-                                       [inliers])))
+
+    def rms(r):
+        return float(np.sqrt(np.mean(np.einsum("an,an->n", r, r)[inliers])))
+
+    residual_mm = np.sqrt(np.einsum("an,an->n", last.r_mm, last.r_mm))
+    pos_before, pos_after = rms(first.r_mm), rms(last.r_mm)
     deg_before = deg_after = None
     if model.orient:
-        deg_after = float(np.sqrt(np.mean(np.sum((r[:, 3:] * model.noise_deg) ** 2, 1)[inliers])))
-        deg_before = float(np.sqrt(np.mean(np.sum((r0[:, 3:] * model.noise_deg) ** 2,
-                                                  1)[inliers])))
+        deg_before, deg_after = rms(first.r_deg), rms(last.r_deg)
     dq, dl = model._errors()
     extra = {}
     at = k
@@ -431,10 +421,10 @@ def _result(scheme, model, m, start, ident, active, inliers, iterations, given, 
     result = CalibrationResult(
         tuple(scheme.error_names), units, ident, est, std_all[:k], dq, dl, pos_before,
         pos_after, deg_before, deg_after, N, model.orient, residuals_mm=residual_mm,
-        outliers=tuple(int(i) for i in np.flatnonzero(~inliers)), noise_mm=model.noise_mm,
-        noise_deg=model.noise_deg if model.orient else None, noise_given=given,
+        outliers=tuple(int(i) for i in np.flatnonzero(~inliers)), noise_mm=nm,
+        noise_deg=nd if model.orient else None, noise_given=given,
         rotation_deviation=m.rotation_deviation,
-        solver={"iterations": int(iterations), "chi2_per_dof": chi2_dof}, **extra)
+        solver={"passes": int(passes), "chi2_per_dof": chi2_dof}, **extra)
     result.warnings.extend(warnings_for(scheme, model, result, chi2_dof))
     return result
 

@@ -100,7 +100,8 @@ def _transposed(model):
 def structural_rank(scheme, model, names):
     """The identifiability of the same model at 40 seeded random poses: the robot's own null
     space, as opposed to a campaign's."""
-    from course_kin.analysis.calibration_model import Model, preference, scan
+    from course_kin.analysis.calibration_model import Model, preference
+    from course_kin.analysis.calibration_solver import scan
     from course_kin.analysis.campaign_design import random_poses
     from course_kin.analysis.campaigns import Measurements
     from course_kin.analysis.identifiability import analyse
@@ -110,8 +111,8 @@ def structural_rank(scheme, model, names):
     probe = Model(scheme, Measurements(q, np.zeros((40, 3)), R), model.l, model.orient,
                   model.base, model.tool, model.noise_mm, model.noise_deg)
     probe.R_B = model.R_B
-    probe.u = np.array([1.0, 1.0, 1.0]) if model.tool else np.zeros(3)
-    return analyse(scan(probe), names, 40, preference(probe))
+    u = np.array([1.0, 1.0, 1.0]) if model.tool else np.zeros(3)
+    return analyse(scan(probe, u).R, names, 40, preference(probe))
 
 
 def _rank(scheme, model, result):

@@ -49,6 +49,14 @@ class MeasurementFileError(ValueError):
     """A measurement file (or array) that cannot be a campaign; the message is one line."""
 
 
+class _RotationError(MeasurementFileError):
+    """A measured rotation that cannot be one: which pose (0-based) and why."""
+
+    def __init__(self, index, problem):
+        super().__init__(f"measurements: pose {index + 1}: {problem}")
+        self.index, self.problem = index, problem
+
+
 @dataclass(frozen=True)
 class Measurements:
     """Joint readings ``q`` (N x n, radians), measured ``position`` (N x 3, mm) and optionally
@@ -76,10 +84,10 @@ class Measurements:
             if R.shape != (q.shape[0], 3, 3):
                 raise MeasurementFileError(
                     f"measurements: expected rotation ({q.shape[0]}, 3, 3), got {R.shape}")
-            bad, problem = first_rotation_problem(R)
+            bad, problem, off = _rotation_check(R)
             if problem:
-                raise MeasurementFileError(f"measurements: pose {bad + 1}: {problem}")
-            R, deviation = orthonormalised(R)
+                raise _RotationError(bad, problem)
+            R, deviation = _orthonormalised(R, off)
             object.__setattr__(self, "rotation", R)
             object.__setattr__(self, "rotation_deviation",
                                max(float(self.rotation_deviation), deviation))
@@ -93,11 +101,26 @@ class Measurements:
         return Measurements(self.q[index], self.position[index], R, self.rotation_deviation)
 
 
+def _planes(R):
+    """The entries of rotations R (N, 3, 3) as rows (9, N): entry (i, j) is row 3 i + j."""
+    return np.ascontiguousarray(np.asarray(R, dtype=float).reshape(-1, 9).T)
+
+
+def _gram(P):
+    """R^T R of rotations held as planes (9, N): {(i, j): (N,)} for i <= j."""
+    return {(i, j): P[i] * P[j] + P[3 + i] * P[3 + j] + P[6 + i] * P[6 + j]
+            for i in range(3) for j in range(i, 3)}
+
+
 def _deviations(R):
-    """Per rotation: det(R) and the largest entry of |R^T R - I| ((N,) each)."""
-    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
-    off = np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)).max(axis=(1, 2))
-    return np.linalg.det(R), off
+    """Per rotation: det(R) and the largest entry of |R^T R - I| ((N,) each), entry by entry
+    over the poses (a million rotations in a few hundredths of a second)."""
+    P = _planes(R)
+    G = _gram(P)
+    off = np.maximum.reduce([np.abs(g - (i == j)) for (i, j), g in G.items()])
+    det = (P[0] * (P[4] * P[8] - P[5] * P[7]) - P[1] * (P[3] * P[8] - P[5] * P[6])
+           + P[2] * (P[3] * P[7] - P[4] * P[6]))
+    return det, off
 
 
 def rotation_problem(R) -> str:
@@ -124,30 +147,58 @@ def rotation_problem(R) -> str:
     return ""
 
 
+def _rotation_check(R):
+    """(index of the first rotation that cannot be one or -1, why or '', the deviation of each
+    from a rotation): one pass over all poses, NaN and inf caught by the comparisons."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        det, off = _deviations(R)
+    bad = ~((det > 0) & (off <= ROTATION_ACCEPT))
+    if not bad.any():
+        return -1, "", off
+    i = int(np.argmax(bad))
+    return i, rotation_problem(np.asarray(R, dtype=float).reshape(-1, 3, 3)[i]), off
+
+
 def first_rotation_problem(R) -> tuple[int, str]:
     """The index of the first of the rotations ``R`` (N, 3, 3) that cannot be one, and why;
     ``(-1, '')`` when every one can (vectorised: a million rotations in a fraction of a
     second)."""
-    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
-    finite = np.all(np.isfinite(R), axis=(1, 2))
-    det, off = _deviations(np.where(finite[:, None, None], R, np.eye(3)))
-    bad = ~finite | (det < 0) | (off > ROTATION_ACCEPT)
-    if not bad.any():
-        return -1, ""
-    i = int(np.argmax(bad))
-    return i, rotation_problem(R[i])
+    return _rotation_check(R)[:2]
 
 
 def orthonormalised(R) -> tuple[np.ndarray, float]:
-    """The nearest rotations (polar factor, by SVD) to ``R`` (N, 3, 3), and the largest
-    deviation |R^T R - I| that was removed (0.0 and ``R`` itself when already exact)."""
+    """The nearest rotations to ``R`` (N, 3, 3), each within :data:`ROTATION_ACCEPT` of one and
+    of det > 0, and the largest deviation |R^T R - I| that was removed (0.0 and ``R`` itself
+    when already exact).
+
+    The nearest rotation is the polar factor of R, reached by the Newton-Schulz iteration
+    ``X <- X (3 I - X^T X) / 2``, which converges quadratically from so close (a deviation of
+    1e-3 is below rounding after four steps), entry by entry over all poses at once.
+
+    >>> R = np.diag([1.0, 1.0, 1.0 + 1e-5])[None]
+    >>> X, deviation = orthonormalised(R)
+    >>> bool(np.allclose(X, np.eye(3), rtol=0, atol=1e-15)), round(deviation, 7)
+    (True, 2e-05)
+    """
     R = np.asarray(R, dtype=float)
-    _, off = _deviations(R)
+    return _orthonormalised(R, _deviations(R)[1])
+
+
+def _orthonormalised(R, off):
+    """:func:`orthonormalised` with the deviations ``off`` of ``R`` already known."""
     deviation = float(off.max()) if off.size else 0.0
     if deviation <= ROTATION_TOLERANCE:
         return R, deviation
-    U, _, Vt = np.linalg.svd(R)
-    return U @ Vt, deviation
+    X = _planes(R)
+    for _ in range(8):
+        G = _gram(X)
+        if max(float(np.max(np.abs(g - (i == j)))) for (i, j), g in G.items()) < 1e-15:
+            break
+        G.update({(j, i): g for (i, j), g in list(G.items())})
+        X = np.stack([0.5 * sum(X[3 * i + k] * ((3.0 if k == j else 0.0) - G[k, j])
+                                for k in range(3))
+                      for i in range(3) for j in range(3)])
+    return X.T.reshape(-1, 3, 3).copy(), deviation
 
 
 def joint_columns(scheme) -> tuple[str, ...]:
@@ -208,7 +259,8 @@ def read_measurements(path, scheme, min_poses: int = 1) -> Measurements:
     R = None
     if given_r:
         R = np.stack([col[c] for c in ROTATION_COLUMNS], axis=-1).reshape(-1, 3, 3)
-        bad, problem = first_rotation_problem(R)
-        if problem:
-            raise MeasurementFileError(f"{name}: line {lines[bad]}: r11..r33 {problem}")
-    return Measurements(q, p, R)
+    try:
+        return Measurements(q, p, R)
+    except _RotationError as exc:
+        raise MeasurementFileError(
+            f"{name}: line {lines[exc.index]}: r11..r33 {exc.problem}") from None

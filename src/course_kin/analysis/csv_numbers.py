@@ -2,10 +2,11 @@
 
 One reader for the measurement campaigns (:mod:`course_kin.analysis.campaigns`) and the joint
 programs (:mod:`course_kin.analysis.program`). A file of a million rows is read in blocks of
-lines with numpy's C parser (``np.fromstring`` on a block, the cells of each line counted), so
-that neither a Python loop over the cells nor the whole text is held at once; a block that does
-not parse cleanly is read again cell by cell, and the first cell at fault is named (file, line,
-column). A UTF-8 byte-order mark (what spreadsheet exports write) is skipped.
+text with numpy's C parser (``np.loadtxt``, which checks every line's number of cells), so that
+there is no Python loop over the lines or the cells and the whole text is never held at once;
+a block that does not parse cleanly (a blank line, a word, a quote) is looked at line by line,
+then cell by cell, and the first cell at fault is named (file, line, column). A UTF-8
+byte-order mark (what spreadsheet exports write) is skipped.
 
 >>> import pathlib, tempfile
 >>> path = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
@@ -18,14 +19,14 @@ column). A UTF-8 byte-order mark (what spreadsheet exports write) is skipped.
 from __future__ import annotations
 
 import csv
+import io
 import math
-import warnings
 from pathlib import Path
 
 import numpy as np
 
-#: Lines parsed per block (about 30 MB of text for a full-pose campaign).
-BLOCK_LINES = 100_000
+#: Characters of text parsed per block (about 70,000 lines of a full-pose campaign).
+BLOCK_CHARS = 16_000_000
 
 
 class TableError(ValueError):
@@ -56,24 +57,53 @@ def _slow_block(lines, first_line, header, name, error) -> np.ndarray:
     return np.array(out, dtype=float).reshape(-1, len(header))
 
 
-def _fast_block(lines, width):
-    """The numbers of ``lines`` (an (n, width) array), or None when any line is not exactly
-    ``width`` plain numbers (the slow path then names the fault)."""
-    text = "".join(lines)
-    if '"' in text:
+def _fast_block(text, width):
+    """The numbers of ``text`` (whole lines, each ending in a line end) as an (n, width) array,
+    or None when any line is not exactly ``width`` plain finite numbers (a blank line, a quote,
+    a word, an empty cell, a NaN, a lone carriage return: a slower path then looks closer)."""
+    if "\r" in text and text.count("\r") != text.count("\r\n"):
         return None
-    counts = [s.count(",") for s in lines]
-    if any(c != width - 1 for c in counts):
+    n = text.count("\n")
+    try:                       # a quote or a word does not parse, a short or long line neither
+        values = np.loadtxt(io.StringIO(text), delimiter=",", dtype=float, comments=None,
+                            quotechar=None, ndmin=2)
+    except ValueError:
         return None
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        try:
-            values = np.fromstring(text.replace("\r", "").replace("\n", ","), sep=",")
-        except (ValueError, DeprecationWarning):
-            return None
-    if values.size != len(lines) * width or not np.all(np.isfinite(values)):
+    if values.shape != (n, width) or not np.all(np.isfinite(values)):
         return None
-    return values.reshape(len(lines), width)
+    return values
+
+
+def _pieces(f, size):
+    """The text of ``f`` in pieces of about ``size`` characters, each ending at a line end (the
+    last one given one)."""
+    rest = ""
+    while True:
+        data = f.read(size)
+        if not data:
+            if rest:
+                yield rest if rest.endswith(("\n", "\r")) else rest + "\n"
+            return
+        data = rest + data
+        cut = data.rfind("\n") + 1
+        rest = data[cut:]
+        if cut:
+            yield data[:cut]
+
+
+def _block(text, first, header, name, error):
+    """The rows of one piece and their line numbers (as an editor counts them)."""
+    block = _fast_block(text, len(header))
+    if block is not None:
+        return block, first + np.arange(len(block)), text.count("\n")
+    lines = list(io.StringIO(text, newline=""))          # universal line ends, as an editor
+    filled = np.array([bool(s.replace(",", "").strip()) for s in lines], dtype=bool)
+    kept = "".join(s if s.endswith("\n") else s.rstrip("\r") + "\n"
+                   for s, ok in zip(lines, filled, strict=True) if ok)
+    block = _fast_block(kept, len(header)) if kept else np.empty((0, len(header)))
+    if block is None:
+        block = _slow_block(lines, first, header, name, error)
+    return block, first + np.flatnonzero(filled), len(lines)
 
 
 def read_table(path, known, needed, error=TableError, min_rows: int = 0,
@@ -96,36 +126,27 @@ def read_table(path, known, needed, error=TableError, min_rows: int = 0,
     with f:
         try:
             head, line_no = "", 0
-            for raw in f:
+            while True:
+                raw = f.readline()
+                if not raw:
+                    break
                 line_no += 1
-                if raw.strip().strip(","):
+                if raw.replace(",", "").strip():
                     head = raw
                     break
             if not head:
                 raise error(f"{name}: empty file, expected a header line {','.join(needed)}")
             header = [c.strip() for c in next(csv.reader([head]))]
             _check_header(header, known, needed, name, error)
-            blocks, numbers, rows = [], [], 0
-            while True:
-                lines = []
-                for raw in f:
-                    lines.append(raw if raw.endswith("\n") else raw + "\n")
-                    if len(lines) >= BLOCK_LINES:
-                        break
-                if not lines:
-                    break
-                first = line_no + 1
-                line_no += len(lines)
-                filled = np.array([bool(s.strip().strip(",")) for s in lines])
-                kept = [s for s, ok in zip(lines, filled, strict=True) if ok]
-                block = _fast_block(kept, len(header)) if kept else np.empty((0, len(header)))
-                if block is None:
-                    block = _slow_block(lines, first, header, name, error)
+            blocks, numbers = [], []
+            for text in _pieces(f, BLOCK_CHARS):
+                block, where, count = _block(text, line_no + 1, header, name, error)
                 blocks.append(block)
-                numbers.append(first + np.flatnonzero(filled))
-                rows += len(block)
+                numbers.append(where)
+                line_no += count
         except UnicodeDecodeError as exc:
             raise error(f"{name}: cannot read the file ({exc})") from None
+    rows = sum(len(b) for b in blocks)
     if rows < min_rows:
         raise error(f"{name}: expected at least {min_rows} {what}, got {rows}")
     values = np.concatenate(blocks) if blocks else np.empty((0, len(header)))

@@ -96,13 +96,20 @@ class Identifiability:
 
 
 def name_combination(v, names) -> str:
-    """``v`` (a null direction) as text: one name, or ``'0.71 dq1 - 0.71 base_rz'``."""
+    """``v`` (a null direction) as text: one name, or ``'0.71 dq1 - 0.71 base_rz'`` (the
+    first term positive, so the text does not depend on the direction's sign).
+
+    >>> name_combination([-1.0, 0.0, 1.0], ["dq1", "dq2", "base_rz"])
+    '0.71 dq1 - 0.71 base_rz'
+    """
     v = np.asarray(v, dtype=float)
     v = v / v[np.argmax(np.abs(v))]
     parts = [(c, n) for c, n in zip(v, names, strict=True) if abs(c) > NULL_SHARE]
     if len(parts) == 1:
         return parts[0][1]
     v = v / np.linalg.norm(v)
+    if v[np.flatnonzero(np.abs(v) > NULL_SHARE)[0]] < 0:       # the first term positive
+        v = -v
     text = ""
     for c, n in ((c, n) for c, n in zip(v, names, strict=True) if abs(c) > NULL_SHARE):
         sign = "-" if c < 0 else "+"

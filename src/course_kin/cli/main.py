@@ -177,8 +177,20 @@ def _fail(message: str, status: int) -> int:
     return status
 
 
+def _one_blas_thread() -> None:
+    """A command's linear algebra runs on one thread unless the user says otherwise
+    (``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS``): its matrices are narrow (a few dozen
+    columns), so more threads only spin, and on a shared classroom server they take the other
+    users' cores (``calibrate`` of a million poses: 28 s of CPU on two threads, 17 s on one, and
+    sooner done). Only before numpy is loaded, so a caller's own process is left as it is."""
+    if "numpy" not in sys.modules:
+        for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(name, "1")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``course-kin``; returns the exit status (0 ok, 2 bad input, 1 otherwise)."""
+    _one_blas_thread()
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
