@@ -48,18 +48,33 @@ def _write(path, q, p, R=None):
     np.savetxt(path, np.hstack(cols), delimiter=",", header=header, comments="", fmt="%.10g")
 
 
+#: Runs ``course-kin`` and, at its exit, writes the process's own peak resident memory (VmHWM,
+#: kB) on stderr. Not ``ru_maxrss`` of the children: a child forked from this process (which
+#: holds the simulated campaign) would carry this process's memory in its high-water mark.
+_PEAK = """import atexit, runpy, sys
+def _peak():
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            sys.stderr.write("\\nPEAK_KB " + line.split()[1] + "\\n")
+atexit.register(_peak)
+sys.argv = ["course-kin", *sys.argv[1:]]
+runpy.run_module("course_kin", run_name="__main__")
+"""
+
+
 def _run(argv):
     """(seconds of wall time, seconds of CPU, peak RSS in MB, stdout) of one course-kin process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "course_kin", *argv], capture_output=True,
+    done = subprocess.run([sys.executable, "-c", _PEAK, *argv], capture_output=True,
                           text=True, check=False)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
         raise SystemExit(f"course-kin {' '.join(argv)} failed: {done.stderr.strip()}")
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return wall, cpu, after.ru_maxrss / 1024.0, done.stdout
+    peak = [line for line in done.stderr.splitlines() if line.startswith("PEAK_KB ")]
+    return wall, cpu, int(peak[-1].split()[1]) / 1024.0, done.stdout
 
 
 def main(argv=None) -> int:

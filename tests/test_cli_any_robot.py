@@ -192,7 +192,8 @@ def _one_line_error(code, out, err):
     (["compensate", "--robot", "puma560", "--q", *"123456", "--dq", *"12345", "--dl", *"12345"],
      "--dq: expected 6 values (dq1..dq6) for PUMA 560, got 5"),
     (["pose", "--robot", "kuka", "--q", "1"], "--robot: expected a robot file (.toml or .urdf) "
-     "or one of fanuc_lr_mate_100ib, fanuc_lr_mate_200id, puma560, got 'kuka'"),
+     "or one of fanuc_lr_mate_100ib, fanuc_lr_mate_200id, puma560, course_arm6.urdf, got "
+         "'kuka'"),
 ])
 def test_counts_depend_on_the_robot(capsys, argv, message):
     assert _one_line_error(*run_main(capsys, *argv)) == f"course-kin: error: {message}"

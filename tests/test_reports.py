@@ -134,3 +134,17 @@ def test_the_table_names_the_frame_the_case_compares():
     bare = PoseComparison(nominal=np.eye(4), real=np.eye(4))
     assert reports.comparison_table(bare).startswith("Nominal situation matrix 0_nT (Tn0nn):")
     assert reports.comparison_table(bare, frame=3).startswith("Nominal situation matrix 0_3T")
+
+
+def test_the_sign_names_the_frame_compared():
+    """The FANUC's tool is frame 6 (the paper's dT60n); an arm with more frames is named by its
+    own, never by the FANUC's."""
+    import dataclasses
+
+    case = paper_case()
+    assert "dT60n" in reports.comparison_record(case)["sign"]
+    seven = dataclasses.replace(case, frame=7)
+    assert "dT70n" in reports.comparison_record(seven)["sign"]
+    assert "dT60n" not in reports.comparison_table(seven)
+    unknown = dataclasses.replace(case, frame=None)
+    assert "dT" not in reports.comparison_record(unknown)["sign"]

@@ -37,7 +37,14 @@ import numpy as np
 
 from course_kin.analysis.calibration_checks import validate
 from course_kin.analysis.calibration_model import DEG, Model, preference
-from course_kin.analysis.calibration_solver import Fixed, SoftL1, register, scan, solve
+from course_kin.analysis.calibration_solver import (
+    Fixed,
+    SoftL1,
+    evaluate,
+    register,
+    scan,
+    solve,
+)
 from course_kin.analysis.campaigns import Measurements
 from course_kin.analysis.identifiability import (  # noqa: F401 - the names notebooks use
     BASE_NAMES,
@@ -355,7 +362,14 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
             estimate_noise(sample, sample.last, slice(None), robust)
         model.set_noise(sample.noise_mm, sample.noise_deg)
         model.accept(sample.state)
-    passes += solve(model, active, loss)
+    if large and robust:
+        # the sample's robust fit tells the outliers of the whole set (one pass of residuals;
+        # iterating the robust weights over a million poses would take several): the final
+        # least-squares fit on the inliers below is the whole set's
+        model.last = evaluate(model, normal=False)
+        passes += 1
+    else:
+        passes += solve(model, active, loss)
     if not large:
         estimate_noise(model, model.last, slice(None), robust)
         if robust:

@@ -158,9 +158,10 @@ def evaluate(model, state=None, loss=None, normal=True, scan_u=None) -> Pass:
                                            + ([_reduced(rot, nd)] if model.orient else [])))
             continue
         for i, (J, r) in enumerate(((pos, rp), (rot, rw))[: 2 if model.orient else 1]):
-            if w is not None:
+            if w is not None:                      # in place: both are this block's own
                 root = np.sqrt(w)
-                J, r = J * root, r * root
+                J *= root
+                r *= root
             M = J.reshape(p, -1)
             parts[2 * i] += M @ M.T
             parts[2 * i + 1] += M @ r.reshape(-1)

@@ -139,7 +139,7 @@ EXERCISES: dict[str, Exercise] = {
                                    "look at the 'rotation' column of the scheme table"),
     "03-same-origin": Exercise("03", "the frames that share their origin", "equal", early.e03_same,
                                "which link of the scheme has the origin (0, 0, 0)?"),
-    "04-wrist": Exercise("04", "the wrist point at the program pose", "close", early.e04_wrist,
+    "04-wrist": Exercise("04", "the wrist point at your pose", "close", early.e04_wrist,
                          "take the position column T[:3, 3] of frame 4", 1e-6, True),
     "04-p6-at-zero": Exercise("04", "the tool point with all joints at zero", "symbolic",
                               early.e04_p6,

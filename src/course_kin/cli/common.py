@@ -73,16 +73,16 @@ def _robot(args=None):
         if (not path.exists() and path.suffix not in (".toml", ".urdf")
                 and len(path.parts) == 1):
             raise UsageError(f"--robot: expected a robot file (.toml or .urdf) or one of "
-                             f"{', '.join(shipped_robots())}, got {value!r}")
+                             f"{_shipped()}, got {value!r}")
         return load_robot(path, tip=tip, root=root)
 
 
 # --- options, shared by the subcommands --------------------------------------------------------
 
 def _shipped() -> str:
-    from course_kin.model.robot_files import shipped_robots
+    from course_kin.model.robot_files import shipped_robots, shipped_urdfs
 
-    return ", ".join(shipped_robots())
+    return ", ".join(shipped_robots() + shipped_urdfs())
 
 
 def _robot_option(p):

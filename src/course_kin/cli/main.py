@@ -185,7 +185,8 @@ def _one_blas_thread() -> None:
     sooner done). Only before numpy is loaded, so a caller's own process is left as it is."""
     if "numpy" not in sys.modules:
         for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-            os.environ.setdefault(name, "1")
+            if not os.environ.get(name):
+                os.environ[name] = "1"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -82,7 +82,8 @@ from course_kin.model.file_limits import describe as _describe
 from course_kin.model.robot_places import PlaceReader
 from course_kin.model.scheme import JOINT_UNITS, KinematicScheme, Link, Preset
 
-__all__ = ["RobotFileError", "load_robot", "read_robot", "robot_file", "shipped_robots"]
+__all__ = ["RobotFileError", "load_robot", "read_robot", "robot_file", "shipped_robots",
+           "shipped_urdfs"]
 
 _TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets", "base", "tool"}
 _PRESET = {"name": True, "q": True, "dq": False, "dl": False}
@@ -383,12 +384,23 @@ def shipped_robots() -> tuple[str, ...]:
                         if p.name.endswith(".toml")))
 
 
+def shipped_urdfs() -> tuple[str, ...]:
+    """The file names of the URDFs shipped with the package (``robots/*.urdf``), each usable
+    where a robot file goes: ``robot_file("course_arm6.urdf")``, ``--robot course_arm6.urdf``.
+
+    >>> shipped_urdfs()
+    ('course_arm6.urdf',)
+    """
+    folder = resources.files("course_kin.robots")
+    return tuple(sorted(p.name for p in folder.iterdir() if p.name.endswith(".urdf")))
+
+
 def robot_file(name: str) -> Path:
     """The path of a shipped robot file, e.g. ``robot_file("puma560")``, or of a shipped URDF
     by its file name, e.g. ``robot_file("course_arm6.urdf")``."""
     folder = resources.files("course_kin.robots")
     if isinstance(name, str) and name.endswith(".urdf") and "/" not in name and "\\" not in name:
-        urdfs = sorted(p.name for p in folder.iterdir() if p.name.endswith(".urdf"))
+        urdfs = shipped_urdfs()
         if name in urdfs:
             return Path(str(folder / name))
         raise ValueError(f"robot: expected one of {', '.join(urdfs)}, got {name!r}")

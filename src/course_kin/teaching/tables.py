@@ -29,7 +29,17 @@ from pathlib import Path
 
 from course_kin.teaching.notation import format_matrix
 
-SIGN_NOTE = "delta = nominal - real (the paper's dT60n); error vectors = real - nominal"
+
+def sign_note(frame=None) -> str:
+    """The sign convention, named for the frame compared (the FANUC's tool frame is 6: dT60n,
+    the paper's name; a PUMA's tool frame too; a 7-frame arm's is dT70n).
+
+    >>> print(sign_note(7))
+    delta = nominal - real (dT70n, the paper's sign); error vectors = real - nominal
+    """
+    if frame is None:
+        return "delta = nominal - real (the paper's sign); error vectors = real - nominal"
+    return f"delta = nominal - real (dT{frame}0n, the paper's sign); error vectors = real - nominal"
 
 
 def _check_case(case):
@@ -67,7 +77,7 @@ def comparison_record(case, inputs: dict | None = None) -> dict:
             "vector": case.orientation_error_vector_deg.tolist(),
             "angle": case.orientation_error_deg,
         },
-        "sign": SIGN_NOTE,
+        "sign": sign_note(getattr(case, "frame", None)),
         "input": {} if inputs is None else dict(inputs),
     }
 
@@ -103,7 +113,7 @@ def comparison_table(case, inputs: dict | None = None, decimals: int = 4,
         "Orientation error (rotation vector in frame 0) = "
         f"{vector(case.orientation_error_vector_deg)} deg,"
         f" angle {case.orientation_error_deg:{fmt}} deg",
-        f"Sign: {SIGN_NOTE}",
+        f"Sign: {sign_note(None if frame == 'n' else frame)}",
     ]
     if inputs:
         lines += ["", "Input:"] + [f"  {k} = {v}" for k, v in inputs.items()]
