@@ -63,3 +63,22 @@ def test_old_mac_line_ends_count_as_lines(tmp_path):
     path.write_bytes(b"a,b\r1,2\r3,x\r")
     with pytest.raises(TableError, match="line 3, column 'b'"):
         read_table(path, ("a", "b"), ("a", "b"))
+
+
+@pytest.mark.parametrize("end, bom, last", [("\n", False, "\n"), ("\r\n", True, "\r\n"),
+                                            ("\r\n", False, ""), ("\r", False, "\r")])
+def test_the_whole_file_reader_and_the_block_reader_agree(tmp_path, monkeypatch, end, bom, last):
+    """A clean file is read in one call, anything else in blocks: the same numbers and line
+    numbers either way, whatever the line ends, a byte-order mark or a last line end."""
+    rows = np.random.default_rng(1).normal(size=(30, 4))
+    lines = ["\n", "a,b,c,d"] + [",".join(repr(float(v)) for v in r) for r in rows]
+    text = ("\ufeff" if bom else "") + end.join(line.strip("\n") for line in lines) + last
+    path = tmp_path / "t.csv"
+    path.write_bytes(text.encode())
+    assert csv_numbers._whole_file(path, 2, 4) is not None       # clean: read in one call
+    whole = read_table(path, "abcd", "abcd")
+    monkeypatch.setattr(csv_numbers, "_whole_file", lambda *args: None)
+    blocks = read_table(path, "abcd", "abcd")
+    for got in (whole, blocks):
+        np.testing.assert_array_equal(got[1], rows)
+        assert got[2].tolist() == list(range(3, 33))

@@ -1,11 +1,12 @@
 """Numeric CSV tables, read fast and refused precisely: a header of named columns, then numbers.
 
 One reader for the measurement campaigns (:mod:`course_kin.analysis.campaigns`) and the joint
-programs (:mod:`course_kin.analysis.program`). A file of a million rows is read in blocks of
-text with numpy's C parser (``np.loadtxt``, which checks every line's number of cells), so that
-there is no Python loop over the lines or the cells and the whole text is never held at once;
-a block that does not parse cleanly (a blank line, a word, a quote) is looked at line by line,
-then cell by cell, and the first cell at fault is named (file, line, column). A UTF-8
+programs (:mod:`course_kin.analysis.program`). A clean file of a million rows is read by one
+call of numpy's C parser (``np.loadtxt``, which checks every line's number of cells), its lines
+counted from its bytes; a file it refuses is read again in blocks of text, so that there is no
+Python loop over the lines or the cells and the whole text is never held at once, and a block
+that does not parse cleanly (a blank line, a word, a quote) is looked at line by line, then
+cell by cell, and the first cell at fault is named (file, line, column). A UTF-8
 byte-order mark (what spreadsheet exports write) is skipped.
 
 >>> import pathlib, tempfile
@@ -21,6 +22,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -106,6 +108,38 @@ def _block(text, first, header, name, error):
     return block, first + np.flatnonzero(filled), len(lines)
 
 
+def _line_count(path) -> int:
+    """The number of lines of a file as an editor counts them (``\\n``, ``\\r\\n`` and a lone
+    ``\\r`` each end one; a last line without an end counts), from its bytes in blocks."""
+    ends, last = 0, b""
+    with open(path, "rb") as f:
+        while block := f.read(BLOCK_CHARS):
+            ends += block.count(b"\n") + block.count(b"\r") - block.count(b"\r\n")
+            if last == b"\r" and block[:1] == b"\n":      # a CRLF cut between two blocks
+                ends -= 1
+            last = block[-1:]
+    return ends + (1 if last and last not in (b"\n", b"\r") else 0)
+
+
+def _whole_file(path, header_line: int, width: int):
+    """A clean file's rows in one call of numpy's reader, or None (a blank line, a word, a
+    quote, a NaN, a short line, not a regular file: the block reader then looks closer)."""
+    if not path.is_file():
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)        # "input contained no data"
+            values = np.loadtxt(path, delimiter=",", dtype=float, comments=None,
+                                quotechar=None, skiprows=header_line, ndmin=2,
+                                encoding="utf-8-sig")
+    except (ValueError, OSError):
+        return None
+    rows = _line_count(path) - header_line
+    if values.shape != (rows, width) or not np.all(np.isfinite(values)):
+        return None
+    return values, header_line + 1 + np.arange(rows)
+
+
 def read_table(path, known, needed, error=TableError, min_rows: int = 0,
                what: str = "rows"):
     """The header (stripped names), an (N, len(header)) float array of a numeric CSV and the
@@ -139,7 +173,10 @@ def read_table(path, known, needed, error=TableError, min_rows: int = 0,
             header = [c.strip() for c in next(csv.reader([head]))]
             _check_header(header, known, needed, name, error)
             blocks, numbers = [], []
-            for text in _pieces(f, BLOCK_CHARS):
+            whole = _whole_file(path, line_no, len(header))
+            if whole is not None:
+                blocks, numbers = [whole[0]], [whole[1]]
+            for text in _pieces(f, BLOCK_CHARS) if whole is None else ():
                 block, where, count = _block(text, line_no + 1, header, name, error)
                 blocks.append(block)
                 numbers.append(where)

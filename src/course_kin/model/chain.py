@@ -1,24 +1,9 @@
 """The chain of situation matrices a kinematic scheme defines (symbolic and numeric).
 
-A serial robot is a list of links. Link i carries frame {i} relative to frame {i-1} by one rule,
-the same for every link:
-
-    T_(i-1)_i = before . Trans(offset) . Motion(axis, q_j) . Rot(fixed axis, fixed angle) . after
-
-- ``offset``: the origin of the moving part in {i-1}, three entries each a number (mm) or a
-  length name such as ``"l1"`` (or ``"-l1"``), so that it carries the error ``dl1``;
-- ``Motion``: for a ``revolute`` joint a rotation by ``q_j`` (radians) about the x, y or z axis
-  of {i-1}; for a ``prismatic`` joint a translation by ``q_j`` (mm) along that axis; for a
-  ``fixed`` link (a tool, or a constant step between two joints) the identity;
-- ``Rot``: an optional constant rotation, applied last (``rotation_deg``, degrees so that a
-  quarter turn is exact in sympy: 90 becomes ``pi/2``);
-- ``before``, ``after``: constant steps (:mod:`course_kin.model.steps`), exact in sympy too.
-
-The axis may be a general unit vector (Rodrigues' formula; exact for the coordinate axes).
-
-Joint errors ``dq_j`` enter as ``q_j + dq_j`` for both kinds of joint (radians or mm); length
-errors as ``l + dl``. Several links may share no joint (fixed links), so frames and joints are
-counted apart: ``n_frames`` is the number of links, ``n_joints`` the number of coordinates.
+Each link carries its frame relative to the one before by one rule, the same for every link,
+stated once in :mod:`course_kin.model.scheme`: ``T_(i-1)_i = before . Trans(offset) .
+Motion(axis, q_j) . Rot(fixed axis, fixed angle) . after``, the errors entering as ``q + dq``
+and ``l + dl``. This module builds those matrices, in sympy or numerically, and composes them.
 
 The same generic code serves every robot: the FANUC LR Mate 100iB is just one scheme
 (:mod:`course_kin.robots.fanuc_lr_mate_100ib`), read from a robot file like any other
