@@ -15,6 +15,7 @@ import pytest
 import sympy as sp
 
 from course_kin.classroom import answers as checks
+from course_kin.classroom import cpu_cap
 from course_kin.classroom import key as exercises
 from course_kin.classroom.answers import check_close, check_equal, check_verify
 from course_kin.classroom.check import check_answer
@@ -199,21 +200,21 @@ def test_the_cap_counts_cpu_time_not_the_wall_clock():
     """A job that waits 0.5 s (no CPU) is well within a 0.05 s CPU cap; a job that computes is
     stopped by the same cap; a job that only waits is given up after IDLE_CAP."""
     pause = threading.Event()
-    assert checks._run_capped(lambda: pause.wait(0.5) or "done", 0.05) == "done"
+    assert cpu_cap.run_capped(lambda: pause.wait(0.5) or "done", 0.05) == "done"
     stop = threading.Event()
 
     def compute():
         while not stop.is_set():
             sum(range(1000))
     try:
-        with pytest.raises(checks.CheckTimeout, match="within 0.05 s of CPU time"):
-            checks._run_capped(compute, 0.05)
+        with pytest.raises(cpu_cap.CheckTimeout, match="within 0.05 s of CPU time"):
+            cpu_cap.run_capped(compute, 0.05)
     finally:
         stop.set()
 
 
 def test_a_function_that_waits_forever_is_given_up(capsys, monkeypatch):
-    monkeypatch.setattr(checks, "IDLE_CAP", 0.3)
+    monkeypatch.setattr(cpu_cap, "IDLE_CAP", 0.3)
     never = threading.Event()
     assert check_function("f", lambda x: never.wait(), [((3,), lambda r: "")]) is False
     assert _line(capsys).startswith("Undecided: f: waited 0.3 s without computing")

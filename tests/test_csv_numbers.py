@@ -1,6 +1,8 @@
 """The block reader of numeric CSV files: the same numbers and the same precise refusals
 whichever block a line falls in."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -82,3 +84,15 @@ def test_the_whole_file_reader_and_the_block_reader_agree(tmp_path, monkeypatch,
     for got in (whole, blocks):
         np.testing.assert_array_equal(got[1], rows)
         assert got[2].tolist() == list(range(3, 33))
+
+
+@pytest.mark.parametrize("text, words", [
+    ("a;b\n1;2\n", "expected columns separated by commas, got a header of semicolons"),
+    ("a\tb\n1\t2\n", "expected columns separated by commas, got a header of tabs"),
+    ('a,b\n"1,5",2\n', "line 2, column 'a': expected a number, got '1,5' (a decimal comma?"),
+])
+def test_a_european_export_is_told_what_to_change(tmp_path, text, words):
+    path = tmp_path / "t.csv"
+    path.write_text(text)
+    with pytest.raises(TableError, match=re.escape(words)):
+        read_table(path, ("a", "b"), ("a", "b"))

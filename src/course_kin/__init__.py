@@ -35,7 +35,8 @@ this list (imports inside functions included), and no import cycle exists anywhe
    ``identifiability``, ``calibration_checks``), ``compensation`` and whole programs (``program``).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
    and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
-7. ``classroom``: answer comparison (``answers``, ``symbolic_answers``, ``function_answers``),
+7. ``classroom``: answer comparison (``answers``, ``symbolic_answers``, ``function_answers``,
+   each slow step under a CPU-time cap: ``cpu_cap``),
    the answer ``key`` (``key_00_09``, ``key_10_12``), the notebooks' ``check``, and the grader:
    ``answer_data`` (answers as data), ``verdicts``, ``sandbox`` and ``sandbox_runner``,
    ``intake``, ``grading``, ``batch``, ``gradebook``, ``roster``.

@@ -35,11 +35,22 @@ class TableError(ValueError):
     """A table that cannot be read; the message is one line naming the file and the place."""
 
 
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _number(text: str, where: str, error) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise error(f"{where}: expected a number, got {text.strip()!r}") from None
+        hint = ""
+        if "," in text and _is_number(text.replace(",", ".")):
+            hint = " (a decimal comma? write the number with a point)"
+        raise error(f"{where}: expected a number, got {text.strip()!r}{hint}") from None
     if not math.isfinite(value):
         raise error(f"{where}: expected a finite number, got {text.strip()!r}")
     return value
@@ -193,6 +204,10 @@ def read_table(path, known, needed, error=TableError, min_rows: int = 0,
 
 def _check_header(header, known, needed, name, error) -> None:
     known = set(known)
+    for sep, called in ((";", "semicolons"), ("\t", "tabs")):
+        if len(header) == 1 and sep in header[0]:
+            raise error(f"{name}: expected columns separated by commas, got a header of "
+                        f"{called} ({header[0][:40]!r}): export the table as comma-separated")
     for column in header:
         if column not in known:
             raise error(f"{name}: unknown column {column!r}, expected {', '.join(needed)}"

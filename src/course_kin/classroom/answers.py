@@ -32,17 +32,15 @@ from __future__ import annotations
 
 import math
 import numbers
-import threading
-import time
 
 import numpy as np
+
+from course_kin.classroom.cpu_cap import CheckTimeout
+from course_kin.classroom.cpu_cap import run_capped as _run_capped
 
 #: Seconds of CPU time a step of a check (a symbolic comparison, a call of the student's
 #: function, a verifier) may use before the check gives up, saying it could not decide.
 TIME_CAP = 3.0
-#: Seconds of wall clock a step may spend without computing at all (a ``sleep``, an ``input()``)
-#: before the check gives up on it the same way. Never reached by a step that computes.
-IDLE_CAP = 10.0
 #: exercise id -> True/False: the last verdict of :func:`check_answer` for it in this kernel.
 RESULTS: dict[str, bool] = {}
 
@@ -90,31 +88,35 @@ def kind_of(answer) -> str:
     return f"a {type(answer).__name__}"
 
 
+def _bounded(root, children, node_ok) -> bool:
+    """True when the tree under ``root`` (``children(node)``: its children) is at most
+    _MAX_DEPTH deep and _MAX_NODES large and ``node_ok`` holds at every node: a walk with its
+    own stack (no recursion limit to hit) that stops at the first node past a bound."""
+    stack, seen = [(root, 0)], 0
+    while stack:
+        node, depth = stack.pop()
+        seen += 1
+        if depth > _MAX_DEPTH or seen > _MAX_NODES or not node_ok(node):
+            return False
+        stack.extend((x, depth + 1) for x in children(node))
+    return True
+
+
 def _nesting_ok(answer) -> bool:
     """True when ``answer`` (lists, tuples, sets, dicts) is at most _MAX_DEPTH deep and not huge."""
-    stack, seen = [(answer, 0)], 0
-    while stack:
-        item, depth = stack.pop()
-        seen += 1
-        if depth > _MAX_DEPTH or seen > _MAX_NODES:
-            return False
+    def children(item):
         if isinstance(item, list | tuple | set | frozenset):
-            stack.extend((x, depth + 1) for x in item)
-        elif isinstance(item, dict):
-            stack.extend((x, depth + 1) for x in item.values())
-    return True
+            return item
+        return item.values() if isinstance(item, dict) else ()
+
+    return _bounded(answer, children, lambda item: True)
 
 
 def _sympy_size_ok(expr) -> bool:
     """True when a sympy object is small enough to compare: node count, depth and digits bounded."""
     import sympy
 
-    stack, seen = [(expr, 0)], 0
-    while stack:
-        node, depth = stack.pop()
-        seen += 1
-        if depth > _MAX_DEPTH or seen > _MAX_NODES:
-            return False
+    def node_ok(node):
         if isinstance(node, sympy.Integer) and abs(int(node)).bit_length() > 3.33 * _MAX_DIGITS:
             return False
         if isinstance(node, sympy.Rational) and not isinstance(node, sympy.Integer):
@@ -122,13 +124,17 @@ def _sympy_size_ok(expr) -> bool:
                 return False
         if isinstance(node, sympy.Pow) and node.exp.is_Number and abs(node.exp) > 10_000:
             return False
+        # factorial(10**7) and its kind
+        return not (isinstance(node, sympy.Basic) and not isinstance(node, sympy.MatrixBase)
+                    and node.is_Function
+                    and any(a.is_Number and abs(a) > 10_000 for a in node.args))
+
+    def children(node):
         if isinstance(node, sympy.MatrixBase):
-            stack.extend((x, depth + 1) for x in node)
-        elif isinstance(node, sympy.Basic):
-            if node.is_Function and any(a.is_Number and abs(a) > 10_000 for a in node.args):
-                return False   # factorial(10**7) and its kind
-            stack.extend((x, depth + 1) for x in node.args)
-    return True
+            return node
+        return node.args if isinstance(node, sympy.Basic) else ()
+
+    return _bounded(expr, children, node_ok)
 
 
 def _real_number(x) -> bool:
@@ -269,78 +275,6 @@ def _by_name(answer, expected):
     if swap:
         answer = answer.xreplace(swap)
     return answer, extra, sympy
-
-
-class CheckTimeout(TimeoutError):
-    """A check that ran out of time before reaching a verdict: ``str()`` says how, in words.
-
-    ``waited`` is True for a job that stopped computing (a ``sleep``, an ``input()``, a lock)
-    rather than one that used up its CPU time.
-    """
-
-    def __init__(self, cap: float, waited: bool = False):
-        self.cap, self.waited = cap, waited
-        super().__init__(f"waited {IDLE_CAP:g} s without computing (a sleep, an input() or a "
-                         "lock?)" if waited else
-                         f"could not decide within {cap:g} s of CPU time")
-
-
-def _thread_cpu_clock(thread: threading.Thread):
-    """A function giving the CPU seconds ``thread`` has used so far, or None where the platform
-    has no per-thread CPU clock (then the process's CPU time stands in)."""
-    try:
-        clock = time.pthread_getcpuclockid(thread.ident)
-        time.clock_gettime(clock)
-    except (AttributeError, OSError):   # pragma: no cover - Windows, macOS
-        start = time.process_time()
-        return lambda: time.process_time() - start
-    return lambda: time.clock_gettime(clock)
-
-
-def _run_capped(job, cap):
-    """``job()`` in a daemon thread; its result, or :class:`CheckTimeout` once the thread has
-    used ``cap`` seconds of CPU time.
-
-    The CPU time of the job's own thread is what counts, read from its clock
-    (``pthread_getcpuclockid``): on a loaded machine the job gets fewer seconds of CPU per second
-    of wall clock and simply waits longer, with the same verdict; a job left running by an
-    earlier check does not eat into this one's time. A job that stops computing for
-    :data:`IDLE_CAP` seconds of wall clock (a ``sleep``, an ``input()``) is given up too. The
-    thread cannot be killed: a job that runs out is left running, as a daemon, in the background.
-    """
-    box: list = []
-
-    def target():
-        try:
-            box.append((True, job()))
-        except BaseException as exc:  # noqa: BLE001 - reported to the caller
-            box.append((False, exc))
-
-    worker = threading.Thread(target=target, daemon=True)
-    worker.start()
-    used = _thread_cpu_clock(worker)
-    last_used, last_progress, poll = 0.0, time.monotonic(), 0.002
-    while True:
-        worker.join(poll)
-        if box or not worker.is_alive():
-            break
-        poll = min(2 * poll, 0.05)
-        try:
-            now_used = used()
-        except OSError:   # pragma: no cover - the thread ended between the two calls
-            continue
-        if now_used > cap:
-            raise CheckTimeout(cap)
-        now = time.monotonic()
-        if now_used - last_used > 1e-3:
-            last_used, last_progress = now_used, now
-        elif now - last_progress > IDLE_CAP:
-            raise CheckTimeout(cap, waited=True)
-    worker.join()
-    ok, value = box[0]
-    if not ok:
-        raise value
-    return value
 
 
 def _same_item(a, e) -> bool:

@@ -73,7 +73,7 @@ def _call(function, trial, forbid_inverse: bool) -> dict:
     """One call of a function answer on a trial's arguments: its result as data, or what went
     wrong (``raised``, ``timeout``, ``forbidden``)."""
     from course_kin.classroom import answer_data
-    from course_kin.classroom.answers import _run_capped
+    from course_kin.classroom.cpu_cap import run_capped as _run_capped
     from course_kin.classroom.function_answers import _Forbidden, _no_general_inverse
 
     args = [answer_data.load(a) for a in trial]

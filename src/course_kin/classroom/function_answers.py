@@ -13,12 +13,12 @@ import numpy as np
 
 from course_kin.classroom.answers import (
     TIME_CAP,
-    CheckTimeout,
     _report,
-    _run_capped,
     _undecided,
     kind_of,
 )
+from course_kin.classroom.cpu_cap import CheckTimeout
+from course_kin.classroom.cpu_cap import run_capped as _run_capped
 
 
 class _Forbidden(Exception):
