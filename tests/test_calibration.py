@@ -115,6 +115,50 @@ def test_a_plain_scipy_fit_with_finite_differences_agrees(fanuc_reference, rng):
     np.testing.assert_allclose(a.estimate_deg[a.identifiable], b.x, atol=1e-6)
 
 
+def test_a_plain_scipy_fit_of_frame_reflector_and_full_poses_agrees(fanuc_reference):
+    """A tracker campaign (a measuring frame 1 m away turned 10 deg, a reflector offset, full
+    poses): scipy's least_squares on the independent model, with the measuring frame as a
+    rotation vector and a translation and the parameters identify holds left out, reaches the
+    same fit."""
+    from scipy.optimize import least_squares
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(11)
+    dq_deg, dl = rng.uniform(-0.5, 0.5, 5), rng.uniform(-0.8, 0.8, 5)
+    turn = Rotation.from_rotvec(np.deg2rad(10) * np.array([1.0, -2.0, 0.5]) / np.sqrt(5.25))
+    t, u = np.array([700.0, -600.0, 380.0]), np.array([30.0, 20.0, 80.0])
+    q = rng.uniform(-np.pi, np.pi, (30, 5))
+    T = np.array([fanuc_reference(qi, L, np.deg2rad(dq_deg), dl)[-1] for qi in q])
+    p = (T[:, :3, 3] + T[:, :3, :3] @ u) @ turn.as_matrix().T + t + rng.normal(0, 0.01, (30, 3))
+    R = Rotation.from_rotvec(np.deg2rad(rng.normal(0, 0.01, (30, 3)))).as_matrix() \
+        @ turn.as_matrix() @ T[:, :3, :3]
+    noise = {"noise_mm": 0.01, "noise_deg": 0.01}
+    a = identify(SCHEME, Measurements(q, p, R), base=True, tool=True, **noise)
+    fitted = a.identifiability.fitted[:10]                  # the kinematic errors identify fits
+
+    def residuals(x):
+        e = np.zeros(10)
+        e[fitted] = x[:fitted.sum()]
+        w, tb, ub = x[-9:-6], x[-6:-3], x[-3:]
+        RB = Rotation.from_rotvec(np.deg2rad(w)).as_matrix()
+        out = []
+        for qi, pi, Ri in zip(q, p, R, strict=True):
+            F = fanuc_reference(qi, L, np.deg2rad(e[:5]), e[5:])[-1]
+            out.append((RB @ (F[:3, 3] + F[:3, :3] @ ub) + tb - pi) / 0.01)
+            gap = Rotation.from_matrix(RB @ F[:3, :3] @ Ri.T).as_rotvec(degrees=True)
+            out.append(gap / 0.01)
+        return np.concatenate(out)
+
+    start = np.r_[np.zeros(fitted.sum()), turn.as_rotvec(degrees=True) + 0.5, t + 5.0, u - 3.0]
+    b = least_squares(residuals, start, method="lm", xtol=1e-14, ftol=1e-14, x_scale="jac")
+    assert b.success and np.sqrt(np.mean(b.fun**2)) < 1.5
+    np.testing.assert_allclose(a.estimate_deg[fitted], b.x[:fitted.sum()], atol=1e-6)
+    RB = Rotation.from_rotvec(np.deg2rad(b.x[-9:-6])).as_matrix()
+    np.testing.assert_allclose(a.base_rotation, RB, atol=1e-8)
+    np.testing.assert_allclose(a.base_translation, b.x[-6:-3], atol=1e-5)
+    np.testing.assert_allclose(a.tool_offset, b.x[-3:], atol=1e-5)
+
+
 def test_simulate_matches_the_reference_model(fanuc_reference):
     dq, dl = np.deg2rad([0.3, -0.2, 0.1, 0.4, -0.5]), np.array([0.5, -0.8, 0.2, 0.1, -0.3])
     m = simulate(SCHEME, dq, dl, poses=6, orientation=True, seed=3)
