@@ -42,8 +42,9 @@ class SoftL1:
     def __init__(self, f_scale):
         self.f = float(f_scale)
 
-    def __call__(self, sq):
-        """IRLS weights: rho'(z) = 1 / sqrt(1 + z), z = |r_i|^2 / f_scale^2."""
+    def __call__(self, sq, index=None):
+        """IRLS weights of the poses ``index`` from their squared norms ``sq``:
+        rho'(z) = 1 / sqrt(1 + z), z = |r_i|^2 / f_scale^2."""
         return 1.0 / np.sqrt(1.0 + sq / self.f**2)
 
     def cost(self, sq):
@@ -57,6 +58,7 @@ class Fixed:
         self.w = np.asarray(w, dtype=float)
 
     def __call__(self, sq, index=slice(None)):
+        """The weights of the poses ``index`` (``sq``, their squared norms, unused)."""
         return self.w[index]
 
     def cost(self, sq):
@@ -91,14 +93,6 @@ class Pass:
         if self.A_deg is not None:
             A, g = A + self.A_deg / noise_deg**2, g + self.g_deg / noise_deg**2
         return A, g
-
-
-def _weights(loss, sq, index):
-    if loss is None:
-        return None
-    if isinstance(loss, Fixed):
-        return loss(sq, index)
-    return loss(sq)
 
 
 #: Rows of the small QR factorisations a block's Jacobian is reduced by (cache-sized).
@@ -147,7 +141,7 @@ def evaluate(model, state=None, loss=None, normal=True, scan_u=None) -> Pass:
             r_deg[:, b] = rw
             s += np.einsum("an,an->n", rw, rw) / nd**2
         sq[b] = s
-        w = _weights(loss, s, b)
+        w = None if loss is None else loss(s, b)
         if w is not None:
             weights[b] = w
         if not (normal or R is not None):

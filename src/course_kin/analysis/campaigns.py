@@ -159,13 +159,6 @@ def _rotation_check(R):
     return i, rotation_problem(np.asarray(R, dtype=float).reshape(-1, 3, 3)[i]), off
 
 
-def first_rotation_problem(R) -> tuple[int, str]:
-    """The index of the first of the rotations ``R`` (N, 3, 3) that cannot be one, and why;
-    ``(-1, '')`` when every one can (vectorised: a million rotations in a fraction of a
-    second)."""
-    return _rotation_check(R)[:2]
-
-
 def orthonormalised(R) -> tuple[np.ndarray, float]:
     """The nearest rotations to ``R`` (N, 3, 3), each within :data:`ROTATION_ACCEPT` of one and
     of det > 0, and the largest deviation |R^T R - I| that was removed (0.0 and ``R`` itself

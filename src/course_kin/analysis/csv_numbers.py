@@ -31,6 +31,10 @@ import numpy as np
 BLOCK_CHARS = 16_000_000
 
 
+#: How numpy's reader is called, in both paths: plain numbers between commas, nothing else.
+_LOADTXT = {"delimiter": ",", "dtype": float, "comments": None, "quotechar": None, "ndmin": 2}
+
+
 class TableError(ValueError):
     """A table that cannot be read; the message is one line naming the file and the place."""
 
@@ -78,8 +82,7 @@ def _fast_block(text, width):
         return None
     n = text.count("\n")
     try:                       # a quote or a word does not parse, a short or long line neither
-        values = np.loadtxt(io.StringIO(text), delimiter=",", dtype=float, comments=None,
-                            quotechar=None, ndmin=2)
+        values = np.loadtxt(io.StringIO(text), **_LOADTXT)
     except ValueError:
         return None
     if values.shape != (n, width) or not np.all(np.isfinite(values)):
@@ -140,9 +143,7 @@ def _whole_file(path, header_line: int, width: int):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)        # "input contained no data"
-            values = np.loadtxt(path, delimiter=",", dtype=float, comments=None,
-                                quotechar=None, skiprows=header_line, ndmin=2,
-                                encoding="utf-8-sig")
+            values = np.loadtxt(path, skiprows=header_line, encoding="utf-8-sig", **_LOADTXT)
     except (ValueError, OSError):
         return None
     rows = _line_count(path) - header_line

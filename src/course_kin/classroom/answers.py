@@ -49,17 +49,18 @@ _MAX_DEPTH = 64           # nesting of lists, and of sympy expressions
 _MAX_DIGITS = 2_000       # an exact integer with more digits than this is not a course answer
 
 
+def _say(verdict: str, what: str, detail: str = "", hint: str = "") -> None:
+    """Print one verdict line: ``<verdict>: <what>[: <detail>][. Hint: <hint>]``."""
+    print(f"{verdict}: {what}" + (f": {detail}" if detail else "")
+          + (f". Hint: {hint}" if hint else ""))
+
+
 def _report(ok: bool, what: str, detail: str = "", hint: str = "") -> bool:
     """Print the one line of a verdict, ``Correct: ...`` or ``Not yet: ...``; return ``ok``."""
     if ok:
-        print(f"Correct: {what}")
+        _say("Correct", what)
     else:
-        text = f"Not yet: {what}"
-        if detail:
-            text += f": {detail}"
-        if hint:
-            text += f". Hint: {hint}"
-        print(text)
+        _say("Not yet", what, detail, hint)
     return ok
 
 
@@ -68,12 +69,7 @@ def _undecided(what: str, timeout: CheckTimeout, context: str = "", hint: str = 
 
     Not a "Not yet": the answer may be right, the check could not tell in time.
     """
-    text = f"Undecided: {what}: {timeout}"
-    if context:
-        text += f" ({context})"
-    if hint:
-        text += f". Hint: {hint}"
-    print(text)
+    _say("Undecided", what, f"{timeout}" + (f" ({context})" if context else ""), hint)
     return False
 
 
