@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from course_kin.analysis.campaign_design import simulate
+from course_kin.analysis.calibration.design import simulate
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
 DQ_DEG = np.array([0.3, -0.2, 0.1, 0.2, 0.4])

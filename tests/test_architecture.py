@@ -136,3 +136,36 @@ def test_the_package_docstring_states_the_layers_in_order():
     doc = course_kin.__doc__
     positions = [doc.index(f"``{layer}``") for layer in LAYERS]
     assert positions == sorted(positions)
+
+
+#: The calibration subpackage, lowest first: a module imports only those before it.
+CALIBRATION = ("csv_numbers", "campaigns", "rank", "design", "model", "solver", "checks", "fit")
+CAL = "course_kin.analysis.calibration"
+
+
+def test_the_calibration_subpackage_holds_its_modules_and_no_other():
+    inside = {n.rpartition(".")[2] for n in MODULES if n.startswith(CAL + ".")}
+    assert inside == set(CALIBRATION)
+
+
+@pytest.mark.parametrize("module", CALIBRATION)
+def test_a_calibration_module_imports_only_the_ones_before_it(module):
+    """Inside the subpackage, the order above; outside it, of the analysis layer only
+    ``sensitivity`` (the error Jacobians): calibration depends on no comparison, tolerance or
+    compensation."""
+    name = f"{CAL}.{module}"
+    allowed = {f"{CAL}.{m}" for m in CALIBRATION[: CALIBRATION.index(module)]}
+    analysis = {t for t in GRAPH[name] if t.startswith("course_kin.analysis.")}
+    assert analysis <= allowed | {"course_kin.analysis.sensitivity"}, sorted(analysis - allowed)
+
+
+def test_the_calibration_front_imports_nothing_at_import_time():
+    """``analysis/calibration/__init__.py`` names its lazy exports as strings: importing it is
+    cheap, and no submodule is named after an exported name (a submodule bound to the package
+    would hide the function of the same name)."""
+    import course_kin.analysis.calibration as cal
+
+    assert GRAPH[CAL] == set()
+    assert not set(CALIBRATION) & set(cal.__all__)
+    for name in cal.__all__:
+        assert getattr(cal, name) is not None, name

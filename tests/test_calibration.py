@@ -10,8 +10,8 @@ from course_kin.analysis.calibration import (
     identify,
     minimum_poses,
 )
-from course_kin.analysis.campaign_design import random_poses, select_poses, simulate
-from course_kin.analysis.campaigns import Measurements
+from course_kin.analysis.calibration.campaigns import Measurements
+from course_kin.analysis.calibration.design import random_poses, select_poses, simulate
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
 L = np.array(SCHEME.nominal_lengths)
@@ -252,7 +252,7 @@ def test_csv_campaign_end_to_end_and_json_is_strict(tmp_path, fanuc_reference):
     """simulate -> CSV -> read -> identify -> JSON: what `course-kin calibrate` will do."""
     import json
 
-    from course_kin.analysis.campaigns import read_measurements, write_measurements
+    from course_kin.analysis.calibration.campaigns import read_measurements, write_measurements
 
     dq, dl = np.deg2rad([0.2, -0.3, 0.1, 0.4, -0.25]), np.array([0.5, -0.6, 0.2, 0.1, -0.3])
     path = tmp_path / "campaign.csv"

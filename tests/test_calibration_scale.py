@@ -8,9 +8,8 @@ The campaigns are measured with the independent numpy model of tests/conftest.py
 import numpy as np
 import pytest
 
-from course_kin.analysis import calibration, calibration_model
-from course_kin.analysis.calibration import identify
-from course_kin.analysis.campaigns import Measurements
+from course_kin.analysis.calibration import fit, identify, model
+from course_kin.analysis.calibration.campaigns import Measurements
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 
 L = np.array(SCHEME.nominal_lengths)
@@ -38,9 +37,9 @@ def _campaign(reference, poses, seed, orientation=False, reflector=False, outlie
 def _fit(m, monkeypatch, presolve=None, block=None, **options):
     with monkeypatch.context() as patch:
         if presolve is not None:
-            patch.setattr(calibration, "PRESOLVE_POSES", presolve)
+            patch.setattr(fit, "PRESOLVE_POSES", presolve)
         if block is not None:
-            patch.setattr(calibration_model, "BLOCK_POSES", block)
+            patch.setattr(model, "BLOCK_POSES", block)
         return identify(SCHEME, m, **options)
 
 

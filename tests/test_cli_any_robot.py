@@ -381,7 +381,11 @@ def test_compensate_a_slide(slide_file, capsys):
 
 def test_library_units_per_joint_kind(tmp_path):
     """The library's own units: sensitivity's per kind, the CSV's joints in deg and mm."""
-    from course_kin.analysis.campaigns import Measurements, read_measurements, write_measurements
+    from course_kin.analysis.calibration.campaigns import (
+        Measurements,
+        read_measurements,
+        write_measurements,
+    )
     from course_kin.analysis.sensitivity import edge_scales, parameter_units, parameter_units_deg
     from course_kin.model.robot_files import read_robot
 

@@ -6,8 +6,8 @@ import re
 import numpy as np
 import pytest
 
-from course_kin.analysis import csv_numbers
-from course_kin.analysis.csv_numbers import TableError, read_table
+from course_kin.analysis.calibration import csv_numbers
+from course_kin.analysis.calibration.csv_numbers import TableError, read_table
 
 
 @pytest.fixture(autouse=True)

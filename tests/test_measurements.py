@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from course_kin.analysis.campaigns import (
+from course_kin.analysis.calibration.campaigns import (
     MeasurementFileError,
     Measurements,
     read_measurements,
@@ -129,7 +129,7 @@ def test_re_orthonormalised_rotations_are_the_nearest_ones():
     independent computation) and is a proper rotation to rounding."""
     from scipy.spatial.transform import Rotation
 
-    from course_kin.analysis.campaigns import orthonormalised
+    from course_kin.analysis.calibration.campaigns import orthonormalised
 
     exact = Rotation.random(500, random_state=3).as_matrix()
     for decimals in (3, 5, 6):

@@ -238,7 +238,7 @@ def test_a_dh_table_is_one_frame_per_row(capsys):
 
 
 def test_simulated_poses_lie_inside_the_limits():
-    from course_kin.analysis.campaign_design import random_poses
+    from course_kin.analysis.calibration.design import random_poses
     from course_kin.model.robot_files import load_robot
 
     scheme = load_robot(DATA / "arm_with_hand.urdf", tip="leftfinger")

@@ -30,9 +30,10 @@ this list (imports inside functions included), and no import cycle exists anywhe
    guarded disk cache ``code_cache``), pose functions (``pose``) and the measures of a pose error
    (``pose_error``).
 5. ``analysis``: nominal against real (``comparison``), ``sensitivity``, ``tolerance`` (Monte
-   Carlo) and ``linear_tolerance``, measurement ``campaigns`` (CSV, read by ``csv_numbers``),
-   ``campaign_design``, ``calibration`` (with ``calibration_model``, ``calibration_solver``,
-   ``identifiability``, ``calibration_checks``), ``compensation`` and whole programs (``program``).
+   Carlo) and ``linear_tolerance``, the ``calibration`` subpackage (measurement ``campaigns``,
+   CSV read by ``csv_numbers``, identifiability ``rank``, campaign ``design``, the measurement
+   ``model``, its ``solver``, the ``fit`` and its ``checks``), ``compensation`` and whole programs
+   (``program``).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
    and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
 7. ``classroom``: answer comparison (``answers``, ``symbolic_answers``, ``function_answers``,

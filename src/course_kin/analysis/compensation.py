@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from course_kin._validate import real_array
-from course_kin.analysis.identifiability import error_jacobian
+from course_kin.analysis.calibration.rank import error_jacobian
 from course_kin.model.scheme import check_scheme, lengths_or_nominal
 from course_kin.numeric.pose_error import (
     orientation_error_angle,

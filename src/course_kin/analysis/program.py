@@ -2,9 +2,10 @@
 
 A program is a CSV file with the columns ``q1..qn`` (the scheme's joint names; degrees for a
 revolute joint, mm for a prismatic one), one pose a row, read fast
-(:mod:`course_kin.analysis.csv_numbers`). The corrected program has the columns ``q1..qn`` (the
-commands, same units), ``position_error_mm`` and ``orientation_error_deg`` (what is left after
-compensation, against the nominal pose), ``exact`` and ``within_limits`` (``true``/``false``).
+(:mod:`course_kin.analysis.calibration.csv_numbers`). The corrected program has the columns
+``q1..qn`` (the commands, same units), ``position_error_mm`` and ``orientation_error_deg`` (what
+is left after compensation, against the nominal pose), ``exact`` and ``within_limits``
+(``true``/``false``).
 
 >>> import numpy as np, pathlib, tempfile
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from course_kin.analysis.csv_numbers import TableError, read_table
+from course_kin.analysis.calibration.csv_numbers import TableError, read_table
 from course_kin.model.scheme import check_scheme, joints_from_edge, joints_to_edge
 
 #: The columns written after the joints.

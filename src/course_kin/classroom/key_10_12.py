@@ -48,7 +48,7 @@ def fewest_poses(_):
 @cache
 def _campaign_10():
     """Notebook 10's campaign: the hidden errors drawn from its seed, 40 poses, 0.01 mm/deg."""
-    from course_kin.analysis.campaign_design import simulate
+    from course_kin.analysis.calibration.design import simulate
     rng = np.random.default_rng(SEED_10)
     dq = np.deg2rad(rng.uniform(-0.5, 0.5, 5))
     dl = rng.uniform(-0.8, 0.8, 5)
@@ -58,7 +58,7 @@ def _campaign_10():
 
 def dl2_half(_):
     from course_kin.analysis.calibration import identify
-    from course_kin.analysis.campaigns import Measurements
+    from course_kin.analysis.calibration.campaigns import Measurements
     half = _campaign_10().subset(slice(0, 20))
     result = identify(SCHEME, Measurements(half.q, half.position))
     return float(result.estimate_deg[list(result.parameters).index("dl2")])

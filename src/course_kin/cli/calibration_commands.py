@@ -73,7 +73,7 @@ def cmd_calibrate(args) -> str:
         minimum_poses,
         validate,
     )
-    from course_kin.analysis.campaigns import Measurements, read_measurements
+    from course_kin.analysis.calibration.campaigns import Measurements, read_measurements
 
     scheme = _robot(args)
     with user_input():   # the fewest poses of all (with orientations); checked again below
@@ -130,8 +130,8 @@ def _simulate_options(p):
 
 
 def cmd_simulate(args) -> str:
-    from course_kin.analysis.campaign_design import simulate
-    from course_kin.analysis.campaigns import write_measurements
+    from course_kin.analysis.calibration.campaigns import write_measurements
+    from course_kin.analysis.calibration.design import simulate
     from course_kin.model.scheme import joints_from_edge
 
     for option, value in (("--noise", args.noise), ("--noise-deg", args.noise_deg)):

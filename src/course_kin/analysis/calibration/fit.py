@@ -2,9 +2,9 @@
 measuring frame and the reflector's offset when asked, robustly when asked, and say what is
 doubtful.
 
-The model and its solver are :mod:`course_kin.analysis.calibration_model`; what the poses can
-tell (rank, the unidentifiable combinations named) is :mod:`course_kin.analysis.identifiability`;
-the warnings are :mod:`course_kin.analysis.calibration_checks`. Because ``dq`` and ``dl`` enter
+The model and its solver are :mod:`course_kin.analysis.calibration.model`; what the poses can
+tell (rank, the unidentifiable combinations named) is :mod:`course_kin.analysis.calibration.rank`;
+the warnings are :mod:`course_kin.analysis.calibration.checks`. Because ``dq`` and ``dl`` enter
 only as ``q + dq`` and ``l + dl``, the Jacobian at an estimate is the symbolic error Jacobian at
 ``(q + dq, l + dl)``: analytic, no finite differences.
 
@@ -18,7 +18,7 @@ the residuals; given, they also fix the standard errors (and a residual far abov
 warned about); not given, both are estimated from the residuals of a first fit.
 
 >>> import numpy as np
->>> from course_kin.analysis.campaign_design import simulate
+>>> from course_kin.analysis.calibration.design import simulate
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME, PAPER_DQ_DEG, PAPER_DL_MM
 >>> truth = np.deg2rad(PAPER_DQ_DEG), np.array(PAPER_DL_MM)
 >>> result = identify(SCHEME, simulate(SCHEME, *truth, poses=30, seed=1))
@@ -35,26 +35,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from course_kin.analysis.calibration_checks import validate
-from course_kin.analysis.calibration_model import DEG, Model, preference
-from course_kin.analysis.calibration_solver import (
+from course_kin.analysis.calibration.campaigns import Measurements
+from course_kin.analysis.calibration.model import Model, preference
+from course_kin.analysis.calibration.rank import (
+    BASE_NAMES,
+    TOOL_NAMES,
+    Identifiability,
+    analyse,
+)
+from course_kin.analysis.calibration.solver import (
     Fixed,
     SoftL1,
     evaluate,
     register,
     scan,
     solve,
-)
-from course_kin.analysis.campaigns import Measurements
-from course_kin.analysis.identifiability import (  # noqa: F401 - the names notebooks use
-    BASE_NAMES,
-    BASE_UNITS,
-    RANK_RTOL,
-    TOOL_NAMES,
-    Identifiability,
-    analyse,
-    error_jacobian,
-    identifiability,
 )
 from course_kin.model.scheme import check_scheme, lengths_or_nominal
 
@@ -320,7 +315,7 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     that size (the noise, when not given, is estimated there), then on the whole set, which
     from there takes a pass or two.
     """
-    from course_kin.analysis.calibration_checks import warnings_for
+    from course_kin.analysis.calibration.checks import warnings_for
 
     orientation = check_campaign(scheme, measurements, orientation, base, tool)
     noise_mm = _check_noise("noise_mm", noise_mm)
@@ -443,5 +438,4 @@ def _result(scheme, model, m, first, ident, active, inliers, passes, given, warn
     return result
 
 
-__all__ = ["CalibrationResult", "Identifiability", "check_campaign", "error_jacobian",
-           "identifiability", "identify", "minimum_poses", "validate", "DEG"]
+__all__ = ["CalibrationResult", "check_campaign", "identify", "minimum_poses"]

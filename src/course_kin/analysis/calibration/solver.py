@@ -4,7 +4,7 @@ them; losses for robustness; the starting measuring frame.
 
 Residuals are whitened: position residuals (mm) over ``noise_mm``, orientation residuals (the
 rotation vector of ``R_model R_measured^T``, deg) over ``noise_deg``. The normal equations are
-accumulated block by block (:mod:`course_kin.analysis.calibration_model`), the position part and
+accumulated block by block (:mod:`course_kin.analysis.calibration.model`), the position part and
 the orientation part apart, so a million poses never hold a 6,000,000 x 19 Jacobian at once and
 the equations for another noise are a sum of two matrices, not another pass.
 
@@ -19,8 +19,8 @@ iteratively reweighted least squares: a gross error in one coordinate down-weigh
 pose, as it should for a reflector that lost its line of sight.
 
 >>> import numpy as np
->>> from course_kin.analysis.campaign_design import simulate
->>> from course_kin.analysis.calibration_model import Model
+>>> from course_kin.analysis.calibration.design import simulate
+>>> from course_kin.analysis.calibration.model import Model
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 >>> m = simulate(SCHEME, np.zeros(5), [0.5, 0, 0, 0, 0], poses=10, seed=0)
 >>> model = Model(SCHEME, m, SCHEME.nominal_lengths, False, False, False, 1.0, 1.0)
@@ -120,7 +120,7 @@ def evaluate(model, state=None, loss=None, normal=True, scan_u=None) -> Pass:
     """One pass over the campaign at ``state`` (default the current one): residuals, cost,
     and the normal equations (``normal``) or, with ``scan_u`` (the tool offset the Jacobian is
     taken at), the R factor of the whitened Jacobian instead."""
-    from course_kin.analysis.identifiability import reduce_rows
+    from course_kin.analysis.calibration.rank import reduce_rows
 
     state = model.state if state is None else state
     N, p = len(model.m), model.p

@@ -1,13 +1,13 @@
 """Numeric CSV tables, read fast and refused precisely: a header of named columns, then numbers.
 
-One reader for the measurement campaigns (:mod:`course_kin.analysis.campaigns`) and the joint
-programs (:mod:`course_kin.analysis.program`). A clean file of a million rows is read by one
-call of numpy's C parser (``np.loadtxt``, which checks every line's number of cells), its lines
-counted from its bytes; a file it refuses is read again in blocks of text, so that there is no
-Python loop over the lines or the cells and the whole text is never held at once, and a block
-that does not parse cleanly (a blank line, a word, a quote) is looked at line by line, then
-cell by cell, and the first cell at fault is named (file, line, column). A UTF-8
-byte-order mark (what spreadsheet exports write) is skipped.
+One reader for the measurement campaigns (:mod:`course_kin.analysis.calibration.campaigns`) and
+the joint programs (:mod:`course_kin.analysis.program`). A clean file of a million rows is read
+by one call of numpy's C parser (``np.loadtxt``, which checks every line's number of cells), its
+lines counted from its bytes; a file it refuses is read again in blocks of text, so that there
+is no Python loop over the lines or the cells and the whole text is never held at once, and a
+block that does not parse cleanly (a blank line, a word, a quote) is looked at line by line,
+then cell by cell, and the first cell at fault is named (file, line, column). A UTF-8 byte-order
+mark (what spreadsheet exports write) is skipped.
 
 >>> import pathlib, tempfile
 >>> path = pathlib.Path(tempfile.mkdtemp()) / "t.csv"

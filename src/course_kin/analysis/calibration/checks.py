@@ -100,11 +100,11 @@ def _transposed(model):
 def structural_rank(scheme, model, names):
     """The identifiability of the same model at 40 seeded random poses: the robot's own null
     space, as opposed to a campaign's."""
-    from course_kin.analysis.calibration_model import Model, preference
-    from course_kin.analysis.calibration_solver import scan
-    from course_kin.analysis.campaign_design import random_poses
-    from course_kin.analysis.campaigns import Measurements
-    from course_kin.analysis.identifiability import analyse
+    from course_kin.analysis.calibration.campaigns import Measurements
+    from course_kin.analysis.calibration.design import random_poses
+    from course_kin.analysis.calibration.model import Model, preference
+    from course_kin.analysis.calibration.rank import analyse
+    from course_kin.analysis.calibration.solver import scan
 
     q = random_poses(scheme, 40, seed=0)
     R = np.broadcast_to(np.eye(3), (40, 3, 3)) if model.orient else None

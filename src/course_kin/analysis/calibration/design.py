@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 from course_kin._validate import real_array
-from course_kin.analysis.campaigns import Measurements
-from course_kin.analysis.identifiability import analyse, campaign_rows
+from course_kin.analysis.calibration.campaigns import Measurements
+from course_kin.analysis.calibration.rank import analyse, campaign_rows
 from course_kin.model.scheme import check_scheme, lengths_or_nominal
 
 

@@ -229,7 +229,7 @@ def read_measurements(path, scheme, min_poses: int = 1) -> Measurements:
     the ``r`` columns, a row with too few or too many cells, text or NaN or inf in a cell, fewer
     than ``min_poses`` rows, a rotation that is not a rotation.
     """
-    from course_kin.analysis.csv_numbers import read_table
+    from course_kin.analysis.calibration.csv_numbers import read_table
 
     check_scheme(scheme)
     name = str(path)

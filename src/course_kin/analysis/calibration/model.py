@@ -22,7 +22,7 @@ block every quantity is held coordinate-major, the poses last (*planes*): a posi
 ``(3, N)``, a rotation ``(3, 3, N)``, the Jacobian ``(p, 3, N)``, the layout the generated code
 writes. So each arithmetic step runs over N contiguous numbers, and a block's normal equations
 are one matrix product. Residuals and Jacobians are kept in their units (mm, deg) and whitened
-by the solver (:mod:`course_kin.analysis.calibration_solver`), so a new noise estimate never
+by the solver (:mod:`course_kin.analysis.calibration.solver`), so a new noise estimate never
 needs the Jacobian again.
 """
 
@@ -76,7 +76,7 @@ class Model:
     ``(errors in edge units, R_B, t_B, u)``."""
 
     def __init__(self, scheme, m, l, orientation, base, tool, noise_mm, noise_deg):  # noqa: E741
-        from course_kin.analysis.identifiability import edge_columns
+        from course_kin.analysis.calibration.rank import edge_columns
         from course_kin.numeric.pose import pose_function, trusted_pose_function
 
         self.scheme, self.m, self.l = scheme, m, np.asarray(l, dtype=float)
