@@ -10,8 +10,9 @@
 - :mod:`~course_kin.analysis.calibration.model`: the measurement model (errors, measuring frame,
   reflector offset), its residuals and Jacobian, block by block;
 - :mod:`~course_kin.analysis.calibration.solver`: passes over a campaign and the damped
-  Gauss-Newton iteration on them;
-- :mod:`~course_kin.analysis.calibration.fit`: :func:`identify`, the whole fit and its result;
+  Gauss-Newton iteration on them, each solve ending in a result that says how it ended;
+- :mod:`~course_kin.analysis.calibration.result`: what a fit found and how it ended;
+- :mod:`~course_kin.analysis.calibration.fit`: :func:`identify`, the whole fit;
 - :mod:`~course_kin.analysis.calibration.checks`: the warnings, and validation on fresh poses.
 
 The names callers use are here, imported from their module on first use (PEP 562), so importing
@@ -25,8 +26,9 @@ this package costs nothing. No module is named after a name exported here (``ide
 
 #: name -> the module that holds it.
 _EXPORTS = {
-    **dict.fromkeys(("CalibrationResult", "check_campaign", "identify", "minimum_poses"),
+    **dict.fromkeys(("check_campaign", "identify", "minimum_poses"),
                     "course_kin.analysis.calibration.fit"),
+    **dict.fromkeys(("CalibrationResult", "FitReport"), "course_kin.analysis.calibration.result"),
     **dict.fromkeys(("validate", "warnings_for"), "course_kin.analysis.calibration.checks"),
     **dict.fromkeys(("BASE_NAMES", "BASE_UNITS", "RANK_RTOL", "TOOL_NAMES", "Identifiability",
                      "analyse", "error_jacobian", "identifiability"),

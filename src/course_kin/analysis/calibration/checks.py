@@ -81,13 +81,17 @@ def _spread(scheme, model):
     return out
 
 
-def _transposed(model):
+def _base(result):
+    return np.eye(3) if result.base_rotation is None else result.base_rotation
+
+
+def _transposed(model, result):
     m = model.m.subset(slice(0, LOOK_POSES))
     if m.rotation is None or not model.orient:
         return []
     from course_kin.numeric.pose_error import rotation_angle
 
-    R = model.R_B @ model.fk(m.q, model.l)[:, :3, :3]
+    R = _base(result) @ model.fk(m.q, model.l)[:, :3, :3]
     as_given = np.degrees(np.median(rotation_angle(R @ np.swapaxes(m.rotation, 1, 2))))
     flipped = np.degrees(np.median(rotation_angle(R @ m.rotation)))
     if as_given > 5.0 and flipped < as_given / 3.0:
@@ -97,12 +101,12 @@ def _transposed(model):
     return []
 
 
-def structural_rank(scheme, model, names):
-    """The identifiability of the same model at 40 seeded random poses: the robot's own null
-    space, as opposed to a campaign's."""
+def structural_rank(scheme, model, names, R_B=None):
+    """The identifiability of the same model (with the base ``R_B``) at 40 seeded random poses:
+    the robot's own null space, as opposed to a campaign's."""
     from course_kin.analysis.calibration.campaigns import Measurements
     from course_kin.analysis.calibration.design import random_poses
-    from course_kin.analysis.calibration.model import Model, preference
+    from course_kin.analysis.calibration.model import Model, State, preference
     from course_kin.analysis.calibration.rank import analyse
     from course_kin.analysis.calibration.solver import scan
 
@@ -110,14 +114,13 @@ def structural_rank(scheme, model, names):
     R = np.broadcast_to(np.eye(3), (40, 3, 3)) if model.orient else None
     probe = Model(scheme, Measurements(q, np.zeros((40, 3)), R), model.l, model.orient,
                   model.base, model.tool, model.noise_mm, model.noise_deg)
-    probe.R_B = model.R_B
     u = np.array([1.0, 1.0, 1.0]) if model.tool else np.zeros(3)
-    return analyse(scan(probe, u).R, names, 40, preference(probe))
+    return analyse(scan(probe, State.zero(probe.k, R_B), u).R, names, 40, preference(probe))
 
 
 def _rank(scheme, model, result):
     ident = result.identifiability
-    generic = structural_rank(scheme, model, ident.parameters)
+    generic = structural_rank(scheme, model, ident.parameters, _base(result))
     if ident.rank < generic.rank:
         held = [n for n, ok in zip(ident.parameters, ident.identifiable, strict=True) if not ok
                 and generic.identifiable[list(ident.parameters).index(n)]]
@@ -139,7 +142,8 @@ def _dof(model, result):
 
 def warnings_for(scheme, model, result, chi2_dof) -> list[str]:
     """Every warning for a fit, in a fixed order (see the module)."""
-    return (_spread(scheme, model) + _transposed(model) + _residual(model, result, chi2_dof)
+    return (_spread(scheme, model) + _transposed(model, result)
+            + _residual(model, result, chi2_dof)
             + _implausible(scheme, result) + _rank(scheme, model, result)
             + _dof(model, result))
 

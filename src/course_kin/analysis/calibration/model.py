@@ -28,7 +28,9 @@ needs the Jacobian again.
 
 from __future__ import annotations
 
+import copy
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -71,9 +73,29 @@ def _times(R, u):
     return R[:, 0] * u[0] + R[:, 1] * u[1] + R[:, 2] * u[2]
 
 
+class State(NamedTuple):
+    """An estimate: the kinematic errors ``e`` (edge units: deg or mm), the base ``R_B``,
+    ``t_B`` (frame {0} in {M}, mm) and the tool offset ``u`` (mm, in the tool frame)."""
+
+    e: np.ndarray
+    R_B: np.ndarray
+    t_B: np.ndarray
+    u: np.ndarray
+
+    @classmethod
+    def zero(cls, k: int, R_B=None, t_B=None) -> State:
+        """No error, no tool offset, the base ``R_B``, ``t_B`` (default: the identity)."""
+        return cls(np.zeros(k), np.eye(3) if R_B is None else np.asarray(R_B, dtype=float),
+                   np.zeros(3) if t_B is None else np.asarray(t_B, dtype=float), np.zeros(3))
+
+
 class Model:
-    """Residuals and Jacobian blocks of one campaign; ``state`` is the current estimate
-    ``(errors in edge units, R_B, t_B, u)``."""
+    """Residuals and Jacobian blocks of one campaign at a given :class:`State`.
+
+    Everything is set here and never changed: a model is the campaign, the scheme, what is
+    fitted (``orient``, ``base``, ``tool``) and the noise the residuals are whitened by;
+    another noise is another model (:meth:`with_noise`), the estimate is passed in and out
+    (a :class:`State`), never kept."""
 
     def __init__(self, scheme, m, l, orientation, base, tool, noise_mm, noise_deg):  # noqa: E741
         from course_kin.analysis.calibration.rank import edge_columns
@@ -81,46 +103,35 @@ class Model:
 
         self.scheme, self.m, self.l = scheme, m, np.asarray(l, dtype=float)
         self.fk = pose_function(scheme)
-        self._fk = trusted_pose_function(scheme)
+        self.trusted_fk = trusted_pose_function(scheme)
         self.orient, self.base, self.tool = bool(orientation), bool(base), bool(tool)
         self.k = scheme.n_errors
         self.scale = edge_columns(scheme)
         self.p = self.k + 6 * self.base + 3 * self.tool
         self.rows = 6 if self.orient else 3
-        self.set_noise(noise_mm, noise_deg)
-        self.e = np.zeros(self.k)               # kinematic errors, edge units
-        self.R_B, self.t_B = np.eye(3), np.zeros(3)
-        self.u = np.zeros(3)
-        self.version = 0                         # counts accepted states
-        # the campaign as planes, once: joints (n, N), positions (3, N), rotations (3, 3, N)
-        self._q = np.ascontiguousarray(m.q.T)
-        self._p = np.ascontiguousarray(m.position.T)
-        self._R = (np.ascontiguousarray(np.moveaxis(m.rotation, 0, -1)) if self.orient
-                   else None)
-
-    def set_noise(self, noise_mm, noise_deg):
         self.noise_mm, self.noise_deg = float(noise_mm), float(noise_deg)
+        # the campaign as planes, once: joints (n, N), positions (3, N), rotations (3, 3, N)
+        self.q_planes = np.ascontiguousarray(m.q.T)
+        self.p_planes = np.ascontiguousarray(m.position.T)
+        self.R_planes = (np.ascontiguousarray(np.moveaxis(m.rotation, 0, -1)) if self.orient
+                         else None)
 
-    def sample(self, index):
-        """The same model on the poses ``index`` only, at the current state."""
-        other = Model(self.scheme, self.m.subset(index), self.l, self.orient, self.base,
-                      self.tool, self.noise_mm, self.noise_deg)
-        other.accept(self.state)
+    def with_noise(self, noise_mm, noise_deg) -> Model:
+        """The same model whitened by another noise (the campaign's arrays shared)."""
+        other = copy.copy(self)
+        other.noise_mm, other.noise_deg = float(noise_mm), float(noise_deg)
         return other
 
-    @property
-    def state(self):
-        return self.e, self.R_B, self.t_B, self.u
+    def sample(self, index) -> Model:
+        """The same model on the poses ``index`` only."""
+        return Model(self.scheme, self.m.subset(index), self.l, self.orient, self.base,
+                     self.tool, self.noise_mm, self.noise_deg)
 
-    def accept(self, state):
-        self.e, self.R_B, self.t_B, self.u = state
-        self.version += 1
-
-    def step(self, delta):
+    def step(self, state: State, delta) -> State:
         """The state after the step ``delta`` (p,): errors and tool added, base composed."""
         k = self.k
-        e = self.e + delta[:k]
-        R_B, t_B, u = self.R_B, self.t_B, self.u
+        e = state.e + delta[:k]
+        R_B, t_B, u = state.R_B, state.t_B, state.u
         at = k
         if self.base:
             t_B = t_B + R_B @ delta[at:at + 3]
@@ -128,23 +139,21 @@ class Model:
             at += 6
         if self.tool:
             u = u + delta[at:at + 3]
-        return e, R_B, t_B, u
+        return State(e, R_B, t_B, u)
 
-    def _errors(self, e=None):
-        e = self.e if e is None else e
+    def errors(self, e):
+        """The joint errors ``dq`` (rad or mm) and length errors ``dl`` (mm) of the errors ``e``
+        in edge units."""
         x = e * self.scale
         n = self.scheme.n_joints
         return x[:n], x[n:]
 
-    def predict(self, q, e=None, R_B=None, t_B=None, u=None):
+    def predict(self, q, state: State):
         """Predicted positions (N, 3) and rotations (N, 3, 3) in {M} at joint values q."""
-        R_B = self.R_B if R_B is None else R_B
-        t_B = self.t_B if t_B is None else t_B
-        u = self.u if u is None else u
-        dq, dl = self._errors(e)
+        dq, dl = self.errors(state.e)
         T = self.fk(q, self.l, dq, dl)
-        p0 = T[:, :3, 3] + T[:, :3, :3] @ u
-        return p0 @ R_B.T + t_B, R_B @ T[:, :3, :3]
+        p0 = T[:, :3, 3] + T[:, :3, :3] @ state.u
+        return p0 @ state.R_B.T + state.t_B, state.R_B @ T[:, :3, :3]
 
     # --- one block of poses, as planes ---------------------------------------------------------
     def blocks(self):
@@ -154,9 +163,9 @@ class Model:
 
     def frames(self, index, state):
         """The tool frames T (4, 4, N) of the poses ``index`` (a slice) at ``state``."""
-        dq, dl = self._errors(state[0])
-        q = self._q[:, index].T                           # (N, n), each joint contiguous
-        T = self._fk(q, self.l, dq, dl)                   # a view of a (4, 4, N) buffer
+        dq, dl = self.errors(state.e)
+        q = self.q_planes[:, index].T                     # (N, n), each joint contiguous
+        T = self.trusted_fk(q, self.l, dq, dl)            # a view of a (4, 4, N) buffer
         return np.moveaxis(T, (-2, -1), (0, 1))
 
     def residuals(self, index, state, T=None):
@@ -166,12 +175,12 @@ class Model:
         T = self.frames(index, state) if T is None else T
         R6 = T[:3, :3]
         p0 = T[:3, 3] + _times(R6, u) if self.tool else T[:3, 3]
-        p_meas = self._p[:, index]
+        p_meas = self.p_planes[:, index]
         if self.base:
             p_meas = R_B.T @ (p_meas - t_B[:, None])
         rw = None
         if self.orient:
-            R_meas = self._R[:, :, index]
+            R_meas = self.R_planes[:, :, index]
             if self.base:                                  # R_B^T R, one product for all poses
                 R_meas = np.tensordot(R_B.T, R_meas, axes=(1, 0))
             rw = rotvec_planes(R6, R_meas) / DEG
@@ -184,10 +193,10 @@ class Model:
         the state's; the identifiability scan passes a generic one)."""
         from course_kin.analysis.sensitivity import trusted_error_jacobians
 
-        e, _, _, u_state = state
-        u = u_state if u is None else u
-        dq, dl = self._errors(e)
-        Jp, Jw = trusted_error_jacobians(self.scheme, self._q[:, index].T + dq, self.l + dl)
+        u = state.u if u is None else u
+        dq, dl = self.errors(state.e)
+        Jp, Jw = trusted_error_jacobians(self.scheme, self.q_planes[:, index].T + dq,
+                                         self.l + dl)
         Jp, Jw = np.moveaxis(Jp, 0, -1), np.moveaxis(Jw, 0, -1)       # (3, k, N) planes
         k, N = self.k, Jp.shape[-1]
         s = self.scale[:, None]

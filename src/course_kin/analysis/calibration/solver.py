@@ -20,20 +20,24 @@ pose, as it should for a reflector that lost its line of sight.
 
 >>> import numpy as np
 >>> from course_kin.analysis.calibration.design import simulate
->>> from course_kin.analysis.calibration.model import Model
+>>> from course_kin.analysis.calibration.model import Model, State
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 >>> m = simulate(SCHEME, np.zeros(5), [0.5, 0, 0, 0, 0], poses=10, seed=0)
 >>> model = Model(SCHEME, m, SCHEME.nominal_lengths, False, False, False, 1.0, 1.0)
 >>> active = np.array([True] * 4 + [False] + [True] * 5)            # dq5: not from positions
->>> solve(model, active) > 0, round(float(model.e[5]), 9)
-(True, 0.5)
+>>> fit = solve(model, State.zero(model.k), active)
+>>> fit.success, fit.message.startswith("converged"), round(float(fit.state.e[5]), 9)
+(True, True, 0.5)
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
+
+from course_kin.analysis.calibration.model import State
 
 
 class SoftL1:
@@ -67,13 +71,13 @@ class Fixed:
 
 @dataclass
 class Pass:
-    """What one pass over the campaign gave, at one state: the residuals in their units
+    """What one pass over the campaign gave, at one ``state``: the residuals in their units
     (``r_mm`` (3, N), ``r_deg`` (3, N) or None), the whitened squared norm ``sq`` and weight of
     each pose, the cost, and (when asked) the normal equations in parts (``A_mm``, ``g_mm``:
     the position rows; ``A_deg``, ``g_deg``: the orientation rows; weighted, not whitened) or
     the whitened R factor ``R`` of the whole Jacobian."""
 
-    version: int
+    state: State
     loss: object
     noise: tuple
     r_mm: np.ndarray
@@ -93,6 +97,11 @@ class Pass:
         if self.A_deg is not None:
             A, g = A + self.A_deg / noise_deg**2, g + self.g_deg / noise_deg**2
         return A, g
+
+    def serves(self, model, state, loss) -> bool:
+        """True when this pass holds the normal equations ``solve`` needs at ``state``."""
+        return (self.state is state and self.loss is loss and self.A_mm is not None
+                and self.noise == (model.noise_mm, model.noise_deg))
 
 
 #: Rows of the small QR factorisations a block's Jacobian is reduced by (cache-sized).
@@ -116,110 +125,155 @@ def _reduced(J, noise):
     return np.concatenate(parts)
 
 
-def evaluate(model, state=None, loss=None, normal=True, scan_u=None) -> Pass:
-    """One pass over the campaign at ``state`` (default the current one): residuals, cost,
-    and the normal equations (``normal``) or, with ``scan_u`` (the tool offset the Jacobian is
-    taken at), the R factor of the whitened Jacobian instead."""
+def _add_normal(parts, blocks, w):
+    """Add a block's J^T W J and J^T W r (``blocks``: (J, r) for positions, then orientations)
+    to ``parts``; the per-pose weights ``w`` (or None) are applied in place (the block's own)."""
+    p = blocks[0][0].shape[0]
+    for i, (J, r) in enumerate(blocks):
+        if w is not None:
+            root = np.sqrt(w)
+            J *= root
+            r *= root
+        M = J.reshape(p, -1)
+        parts[2 * i] += M @ M.T
+        parts[2 * i + 1] += M @ r.reshape(-1)
+
+
+def evaluate(model, state, loss=None, normal=True, scan_u=None) -> Pass:
+    """One pass over the campaign at ``state``: residuals, cost, and the normal equations
+    (``normal``) or, with ``scan_u`` (the tool offset the Jacobian is taken at), the R factor of
+    the whitened Jacobian instead."""
     from course_kin.analysis.calibration.rank import reduce_rows
 
-    state = model.state if state is None else state
     N, p = len(model.m), model.p
     nm, nd = model.noise_mm, model.noise_deg
     r_mm = np.empty((3, N))
     r_deg = np.empty((3, N)) if model.orient else None
-    sq = np.empty(N)
-    weights = np.ones(N)
-    parts = ([np.zeros((p, p)) if i % 2 == 0 else np.zeros(p)
-              for i in range(4 if model.orient else 2)] if normal else None)
+    sq, weights = np.empty(N), np.ones(N)
+    parts = [np.zeros((p, p)) if i % 2 == 0 else np.zeros(p) for i in range(2 * model.rows // 3)]
     R = np.zeros((0, p)) if scan_u is not None else None
     for b in model.blocks():
         T = model.frames(b, state)
         rp, rw = model.residuals(b, state, T)
         r_mm[:, b] = rp
-        s = np.einsum("an,an->n", rp, rp) / nm**2
+        sq[b] = np.einsum("an,an->n", rp, rp) / nm**2
         if rw is not None:
             r_deg[:, b] = rw
-            s += np.einsum("an,an->n", rw, rw) / nd**2
-        sq[b] = s
-        w = None if loss is None else loss(s, b)
+            sq[b] += np.einsum("an,an->n", rw, rw) / nd**2
+        w = None if loss is None else loss(sq[b], b)
         if w is not None:
             weights[b] = w
-        if not (normal or R is not None):
-            continue
-        pos, rot = model.jacobian(b, state, T, scan_u)
         if R is not None:
+            pos, rot = model.jacobian(b, state, T, scan_u)
             R = reduce_rows(np.concatenate([R, _reduced(pos, nm)]
                                            + ([_reduced(rot, nd)] if model.orient else [])))
-            continue
-        for i, (J, r) in enumerate(((pos, rp), (rot, rw))[: 2 if model.orient else 1]):
-            if w is not None:                      # in place: both are this block's own
-                root = np.sqrt(w)
-                J *= root
-                r *= root
-            M = J.reshape(p, -1)
-            parts[2 * i] += M @ M.T
-            parts[2 * i + 1] += M @ r.reshape(-1)
+        elif normal:
+            pos, rot = model.jacobian(b, state, T)
+            _add_normal(parts, ((pos, rp), (rot, rw))[: model.rows // 3], w)
     cost = float(sq.sum()) if loss is None else loss.cost(sq)
-    out = Pass(model.version, loss, (nm, nd), r_mm, r_deg, sq, weights, cost, R=R)
-    if normal:
+    out = Pass(state, loss, (nm, nd), r_mm, r_deg, sq, weights, cost, R=R)
+    if normal and R is None:
         out.A_mm, out.g_mm = parts[0], parts[1]
         if model.orient:
             out.A_deg, out.g_deg = parts[2], parts[3]
     return out
 
 
-def solve(model, active, loss=None, iterations=60) -> int:
-    """Levenberg-Marquardt on the accumulated normal equations, from the current state, with
-    the per-pose ``loss`` (None: least squares; :class:`SoftL1`; :class:`Fixed` weights).
-    Leaves the last pass in ``model.last`` (at the final state). Returns the passes made.
+#: The iteration cap of :func:`solve`.
+ITERATIONS = 60
+#: How a solve ends: ``status`` -> ``(success, message)``.
+ENDINGS = {
+    1: (True, "converged: the next step is far inside the uncertainty of the estimate"),
+    2: (True, "converged: the last step changed the cost by rounding only"),
+    0: (False, "not converged: the iteration cap was reached with the cost still falling"),
+    -1: (False, "not converged: no step lowered the cost, however damped (the model may not "
+                "describe the measurements near this estimate)"),
+}
+
+
+@dataclass(frozen=True)
+class SolveResult:
+    """How one solve ended, as scipy's ``OptimizeResult`` says it: ``success``, ``status`` (a
+    key of :data:`ENDINGS`), ``message``; ``nfev``: passes over the campaign; ``nit``:
+    iterations; ``cost``: the final cost (the whitened sum of squares, or the loss); ``step``:
+    the length of the last step computed, in the metric of the normal equations (in standard
+    deviations of the estimate when the noise is right); ``state`` and ``last`` (the pass at
+    the final state, with its equations) to go on from."""
+
+    success: bool
+    status: int
+    message: str
+    nfev: int
+    nit: int
+    cost: float
+    step: float
+    state: State = field(repr=False)
+    last: Pass = field(repr=False)
+
+
+def _ended(status, nfev, nit, size, last) -> SolveResult:
+    success, message = ENDINGS[status]
+    return SolveResult(success, status, message, nfev, nit, last.cost, math.sqrt(size),
+                       last.state, last)
+
+
+def _damped_step(model, active, last, loss, lam):
+    """Levenberg-Marquardt's inner loop at the pass ``last``: raise the damping ``lam`` until a
+    step lowers the cost (at most 12 tries). Returns ``(outcome, size, trial, lam, passes)``:
+    ``outcome`` is ``"negligible"`` (the step is far inside the uncertainty: not taken),
+    ``"lowered"`` (``trial`` is the pass at the new state) or ``"stuck"`` (no step lowered the
+    cost); ``size``: the last step's squared length in the metric of the equations."""
+    residuals = max(len(model.m) * model.rows, 1)
+    A, g = last.normal(model.noise_mm, model.noise_deg)
+    A, g = A[np.ix_(active, active)], g[active]
+    d = np.diag(A).copy()
+    d[d <= 0] = 1.0
+    size, passes = math.inf, 0
+    for _ in range(12):
+        try:
+            delta_a = -np.linalg.solve(A + lam * np.diag(d), g)
+        except np.linalg.LinAlgError:
+            lam *= 10
+            continue
+        size = float(delta_a @ A @ delta_a)
+        if size < 1e-8 * last.cost / residuals:
+            return "negligible", size, None, lam, passes
+        delta = np.zeros(model.p)
+        delta[active] = delta_a
+        trial = evaluate(model, model.step(last.state, delta), loss)
+        passes += 1
+        if trial.cost <= last.cost * (1 + 1e-15):
+            return "lowered", size, trial, max(lam / 10, 1e-12), passes
+        lam *= 10
+    return "stuck", size, None, lam, passes
+
+
+def solve(model, state, active, loss=None, iterations=None, last=None) -> SolveResult:
+    """Levenberg-Marquardt on the accumulated normal equations, from ``state``, with the
+    per-pose ``loss`` (None: least squares; :class:`SoftL1`; :class:`Fixed` weights), at most
+    ``iterations`` (default :data:`ITERATIONS`). ``last``: a pass at ``state`` to start from
+    (used when it holds the equations for this model and loss: one pass saved). The model is
+    not changed: the result holds the final state and its pass.
 
     Converged when the next step's squared length in the metric of the equations is below
     1e-8 of the mean squared residual (the step is then far inside the estimate's uncertainty,
     1e-4 of a standard deviation, and is not taken: the state is the one the last pass
     evaluated), or when a step taken changed the cost by rounding only."""
-    residuals = max(len(model.m) * model.rows, 1)
-    noise = (model.noise_mm, model.noise_deg)
-    last = getattr(model, "last", None)
-    if (last is None or last.version != model.version or last.loss is not loss
-            or last.noise != noise or last.A_mm is None):
-        last = evaluate(model, loss=loss)
-    passes = 1
-    lam = 1e-6
-    for _ in range(iterations):
-        A, g = last.normal(*noise)
-        A, g = A[np.ix_(active, active)], g[active]
-        d = np.diag(A).copy()
-        d[d <= 0] = 1.0
-        improved = False
-        for _ in range(12):
-            try:
-                delta_a = -np.linalg.solve(A + lam * np.diag(d), g)
-            except np.linalg.LinAlgError:
-                lam *= 10
-                continue
-            size = float(delta_a @ A @ delta_a)
-            if size < 1e-8 * last.cost / residuals:        # negligible: not even taken
-                model.last = last
-                return passes
-            delta = np.zeros(model.p)
-            delta[active] = delta_a
-            state = model.step(delta)
-            trial = evaluate(model, state, loss)
-            passes += 1
-            if trial.cost <= last.cost * (1 + 1e-15):
-                done = (last.cost - trial.cost <= 1e-13 * max(last.cost, 1e-300)
-                        or size < 1e-10)                  # flat, or at rounding: taken
-                model.accept(state)
-                trial.version = model.version
-                last = trial
-                lam = max(lam / 10, 1e-12)
-                improved = True
-                break
-            lam *= 10
-        if not improved or done:
-            break
-    model.last = last
-    return passes
+    iterations = ITERATIONS if iterations is None else iterations
+    passes = 0
+    if last is None or not last.serves(model, state, loss):
+        last, passes = evaluate(model, state, loss), 1
+    lam, size = 1e-6, math.nan
+    for nit in range(1, iterations + 1):
+        outcome, size, trial, lam, tried = _damped_step(model, active, last, loss, lam)
+        passes += tried
+        if outcome != "lowered":
+            return _ended(1 if outcome == "negligible" else -1, passes, nit, size, last)
+        flat = last.cost - trial.cost <= 1e-13 * max(last.cost, 1e-300) or size < 1e-10
+        last = trial
+        if flat:
+            return _ended(2, passes, nit, size, last)
+    return _ended(0, passes, iterations, size, last)
 
 
 def register(nominal, measured):
@@ -235,7 +289,8 @@ def register(nominal, measured):
     return R, b - R @ a
 
 
-def scan(model, u=None):
-    """A pass at the current state that also gives the whitened R factor of the Jacobian, the
-    kinematic columns taken at the tool offset ``u`` (default the state's)."""
-    return evaluate(model, normal=False, scan_u=model.u if u is None else np.asarray(u, float))
+def scan(model, state, u=None):
+    """A pass at ``state`` that also gives the whitened R factor of the Jacobian, the kinematic
+    columns taken at the tool offset ``u`` (default the state's)."""
+    return evaluate(model, state, normal=False,
+                    scan_u=state.u if u is None else np.asarray(u, dtype=float))

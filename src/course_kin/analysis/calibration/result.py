@@ -1,0 +1,234 @@
+"""The result of a calibration: the identified errors, how well they are known, how the fit
+ended, and what is doubtful; as a table, as JSON, and as the model's predictions.
+
+>>> report = FitReport(True, 1, "converged", passes=5, iterations=3, solves=2, cost=7.9,
+...                    step=1e-5, chi2_per_dof=1.02)
+>>> report.as_dict()["success"], report.as_dict()["passes"]
+(True, 5)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from course_kin.analysis.calibration.rank import BASE_NAMES, Identifiability
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+@dataclass(frozen=True)
+class FitReport:
+    """How a fit ended, as scipy's ``OptimizeResult`` says it: ``success``, ``status`` and
+    ``message`` of its final solve (see :data:`~course_kin.analysis.calibration.solver.ENDINGS`);
+    ``passes`` over the campaign (its ``nfev``) and ``iterations``, over all its ``solves``; the
+    final ``cost`` and ``step`` (the last step's length in the metric of the normal equations,
+    in standard deviations of the estimate when the noise is right); ``chi2_per_dof`` (1 by
+    construction when the noise is estimated from the residuals, so only a given noise makes it
+    a test of the model)."""
+
+    success: bool
+    status: int
+    message: str
+    passes: int
+    iterations: int
+    solves: int
+    cost: float
+    step: float
+    chi2_per_dof: float
+
+    def as_dict(self) -> dict:
+        return {"success": bool(self.success), "status": int(self.status),
+                "message": self.message, "passes": int(self.passes),
+                "iterations": int(self.iterations), "solves": int(self.solves),
+                "cost": _finite(self.cost), "step": _finite(self.step),
+                "chi2_per_dof": _finite(self.chi2_per_dof)}
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """The identified errors, how well they are known, and what is doubtful.
+
+    ``parameters`` and ``units`` (the kinematic errors); ``estimate_deg`` and ``std_error_deg``
+    in those units (deg for a revolute joint's error, mm otherwise); where a parameter is not
+    identifiable on its own the standard error is NaN and the estimate 0 (held) or the value
+    the fit gave it within its combination (the model needs it; ``as_dict`` and ``table`` show
+    neither); ``dq`` (rad) and ``dl`` (mm) for the model. With ``base``:
+    ``base_rotation`` (3 x 3) and ``base_translation`` (mm), frame {0} in the measuring frame;
+    with ``tool``: ``tool_offset`` (mm, in the tool frame). ``base_std`` (mm, deg) and
+    ``tool_std`` (mm): standard errors along the axes of {0} and of the tool frame.
+    ``rms_before``/``rms_after``: RMS position residual (mm), with the nominal model (and the
+    starting base) and with the estimate, over the inliers; the same in deg for orientations.
+    ``residuals_mm``: the position residual of every pose; ``outliers``: 0-based indices;
+    ``warnings``: one sentence each; ``noise_mm``/``noise_deg``: the noise used (given or
+    estimated); ``solver``: how the fit ended (:class:`FitReport`; ``success`` and ``message``
+    read it).
+    """
+
+    parameters: tuple[str, ...]
+    units: tuple[str, ...]
+    identifiability: Identifiability
+    estimate_deg: np.ndarray
+    std_error_deg: np.ndarray
+    dq: np.ndarray
+    dl: np.ndarray
+    rms_before: float
+    rms_after: float
+    rms_deg_before: float | None
+    rms_deg_after: float | None
+    poses: int
+    used_orientation: bool
+    base_rotation: np.ndarray | None = None
+    base_translation: np.ndarray | None = None
+    base_std: np.ndarray | None = None
+    tool_offset: np.ndarray | None = None
+    tool_std: np.ndarray | None = None
+    residuals_mm: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    outliers: tuple[int, ...] = ()
+    warnings: list[str] = field(default_factory=list)
+    noise_mm: float = math.nan
+    noise_deg: float | None = None
+    noise_given: bool = False
+    rotation_deviation: float = 0.0
+    solver: FitReport | None = None
+
+    @property
+    def success(self) -> bool:
+        """The fit converged (see :class:`FitReport`)."""
+        return self.solver is not None and self.solver.success
+
+    @property
+    def status(self) -> int | None:
+        return None if self.solver is None else self.solver.status
+
+    @property
+    def message(self) -> str:
+        return "" if self.solver is None else self.solver.message
+
+    @property
+    def identifiable(self) -> np.ndarray:
+        """Per kinematic error: identified (True) or held at zero."""
+        return self.identifiability.identifiable[: len(self.parameters)]
+
+    @property
+    def null_space(self) -> list[str]:
+        return self.identifiability.null_space
+
+    @property
+    def estimate(self) -> np.ndarray:
+        """The old name of :attr:`estimate_deg` (deg or mm per ``units``)."""
+        return self.estimate_deg
+
+    @property
+    def std_error(self) -> np.ndarray:
+        """The old name of :attr:`std_error_deg` (deg or mm per ``units``)."""
+        return self.std_error_deg
+
+    def predict(self, scheme, q) -> np.ndarray:
+        """The positions (N, 3, mm, in the measuring frame) the calibrated model predicts at
+        joint values ``q`` (N, n, radians)."""
+        from course_kin.numeric.pose import pose_function
+
+        T = pose_function(scheme)(np.atleast_2d(q), None, self.dq, self.dl)
+        u = np.zeros(3) if self.tool_offset is None else self.tool_offset
+        p = T[:, :3, 3] + T[:, :3, :3] @ u
+        if self.base_rotation is not None:
+            p = p @ self.base_rotation.T + self.base_translation
+        return p
+
+    def as_dict(self) -> dict:
+        """JSON-ready record (the ``calibrate --json`` output): numbers in deg and mm, ``None``
+        where a parameter is unidentifiable."""
+        from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
+
+        ok = self.identifiable
+        ident = self.identifiability
+
+        def values(a):
+            return [float(v) if good else None for v, good in zip(a, ok, strict=True)]
+
+        out = {
+            "parameters": list(self.parameters),
+            "units": list(self.units),
+            "identifiable": [bool(v) for v in ok],
+            "estimate": values(self.estimate_deg),
+            "std_error": values(self.std_error_deg),
+            "null_space": list(ident.null_space),
+            "singular_values": [float(v) for v in ident.singular_values],
+            "rank": ident.rank,
+            "condition_number": _finite(ident.condition_number),
+            "observability_index": _finite(ident.observability_index),
+            "rms_residual_mm": {"before": self.rms_before, "after": self.rms_after},
+            "poses": self.poses,
+            "orientation_used": self.used_orientation,
+            "noise": {"mm": self.noise_mm, "deg": self.noise_deg,
+                      "given": self.noise_given},
+            "rotation_deviation": self.rotation_deviation,
+            "outliers": [int(i) for i in self.outliers],
+            "residuals_mm": np.asarray(self.residuals_mm, dtype=float).tolist(),
+            "warnings": list(self.warnings),
+            "success": self.success,
+            "message": self.message,
+            "solver": None if self.solver is None else self.solver.as_dict(),
+        }
+        if self.rms_deg_before is not None:
+            out["rms_residual_deg"] = {"before": self.rms_deg_before, "after": self.rms_deg_after}
+        if self.base_rotation is not None:
+            out["base"] = {
+                "translation_mm": [float(v) for v in self.base_translation],
+                "rotation_vector_deg": [float(v) for v in
+                                        np.rad2deg(rotation_vector_of(self.base_rotation))],
+                "std_error": dict(zip(BASE_NAMES, (_finite(v) for v in self.base_std),
+                                      strict=True)),
+            }
+        if self.tool_offset is not None:
+            out["tool"] = {"offset_mm": [float(v) for v in self.tool_offset],
+                           "std_error_mm": [_finite(v) for v in self.tool_std]}
+        return out
+
+    def table(self) -> str:
+        """A plain-text report: one line per parameter, the frame and tool, the residuals."""
+        from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
+
+        what = "positions and orientations" if self.used_orientation else "positions"
+        lines = [f"identified from {self.poses} poses ({what})"
+                 + (f", {len(self.outliers)} outliers set aside" if self.outliers else ""),
+                 f"{'parameter':<10} {'estimate':>12} {'std error':>12}  unit"]
+        for name, unit, ok, v, s in zip(self.parameters, self.units, self.identifiable,
+                                        self.estimate_deg, self.std_error_deg, strict=True):
+            if ok:
+                lines.append(f"{name:<10} {v:12.5f} {s:12.5f}  {unit}")
+            else:
+                lines.append(f"{name:<10} {'--':>12} {'--':>12}  {unit}"
+                             "  (unidentifiable, held at 0)")
+        if self.base_rotation is not None:
+            t = self.base_translation
+            w = np.rad2deg(rotation_vector_of(self.base_rotation))
+            lines.append(f"base: translation {t[0]:.4f} {t[1]:.4f} {t[2]:.4f} mm, rotation "
+                         f"vector {w[0]:.5f} {w[1]:.5f} {w[2]:.5f} deg")
+        if self.tool_offset is not None:
+            u = self.tool_offset
+            lines.append(f"tool offset: {u[0]:.4f} {u[1]:.4f} {u[2]:.4f} mm")
+        ident = self.identifiability
+        lines.append(f"rank {ident.rank} of {len(ident.parameters)}"
+                     + (f"; null space: {', '.join(ident.null_space)}" if ident.null_space else ""))
+        lines.append(f"condition number {ident.condition_number:.4g}, "
+                     f"observability index O1 {ident.observability_index:.4g}")
+        lines.append(f"RMS position residual: {self.rms_before:.4f} mm before, "
+                     f"{self.rms_after:.4f} mm after")
+        if self.rms_deg_before is not None:
+            lines.append(f"RMS orientation residual: {self.rms_deg_before:.4f} deg before, "
+                         f"{self.rms_deg_after:.4f} deg after")
+        if self.outliers:
+            lines.append("outliers (0-based poses): " + ", ".join(map(str, self.outliers)))
+        if self.solver is not None:
+            lines.append(f"solver: {self.solver.message} ({self.solver.passes} passes over the "
+                         "campaign)")
+        return "\n".join(lines)
+
+
+__all__ = ["CalibrationResult", "FitReport"]
