@@ -136,3 +136,16 @@ def test_the_package_docstring_states_the_layers_in_order():
     doc = course_kin.__doc__
     positions = [doc.index(f"``{layer}``") for layer in LAYERS]
     assert positions == sorted(positions)
+
+
+def test_generated_code_depends_on_no_layer_above_numeric():
+    """Code generation lives entirely in ``numeric``: the sources hashed into the cache key
+    (those that shape the generated code) are all of ``numeric`` or the layers below it, and
+    no module of ``numeric`` imports a higher layer (checked above), so none can shape it."""
+    from course_kin.numeric.code_cache import source_files
+
+    top = LAYERS.index("numeric")
+    for file in source_files():
+        name = _module_name(Path(file))
+        layer = _layer(name)
+        assert name == "course_kin" or (layer is not None and layer <= top), name

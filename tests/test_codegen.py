@@ -379,11 +379,10 @@ SOURCES = """
 import json, sys
 from course_kin.numeric import code_cache
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-from course_kin.analysis import sensitivity
-from course_kin.numeric import pose
+from course_kin.numeric import error_jacobians, pose
 before = set(sys.modules)
 pose._pose_source(SCHEME, SCHEME.n_frames)
-sensitivity._jacobian_source(SCHEME)
+error_jacobians.jacobian_source(SCHEME)
 used = [m.__file__ for name, m in sys.modules.items()
         if name.startswith("course_kin") and getattr(m, "__file__", None)]
 print(json.dumps({"used": used, "hashed": code_cache.source_files()}))

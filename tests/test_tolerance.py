@@ -134,12 +134,13 @@ def test_zero_tolerance_gives_zero_errors():
 
 def test_monte_carlo_derives_no_jacobian():
     from course_kin.analysis import sensitivity
+    from course_kin.numeric.error_jacobians import jacobian_filler
 
-    sensitivity._jacobian_filler.cache_clear()
+    jacobian_filler.cache_clear()
     sensitivity.symbolic_jacobians.cache_clear()
     tl.monte_carlo(SCHEME, Q, TOL_DQ, 0.1, samples=100, seed=0)
     assert sensitivity.symbolic_jacobians.cache_info().currsize == 0
-    assert sensitivity._jacobian_filler.cache_info().currsize == 0
+    assert jacobian_filler.cache_info().currsize == 0
 
 
 @pytest.mark.parametrize(

@@ -154,7 +154,7 @@ def trusted_linear_prediction(scheme: KinematicScheme, q: np.ndarray, l: np.ndar
                               tol: np.ndarray, distribution: str) -> LinearPrediction:
     """:func:`linear_prediction` for callers that checked every argument (one pose ``q`` (n,),
     ``l`` (m,), ``tol`` (k,), float64, radians and mm): nothing is checked again."""
-    from course_kin.analysis.sensitivity import trusted_error_jacobians
+    from course_kin.numeric.error_jacobians import trusted_error_jacobians
 
     Jp, Jw = trusted_error_jacobians(scheme, q, l)
     with np.errstate(all="ignore"):

@@ -42,6 +42,7 @@ import numpy as np
 
 from course_kin._validate import real_array
 from course_kin.model.scheme import KinematicScheme, check_scheme, lengths_or_nominal
+from course_kin.numeric.error_jacobians import trusted_error_jacobians
 
 
 def parameter_names(scheme: KinematicScheme) -> tuple[str, ...]:
@@ -159,30 +160,6 @@ def edge_scales(scheme: KinematicScheme) -> tuple[np.ndarray, np.ndarray]:
     return sp, sp / per_deg
 
 
-def _jacobian_source(scheme: KinematicScheme) -> str:
-    """The generated source writing J_p and J_w into a (2, 3, k, ...) buffer: the frames and the
-    twists of :func:`course_kin.numeric.chain_code.jacobian_steps`, no simplification."""
-    import sympy
-
-    from course_kin.numeric.chain_code import SYMBOLS, jacobian_steps
-    from course_kin.numeric.codegen import fill_source
-
-    names = sympy.numbered_symbols(SYMBOLS)
-    blocks, entries = jacobian_steps(scheme, names)
-    return fill_source(entries, (2, 3, scheme.n_errors), scheme.q + scheme.l, steps=blocks,
-                       names=names)
-
-
-@lru_cache(maxsize=16)
-def _jacobian_filler(scheme: KinematicScheme):
-    """The generated numpy code of :func:`_jacobian_source`, cached on disk like the pose
-    (:mod:`course_kin.numeric.codegen`): with a warm cache no sympy is imported."""
-    from course_kin.numeric.code_cache import code_key, load_or_build, scheme_key
-
-    return load_or_build(code_key("error-jacobians", scheme_key(scheme)),
-                         lambda: _jacobian_source(scheme))
-
-
 def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
     """Position and orientation Jacobians w.r.t. the errors at joint values ``q`` (radians; mm
     for a prismatic joint).
@@ -199,19 +176,6 @@ def error_jacobians(scheme: KinematicScheme, q, l=None):  # noqa: E741
     if len(batch) > 1:
         raise ValueError(f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
     return trusted_error_jacobians(scheme, q, l)
-
-
-def trusted_error_jacobians(scheme: KinematicScheme, q: np.ndarray, l: np.ndarray):  # noqa: E741
-    """:func:`error_jacobians` for callers that already checked ``scheme``, ``q`` and ``l``
-    (float64 arrays, ``l`` given, one batch dimension at most): no checks again."""
-    batch = np.broadcast_shapes(q.shape[:-1], l.shape[:-1])
-    columns = [np.ascontiguousarray(c) if p.ndim > 1 else c
-               for p in (q, l) for c in np.moveaxis(p, -1, 0)]
-    k = scheme.n_errors
-    out = np.empty((2, 3, k) + batch)
-    _jacobian_filler(scheme)(out, *columns)
-    out = np.moveaxis(out, (1, 2), (-2, -1))
-    return out[0], out[1]
 
 
 def error_jacobians_per_deg(scheme: KinematicScheme, q, l=None):  # noqa: E741

@@ -84,10 +84,10 @@ def _sympy_version() -> str:
 
 
 #: The folders and modules (relative to the package) whose code decides what is generated: the
-#: whole model (the links, their symbols and numbers), the whole numeric layer (the steps and
-#: this printer), the error Jacobians' caller, the checks and the package's version.
-MODEL_SOURCES = ("model", "numeric", "analysis/__init__.py", "analysis/sensitivity.py",
-                 "_validate.py", "__init__.py")
+#: whole model (the links, their symbols and numbers), the whole numeric layer (the steps, the
+#: writers of the pose and of the error Jacobians, this printer), the checks and the package's
+#: version. Nothing of a higher layer: all code generation lives in ``numeric``.
+MODEL_SOURCES = ("model", "numeric", "_validate.py", "__init__.py")
 
 
 def source_files() -> list[str]:
