@@ -71,7 +71,18 @@ def rotation_vector(R) -> np.ndarray:
     >>> rotation_vector(np.diag([1.0, -1.0, -1.0])).round(12).tolist()   # pi about x
     [3.14159265359, 0.0, 0.0]
     """
-    R = check_rotations(R)
+    return rotation_log(check_rotations(R))
+
+
+def rotation_log(R) -> np.ndarray:
+    """:func:`rotation_vector` of matrices the caller knows to be rotations, unchecked: the one
+    logarithm of SO(3) of the package (a calibration's residuals take it per pose, where a
+    check per pass would cost as much as the log). ``R`` may be any view whose last two axes
+    are the matrix (e.g. ``np.moveaxis(planes, -1, 0)`` of planes (3, 3, N)).
+
+    >>> rotation_log(np.diag([-1.0, 1.0, -1.0])[None]).round(12).tolist()   # pi about y
+    [[0.0, 3.14159265359, 0.0]]
+    """
     skew = _skew_part(R)
     sin_t = 0.5 * np.linalg.norm(skew, axis=-1)
     cos_t = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)

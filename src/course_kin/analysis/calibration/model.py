@@ -15,7 +15,7 @@ units a person reads: the kinematic errors (deg for a revolute joint, mm otherwi
 ``base`` a translation ``base_x..base_z`` (mm, along the axes of {0}) and a turn
 ``base_rx..base_rz`` (deg, about the axes of {0}) applied on the right of the current base, then
 with ``tool`` ``tool_x..tool_z`` (mm). Each step composes the base with its increment (a right
-perturbation), so the Jacobian is exact at every linearisation point.
+perturbation). What is exact in the Jacobian is said at :meth:`Model.jacobian`.
 
 Layout. A campaign of a million poses is worked in blocks of :data:`BLOCK_POSES`, and inside a
 block every quantity is held coordinate-major, the poses last (*planes*): a position is
@@ -41,24 +41,21 @@ DEG = math.pi / 180.0
 
 def rotvec_planes(A, B):
     """The rotation vectors (rad, (3, N)) of ``A_i B_i^T`` for rotations held as planes
-    (3, 3, N): ``vee(C - C^T) = 2 sin(t) axis`` and ``trace C = 1 + 2 cos t``, no 3 x 3 product.
+    (3, 3, N): the entries of the products are sums over planes (no 3 x 3 product per pose),
+    their logarithm the package's one (:func:`course_kin.numeric.pose_error.rotation_log`,
+    right at 180 degrees too).
 
     >>> from scipy.spatial.transform import Rotation
-    >>> R = Rotation.from_rotvec([[0.1, -0.2, 0.3]]).as_matrix()
+    >>> R = Rotation.from_rotvec([[0.1, -0.2, 0.3], [np.pi, 0, 0]]).as_matrix()
     >>> planes = np.moveaxis(R, 0, -1)
-    >>> rotvec_planes(planes, np.moveaxis(np.eye(3)[None], 0, -1)).ravel().round(12).tolist()
-    [0.1, -0.2, 0.3]
+    >>> eye = np.moveaxis(np.eye(3)[None].repeat(2, axis=0), 0, -1)
+    >>> rotvec_planes(planes, eye).T.round(12).tolist()
+    [[0.1, -0.2, 0.3], [3.14159265359, 0.0, 0.0]]
     """
-    def c(i, j):                                             # (A B^T)[i, j], per pose
-        return A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
+    from course_kin.numeric.pose_error import rotation_log
 
-    skew_part = np.stack([c(2, 1) - c(1, 2), c(0, 2) - c(2, 0), c(1, 0) - c(0, 1)])
-    cos_t = 0.5 * (c(0, 0) + c(1, 1) + c(2, 2) - 1.0)
-    sin_t = 0.5 * np.sqrt(np.einsum("in,in->n", skew_part, skew_part))
-    theta = np.arctan2(sin_t, cos_t)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(sin_t > 1e-12, theta / (2.0 * sin_t), 0.5 + theta**2 / 12.0)
-    return skew_part * factor
+    C = np.einsum("ikn,jkn->ijn", A, B)                      # (A B^T)[i, j], per pose
+    return np.ascontiguousarray(rotation_log(np.moveaxis(C, -1, 0)).T)
 
 
 def rotvec_matrix(w):
@@ -190,8 +187,20 @@ class Model:
         """The Jacobian of the residuals of the poses ``index`` w.r.t. the unknowns (edge units):
         position rows (p, 3, N) in mm per unit and orientation rows (p, 3, N) in deg per unit
         (None without orientations). ``u``: the tool offset the kinematic columns see (default
-        the state's; the identifiability scan passes a generic one)."""
-        from course_kin.analysis.sensitivity import trusted_error_jacobians
+        the state's; the identifiability scan passes a generic one).
+
+        What is exact. The position columns of the errors, the tool and the base translation
+        are the derivatives of the residuals (analytic, no finite differences). The base turn's
+        position columns turn the model's point ``p0``, not the measured one, and every
+        orientation column is the derivative of the rotation error where it is zero (the
+        derivative of the logarithm is the identity there): these columns are exact at zero
+        residual only. Their difference from the exact ones is, pose by pose, orthogonal to the
+        pose's residual (``w x r`` for a turn; the logarithm's derivative leaves its own vector
+        unchanged), so ``J^T W r``, the gradient, is exact at every state and the fit stops at
+        the least-squares point; only the curvature ``J^T W J`` is approximate away from a fit
+        (each step still goes downhill, as the gradient is right). Tested against finite
+        differences."""
+        from course_kin.numeric.error_jacobians import trusted_error_jacobians
 
         u = state.u if u is None else u
         dq, dl = self.errors(state.e)
