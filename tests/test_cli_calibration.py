@@ -112,6 +112,12 @@ def _many(row, n=6):
     ("not orthogonal", HEADER + R_HEADER, [GOOD + [1, 0.1, 0, 0, 1, 0, 0, 0, 1]] * 3,
      "not a rotation"),
     ("row too short", HEADER, [GOOD] * 4 + [GOOD[:-2]], "line 6: expected 8 cells, got 6"),
+    ("no header", [str(v) for v in GOOD], [GOOD] * 5,
+     "expected a header line naming the columns (q1,q2,q3,q4,q5,x,y,z, optionally r11..r33)"),
+    ("underscore", HEADER, [GOOD] * 4 + [GOOD[:5] + ["1_5"] + GOOD[6:]],
+     "line 6, column 'x': expected a number, got '1_5' (no '_' inside a number)"),
+    ("full-width digit", HEADER, [GOOD[:2] + ["\uff14"] + GOOD[3:]] + [GOOD] * 4,
+     "line 2, column 'q3': expected a number, got '\uff14' (the digits 0-9 only)"),
 ])
 def test_every_malformed_file_is_one_line_and_exit_2(tmp_path, capsys, name, header, rows,
                                                      words):

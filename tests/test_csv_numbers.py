@@ -96,3 +96,42 @@ def test_a_european_export_is_told_what_to_change(tmp_path, text, words):
     path.write_text(text)
     with pytest.raises(TableError, match=re.escape(words)):
         read_table(path, ("a", "b"), ("a", "b"))
+
+
+@pytest.mark.parametrize("cell, hint", [("1_5", "no '_' inside a number"),
+                                        ("\uff14", "the digits 0-9 only"),
+                                        ("\uff11.5", "the digits 0-9 only"),
+                                        ("\u0661", "the digits 0-9 only"),
+                                        ("1.5\u00a0", "the digits 0-9 only"),
+                                        ("Infinity", None), ("0x10", None)])
+@pytest.mark.parametrize("blocks", [37, 16_000_000])
+def test_one_grammar_on_every_path(tmp_path, monkeypatch, cell, hint, blocks):
+    """What Python's float() or numpy's reader would take but is not a plain number is refused
+    the same way whether the file is read whole, in blocks, or cell by cell."""
+    monkeypatch.setattr(csv_numbers, "BLOCK_CHARS", blocks)
+    lines = ["a,b"] + [f"{i},{i}" for i in range(30)]
+    lines[12] = f"1,{cell}"
+    path = tmp_path / "t.csv"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with pytest.raises(TableError, match="line 13, column 'b': expected a (finite )?number, "
+                       f"got {re.escape(repr(cell.strip()))}") as info:
+        read_table(path, ("a", "b"), ("a", "b"))
+    assert hint is None or hint in str(info.value)
+
+
+@pytest.mark.parametrize("cell", ["1e5", "-.5", "+2.", " 3 ", "\t4E-2"])
+def test_the_grammar_takes_plain_numbers_on_every_path(tmp_path, monkeypatch, cell):
+    for blocks in (37, 16_000_000):
+        monkeypatch.setattr(csv_numbers, "BLOCK_CHARS", blocks)
+        path = tmp_path / "t.csv"
+        path.write_text("a,b\n" + "".join(f"{i},{cell}\n" for i in range(30)))
+        _, values, _ = read_table(path, ("a", "b"), ("a", "b"))
+        assert np.all(values[:, 1] == float(cell))
+
+
+def test_a_file_without_a_header_is_told_to_add_one(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("-28.1697157,12.5,3\n1,2,3\n")
+    with pytest.raises(TableError, match=r"expected a header line naming the columns "
+                       r"\(a,b,c\), got a line of 3 numbers: add the header as the first line"):
+        read_table(path, ("a", "b", "c"), ("a", "b", "c"))

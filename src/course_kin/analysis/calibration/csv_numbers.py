@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import csv
 import io
-import math
+import re
 import warnings
 from pathlib import Path
 
@@ -39,25 +39,43 @@ class TableError(ValueError):
     """A table that cannot be read; the message is one line naming the file and the place."""
 
 
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+#: The one grammar of a number, on both paths: ASCII digits, an optional sign, point and
+#: exponent, spaces or tabs around; no underscore (Python's ``float`` reads ``1_5`` as 15), no
+#: other script's digits (it reads a full-width 4 as 4), no ``nan`` or ``inf``.
+NUMBER = re.compile(r"[ \t]*[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[ \t]*",
+                    re.ASCII)
+#: The only bytes a block of numbers may hold for numpy's reader to be trusted with it
+#: (its grammar is :data:`NUMBER`'s on these; a letter, an underscore or a non-ASCII byte
+#: sends the block to the cell-by-cell path, which applies :data:`NUMBER`).
+NUMBER_BYTES = b"0123456789+-.eE, \t\r\n"
+
+
+def is_number(text: str) -> bool:
+    """True when ``text`` is a number of the grammar :data:`NUMBER`.
+
+    >>> [is_number(t) for t in ("-1.5e3", " 2 ", "1_5", "\uff14", "nan", "1,5")]
+    [True, True, False, False, False, False]
+    """
+    return NUMBER.fullmatch(text) is not None
+
+
+def _plain_bytes(data: bytes) -> bool:
+    return not data.translate(None, NUMBER_BYTES)
 
 
 def _number(text: str, where: str, error) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        hint = ""
-        if "," in text and _is_number(text.replace(",", ".")):
-            hint = " (a decimal comma? write the number with a point)"
-        raise error(f"{where}: expected a number, got {text.strip()!r}{hint}") from None
-    if not math.isfinite(value):
+    if is_number(text):
+        return float(text)
+    hint = ""
+    if "," in text and is_number(text.replace(",", ".")):
+        hint = " (a decimal comma? write the number with a point)"
+    elif "_" in text:
+        hint = " (no '_' inside a number)"
+    elif not text.isascii():
+        hint = " (the digits 0-9 only)"
+    elif text.strip().lower().lstrip("+-") in ("nan", "inf", "infinity"):
         raise error(f"{where}: expected a finite number, got {text.strip()!r}")
-    return value
+    raise error(f"{where}: expected a number, got {text.strip()!r}{hint}")
 
 
 def _slow_block(lines, first_line, header, name, error) -> np.ndarray:
@@ -79,6 +97,8 @@ def _fast_block(text, width):
     or None when any line is not exactly ``width`` plain finite numbers (a blank line, a quote,
     a word, an empty cell, a NaN, a lone carriage return: a slower path then looks closer)."""
     if "\r" in text and text.count("\r") != text.count("\r\n"):
+        return None
+    if not (text.isascii() and _plain_bytes(text.encode("ascii"))):
         return None
     n = text.count("\n")
     try:                       # a quote or a word does not parse, a short or long line neither
@@ -122,16 +142,26 @@ def _block(text, first, header, name, error):
     return block, first + np.flatnonzero(filled), len(lines)
 
 
-def _line_count(path) -> int:
+def _line_count(path, skip: int = 0) -> int | None:
     """The number of lines of a file as an editor counts them (``\\n``, ``\\r\\n`` and a lone
-    ``\\r`` each end one; a last line without an end counts), from its bytes in blocks."""
-    ends, last = 0, b""
+    ``\\r`` each end one; a last line without an end counts), from its bytes in blocks; None
+    when a byte after the first ``skip`` lines is not one of :data:`NUMBER_BYTES`."""
     with open(path, "rb") as f:
-        while block := f.read(BLOCK_CHARS):
+        first = f.read(BLOCK_CHARS)
+        found = list(zip(range(skip), re.finditer(rb"\r\n|\r|\n", first), strict=False))
+        if len(found) < skip:                     # the header lines longer than a block
+            return None
+        cut = found[-1][1].end() if found else 0
+        ends, last = skip, first[cut - 1:cut]
+        block = first[cut:]
+        while block:
+            if not _plain_bytes(block):
+                return None
             ends += block.count(b"\n") + block.count(b"\r") - block.count(b"\r\n")
             if last == b"\r" and block[:1] == b"\n":      # a CRLF cut between two blocks
                 ends -= 1
             last = block[-1:]
+            block = f.read(BLOCK_CHARS)
     return ends + (1 if last and last not in (b"\n", b"\r") else 0)
 
 
@@ -146,7 +176,10 @@ def _whole_file(path, header_line: int, width: int):
             values = np.loadtxt(path, skiprows=header_line, encoding="utf-8-sig", **_LOADTXT)
     except (ValueError, OSError):
         return None
-    rows = _line_count(path) - header_line
+    lines = _line_count(path, header_line)
+    if lines is None:
+        return None
+    rows = lines - header_line
     if values.shape != (rows, width) or not np.all(np.isfinite(values)):
         return None
     return values, header_line + 1 + np.arange(rows)
@@ -205,6 +238,11 @@ def read_table(path, known, needed, error=TableError, min_rows: int = 0,
 
 def _check_header(header, known, needed, name, error) -> None:
     known = set(known)
+    if all(is_number(c) for c in header):
+        raise error(f"{name}: expected a header line naming the columns ({','.join(needed)}"
+                    + (", optionally r11..r33" if "r11" in known else "")
+                    + f"), got a line of {len(header)} numbers: add the header as the first "
+                    "line")
     for sep, called in ((";", "semicolons"), ("\t", "tabs")):
         if len(header) == 1 and sep in header[0]:
             raise error(f"{name}: expected columns separated by commas, got a header of "
