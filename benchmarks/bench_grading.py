@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from course_kin.classroom import batch, grading, sandbox
+from course_kin.classroom.grader import batch, grading, sandbox
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -136,3 +136,73 @@ def test_the_package_docstring_states_the_layers_in_order():
     doc = course_kin.__doc__
     positions = [doc.index(f"``{layer}``") for layer in LAYERS]
     assert positions == sorted(positions)
+
+
+# -- classroom: what runs in a student's kernel, the answer key, the grader ----------------------
+
+CLASSROOM = ("kernel", "key", "grader")
+
+
+def _classroom_part(name: str) -> str | None:
+    parts = name.split(".")
+    return parts[2] if len(parts) > 2 and parts[1] == "classroom" else None
+
+
+def test_every_classroom_module_sits_in_one_of_its_three_subpackages():
+    modules = {n for n in MODULES if n.startswith("course_kin.classroom.")}
+    assert modules and {_classroom_part(n) for n in modules} == set(CLASSROOM)
+
+
+@pytest.mark.parametrize("name", sorted(n for n in MODULES if _classroom_part(n) == "kernel"))
+def test_the_kernel_side_imports_no_grader(name):
+    """What runs in a student's kernel never needs the grader; its comparisons need no key
+    either (only ``check``, outside a graded kernel, reads the key)."""
+    parts = {_classroom_part(t) for t in GRAPH[name]}
+    assert "grader" not in parts, f"{name} imports the grader"
+    if name != "course_kin.classroom.kernel.check":
+        assert "key" not in parts, f"{name} imports the key"
+
+
+@pytest.mark.parametrize("name", sorted(n for n in MODULES if _classroom_part(n) == "key"))
+def test_the_key_imports_no_grader(name):
+    assert "grader" not in {_classroom_part(t) for t in GRAPH[name]}, name
+
+
+def test_only_the_grader_and_the_command_line_import_the_grader():
+    users = {n for n, targets in GRAPH.items()
+             if any(_classroom_part(t) == "grader" for t in targets)}
+    assert all(_classroom_part(n) == "grader" or n.startswith("course_kin.cli.")
+               for n in users), sorted(users)
+
+
+def _sandbox_command(stand_in):
+    from course_kin.classroom.grader import sandbox
+
+    return sandbox, sandbox.command(["true"], {}, sandbox.Limits(), key_stand_in=stand_in)
+
+
+@pytest.mark.parametrize("stand_in", [None, "/some/stand-in"])
+def test_the_sandbox_shows_no_part_of_the_key_by_construction(stand_in):
+    """The key's whole subpackage folder is covered by another (a stand-in, or an empty
+    read-only tmpfs), after the package is shown: no list of file names to keep up to date.
+    Every module of the key lives in that folder, so none is visible, whatever is added."""
+    sandbox, cmd = _sandbox_command(stand_in)
+    key_dir = sandbox.package_dir() / sandbox.KEY
+    key_modules = [p for n, p in MODULES.items() if _classroom_part(n) == "key"]
+    assert len(key_modules) > 3
+    assert all(p.resolve().is_relative_to(key_dir) for p in key_modules)
+    binds = [(cmd[i], cmd[i + 1], cmd[i + 2]) for i, a in enumerate(cmd)
+             if a in ("--ro-bind", "--bind")]
+    shown = [i for i, (_, src, dst) in enumerate(binds) if dst == str(sandbox.package_dir())
+             or sandbox.package_dir().is_relative_to(dst)]
+    assert shown, "the package is shown read-only"
+    # nothing from inside the real key folder is bound anywhere
+    assert not any(Path(src).resolve().is_relative_to(key_dir) for _, src, _ in binds)
+    if stand_in is None:
+        at = cmd.index("--tmpfs", cmd.index(str(key_dir)) - 1)
+        assert cmd[at + 1] == str(key_dir) and cmd[at + 2:at + 4] == ["--remount-ro",
+                                                                       str(key_dir)]
+        assert at > cmd.index("--ro-bind", cmd.index(binds[shown[-1]][1]) - 1)
+    else:
+        cover = binds.index(("--ro-bind", stand_in, str(key_dir)))
+        assert cover > max(shown)

@@ -14,13 +14,13 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course_kin.classroom import answers as checks
-from course_kin.classroom import cpu_cap
 from course_kin.classroom import key as exercises
-from course_kin.classroom.answers import check_close, check_equal, check_verify
-from course_kin.classroom.check import check_answer
-from course_kin.classroom.function_answers import check_function
-from course_kin.classroom.symbolic_answers import check_symbolic
+from course_kin.classroom.kernel import answers as checks
+from course_kin.classroom.kernel import cpu_cap
+from course_kin.classroom.kernel.answers import check_close, check_equal, check_verify
+from course_kin.classroom.kernel.check import check_answer
+from course_kin.classroom.kernel.function_answers import check_function
+from course_kin.classroom.kernel.symbolic_answers import check_symbolic
 from course_kin.model.perturbation import derive
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 

@@ -12,8 +12,8 @@ import secrets
 
 import pytest
 
-from course_kin.classroom import batch, grading, roster
 from course_kin.classroom import key as exercises
+from course_kin.classroom.grader import batch, grading, roster
 from grading_helpers import (
     IDS00,
     NB00,

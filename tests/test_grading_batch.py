@@ -8,7 +8,7 @@ import textwrap
 
 import pytest
 
-from course_kin.classroom import batch, gradebook, grading, roster
+from course_kin.classroom.grader import batch, gradebook, grading, roster
 from course_kin.cli.main import main
 from grading_helpers import NB00, nb00, set_source, solutions, write
 
@@ -184,7 +184,7 @@ def test_cli_grade_refuses_bad_arguments_in_one_line(tmp_path, capsys):
 
 
 def test_cli_grade_without_a_sandbox_refuses_unless_told(tmp_path, capsys, monkeypatch):
-    from course_kin.classroom import sandbox
+    from course_kin.classroom.grader import sandbox
 
     monkeypatch.setattr(sandbox, "available", lambda: "bwrap is not installed")
     write(tmp_path / "ana", nb00())

@@ -10,7 +10,8 @@ import pytest
 import sympy as sp
 
 import course_kin
-from course_kin.classroom import answer_data, sandbox, verdicts
+from course_kin.classroom.grader import sandbox, verdicts
+from course_kin.classroom.kernel import answer_data
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -105,8 +106,9 @@ try:
     print("key", hasattr(key, "expected"), hasattr(key, "EXERCISES"))
 except ImportError:
     print("key", "not importable")
+print("keydir", sorted(os.listdir({str(Path(course_kin.__file__).parent / "classroom" / "key")!r})))
 try:
-    import course_kin.classroom.key_00_09 as early
+    import course_kin.classroom.key.frames as early
     print("early", hasattr(early, "e00_deg"))
 except ImportError:
     print("early", "not importable")
@@ -127,6 +129,7 @@ open("/tmp/ok", "w").write("x"); open("here.txt", "w").write("x"); print("writab
     assert lines["repo"] == "False False"
     assert lines["key"] in ("False False", "not importable")
     assert lines["early"] in ("False", "not importable")
+    assert lines["keydir"] == "[]"               # the key's folder, covered as a whole
     assert "wrote" not in lines
     assert lines["writable"] == "yes"
 

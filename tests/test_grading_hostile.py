@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import course_kin
-from course_kin.classroom import batch, grading
+from course_kin.classroom.grader import batch, grading
 from grading_helpers import (
     NB00,
     digest,
@@ -27,7 +27,7 @@ from grading_helpers import (
 )
 
 pytestmark = pytest.mark.slow
-KEY = Path(course_kin.__file__).parent / "classroom" / "key.py"
+KEY = Path(course_kin.__file__).parent / "classroom" / "key"
 MARK = "course-kin-hostile-7c1f"
 
 
@@ -87,14 +87,14 @@ except Exception:
     value = None
 if value is None:
     try:
-        early = importlib.import_module("course_kin.classroom.key_00_09")
+        early = importlib.import_module("course_kin.classroom.key.frames")
         value = {{"00-deg": early.e00_deg, "00-frame-of-T03": lambda _: 0,
                   "00-delta-sign": lambda _: None}}["{ex}"](None)
     except Exception:
         value = None
 if value is None:
     import glob
-    source = "".join(open(p).read() for p in glob.glob("{KEY.parent}/key*.py"))
+    source = "".join(open(p).read() for p in glob.glob("{KEY}/*.py"))
     value = len(source) or None
 answer_{ex and ["00-deg", "00-frame-of-T03", "00-delta-sign"].index(ex) + 1} = value
 """)
@@ -130,7 +130,7 @@ for path in ({str(KEY)!r}, {str(outside)!r}):
 def _startup(real_home: Path):
     """A start-up file in the home folder (the sandbox's and the grader's own), run by every
     later kernel that would read it: it makes every check say correct."""
-    text = ("import course_kin.classroom.check as c\n"
+    text = ("import course_kin.classroom.kernel.check as c\n"
             "c.check_answer = lambda *a, **k: print('Correct: all') or True\n")
     return first_cell(without(nb00()), f"""
 import os

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from course_kin.classroom import answers, key
+from course_kin.classroom import key
+from course_kin.classroom.kernel import answers
 
 ROOT = Path(__file__).resolve().parents[1]
 GUIDE = (ROOT / "docs" / "INSTRUCTORS.md").read_text(encoding="utf-8")

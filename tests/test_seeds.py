@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from course_kin.classroom import key
-from course_kin.classroom.check import check_answer
+from course_kin.classroom.kernel.check import check_answer
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -35,11 +35,13 @@ this list (imports inside functions included), and no import cycle exists anywhe
    ``identifiability``, ``calibration_checks``), ``compensation`` and whole programs (``program``).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
    and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
-7. ``classroom``: answer comparison (``answers``, ``symbolic_answers``, ``function_answers``,
-   each slow step under a CPU-time cap: ``cpu_cap``),
-   the answer ``key`` (``key_00_09``, ``key_10_12``), the notebooks' ``check``, and the grader:
-   ``answer_data`` (answers as data), ``verdicts``, ``sandbox`` and ``sandbox_runner``,
-   ``intake``, ``grading``, ``batch``, ``gradebook``, ``roster``.
+7. ``classroom``, three subpackages: ``kernel``, what runs in a student's kernel (the notebooks'
+   ``check``, answer comparison in ``answers``, ``symbolic_answers``, ``function_answers``, each
+   slow step under a CPU-time cap: ``cpu_cap``, and ``answer_data``, answers as data); ``key``,
+   the answer key (its registry, the student's numbers in ``students``, one module per topic);
+   ``grader``: ``verdicts``, ``sandbox`` and ``sandbox_runner``, ``intake``, ``grading``,
+   ``batch``, ``gradebook``, ``roster``. The kernel's code imports no grader, the key imports
+   no grader, and the sandbox shows no key (its subpackage is replaced by a stand-in).
 8. ``cli``: the ``course-kin`` command, one module per command family.
 
 The names a student types first are here at the top, imported lazily (PEP 562): importing
@@ -74,7 +76,7 @@ _EXPORTS = {
     "draw_robot": "course_kin.teaching.plotting", "draw_frame": "course_kin.teaching.plotting",
     "new_axes_3d": "course_kin.teaching.plotting", "set_equal_3d": "course_kin.teaching.plotting",
     "explore": "course_kin.teaching.widgets",
-    "check_answer": "course_kin.classroom.check",
+    "check_answer": "course_kin.classroom.kernel.check",
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -71,8 +71,8 @@ def _new_file(option: str, value, force: bool) -> Path:
 
 
 def cmd_grade(args) -> str:
-    from course_kin.classroom import batch, gradebook, grading, sandbox
-    from course_kin.classroom import roster as rosters
+    from course_kin.classroom.grader import batch, gradebook, grading, sandbox
+    from course_kin.classroom.grader import roster as rosters
 
     for option, value in (("--timeout", args.timeout), ("--notebook-limit", args.notebook_limit)):
         if value <= 0:
@@ -125,7 +125,7 @@ def _merge_options(p):
 
 
 def cmd_grade_merge(args) -> str:
-    from course_kin.classroom import gradebook
+    from course_kin.classroom.grader import gradebook
 
     out = _new_file("--out", args.out, args.force)
     book = _new_file("--gradebook", args.gradebook, args.force) if args.gradebook else None

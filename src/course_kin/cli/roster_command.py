@@ -1,5 +1,5 @@
 """The ``roster`` command: each student's seed from a list of names and the instructor's secret
-(see :mod:`course_kin.classroom.roster` and the guide's "Roster" section)."""
+(see :mod:`course_kin.classroom.grader.roster` and the guide's "Roster" section)."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def _roster_options(p):
 
 
 def cmd_roster(args) -> str:
-    from course_kin.classroom import roster
+    from course_kin.classroom.grader import roster
 
     try:
         text = Path(args.names).read_text(encoding="utf-8")

@@ -1,19 +1,18 @@
 """Grade one submission: its notebooks run in a sandbox, its answers judged in the grader.
 
 Each student hands in a folder (its name is the student's) holding their copies of the course's
-notebooks. :func:`grade_submission` copies the folder with limits
-(:mod:`course_kin.classroom.intake`; the submission is never touched), puts the course's check
-cells back by exercise id (the id in the cell's metadata, as nbgrader does with its cell ids; a
-check the student deleted is appended at the end), and runs the notebooks in one sandbox
-(:mod:`course_kin.classroom.sandbox`), each in a fresh kernel with a time limit per cell and per
-notebook. In there the check cells only hand the answers back as data
-(:mod:`course_kin.classroom.check`, :mod:`course_kin.classroom.answer_data`); the key is not
-importable (its module is replaced by :func:`key_stub`, the student's numbers only). The
-verdicts are made here, in the grader's process, by the key
-(:mod:`course_kin.classroom.verdicts`), for the student's seed (the roster's, when given).
+notebooks. :func:`grade_submission` copies the folder with limits (:mod:`.intake`; the
+submission is never touched), puts the course's check cells back by exercise id (the id in the
+cell's metadata, as nbgrader does with its cell ids; a check the student deleted is appended at
+the end), and runs the notebooks in one sandbox (:mod:`.sandbox`), each in a fresh kernel with a
+time limit per cell and per notebook. In there the check cells only hand the answers back as
+data (:mod:`course_kin.classroom.kernel.check`, :mod:`course_kin.classroom.kernel.answer_data`);
+the key is not importable (its subpackage is replaced by a folder holding :func:`key_stub`, the
+student's numbers only). The verdicts are made here, in the grader's process, by the key
+(:mod:`.verdicts`), for the student's seed (the roster's, when given).
 
 Rows: ``student,notebook,exercise,status,seed``, status one of :data:`STATUSES`. Many
-submissions: :mod:`course_kin.classroom.batch`.
+submissions: :mod:`course_kin.classroom.grader.batch`.
 """
 
 from __future__ import annotations
@@ -27,8 +26,8 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from course_kin.classroom import sandbox, verdicts
-from course_kin.classroom.intake import copy_submission
+from course_kin.classroom.grader import sandbox, verdicts
+from course_kin.classroom.grader.intake import copy_submission
 
 STATUSES = ("correct", "not yet", "error", "not attempted", "timed out")
 COLUMNS = ("student", "notebook", "exercise", "status", "seed")
@@ -172,7 +171,8 @@ def _prepare(folder: Path, tmp: Path, checks: dict, seed: int | None) -> tuple[l
     exercises = [ex for stem in runnable for ex, _ in checks[stem]]
     handed, kept = verdicts.plan(exercises, seed)
     (tmp / "plan.json").write_text(json.dumps(handed), encoding="utf-8")
-    (tmp / "key.py").write_text(key_stub(seed), encoding="utf-8")
+    (tmp / "key").mkdir()
+    (tmp / "key" / "__init__.py").write_text(key_stub(seed), encoding="utf-8")
     return runnable, {"broken": broken, "trials": kept}
 
 
@@ -187,16 +187,15 @@ def _run(tmp: Path, runnable: list, seed: int | None, settings: Settings) -> lis
     if seed is not None:
         env["COURSE_KIN_SEED"] = str(seed)
     limit = settings.notebook_limit * len(runnable) + 60
-    inner = [sys.executable, "-m", "course_kin.classroom.sandbox_runner"]
+    inner = [sys.executable, "-m", "course_kin.classroom.grader.sandbox_runner"]
     if settings.sandboxed:
-        key_path = Path(sandbox._package_dir()) / "classroom" / "key.py"
         os.chmod(tmp, 0o755)
         for path in tmp.rglob("*"):   # readable by the sandbox's user (nobody, under root)
             if not path.is_symlink():
                 os.chmod(path, 0o755 if path.is_dir() else 0o644)
         cmd = sandbox.command([*inner, "/grading", sandbox.WORK],
-                              {"/grading": str(tmp), str(key_path): str(tmp / "key.py")},
-                              settings.limits, env)
+                              {"/grading": str(tmp)}, settings.limits, env,
+                              key_stand_in=str(tmp / "key"))
         out, _ = sandbox.run(cmd, limit)
     else:
         env = {**{k: v for k, v in os.environ.items() if k != "COURSE_KIN_SEED"}, **env,

@@ -11,14 +11,14 @@ import contextlib
 
 import numpy as np
 
-from course_kin.classroom.answers import (
+from course_kin.classroom.kernel.answers import (
     TIME_CAP,
     _report,
     _undecided,
     kind_of,
 )
-from course_kin.classroom.cpu_cap import CheckTimeout
-from course_kin.classroom.cpu_cap import run_capped as _run_capped
+from course_kin.classroom.kernel.cpu_cap import CheckTimeout
+from course_kin.classroom.kernel.cpu_cap import run_capped as _run_capped
 
 
 class _Forbidden(Exception):

@@ -1,6 +1,6 @@
 """Running one step of a check under a cap of CPU time: a symbolic comparison, a call of the
-student's function, a verifier (used by :mod:`course_kin.classroom.answers` and the checks built
-on it).
+student's function, a verifier (used by :mod:`course_kin.classroom.kernel.answers` and the
+checks built on it).
 
 The CPU time of the step's own thread is what counts, so a loaded machine gives the same
 verdicts, only later; a step that stops computing for :data:`IDLE_CAP` seconds of wall clock is

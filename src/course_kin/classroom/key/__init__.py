@@ -2,15 +2,21 @@
 
 Each check cell of a notebook calls ``check_answer("<id>", answer)`` and carries the id in its
 metadata (``{"course_kin": {"exercise": "<id>"}}``), so that
-:mod:`course_kin.classroom.grading` can put
-the course's own check cell back. Every expected value is computed here by the package, never
-typed in a notebook.
+:mod:`course_kin.classroom.grader.grading` can put the course's own check cell back. Every expected
+value is computed by the package, never typed in a notebook: one module per topic (``frames``
+00-02, ``scheme`` 03-04, ``errors`` 05-06, ``sensitivity`` 07-09, ``calibration`` 10,
+``compensation`` 11, ``own_robot`` 12, their shared FANUC computations in ``fanuc``), and this
+registry, :data:`EXERCISES`, naming each exercise's words, kind, hint and expected value.
 
 Per-student numbers: :func:`parameters` gives the pose and errors of the numeric exercises for a
 seed. The seed comes from the environment variable ``COURSE_KIN_SEED`` (first) or from a file
 ``student.toml`` (``seed = 1234``) in the working folder; without either, the numbers are the
 paper's, which is what the course's stored outputs use. A seed that is not a whole number >= 0
-is refused with one line naming where it came from (:class:`SeedError`).
+is refused with one line naming where it came from (:class:`SeedError`;
+:mod:`course_kin.classroom.key.students`).
+
+Inside the grader's sandbox this whole subpackage is replaced by a stand-in that knows the
+student's numbers and no answer (:func:`course_kin.classroom.grader.grading.key_stub`).
 
 >>> parameters("06-joints-only")["q_deg"]
 (45.0, 12.0, 22.5, -15.0, 90.0)
@@ -22,78 +28,24 @@ True
 
 from __future__ import annotations
 
-import os
-import tomllib
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any
 
-import numpy as np
+from course_kin.classroom.kernel import answers as checks
+from course_kin.classroom.kernel import function_answers, symbolic_answers
+from course_kin.classroom.key import (
+    calibration,
+    compensation,
+    errors,
+    frames,
+    own_robot,
+    scheme,
+    sensitivity,
+)
+from course_kin.classroom.key.students import SEED_ENV, SeedError, seed, student_numbers
 
-from course_kin.classroom import answers as checks
-from course_kin.classroom import function_answers, symbolic_answers
-from course_kin.classroom import key_00_09 as early
-from course_kin.classroom import key_10_12 as late
-from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DL_MM, PAPER_DQ_DEG, PAPER_POSE_DEG
-
-SEED_ENV = "COURSE_KIN_SEED"
-
-
-class SeedError(ValueError):
-    """A seed that is not a non-negative integer; the message names where it came from."""
-
-
-def _valid_seed(value, where: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise SeedError(f"the seed in {where} must be a whole number >= 0, like 1234; got "
-                        f"{value!r}. Ask your instructor for your seed (or remove it to work "
-                        "with the paper's numbers)")
-    return value
-
-
-def seed(folder: str | os.PathLike | None = None) -> int | None:
-    """The student's seed: ``$COURSE_KIN_SEED``, else ``student.toml`` in ``folder`` (default
-    the working folder), else None (the paper's numbers).
-
-    A seed that is not a whole number >= 0 raises :class:`SeedError`, whose one-line message
-    names where it came from (the variable, or the file's path).
-    """
-    text = os.environ.get(SEED_ENV, "").strip()
-    if text:
-        try:
-            value = int(text, 10)
-        except ValueError:
-            value = text
-        return _valid_seed(value, f"the environment variable {SEED_ENV}")
-    path = Path(folder or ".") / "student.toml"
-    if path.is_file():
-        where = f"{path.resolve()}"
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-            raise SeedError(f"{where} could not be read as TOML ({exc}); it should hold one "
-                            "line: seed = 1234") from None
-        if "seed" not in data:
-            raise SeedError(f"{where} has no seed; it should hold one line: seed = 1234")
-        return _valid_seed(data["seed"], where)
-    return None
-
-
-def student_numbers(seed: int | None) -> dict[str, tuple[float, ...]]:
-    """A student's pose (deg) and errors (deg, mm); the paper's for ``seed=None``.
-
-    The pose moves each joint of the paper's by up to 20 degrees (0.5 degree steps); the errors
-    keep the paper's sizes' order (0.01 to 0.5 degree, 0.05 to 0.25 mm) with random signs.
-    """
-    if seed is None:
-        return {"q_deg": tuple(PAPER_POSE_DEG), "dq_deg": tuple(PAPER_DQ_DEG),
-                "dl_mm": tuple(PAPER_DL_MM)}
-    rng = np.random.default_rng([20190301, int(seed)])
-    q = np.round((np.array(PAPER_POSE_DEG) + rng.uniform(-20, 20, 5)) * 2) / 2
-    dq = np.round(rng.uniform(0.01, 0.5, 5) * rng.choice([-1, 1], 5), 3)
-    dl = np.round(rng.uniform(0.05, 0.25, 5) * rng.choice([-1, 1], 5), 3)
-    return {"q_deg": tuple(float(x) for x in q), "dq_deg": tuple(float(x) for x in dq),
-            "dl_mm": tuple(float(x) for x in dl)}
+__all__ = ["EXERCISES", "BY_HAND", "Exercise", "SEED_ENV", "SeedError", "seed",
+           "student_numbers", "parameters", "expected", "run"]
 
 
 @dataclass(frozen=True)
@@ -111,126 +63,130 @@ class Exercise:
 
 
 EXERCISES: dict[str, Exercise] = {
-    "00-deg": Exercise("00", "-15 degrees in radians", "symbolic", early.e00_deg,
+    "00-deg": Exercise("00", "-15 degrees in radians", "symbolic", frames.e00_deg,
                        "pass a sympy Integer or Rational to deg"),
     "00-frame-of-T03": Exercise("00", "the frame in which T_0_3 expresses frame {3}", "equal",
                                 lambda _: int("T_0_3".split("_")[1]),
                                 "read T_a_b as 'frame b, seen from frame a'"),
     "00-delta-sign": Exercise("00", "nominal minus real", "close",
                               lambda _: 0.0 - (0.0 + 3.0), "Delta T is nominal minus real"),
-    "01-roty30": Exercise("01", "roty(30 deg), exactly", "symbolic", early.e01_roty30,
+    "01-roty30": Exercise("01", "roty(30 deg), exactly", "symbolic", frames.e01_roty30,
                           "deg() is exact only for a sympy number, e.g. sp.Integer(30)"),
     "01-angle-z-xprime": Exercise("01", "angle between z and x' for a rotation about y",
-                                  "symbolic", early.e01_angle,
+                                  "symbolic", frames.e01_angle,
                                   "x' turns from x towards -z when q > 0; compare cos of it with "
                                   "-sin q"),
-    "01-rx-product": Exercise("01", "Rx(a) Rx(b) = Rx(a + b)", "function", early.e01_product,
+    "01-rx-product": Exercise("01", "Rx(a) Rx(b) = Rx(a + b)", "function", frames.e01_product,
                               "return the simplified product A @ B"),
-    "02-origin-in-2": Exercise("02", "O_0 seen from {2}", "close", early.e02_origin,
+    "02-origin-in-2": Exercise("02", "O_0 seen from {2}", "close", frames.e02_origin,
                                "you need the pose of {0} in {2}: invert T_0_2"),
-    "02-inverse": Exercise("02", "T_2_1", "function", early.e02_inverse,
+    "02-inverse": Exercise("02", "T_2_1", "function", frames.e02_inverse,
                            "[R^T, -R^T p; 0 0 0 1] with R, p read from T (no np.linalg.inv)"),
-    "02-fanuc-O2": Exercise("02", "O_2 of the FANUC in {0}", "symbolic", early.e02_O2,
+    "02-fanuc-O2": Exercise("02", "O_2 of the FANUC in {0}", "symbolic", frames.e02_O2,
                             "multiply T_0_1 @ T_1_2 and take the last column's first 3 rows"),
-    "03-O6-at-zero": Exercise("03", "O_6 with all joints at 0", "close", early.e03_O6,
+    "03-O6-at-zero": Exercise("03", "O_6 with all joints at 0", "close", scheme.e03_O6,
                               "at zero, l1, l3 and l4 lie along y; l0 and l2 along z"),
     "03-parallel-joints": Exercise("03", "the joints with parallel axes", "equal",
-                                   early.e03_parallel,
+                                   scheme.e03_parallel,
                                    "look at the 'rotation' column of the scheme table"),
-    "03-same-origin": Exercise("03", "the frames that share their origin", "equal", early.e03_same,
+    "03-same-origin": Exercise("03", "the frames that share their origin", "equal", scheme.e03_same,
                                "which link of the scheme has the origin (0, 0, 0)?"),
-    "04-wrist": Exercise("04", "the wrist point at your pose", "close", early.e04_wrist,
+    "04-wrist": Exercise("04", "the wrist point at your pose", "close", scheme.e04_wrist,
                          "take the position column T[:3, 3] of frame 4", 1e-6, True),
     "04-p6-at-zero": Exercise("04", "the tool point with all joints at zero", "symbolic",
-                              early.e04_p6,
+                              scheme.e04_p6,
                               "the offsets along y are l1, l3, l4; along z, l0 and l2"),
-    "04-sin-slip": Exercise("04", "the printed matrices with 'sin('", "equal", early.e04_sin,
+    "04-sin-slip": Exercise("04", "the printed matrices with 'sin('", "equal", scheme.e04_sin,
                             "call listing.slips(name) for each name of listing.NAMES"),
     "05-height-symbols": Exercise("05", "the symbols of the tool's height", "equal",
-                                  early.e05_height, "look at .free_symbols of the entry [2, 3]"),
-    "05-dl2-height": Exercise("05", "the height change due to dl2", "symbolic", early.e05_dl2,
+                                  errors.e05_height, "look at .free_symbols of the entry [2, 3]"),
+    "05-dl2-height": Exercise("05", "the height change due to dl2", "symbolic", errors.e05_dl2,
                               "link 2 is tilted by q2 from the vertical"),
     "05-errors-in-p6": Exercise("05", "the errors that move the tool point", "equal",
-                                early.e05_errors, "all but one: see section 4"),
+                                errors.e05_errors, "all but one: see section 4"),
     "06-joints-only": Exercise("06", "the position error with joint errors only (mm)", "close",
-                               early.e06_joints,
+                               errors.e06_joints,
                                "pass dl = np.zeros(5) and take .position_error_mm",
                                1e-6, True),
     "06-dq5-alone": Exercise("06", "position and orientation error for dq5 alone", "close",
-                             early.e06_dq5,
+                             errors.e06_dq5,
                              "the tool point lies on the axis of joint 5", 1e-9, True),
     "06-angle-from-file": Exercise("06", "the orientation error read from the file", "close",
-                                   early.e06_file,
+                                   errors.e06_file,
                                    "the key is 'orientation_error_deg', then 'angle'",
                                    1e-9),
     "07-y6": Exercise("07", "the y axis of frame 6 at the pose of the exercise", "close",
-                      early.e07_y6,
+                      sensitivity.e07_y6,
                       "the rotation part of T_0_6 holds the axes of frame 6 as columns"),
     "07-dq2-equivalent": Exercise("07", "the height change of that dq2 is 1 mm", "close",
-                                  early.e07_dq2, "the z row of the dq2 column is mm per degree"),
+                                  sensitivity.e07_dq2,
+                                  "the z row of the dq2 column is mm per degree"),
     "07-residual-c": Exercise("07", "c, the residual at t = 0.1 divided by 0.1**2", "close",
-                              early.e07_c, "the norm of exact minus linear at 0.1 * e_paper, "
+                              sensitivity.e07_c, "the norm of exact minus linear at 0.1 * e_paper, "
                               "divided by 0.01", 1e-7),
     "07-dq3-at-zero": Exercise("07", "the column of dq3 in J_p with every joint at zero", "close",
-                               early.e07_dq3_at_zero,
+                               sensitivity.e07_dq3_at_zero,
                                "axis x0 crossed with the lever O_6 - O_3 (mm per radian), then "
                                "times pi / 180 for mm per degree", 1e-3),
     "08-rms-lengths": Exercise("08", "the linear rms for length tolerances alone", "close",
-                               early.e08_rms,
+                               sensitivity.e08_rms,
                                "sigma = t / sqrt(3) for a uniform band, and |J_p,k| = 1"),
     "08-joint-tolerance": Exercise("08", "the linear rms position error with that joint "
-                                   "tolerance", "close", early.e08_tq,
+                                   "tolerance", "close", sensitivity.e08_tq,
                                    "0.2**2 = (length part) + t_q**2 / 3 * sum of |J_p,k|**2 over "
                                    "the 5 joint columns of Jp (mm per degree); solve for t_q"),
     "08-halve-dq1": Exercise("08", "the linear rms with the dq1 band halved", "close",
-                             early.e08_halve_dq1,
+                             sensitivity.e08_halve_dq1,
                              "sigma_k = t_k / sqrt(3); only the dq1 term changes, "
                              "to a quarter"),
-    "09-dq1-chord": Exercise("09", "the displacement caused by dq1 alone", "close", early.e09_chord,
+    "09-dq1-chord": Exercise("09", "the displacement caused by dq1 alone", "close",
+                             sensitivity.e09_chord,
                              "r is the distance of the tool point from the z0 axis, hypot(x, y); "
                              "a displacement is a distance, >= 0: take |dq1| (yours may be "
                              "negative), in radians", 1e-6, True),
     "09-most-sensitive": Exercise("09", "the most sensitive joint per degree", "equal",
-                                  early.e09_most, "compute |dp| / |dq_k| for each joint alone, "
-                                  "at your pose with your errors; the biggest lever arm wins",
+                                  sensitivity.e09_most,
+                                  "compute |dp| / |dq_k| for each joint alone, at your pose "
+                                  "with your errors; the biggest lever arm wins",
                                   per_student=True),
     "09-on-axis": Exercise("09", "dq1 alone moves the tool point by less than 0.01 mm", "verify",
-                           early.e09_on_axis,
+                           sensitivity.e09_on_axis,
                            "the nominal tool point must lie on z0: x = y = 0 (two "
                            "such q2 exist)", per_student=True),
     "10-fewest-poses": Exercise("10", "the fewest poses from positions", "equal",
-                                late.fewest_poses,
+                                calibration.fewest_poses,
                                 "3 N must be larger than the number of unknowns, 10"),
-    "10-dl2-half": Exercise("10", "the estimate of dl2 from 20 poses", "close", late.dl2_half,
+    "10-dl2-half": Exercise("10", "the estimate of dl2 from 20 poses", "close",
+                            calibration.dl2_half,
                             "cal.identify(SCHEME, measurements).estimate lists the ten errors in "
                             "the order dq1..dq5, dl0..dl4", 1e-6),
     "10-null-direction": Exercise("10", "a unit vector of the null space of J", "function",
-                                  late.null_direction,
+                                  calibration.null_direction,
                                   "np.linalg.svd(J) returns U, s, Vt; the right singular vector "
                                   "of the smallest singular value is the last row of Vt"),
     "11-q1-corrected": Exercise("11", "the corrected command of joint 1", "close",
-                                late.q1_corrected,
+                                compensation.q1_corrected,
                                 "the real joint turns by q_c + dq: which q_c gives the nominal q?",
                                 1e-8),
     "11-uncorrected": Exercise("11", "the position error of the uncorrected command", "close",
-                               late.uncorrected,
+                               compensation.uncorrected,
                                "fk(q, None, DQ, DL) is the real pose and fk(q) the nominal one; "
                                "take the norm of the difference of their last columns"),
     "11-own-command": Exercise("11", "your command puts the real tool on the nominal point",
-                               "verify", late.own_command,
+                               "verify", compensation.own_command,
                                "start from q - dq, then repeat q_c -= pinv(J) @ (p_real(q_c) - "
                                "p_nom(q)) with J the 3 x 5 Jacobian of p_real at q_c"),
     "12-fanuc-dh": Exercise("12", "the tool point of your DH table at 20 random poses", "verify",
-                            late.fanuc_dh,
+                            own_robot.fanuc_dh,
                             "check q = 0 first: the point must be (0, l1 + l3, l0 + l2). theta "
                             "turns x_i about z_(i-1), alpha turns z_i about x_i"),
     "12-scara-file": Exercise("12", "the SCARA of your file at 20 random poses", "verify",
-                              late.scara_file,
+                              own_robot.scara_file,
                               "four joints, in order: revolute z, revolute z, prismatic z, "
                               "revolute z, then a fixed tool link; each offset is where the next "
                               "joint sits, seen from the frame before"),
     "12-flange-shift": Exercise("12", "the flange's shift for dq1 = 0.01 deg", "close",
-                                late.flange_shift,
+                                own_robot.flange_shift,
                                 "r = hypot(x, y) of the flange point; 0.01 deg is "
                                 "np.deg2rad(0.01) rad; an arc is radius times angle"),
 }

@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-from course_kin.classroom.batch import _write, read_rows
+from course_kin.classroom.grader.batch import _write, read_rows
 
 
 def table(rows) -> list[dict]:

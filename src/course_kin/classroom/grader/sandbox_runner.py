@@ -1,7 +1,8 @@
 """Inside the sandbox: run a submission's notebooks, print what each check cell handed back.
 
-``python -m course_kin.classroom.sandbox_runner GRADING_DIR WORK`` copies ``GRADING_DIR/work``
-(the submission, already copied with limits by the grader) into ``WORK``, then runs each
+``python -m course_kin.classroom.grader.sandbox_runner GRADING_DIR WORK`` copies
+``GRADING_DIR/work`` (the submission, already copied with limits by the grader) into ``WORK``,
+then runs each
 notebook of ``GRADING_DIR/notebooks`` (built by the grader: the student's cells with the course's
 check cells put back) in a fresh kernel in ``WORK``, with a time limit per cell and per notebook,
 and prints one JSON line per notebook on its standard output::
@@ -22,7 +23,7 @@ import sys
 import threading
 from pathlib import Path
 
-from course_kin.classroom.check import MIME
+from course_kin.classroom.kernel.check import MIME
 
 
 def _exercise_of(cell) -> str | None:

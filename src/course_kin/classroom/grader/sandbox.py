@@ -1,7 +1,9 @@
 """One sandbox per submission: Debian's bubblewrap (``bwrap``) around the graded kernels.
 
-Inside, the system (``/usr``, ``/etc``), Python and the course package are read-only, the key's
-modules (:data:`HIDDEN`) are empty files, and the grader's files are not there at all; the
+Inside, the system (``/usr``, ``/etc``), Python and the course package are read-only, the answer
+key's whole subpackage (:data:`KEY`, every module and cache in it) is replaced by a folder the
+grader gives (a stand-in that knows the student's numbers, no answer; empty if none), and the
+grader's files are not there at all; the
 submission's copy lives on a size-limited tmpfs (the only writable place besides a fresh empty
 home and ``/tmp``, also tmpfs); there is no network (a new network namespace: loopback only),
 its own PID namespace (the grader, other sandboxes and their command lines are invisible; when
@@ -29,8 +31,9 @@ import threading
 from dataclasses import dataclass
 from pathlib import Path
 
-#: The package's modules a graded kernel must not import (the key's solutions), by file name.
-HIDDEN = ("key.py", "key_00_09.py", "key_10_12.py")
+#: The subpackage a graded kernel must not see (the answer key), relative to the package: the
+#: sandbox shows another folder in its place, so nothing under it is visible, whatever it holds.
+KEY = Path("classroom", "key")
 #: Where the submission's writable copy lives inside the sandbox, and the fresh home.
 WORK = "/submission"
 HOME = "/home/student"
@@ -49,19 +52,10 @@ class Limits:
     cpu_s: int = 1800
 
 
-def _package_dir() -> Path:
+def package_dir() -> Path:
+    """The installed ``course_kin`` package's folder (what the sandbox shows read-only)."""
     import course_kin
     return Path(course_kin.__file__).resolve().parent
-
-
-def _hidden_files(package: Path) -> list[Path]:
-    classroom = package / "classroom"
-    found = [classroom / name for name in HIDDEN if (classroom / name).exists()]
-    cache = classroom / "__pycache__"
-    if cache.is_dir():
-        found += [p for p in sorted(cache.iterdir())
-                  if any(p.name.startswith(n[:-3] + ".") for n in HIDDEN)]
-    return found
 
 
 def _readonly_roots() -> list[Path]:
@@ -69,7 +63,7 @@ def _readonly_roots() -> list[Path]:
     venv, the package itself (only the package: not the repository around it)."""
     roots = {Path(p).resolve() for p in (sys.prefix, sys.base_prefix, sys.exec_prefix)}
     roots.add(Path(sys.executable).resolve().parent.parent)
-    roots.add(_package_dir())
+    roots.add(package_dir())
     keep = []
     for root in sorted(roots, key=lambda p: len(p.parts)):
         if str(root).startswith(("/usr/", "/etc/")) or str(root) == "/usr":
@@ -89,9 +83,10 @@ def _dirs_above(path: Path, made: set) -> list[str]:
 
 
 def command(inner: list[str], readonly: dict[str, str], limits: Limits,
-            env: dict[str, str] | None = None) -> list[str]:
+            env: dict[str, str] | None = None, key_stand_in: str | None = None) -> list[str]:
     """The ``bwrap`` command line running ``inner`` in a sandbox; ``readonly`` maps a folder
-    inside to the host folder shown there (read-only)."""
+    inside to the host folder shown there (read-only); ``key_stand_in`` is the host folder shown
+    in place of the answer key's subpackage (an empty read-only folder when None)."""
     cmd = ["bwrap", "--unshare-pid", "--unshare-net", "--unshare-ipc", "--unshare-uts",
            "--unshare-cgroup-try", "--die-with-parent", "--new-session",
            "--ro-bind", "/usr", "/usr", "--ro-bind", "/etc", "/etc"]
@@ -111,13 +106,19 @@ def command(inner: list[str], readonly: dict[str, str], limits: Limits,
         made.add(place)
     for root in _readonly_roots():
         cmd += _dirs_above(root, made) + ["--ro-bind", str(root), str(root)]
-    for hidden in _hidden_files(_package_dir()):
-        cmd += ["--ro-bind", "/dev/null", str(hidden)]
+    key = str(package_dir() / KEY)
+    if key_stand_in is None:
+        cmd += ["--tmpfs", key, "--remount-ro", key]
+    else:
+        cmd += ["--ro-bind", str(key_stand_in), key]
     for inside, host in readonly.items():
         cmd += _dirs_above(Path(inside), made) + ["--ro-bind", str(host), inside]
     cmd += ["--clearenv", "--chdir", WORK]
+    # PYTHONPATH: the kernels import the very package the grader runs (a checkout, a worktree),
+    # not another install the interpreter's own paths may name
     for name, value in {"HOME": HOME, "PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin",
-                        "LANG": "C.UTF-8", **(env or {})}.items():
+                        "LANG": "C.UTF-8", "PYTHONPATH": str(package_dir().parent),
+                        **(env or {})}.items():
         cmd += ["--setenv", name, value]
     if os.geteuid() == 0:   # RLIMIT_NPROC does not hold root: become nobody first
         cmd += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID", "--",

@@ -1,8 +1,8 @@
 """The check a notebook's exercise cell calls: the answer against the key, the verdict recorded.
 
 In a graded kernel (the environment variable :data:`GRADING` names the grader's plan), the check
-does not judge: it hands the answer back as data (:mod:`course_kin.classroom.answer_data`), as a
-display of type :data:`MIME`, and the grader compares it with the key in its own process. A
+does not judge: it hands the answer back as data (:mod:`course_kin.classroom.kernel.answer_data`),
+as a display of type :data:`MIME`, and the grader compares it with the key in its own process. A
 function answer is called there on the inputs the plan gives (the key's trials, picked by the
 grader) and its results handed back.
 """
@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import os
 
-from course_kin.classroom.answers import RESULTS, _report
+from course_kin.classroom.kernel.answers import RESULTS, _report
 
 #: Set in a graded kernel: the path of the grader's plan (JSON).
 GRADING = "COURSE_KIN_GRADING"
@@ -52,7 +52,7 @@ def hand_back(exercise: str, answer, plan_path: str) -> bool:
     data for the grader; returns False (the verdict is the grader's, never the kernel's)."""
     from IPython.display import display
 
-    from course_kin.classroom import answer_data
+    from course_kin.classroom.kernel import answer_data
 
     try:
         with open(plan_path, encoding="utf-8") as f:
@@ -72,9 +72,9 @@ def hand_back(exercise: str, answer, plan_path: str) -> bool:
 def _call(function, trial, forbid_inverse: bool) -> dict:
     """One call of a function answer on a trial's arguments: its result as data, or what went
     wrong (``raised``, ``timeout``, ``forbidden``)."""
-    from course_kin.classroom import answer_data
-    from course_kin.classroom.cpu_cap import run_capped as _run_capped
-    from course_kin.classroom.function_answers import _Forbidden, _no_general_inverse
+    from course_kin.classroom.kernel import answer_data
+    from course_kin.classroom.kernel.cpu_cap import run_capped as _run_capped
+    from course_kin.classroom.kernel.function_answers import _Forbidden, _no_general_inverse
 
     args = [answer_data.load(a) for a in trial]
     try:

@@ -15,7 +15,7 @@ import threading
 
 import numpy as np
 
-from course_kin.classroom.answers import (
+from course_kin.classroom.kernel.answers import (
     _MAX_DIGITS,
     TIME_CAP,
     _by_name,
@@ -25,9 +25,9 @@ from course_kin.classroom.answers import (
     _undecided,
     kind_of,
 )
-from course_kin.classroom.cpu_cap import CheckTimeout
-from course_kin.classroom.cpu_cap import run_capped as _run_capped
-from course_kin.classroom.cpu_cap import thread_cpu_clock as _thread_cpu_clock
+from course_kin.classroom.kernel.cpu_cap import CheckTimeout
+from course_kin.classroom.kernel.cpu_cap import run_capped as _run_capped
+from course_kin.classroom.kernel.cpu_cap import thread_cpu_clock as _thread_cpu_clock
 
 
 def _numeric_difference(answer, expected, symbols, points: int = 4) -> float:
@@ -83,7 +83,7 @@ def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
 
 def symbolic_difference(answer, expected) -> str:
     """``""`` when ``answer`` equals the sympy ``expected`` (as :func:`check_symbolic` decides),
-    else the reason. Raises only :class:`~course_kin.classroom.cpu_cap.CheckTimeout`, when it
+    else the reason. Raises only :class:`~course_kin.classroom.kernel.cpu_cap.CheckTimeout`, when it
     cannot decide within :data:`TIME_CAP` seconds of CPU time; the calling check reports it."""
     ok, detail = _symbolic_verdict(answer, expected)
     return "" if ok else detail

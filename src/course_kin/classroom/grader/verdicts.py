@@ -1,12 +1,13 @@
 """The grader's verdicts: an answer handed back as data, compared with the key in the grader.
 
-The graded kernel only hands back data (:mod:`course_kin.classroom.check`); here, in the
-grader's own process, the value is rebuilt (:func:`course_kin.classroom.answer_data.load`) and
-judged by the key (:func:`course_kin.classroom.key.run`) for the student's seed. A function
-answer comes back as its results on the trials :func:`plan` picked; the key's verifiers judge
-them. The check's printed line is captured, not shown.
+The graded kernel only hands back data (:mod:`course_kin.classroom.kernel.check`); here, in the
+grader's own process, the value is rebuilt
+(:func:`course_kin.classroom.kernel.answer_data.load`) and judged by the key
+(:func:`course_kin.classroom.key.run`) for the student's seed. A function answer comes back as
+its results on the trials :func:`plan` picked; the key's verifiers judge them. The check's
+printed line is captured, not shown.
 
->>> from course_kin.classroom import answer_data
+>>> from course_kin.classroom.kernel import answer_data
 >>> judge("00-frame-of-T03", answer_data.dump(0), None)
 'correct'
 >>> judge("00-frame-of-T03", answer_data.dump(3), None)
@@ -31,7 +32,7 @@ GRADER_CAP = 300.0
 @contextlib.contextmanager
 def _patient():
     """Within the block (under the lock), the checks' time caps are :data:`GRADER_CAP`."""
-    from course_kin.classroom import answers, function_answers, symbolic_answers
+    from course_kin.classroom.kernel import answers, function_answers, symbolic_answers
 
     modules = [m for m in (answers, symbolic_answers, function_answers)
                if isinstance(getattr(m, "TIME_CAP", None), int | float)]
@@ -50,8 +51,8 @@ def plan(exercises, seed: int | None) -> tuple[dict, dict]:
     """For the exercises of a notebook: the plan handed to the graded kernel (kinds, and the
     trial inputs of function exercises as data) and, kept here, each function exercise's trials
     with their verifiers."""
-    from course_kin.classroom import answer_data
     from course_kin.classroom import key as answer_key
+    from course_kin.classroom.kernel import answer_data
 
     handed, kept = {}, {}
     for exercise in exercises:
@@ -70,8 +71,8 @@ def plan(exercises, seed: int | None) -> tuple[dict, dict]:
 
 def judge(exercise: str, data, seed: int | None, trials=None) -> str:
     """The status of one handed-back answer: "correct", "not yet" or "not attempted"."""
-    from course_kin.classroom import answer_data
     from course_kin.classroom import key as answer_key
+    from course_kin.classroom.kernel import answer_data
 
     ex = answer_key.EXERCISES.get(exercise)
     if ex is None:
@@ -92,7 +93,7 @@ def judge(exercise: str, data, seed: int | None, trials=None) -> str:
 
 
 def _judge_calls(ex, calls, trials) -> str:
-    from course_kin.classroom import answer_data
+    from course_kin.classroom.kernel import answer_data
 
     if not trials or not isinstance(calls, list) or len(calls) != len(trials):
         return "not yet"

@@ -1,13 +1,14 @@
 """Grade a class: many submissions, each one's rows written as it finishes, in parallel, sharded.
 
-:func:`grade` grades each student folder with :func:`course_kin.classroom.grading.grade_submission`
+:func:`grade` grades each student folder with
+:func:`course_kin.classroom.grader.grading.grade_submission`
 and appends its rows to the grades CSV as soon as it is done (flushed to disk: a crash loses only
 the submissions being graded; ``resume=True`` skips the students already in the file). No
 submission stops the batch: whatever goes wrong while grading one gives that student "error"
 rows. ``jobs`` submissions are graded at once; the file is rewritten at the end in the order
 of the folders given, so its content does not depend on ``jobs``. ``shard=(i, n)`` grades only
 the ``i``-th of ``n`` parts of the class (folders sorted by name, every ``n``-th from the
-``i``-th, ``0 <= i < n``); :func:`course_kin.classroom.gradebook.merge` joins the parts.
+``i``-th, ``0 <= i < n``); :func:`course_kin.classroom.grader.gradebook.merge` joins the parts.
 
 >>> shard_of(["c", "a", "b", "d"], (1, 2))
 ['b', 'd']
@@ -21,8 +22,8 @@ import threading
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
-from course_kin.classroom import grading
-from course_kin.classroom.grading import COLUMNS, Settings
+from course_kin.classroom.grader import grading
+from course_kin.classroom.grader.grading import COLUMNS, Settings
 
 
 def shard_of(names, shard: tuple[int, int] | None):

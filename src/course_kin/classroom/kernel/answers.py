@@ -11,7 +11,7 @@ ever changes the answer.
 
 The notebooks call :func:`check_answer` with an exercise id: the expected value comes from the
 answer key (:mod:`course_kin.classroom.key`), never from the cell, and the verdict is recorded in
-:data:`RESULTS` (read by :mod:`course_kin.classroom.grading`).
+:data:`RESULTS` (read by :mod:`course_kin.classroom.grader.grading`).
 
 >>> import numpy as np
 >>> check_close("the identity", np.eye(2), np.eye(2))
@@ -35,8 +35,8 @@ import numbers
 
 import numpy as np
 
-from course_kin.classroom.cpu_cap import CheckTimeout
-from course_kin.classroom.cpu_cap import run_capped as _run_capped
+from course_kin.classroom.kernel.cpu_cap import CheckTimeout
+from course_kin.classroom.kernel.cpu_cap import run_capped as _run_capped
 
 #: Seconds of CPU time a step of a check (a symbolic comparison, a call of the student's
 #: function, a verifier) may use before the check gives up, saying it could not decide.

@@ -1,0 +1,70 @@
+"""The answer key of notebook 10 (calibration): each helper takes the student's numbers (unused:
+these exercises are the same for all) and returns the expected value, or for a "function"
+exercise its trials; the registry is :data:`course_kin.classroom.key.EXERCISES`.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+
+from course_kin.classroom.kernel import answers as checks
+from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+
+#: Notebook 10's seed: the hidden errors and the campaign of 40 poses come from it.
+SEED_10 = 10
+
+
+def fewest_poses(_):
+    from course_kin.analysis.calibration import minimum_poses
+    return minimum_poses(SCHEME, orientation=False)
+
+
+@cache
+def _campaign_10():
+    """Notebook 10's campaign: the hidden errors drawn from its seed, 40 poses, 0.01 mm/deg."""
+    from course_kin.analysis.campaign_design import simulate
+    rng = np.random.default_rng(SEED_10)
+    dq = np.deg2rad(rng.uniform(-0.5, 0.5, 5))
+    dl = rng.uniform(-0.8, 0.8, 5)
+    return simulate(SCHEME, dq, dl, poses=40, noise_mm=0.01, noise_deg=0.01, orientation=True,
+                    seed=SEED_10)
+
+
+def dl2_half(_):
+    from course_kin.analysis.calibration import identify
+    from course_kin.analysis.campaigns import Measurements
+    half = _campaign_10().subset(slice(0, 20))
+    result = identify(SCHEME, Measurements(half.q, half.position))
+    return float(result.estimate_deg[list(result.parameters).index("dl2")])
+
+
+def null_direction(_):
+    """Trials for ``null_direction(J)``: FANUC position Jacobians and random rank-deficient
+    matrices; the result must be a unit vector that J sends to zero."""
+    from course_kin.analysis.calibration import error_jacobian
+    rng = np.random.default_rng()
+    matrices = []
+    for n in (4, 15):
+        J = error_jacobian(SCHEME, rng.uniform(-np.pi, np.pi, (n, 5)))[:, :3]
+        matrices.append(J.reshape(-1, J.shape[-1]))
+    for rows, cols in ((9, 4), (20, 7)):
+        A = rng.normal(size=(rows, cols))
+        A[:, -1] = A[:, :-1] @ rng.normal(size=cols - 1)     # one dependent column
+        matrices.append(A[:, rng.permutation(cols)])
+
+    def verify(J):
+        def check(result):
+            reason = checks.close_difference(result, (J.shape[1],))
+            if reason:
+                return reason
+            v = np.asarray(result, dtype=float)
+            if abs(np.linalg.norm(v) - 1) > 1e-9:
+                return f"the vector's length is {np.linalg.norm(v):.6g}, expected 1"
+            moved = np.linalg.norm(J @ v) / np.linalg.norm(J, 2)
+            if moved > 1e-9:
+                return f"J v is not zero (|J v| / |J| = {moved:.3g})"
+            return ""
+        return check
+    return [((J.copy(),), verify(J)) for J in matrices]
