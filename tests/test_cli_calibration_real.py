@@ -155,11 +155,14 @@ def test_one_moving_joint_warns_and_gives_no_made_up_values(fanuc_reference, tmp
     kind, err = _answer(capsys, path)
     assert kind == "warning" and "rank" in err
     record = json.loads(run_main(capsys, "calibrate", str(path), "--json")[1])
-    # every value given is either identified honestly or null
-    assert record["rank"] < 10 and record["estimate"].count(None) >= 10 - record["rank"]
-    for est, se, true in zip(record["estimate"], record["std_error"], TRUE_DQ_DEG + TRUE_DL_MM,
-                             strict=True):
-        if est is not None:
+    # every value given is identified honestly, or fitted within a combination and marked so
+    # (the model uses it), or null (held at 0): as many fitted as the rank
+    assert record["rank"] < 10 and record["estimate"].count(None) == 10 - record["rank"]
+    for est, se, true, ok, fitted in zip(record["estimate"], record["std_error"],
+                                         TRUE_DQ_DEG + TRUE_DL_MM, record["identifiable"],
+                                         record["fitted"], strict=True):
+        assert (est is not None) == fitted and (se is not None) == ok
+        if ok:
             assert abs(est - true) < 5 * se + 1e-6
 
 

@@ -98,8 +98,9 @@ def cmd_calibrate(args) -> str:
     if fresh is not None:
         record["validation"] = validate(scheme, result, fresh)
         v = record["validation"]
-        text += (f"\nvalidation on {v['poses']} fresh poses: RMS {v['rms_mm']:.4f} mm, "
-                 f"largest {v['max_mm']:.4f} mm")
+        text += (f"\nvalidation on {v['poses']} fresh poses: RMS {v['before']['rms_mm']:.4f} mm "
+                 f"before, {v['rms_mm']:.4f} mm after (largest {v['before']['max_mm']:.4f} mm "
+                 f"before, {v['max_mm']:.4f} mm after)")
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:

@@ -122,12 +122,25 @@ def _rank(scheme, model, result):
     ident = result.identifiability
     generic = structural_rank(scheme, model, ident.parameters, _base(result))
     if ident.rank < generic.rank:
-        held = [n for n, ok in zip(ident.parameters, ident.identifiable, strict=True) if not ok
-                and generic.identifiable[list(ident.parameters).index(n)]]
+        lost = [i for i, ok in enumerate(ident.identifiable) if not ok
+                and generic.identifiable[i]]
         return [f"rank {ident.rank} of {len(ident.parameters)}, where poses spread over the "
-                f"workspace give {generic.rank}: these poses cannot tell {', '.join(held)} "
-                "apart from the others (held at 0; move more joints, further)"]
+                f"workspace give {generic.rank}: these poses cannot tell "
+                f"{', '.join(ident.parameters[i] for i in lost)} apart from the others ("
+                + "; ".join(_how_held(ident, lost, model.k)) + "; move more joints, further)"]
     return []
+
+
+def _how_held(ident, lost, k):
+    """What became of the parameters ``lost``: fitted within a combination, held at 0 (an
+    error), or held at the nominal model's registered value (a base or tool unknown)."""
+    groups = {"fitted only within their combination": [], "held at 0": [],
+              "held at the nominal model's registered value": []}
+    for i in lost:
+        key = ("fitted only within their combination" if ident.fitted[i] else
+               "held at 0" if i < k else "held at the nominal model's registered value")
+        groups[key].append(ident.parameters[i])
+    return [f"{', '.join(names)} {how}" for how, names in groups.items() if names]
 
 
 def _dof(model, result):
@@ -150,13 +163,18 @@ def warnings_for(scheme, model, result, chi2_dof) -> list[str]:
 
 def validate(scheme, result, measurements) -> dict:
     """Predicted against measured positions of fresh poses (mm, in the measuring frame):
-    ``rms_mm``, ``max_mm`` and ``poses``."""
+    ``rms_mm``, ``max_mm`` and ``poses`` with the calibrated model, and ``before`` (``rms_mm``,
+    ``max_mm``) with the nominal model at the base and tool registered on the calibration's
+    poses, so the improvement is the calibration's alone."""
     from course_kin.model.scheme import check_scheme
 
     check_scheme(scheme)
     m = measurements
     if m.q.shape[1] != scheme.n_joints:
         raise ValueError(f"measurements: expected {scheme.n_joints} joints, got {m.q.shape[1]}")
-    dist = np.linalg.norm(result.predict(scheme, m.q) - m.position, axis=1)
-    return {"rms_mm": float(np.sqrt(np.mean(dist**2))), "max_mm": float(dist.max()),
-            "poses": len(m)}
+
+    def distances(nominal):
+        d = np.linalg.norm(result.predict(scheme, m.q, nominal) - m.position, axis=1)
+        return {"rms_mm": float(np.sqrt(np.mean(d**2))), "max_mm": float(d.max())}
+
+    return {**distances(False), "poses": len(m), "before": distances(True)}

@@ -154,10 +154,10 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
 
 
 class _Fit:
-    """One fit in progress: the campaign's first scan (the residuals before, identifiability),
-    what is fitted, the noise given, and the solves made so far (each a
-    :class:`~course_kin.analysis.calibration.solver.SolveResult`). The model and the state
-    travel through the stages as values."""
+    """One fit in progress: the campaign's first scan (identifiability), the nominal model's
+    registration (the residuals before), what is fitted, the noise given, and the solves made
+    so far (each a :class:`~course_kin.analysis.calibration.solver.SolveResult`). The model
+    and the state travel through the stages as values."""
 
     def __init__(self, scheme, m, l, orientation, base, tool, robust, noise_mm, noise_deg):  # noqa: E741
         self.scheme, self.m, self.robust = scheme, m, bool(robust)
@@ -181,6 +181,30 @@ class _Fit:
         self.loss = SoftL1(ROBUST_SCALE * math.sqrt(model.rows)) if robust else None
         self.large = len(m) > PRESOLVE_POSES
         self.solves, self.passes = [], 1
+        self.registered, self.before = self.register_nominal()
+
+    def register_nominal(self):
+        """The nominal model's best base and tool (its errors held at 0), and the pass there:
+        what "before" is measured with (a reflector offset or a measuring frame left at its
+        start would count as the robot's error), and where the fit starts (a column that
+        vanishes at a zero tool offset, as a wrist roll's, does not vanish there)."""
+        model, state = self.start, self.initial
+        active = self.active & (np.arange(model.p) >= model.k)
+        if not active.any():
+            return state, self.first
+        target = model.sample(self.pick()) if self.large else model
+        out = solve(target, state, active, self.loss)
+        self.solves.append(out)
+        self.passes += out.nfev
+        if not self.large:
+            return out.state, out.last
+        self.passes += 1
+        return out.state, evaluate(model, out.state, normal=False)
+
+    def pick(self):
+        """The seeded sample of :data:`PRESOLVE_POSES` poses of a large campaign."""
+        return np.sort(np.random.default_rng(0).choice(len(self.m), PRESOLVE_POSES,
+                                                       replace=False))
 
     def run(self, model, state, loss, last=None):
         out = solve(model, state, self.active, loss, last=last)
@@ -200,9 +224,7 @@ class _Fit:
     def presolve(self, model, state):
         """Converge on a seeded sample of :data:`PRESOLVE_POSES` poses; the whole set's model
         at the sample's noise and the sample's state."""
-        pick = np.sort(np.random.default_rng(0).choice(len(self.m), PRESOLVE_POSES,
-                                                       replace=False))
-        sample = model.sample(pick)
+        sample = model.sample(self.pick())
         out = self.run(sample, state, self.loss)
         sample = self.renoise(sample, out.last, slice(None), self.robust)
         if self.robust or (model.orient and not self.given):        # the weights changed
@@ -213,7 +235,7 @@ class _Fit:
     def converge(self):
         """The fit with the loss (and, when not given, the noise estimated between solves):
         ``(model, state, last)``."""
-        model, state = self.start, self.initial
+        model, state = self.start, self.registered
         if self.large:              # converge on a seeded sample first: the whole set then
             model, state = self.presolve(model, state)
             if self.robust:
@@ -290,7 +312,7 @@ def _result(fit, model, state, last, inliers) -> CalibrationResult:
     def rms(r):
         return float(np.sqrt(np.mean(np.einsum("an,an->n", r, r)[inliers])))
 
-    deg = (rms(fit.first.r_deg), rms(last.r_deg)) if model.orient else (None, None)
+    deg = (rms(fit.before.r_deg), rms(last.r_deg)) if model.orient else (None, None)
     dq, dl = model.errors(state.e)
     extra = {}
     if model.base:
@@ -299,10 +321,16 @@ def _result(fit, model, state, last, inliers) -> CalibrationResult:
     if model.tool:
         at = k + 6 * model.base
         extra.update(tool_offset=state.u, tool_std=std_all[at:at + 3])
+    nominal = fit.registered
+    if model.base:
+        extra.update(registered_base_rotation=nominal.R_B,
+                     registered_base_translation=nominal.t_B)
+    if model.tool:
+        extra.update(registered_tool_offset=nominal.u)
     units = tuple(scheme.joint_units) + ("mm",) * len(scheme.lengths)
     result = CalibrationResult(
         tuple(scheme.error_names), units, fit.ident, state.e.copy(), std_all[:k], dq, dl,
-        rms(fit.first.r_mm), rms(last.r_mm), *deg, len(m), model.orient,
+        rms(fit.before.r_mm), rms(last.r_mm), *deg, len(m), model.orient,
         residuals_mm=np.sqrt(np.einsum("an,an->n", last.r_mm, last.r_mm)),
         outliers=tuple(int(i) for i in np.flatnonzero(~inliers)), noise_mm=model.noise_mm,
         noise_deg=model.noise_deg if model.orient else None, noise_given=fit.given,

@@ -106,6 +106,9 @@ class Model:
         self.scale = edge_columns(scheme)
         self.p = self.k + 6 * self.base + 3 * self.tool
         self.rows = 6 if self.orient else 3
+        #: The unknowns that are a revolute joint's angle error (deg).
+        self.turns = np.zeros(self.p, dtype=bool)
+        self.turns[: scheme.n_joints] = ~np.array(scheme.prismatic, dtype=bool)
         self.noise_mm, self.noise_deg = float(noise_mm), float(noise_deg)
         # the campaign as planes, once: joints (n, N), positions (3, N), rotations (3, 3, N)
         self.q_planes = np.ascontiguousarray(m.q.T)

@@ -55,14 +55,16 @@ class CalibrationResult:
 
     ``parameters`` and ``units`` (the kinematic errors); ``estimate_deg`` and ``std_error_deg``
     in those units (deg for a revolute joint's error, mm otherwise); where a parameter is not
-    identifiable on its own the standard error is NaN and the estimate 0 (held) or the value
-    the fit gave it within its combination (the model needs it; ``as_dict`` and ``table`` show
-    neither); ``dq`` (rad) and ``dl`` (mm) for the model. With ``base``:
+    identifiable on its own the standard error is NaN and the estimate 0 (held at 0: not
+    ``fitted``) or the value the fit gave it within its combination (``fitted``: the model
+    needs it, and ``as_dict`` and ``table`` show it, marked); ``dq`` (rad) and ``dl`` (mm) for
+    the model. With ``base``:
     ``base_rotation`` (3 x 3) and ``base_translation`` (mm), frame {0} in the measuring frame;
     with ``tool``: ``tool_offset`` (mm, in the tool frame). ``base_std`` (mm, deg) and
     ``tool_std`` (mm): standard errors along the axes of {0} and of the tool frame.
-    ``rms_before``/``rms_after``: RMS position residual (mm), with the nominal model (and the
-    starting base) and with the estimate, over the inliers; the same in deg for orientations.
+    ``rms_before``/``rms_after``: RMS position residual (mm), with the nominal model at its
+    best base and tool (``registered_*``: fitted to the same poses with the errors held at 0)
+    and with the estimate, over the inliers; the same in deg for orientations.
     ``residuals_mm``: the position residual of every pose; ``outliers``: 0-based indices;
     ``warnings``: one sentence each; ``noise_mm``/``noise_deg``: the noise used (given or
     estimated); ``solver``: how the fit ended (:class:`FitReport`; ``success`` and ``message``
@@ -95,6 +97,9 @@ class CalibrationResult:
     noise_given: bool = False
     rotation_deviation: float = 0.0
     solver: FitReport | None = None
+    registered_base_rotation: np.ndarray | None = None
+    registered_base_translation: np.ndarray | None = None
+    registered_tool_offset: np.ndarray | None = None
 
     @property
     def success(self) -> bool:
@@ -111,8 +116,15 @@ class CalibrationResult:
 
     @property
     def identifiable(self) -> np.ndarray:
-        """Per kinematic error: identified (True) or held at zero."""
+        """Per kinematic error: identified on its own (True)."""
         return self.identifiability.identifiable[: len(self.parameters)]
+
+    @property
+    def fitted(self) -> np.ndarray:
+        """Per kinematic error: moved by the fit (identified, or within a combination); the
+        others are held at 0."""
+        fitted = self.identifiability.fitted
+        return self.identifiable if fitted is None else fitted[: len(self.parameters)]
 
     @property
     def null_space(self) -> list[str]:
@@ -128,35 +140,41 @@ class CalibrationResult:
         """The old name of :attr:`std_error_deg` (deg or mm per ``units``)."""
         return self.std_error_deg
 
-    def predict(self, scheme, q) -> np.ndarray:
+    def predict(self, scheme, q, nominal: bool = False) -> np.ndarray:
         """The positions (N, 3, mm, in the measuring frame) the calibrated model predicts at
-        joint values ``q`` (N, n, radians)."""
+        joint values ``q`` (N, n, radians); with ``nominal``, those of the nominal model at its
+        registered base and tool (what "before" is measured with)."""
         from course_kin.numeric.pose import pose_function
 
-        T = pose_function(scheme)(np.atleast_2d(q), None, self.dq, self.dl)
-        u = np.zeros(3) if self.tool_offset is None else self.tool_offset
-        p = T[:, :3, 3] + T[:, :3, :3] @ u
-        if self.base_rotation is not None:
-            p = p @ self.base_rotation.T + self.base_translation
+        if nominal:
+            dq, dl = np.zeros_like(self.dq), np.zeros_like(self.dl)
+            R, t, u = (self.registered_base_rotation, self.registered_base_translation,
+                       self.registered_tool_offset)
+        else:
+            dq, dl = self.dq, self.dl
+            R, t, u = self.base_rotation, self.base_translation, self.tool_offset
+        T = pose_function(scheme)(np.atleast_2d(q), None, dq, dl)
+        p = T[:, :3, 3] + (0.0 if u is None else T[:, :3, :3] @ u)
+        if R is not None:
+            p = p @ R.T + t
         return p
 
     def as_dict(self) -> dict:
         """JSON-ready record (the ``calibrate --json`` output): numbers in deg and mm, ``None``
         where a parameter is unidentifiable."""
-        from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
-
         ok = self.identifiable
         ident = self.identifiability
 
-        def values(a):
-            return [float(v) if good else None for v, good in zip(a, ok, strict=True)]
+        def values(a, where):
+            return [float(v) if good else None for v, good in zip(a, where, strict=True)]
 
         out = {
             "parameters": list(self.parameters),
             "units": list(self.units),
             "identifiable": [bool(v) for v in ok],
-            "estimate": values(self.estimate_deg),
-            "std_error": values(self.std_error_deg),
+            "fitted": [bool(v) for v in self.fitted],
+            "estimate": values(self.estimate_deg, self.fitted),
+            "std_error": values(self.std_error_deg, ok),
             "null_space": list(ident.null_space),
             "singular_values": [float(v) for v in ident.singular_values],
             "rank": ident.rank,
@@ -177,17 +195,33 @@ class CalibrationResult:
         }
         if self.rms_deg_before is not None:
             out["rms_residual_deg"] = {"before": self.rms_deg_before, "after": self.rms_deg_after}
+        out.update(self._frames())
+        return out
+
+    def _frames(self) -> dict:
+        """The base, the tool and the nominal model's registration, as JSON."""
+        from course_kin.numeric.pose_error import rotation_vector
+
+        def base(R, t):
+            return {"translation_mm": [float(v) for v in t],
+                    "rotation_vector_deg": [float(v) for v in np.rad2deg(rotation_vector(R))]}
+
+        out = {}
         if self.base_rotation is not None:
-            out["base"] = {
-                "translation_mm": [float(v) for v in self.base_translation],
-                "rotation_vector_deg": [float(v) for v in
-                                        np.rad2deg(rotation_vector_of(self.base_rotation))],
-                "std_error": dict(zip(BASE_NAMES, (_finite(v) for v in self.base_std),
-                                      strict=True)),
-            }
+            out["base"] = {**base(self.base_rotation, self.base_translation),
+                           "std_error": dict(zip(BASE_NAMES, (_finite(v) for v in self.base_std),
+                                                 strict=True))}
         if self.tool_offset is not None:
             out["tool"] = {"offset_mm": [float(v) for v in self.tool_offset],
                            "std_error_mm": [_finite(v) for v in self.tool_std]}
+        registration = {}
+        if self.registered_base_rotation is not None:
+            registration["base"] = base(self.registered_base_rotation,
+                                        self.registered_base_translation)
+        if self.registered_tool_offset is not None:
+            registration["tool_offset_mm"] = [float(v) for v in self.registered_tool_offset]
+        if registration:
+            out["registration"] = registration
         return out
 
     def table(self) -> str:
@@ -198,10 +232,14 @@ class CalibrationResult:
         lines = [f"identified from {self.poses} poses ({what})"
                  + (f", {len(self.outliers)} outliers set aside" if self.outliers else ""),
                  f"{'parameter':<10} {'estimate':>12} {'std error':>12}  unit"]
-        for name, unit, ok, v, s in zip(self.parameters, self.units, self.identifiable,
-                                        self.estimate_deg, self.std_error_deg, strict=True):
+        for name, unit, ok, moved, v, s in zip(self.parameters, self.units, self.identifiable,
+                                               self.fitted, self.estimate_deg,
+                                               self.std_error_deg, strict=True):
             if ok:
                 lines.append(f"{name:<10} {v:12.5f} {s:12.5f}  {unit}")
+            elif moved:
+                lines.append(f"{name:<10} {v:12.5f} {'--':>12}  {unit}"
+                             "  (within a combination of the null space: only it is known)")
             else:
                 lines.append(f"{name:<10} {'--':>12} {'--':>12}  {unit}"
                              "  (unidentifiable, held at 0)")
@@ -218,7 +256,10 @@ class CalibrationResult:
                      + (f"; null space: {', '.join(ident.null_space)}" if ident.null_space else ""))
         lines.append(f"condition number {ident.condition_number:.4g}, "
                      f"observability index O1 {ident.observability_index:.4g}")
-        lines.append(f"RMS position residual: {self.rms_before:.4f} mm before, "
+        before = ("before (nominal model, best base and tool)"
+                  if self.registered_base_rotation is not None
+                  or self.registered_tool_offset is not None else "before (nominal model)")
+        lines.append(f"RMS position residual: {self.rms_before:.4f} mm {before}, "
                      f"{self.rms_after:.4f} mm after")
         if self.rms_deg_before is not None:
             lines.append(f"RMS orientation residual: {self.rms_deg_before:.4f} deg before, "

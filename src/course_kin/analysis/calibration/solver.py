@@ -181,6 +181,12 @@ def evaluate(model, state, loss=None, normal=True, scan_u=None) -> Pass:
 
 #: The iteration cap of :func:`solve`.
 ITERATIONS = 60
+#: The largest change of a joint's angle error (deg) one step may make: a column that (nearly)
+#: vanishes at the current state (a wrist roll seen by a point on its axis) would otherwise
+#: give a step of any size; such a step is damped until it is within this.
+MAX_TURN_DEG = 30.0
+#: The damping of a column is at least this share of the largest column's.
+SCALE_FLOOR = 1e-9
 #: How a solve ends: ``status`` -> ``(success, message)``.
 ENDINGS = {
     1: (True, "converged: the next step is far inside the uncertainty of the estimate"),
@@ -219,15 +225,16 @@ def _ended(status, nfev, nit, size, last) -> SolveResult:
 
 def _damped_step(model, active, last, loss, lam):
     """Levenberg-Marquardt's inner loop at the pass ``last``: raise the damping ``lam`` until a
-    step lowers the cost (at most 12 tries). Returns ``(outcome, size, trial, lam, passes)``:
+    step turns no joint by more than :data:`MAX_TURN_DEG` and lowers the cost (at most 12
+    tries). Returns ``(outcome, size, trial, lam, passes)``:
     ``outcome`` is ``"negligible"`` (the step is far inside the uncertainty: not taken),
     ``"lowered"`` (``trial`` is the pass at the new state) or ``"stuck"`` (no step lowered the
     cost); ``size``: the last step's squared length in the metric of the equations."""
     residuals = max(len(model.m) * model.rows, 1)
     A, g = last.normal(model.noise_mm, model.noise_deg)
     A, g = A[np.ix_(active, active)], g[active]
-    d = np.diag(A).copy()
-    d[d <= 0] = 1.0
+    # Marquardt's scaling, floored: a column that vanishes here still gets damped
+    d = np.maximum(np.diag(A), SCALE_FLOOR * max(float(np.max(np.diag(A), initial=0.0)), 1e-300))
     size, passes = math.inf, 0
     for _ in range(12):
         try:
@@ -240,6 +247,9 @@ def _damped_step(model, active, last, loss, lam):
             return "negligible", size, None, lam, passes
         delta = np.zeros(model.p)
         delta[active] = delta_a
+        if np.any(np.abs(delta[model.turns]) > MAX_TURN_DEG):       # a vanishing column's step
+            lam *= 10
+            continue
         trial = evaluate(model, model.step(last.state, delta), loss)
         passes += 1
         if trial.cost <= last.cost * (1 + 1e-15):
