@@ -113,6 +113,24 @@ def test_calibrate_json_says_whether_the_fit_converged(fanuc_reference, tmp_path
         assert record["message"].startswith("not converged")
 
 
+@pytest.mark.parametrize("seed", [7, 8, 9])
+def test_frames_turned_180_degrees_are_never_a_clean_fit(fanuc_reference, seed):
+    """Every measured tool frame turned 180 degrees about its x axis: no model of the errors
+    explains it. The fit used to read 'passes 123, chi2/dof 1.03' and nothing else; now the
+    residual reads 180 degrees (not 0), and whether or not the solver stops, the result says
+    the model misses a rotation of the measured frame."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, (40, 5))
+    T = np.array([fanuc_reference(qi, L, TRUE_DQ, TRUE_DL)[-1] for qi in q])
+    flip = np.diag([1.0, -1.0, -1.0])
+    m = Measurements(q, T[:, :3, 3] + rng.normal(0, 0.01, (40, 3)), T[:, :3, :3] @ flip)
+    result = identify(SCHEME, m)
+    assert result.rms_deg_before > 179.0            # 180 degrees reads as 180, not as 0
+    said = " ".join(result.warnings)
+    assert "in orientation" in said and "a rotation of the measured frame" in said
+    assert result.success or result.warnings[0].startswith("the fit did not converge")
+
+
 def _angles_near_pi():
     from scipy.spatial.transform import Rotation
 

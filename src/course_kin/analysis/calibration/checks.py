@@ -3,13 +3,19 @@
 Each check looks at the campaign and the fit and, when something is doubtful, returns one
 sentence that says what was seen and what to try (never a silent fit):
 
-- the residual far above the noise (a measuring frame or a reflector not modelled?);
+- the residual several times the noise, in position or in orientation, judged against the
+  noise given or, when none is, a tracker's typical noise (:data:`TRACKER_NOISE_MM`,
+  :data:`TRACKER_NOISE_DEG`, said in the sentence): the model misses an error, and the
+  sentence names the candidates (a measuring frame, a reflector offset or rotation, an axis
+  misalignment, coupled joints, outliers, units);
 - an estimate implausible for a calibration (above :data:`PLAUSIBLE_DEG` or
   :data:`PLAUSIBLE_MM`: radians? metres? a measuring frame?);
 - measured positions spread far more or less than the model's (metres? joints in radians?);
 - rotations that match the model better transposed (written column by column?);
 - a rank below the robot's own (the poses do not move enough joints);
-- few residuals left beyond the unknowns (standard errors resting on a handful of numbers).
+- few residuals left beyond the unknowns (standard errors resting on a handful of numbers);
+- a high share of poses set aside as outliers (something systematic, not gross errors);
+- rows repeated exactly (a repeat is not a second measurement: the standard errors shrink).
 """
 
 from __future__ import annotations
@@ -22,26 +28,57 @@ PLAUSIBLE_DEG = 5.0
 PLAUSIBLE_MM = 10.0
 #: Without a given noise, a residual above this (mm RMS) is far above any tracker's noise.
 PLAUSIBLE_RESIDUAL_MM = 1.0
-#: With a given noise, a residual RMS above this many times the noise is warned about.
+#: The noise of a laser tracker assumed when none is given: per position coordinate (mm) and
+#: per orientation axis of a six-degree-of-freedom probe (deg).
+TRACKER_NOISE_MM = 0.03
+TRACKER_NOISE_DEG = 0.01
+#: A residual RMS (per coordinate or axis) above this many times the noise is warned about.
 NOISE_FACTOR = 3.0
 #: Fewer residuals than this beyond the unknowns: the standard errors are unreliable.
 MIN_DOF = 10
+#: More than this share of the poses set aside as outliers is warned about.
+OUTLIER_SHARE = 0.1
 _HINT = "radians? metres? a measuring frame? see --base (and --tool for a reflector offset)"
 
 
-def _residual(model, result, chi2_dof):
-    after = result.rms_after
-    if result.noise_given:
-        ratio = float(np.sqrt(chi2_dof))
-        if ratio > NOISE_FACTOR:
-            return [f"the residual is {ratio:.3g} times the given noise (RMS {after:.4g} mm "
-                    f"against {model.noise_mm:g} mm per coordinate): a wrong model, "
-                    "outliers (see --robust), or " + _HINT]
-        return []
-    if after > PLAUSIBLE_RESIDUAL_MM:
-        return [f"RMS residual {after:.4g} mm after the fit, far above a tracker's noise "
-                f"(0.01-0.1 mm): {_HINT}"]
-    return []
+def _candidates(model, orientation, far):
+    """What a model could be missing when it leaves several times the noise."""
+    out = ["units (radians? metres?)"] if far else []
+    if not model.base:
+        out.append("the measuring frame (--base)")
+    if orientation:
+        out.append("a rotation of the measured frame against the tool frame (a probe's "
+                   "mounting; not modelled: --tool is an offset)")
+    elif not model.tool:
+        out.append("a reflector offset from the tool frame (--tool)")
+    out += ["an axis misalignment (not in this error model: joint offsets and lengths)",
+            "coupled joints (a joint read relative to another, as a FANUC's J3 to J2)"]
+    return out
+
+
+def _residual(model, result, given, robust):
+    """The residual against the noise, position and orientation apart (one line each)."""
+    out = []
+    kinds = [("position", result.rms_after, given[0], TRACKER_NOISE_MM, "mm", "coordinate")]
+    if result.rms_deg_after is not None:
+        kinds.append(("orientation", result.rms_deg_after, given[1], TRACKER_NOISE_DEG, "deg",
+                      "axis"))
+    for kind, rms, noise, typical, unit, per in kinds:
+        each = rms / np.sqrt(3.0)
+        ratio = each / (noise or typical)
+        if not ratio > NOISE_FACTOR:
+            continue
+        source = (f"the given noise ({noise:g} {unit})" if noise else
+                  f"a tracker's typical noise ({typical:g} {unit}, assumed: none was given; "
+                  f"--noise-{unit})")
+        far = kind == "position" and rms > PLAUSIBLE_RESIDUAL_MM * 10
+        hints = _candidates(model, kind == "orientation", far)
+        if not robust and kind == "position":
+            hints.append("outliers (--robust)")
+        out.append(f"the fit leaves {each:.3g} {unit} RMS per {per} in {kind}, {ratio:.3g} "
+                   f"times {source}: the model misses an error; candidates: "
+                   + ", ".join(hints))
+    return out
 
 
 def _implausible(scheme, result):
@@ -153,12 +190,40 @@ def _dof(model, result):
     return []
 
 
-def warnings_for(scheme, model, result, chi2_dof) -> list[str]:
-    """Every warning for a fit, in a fixed order (see the module)."""
+def _outlier_share(result):
+    share = len(result.outliers) / result.poses
+    if share <= OUTLIER_SHARE:
+        return []
+    return [f"{len(result.outliers)} of {result.poses} poses ({100 * share:.0f} %) were set "
+            "aside as outliers: more than a tracker's gross errors; the model likely misses "
+            "an error (poses where it is weakest look like outliers) or the noise is larger "
+            "than estimated"]
+
+
+def _repeats(model):
+    """Rows repeated exactly (joints and measurement): a cheap key per row, then exact
+    comparison of the rows that share one."""
+    m = model.m
+    rows = np.column_stack([m.q, m.position] + ([m.rotation.reshape(len(m), 9)]
+                                                if m.rotation is not None else []))
+    key = rows @ np.random.default_rng(0).normal(size=rows.shape[1])
+    order = np.argsort(key, kind="stable")
+    same = np.flatnonzero(key[order][1:] == key[order][:-1])
+    repeats = int(np.sum(np.all(rows[order[same]] == rows[order[same + 1]], axis=1)))
+    if not repeats:
+        return []
+    return [f"{repeats} of {len(m)} rows repeat another row exactly (same joints, same "
+            "measurement): a repeat is not a second measurement, and the standard errors "
+            "shrink as if it were (remove the repeats)"]
+
+
+def warnings_for(scheme, model, result, given=(None, None), robust=False) -> list[str]:
+    """Every warning for a fit, in a fixed order (see the module). ``given``: the noise the
+    caller gave (mm, deg; None where not given); ``robust``: outliers were looked for."""
     return (_spread(scheme, model) + _transposed(model, result)
-            + _residual(model, result, chi2_dof)
+            + _residual(model, result, given, robust)
             + _implausible(scheme, result) + _rank(scheme, model, result)
-            + _dof(model, result))
+            + _dof(model, result) + _outlier_share(result) + _repeats(model))
 
 
 def validate(scheme, result, measurements) -> dict:

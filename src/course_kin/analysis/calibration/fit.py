@@ -31,6 +31,7 @@ True
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -46,8 +47,12 @@ from course_kin.analysis.calibration.solver import (
     scan,
     solve,
 )
-from course_kin.model.scheme import check_scheme, lengths_or_nominal
+from course_kin.model.scheme import check_scheme, joints_to_edge, lengths_or_nominal
 
+#: Measured positions farther than this (mm) from the measuring frame are refused.
+MAX_POSITION_MM = 1e6
+#: Joint values beyond this (deg, or mm for a prismatic joint) are refused.
+MAX_JOINT = 1e6
 #: Above this many poses the fit converges on a seeded sample of this size first.
 PRESOLVE_POSES = 20_000
 #: The soft-L1 scale of ``robust``, in noise units per coordinate.
@@ -99,6 +104,14 @@ def check_campaign(scheme, measurements, orientation=None, base=False, tool=Fals
     if np.all(np.ptp(m.q, axis=0) == 0):
         raise ValueError(f"poses: all {len(m)} have the same joint values, expected poses that "
                          "move the joints (one pose tells at most 6 numbers)")
+    far = float(np.max(np.abs(m.position)))
+    if far > MAX_POSITION_MM:
+        raise ValueError(f"positions: expected mm within {MAX_POSITION_MM:g} mm (1 km) of the "
+                         f"measuring frame, got {far:.4g} mm (a unit or a column mixed up?)")
+    edge = np.max(np.abs(joints_to_edge(scheme, m.q)))
+    if edge > MAX_JOINT:
+        raise ValueError(f"joint values: expected degrees (mm for a prismatic joint) within "
+                         f"+-{MAX_JOINT:g}, got {edge:.4g}")
     return bool(orientation)
 
 
@@ -146,11 +159,33 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     m = measurements
     if not orientation and m.rotation is not None:
         m = Measurements(m.q, m.position)
-    fit = _Fit(scheme, m, lengths_or_nominal(scheme, l), orientation, base, tool, robust,
-               noise_mm, noise_deg)
-    model, state, last = fit.converge()
-    model, state, last, inliers = fit.set_aside_outliers(model, state, last)
-    return _result(fit, model, state, last, inliers)
+    with warnings.catch_warnings(record=True) as caught:     # said as sentences, not raised
+        warnings.simplefilter("always")
+        fit = _Fit(scheme, m, lengths_or_nominal(scheme, l), orientation, base, tool,
+                   robust, noise_mm, noise_deg)
+        model, state, last = fit.converge()
+        model, state, last, inliers = fit.set_aside_outliers(model, state, last)
+        result = _result(fit, model, state, last, inliers)
+    if not (np.all(np.isfinite(result.estimate_deg)) and math.isfinite(result.rms_after)):
+        raise ValueError("the fit overflowed (non-finite estimates or residuals): expected "
+                         "positions in mm and joint values in degrees of an ordinary campaign")
+    result.warnings.extend(_numerical(caught))
+    return result
+
+
+def _numerical(caught) -> list[str]:
+    """The numerical warnings of numpy and scipy met during a fit, as sentences (one each);
+    any other kind (a library's deprecation, meant for developers) is passed on as it was."""
+    said = []
+    for w in caught:
+        if issubclass(w.category, RuntimeWarning | UserWarning):
+            text = (f"numerical trouble during the fit ({w.category.__name__}: {w.message}): "
+                    "the numbers may be unreliable")
+            if text not in said:
+                said.append(text)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return said
 
 
 class _Fit:
@@ -168,9 +203,16 @@ class _Fit:
                            noise_deg or (w_mm if noise_mm else 1.0))
         model = self.start
         state = State.zero(model.k)
+        self.notes = []
         if base:                        # the measuring frame that best fits the nominal model
             p_nominal, _ = model.predict(m.q, state)
-            state = State.zero(model.k, *register(p_nominal, m.position))
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                state = State.zero(model.k, *register(p_nominal, m.position))
+            if caught:                  # scipy: "optimal rotation is not uniquely defined"
+                self.notes.append("the measured positions lie on a line (or at one point): "
+                                  "they do not fix the measuring frame's turn about it; the "
+                                  "one chosen is arbitrary (measure poses off that line)")
         self.initial = state
         # the kinematic columns at a generic tool offset, which shows the combinations
         self.first = scan(model, state, np.ones(3) if tool else None)
@@ -335,11 +377,13 @@ def _result(fit, model, state, last, inliers) -> CalibrationResult:
         outliers=tuple(int(i) for i in np.flatnonzero(~inliers)), noise_mm=model.noise_mm,
         noise_deg=model.noise_deg if model.orient else None, noise_given=fit.given,
         rotation_deviation=m.rotation_deviation, solver=fit.report(chi2_dof), **extra)
+    result.warnings.extend(fit.notes)
     if not result.success:
         reason = result.message.removeprefix("not converged: ")
         result.warnings.append(f"the fit did not converge in {result.solver.passes} passes "
                                f"({reason}): the estimates are where it stopped, not a best fit")
-    result.warnings.extend(warnings_for(scheme, model, result, chi2_dof))
+    result.warnings.extend(warnings_for(scheme, model, result, (fit.noise_mm, fit.noise_deg),
+                                        fit.robust))
     return result
 
 
