@@ -32,7 +32,7 @@ from course_kin.classroom.grader.intake import copy_submission
 STATUSES = ("correct", "not yet", "error", "not attempted", "timed out")
 COLUMNS = ("student", "notebook", "exercise", "status", "seed")
 #: The course's notebooks in a checkout of the repository (``--course`` elsewhere).
-COURSE = Path(__file__).resolve().parents[3] / "notebooks"
+COURSE = Path(__file__).resolve().parents[4] / "notebooks"
 
 
 @dataclass(frozen=True)
