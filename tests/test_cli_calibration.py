@@ -203,3 +203,21 @@ def test_compensate_json_against_the_independent_model(fanuc_reference, capsys, 
 def test_compensate_needs_every_value(capsys):
     code, _, err = run_main(capsys, "compensate", "--q", "1", "2", "3", "4", "5")
     assert code == 2 and "--dq" in err and err.count("\n") == 1
+
+
+def test_compensate_says_what_its_errors_left_are(capsys, tmp_path):
+    """'errors left' is the model agreeing with itself, not the robot's accuracy: said beside
+    the numbers, in the text and in the JSON, for a pose and for a program."""
+    errors = ["--dq", "0.1", "0.2", "0.1", "0.3", "0.1", "--dl", "0.5", "-0.4", "0.3", "0.2", "0.1"]
+    code, out, _ = run_main(capsys, "compensate", "--q", "10", "20", "30", "40", "50", *errors)
+    assert code == 0 and "the identified model against itself" in out.splitlines()[-1]
+    assert "calibrate --validate" in out
+    code, out, _ = run_main(capsys, "compensate", "--q", "10", "20", "30", "40", "50", *errors,
+                            "--json")
+    assert "not the accuracy to expect" in json.loads(out)["errors_left_are"]
+    program = tmp_path / "p.csv"
+    program.write_text("q1,q2,q3,q4,q5\n10,20,30,40,50\n-10,15,25,35,45\n")
+    code, out, _ = run_main(capsys, "compensate", "--program", str(program), "-o",
+                            str(tmp_path / "out.csv"), *errors)
+    assert code == 0 and "largest errors left" in out
+    assert "the identified model against itself" in out

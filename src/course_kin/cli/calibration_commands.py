@@ -160,6 +160,12 @@ def cmd_simulate(args) -> str:
     return f"wrote {len(campaign)} poses ({kind}) to {path}"
 
 
+#: What compensation's "errors left" are, said with them.
+ERRORS_LEFT = ("the identified model against itself: how exactly the commands solve it, not "
+               "the accuracy to expect on the robot, which is the calibration's RMS on fresh "
+               "poses (calibrate --validate)")
+
+
 def _compensate_options(p):
     _robot_option(p)
     _numbers(p, "--q", "Q", f"the program pose q1..qn, {_JOINTS} (or --program)")
@@ -198,13 +204,13 @@ def _compensate_program(args, scheme, dq, dl) -> str:
     summary = {"poses": len(q), "exact": exact, "within_limits": inside,
                "position_error_mm_max": float(result.position_error_after.max()),
                "orientation_error_deg_max": float(result.orientation_error_after_deg.max()),
-               "output": str(path)}
+               "output": str(path), "errors_left_are": ERRORS_LEFT}
     if args.json:
         return json.dumps(summary, allow_nan=False)
     return (f"wrote {len(q)} poses to {path}: {exact} exact, {len(q) - exact} without an exact "
             f"solution, {len(q) - inside} outside the joint limits; largest errors left "
             f"{summary['position_error_mm_max']:.3g} mm, "
-            f"{summary['orientation_error_deg_max']:.3g} deg")
+            f"{summary['orientation_error_deg_max']:.3g} deg\n({ERRORS_LEFT})")
 
 
 def cmd_compensate(args) -> str:
@@ -225,8 +231,8 @@ def cmd_compensate(args) -> str:
     q = _joints("--q", args.q, scheme)
     result = compensate(scheme, joints_from_edge(scheme, q), joints_from_edge(scheme, dq), dl)
     if args.json:
-        return json.dumps(result.as_dict(), allow_nan=False)
-    return result.table()
+        return json.dumps({**result.as_dict(), "errors_left_are": ERRORS_LEFT}, allow_nan=False)
+    return result.table() + f"\n(pos after, ori after: {ERRORS_LEFT})"
 
 
 # --- grading --------------------------------------------------------------------------------------
