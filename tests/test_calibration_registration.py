@@ -166,3 +166,42 @@ def test_every_parameter_the_fit_moved_is_printed_with_its_value():
     np.testing.assert_allclose(printed, result.predict(arm, fresh), atol=1e-9)
     truth = fk(fresh, None, dq, dl)[:, :3, 3]
     assert np.max(np.linalg.norm(printed - truth, axis=1)) < 0.05
+
+
+def _moved(m, rotvec_deg, shift):
+    """The same poses measured after the tracker moved: a rigid motion of the measurements."""
+    R = Rotation.from_rotvec(np.deg2rad(rotvec_deg)).as_matrix()
+    return Measurements(m.q, m.position @ R.T + shift), R
+
+
+def test_a_new_measuring_session_is_registered_or_warned_about(fanuc_reference, tmp_path,
+                                                               capsys):
+    m = _tracker(fanuc_reference, 40, seed=5)
+    result = identify(SCHEME, m, base=True, tool=True)
+    fresh, R = _moved(_tracker(fanuc_reference, 30, seed=6), [3.0, -2.0, 5.0], [250, -80, 40])
+    plain = validate(SCHEME, result, fresh)
+    assert plain["rms_mm"] > 100
+    assert len(plain["warnings"]) == 1 and "--session" in plain["warnings"][0]
+    session = validate(SCHEME, result, fresh, session=True)
+    assert session["rms_mm"] < 0.05 and session["warnings"] == []
+    assert session["before"]["rms_mm"] > 10 * session["rms_mm"]
+    np.testing.assert_allclose(session["session"]["rotation_vector_deg"], [3.0, -2.0, 5.0],
+                               atol=1e-3)
+    np.testing.assert_allclose(session["session"]["translation_mm"], [250, -80, 40], atol=0.05)
+    paths = []
+    for name, campaign in (("c.csv", m), ("v.csv", fresh)):
+        rows = np.column_stack([np.rad2deg(campaign.q), campaign.position])
+        path = tmp_path / name
+        path.write_text("q1,q2,q3,q4,q5,x,y,z\n"
+                        + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in rows))
+        paths.append(str(path))
+    args = ["calibrate", paths[0], "--base", "--tool", "--validate", paths[1]]
+    assert main(args) == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "new measuring session" in err
+    assert main([*args, "--session", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == ""
+    assert json.loads(captured.out)["validation"]["rms_mm"] < 0.05
+    assert main(["calibrate", paths[0], "--session"]) == 2
+    assert "--session: expected --validate" in capsys.readouterr().err

@@ -57,6 +57,9 @@ def _calibrate_options(p):
     p.add_argument("--validate", metavar="FILE.csv", action=_Once,
                    help="fresh poses (same columns) to predict with the identified model: "
                         "RMS and largest distance, mm")
+    p.add_argument("--session", action=_OnceFlag,
+                   help="with --validate: the fresh poses come from a new measuring session "
+                        "(the tracker moved): register its frame on them before comparing")
     p.add_argument("--noise-mm", type=_positive("--noise-mm"), metavar="MM", action=_Once,
                    help="position noise per coordinate, mm (default: estimated from the "
                         "residuals); weights the residuals and fixes the standard errors")
@@ -88,19 +91,29 @@ def cmd_calibrate(args) -> str:
             check_campaign(scheme, measured, orientation, args.base, args.tool)
         except ValueError as exc:
             raise UsageError(f"{args.file}: {exc}") from None
-        fresh = (read_measurements(args.validate, scheme, min_poses=1)
+        fresh = (read_measurements(args.validate, scheme, min_poses=3 if args.session else 1)
                  if args.validate else None)
+        if args.session and not args.validate:
+            raise UsageError("--session: expected --validate FILE.csv with it (the session's "
+                             "poses), got none")
     result = identify(scheme, measured, orientation=orientation, base=args.base,
                       tool=args.tool, robust=args.robust, noise_mm=args.noise_mm,
                       noise_deg=args.noise_deg)
     record = result.as_dict()
     text = result.table()
     if fresh is not None:
-        record["validation"] = validate(scheme, result, fresh)
+        record["validation"] = validate(scheme, result, fresh, session=args.session)
         v = record["validation"]
+        record["warnings"] += v["warnings"]
+        result.warnings.extend(v["warnings"])
         text += (f"\nvalidation on {v['poses']} fresh poses: RMS {v['before']['rms_mm']:.4f} mm "
                  f"before, {v['rms_mm']:.4f} mm after (largest {v['before']['max_mm']:.4f} mm "
                  f"before, {v['max_mm']:.4f} mm after)")
+        if "session" in v:
+            moved = v["session"]
+            text += ("\n(the new session's frame, registered on them: moved "
+                     f"{sum(c * c for c in moved['translation_mm']) ** 0.5:.4f} mm, turned "
+                     f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:

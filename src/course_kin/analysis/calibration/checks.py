@@ -226,20 +226,57 @@ def warnings_for(scheme, model, result, given=(None, None), robust=False) -> lis
             + _dof(model, result) + _outlier_share(result) + _repeats(model))
 
 
-def validate(scheme, result, measurements) -> dict:
+#: Validation RMS above this many times the fit's residual is warned about.
+VALIDATION_FACTOR = 5.0
+
+
+def validate(scheme, result, measurements, session: bool = False) -> dict:
     """Predicted against measured positions of fresh poses (mm, in the measuring frame):
     ``rms_mm``, ``max_mm`` and ``poses`` with the calibrated model, and ``before`` (``rms_mm``,
     ``max_mm``) with the nominal model at the base and tool registered on the calibration's
-    poses, so the improvement is the calibration's alone."""
+    poses, so the improvement is the calibration's alone.
+
+    ``session``: the fresh poses were measured in a new session (the tracker moved): its frame
+    is registered first, on these poses (a rigid motion of the measurements, six unknowns,
+    for each model), and given as ``session`` (translation, rotation vector of the new frame
+    in the old one). ``warnings``: a validation far beyond the fit's residual, said with its
+    likely causes."""
+    from course_kin.analysis.calibration.solver import register
     from course_kin.model.scheme import check_scheme
+    from course_kin.numeric.pose_error import rotation_vector
 
     check_scheme(scheme)
     m = measurements
     if m.q.shape[1] != scheme.n_joints:
         raise ValueError(f"measurements: expected {scheme.n_joints} joints, got {m.q.shape[1]}")
+    frames = {}
 
     def distances(nominal):
-        d = np.linalg.norm(result.predict(scheme, m.q, nominal) - m.position, axis=1)
+        p = result.predict(scheme, m.q, nominal)
+        if session:                         # measured = R p + t: the new session's frame
+            R, t = register(p, m.position)
+            frames[nominal] = R, t
+            p = p @ R.T + t
+        d = np.linalg.norm(p - m.position, axis=1)
         return {"rms_mm": float(np.sqrt(np.mean(d**2))), "max_mm": float(d.max())}
 
-    return {**distances(False), "poses": len(m), "before": distances(True)}
+    out = {**distances(False), "poses": len(m), "before": distances(True)}
+    if session:
+        R, t = frames[False]
+        out["session"] = {"translation_mm": [float(v) for v in t],
+                          "rotation_vector_deg": [float(v) for v in
+                                                  np.rad2deg(rotation_vector(R))]}
+    out["warnings"] = _far_validation(result, out, session)
+    return out
+
+
+def _far_validation(result, check, session):
+    ratio = check["rms_mm"] / max(result.rms_after, 1e-12)
+    if ratio <= VALIDATION_FACTOR:
+        return []
+    causes = ([] if session else ["a new measuring session (the tracker moved since the "
+                                  "calibration: --session registers its frame)"])
+    causes += ["poses outside the calibrated workspace", "an error the model misses"]
+    return [f"the fresh poses are {check['rms_mm']:.4g} mm RMS from the calibrated model, "
+            f"{ratio:.3g} times the fit's residual ({result.rms_after:.4g} mm): likely "
+            + ", or ".join(causes)]
