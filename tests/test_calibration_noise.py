@@ -141,3 +141,43 @@ def test_no_raw_warning_reaches_the_user(tmp_path, capsys):
     assert code == 0 and "Warning:" not in captured.err and "warnings.warn" not in captured.err
     assert all(line.startswith("warning: ") for line in captured.err.splitlines())
     assert json.loads(captured.out)["warnings"]
+
+
+def _sweeps(sag_mm=0.0):
+    """Each joint swept alone through -150..150 deg from a home pose; with ``sag_mm``, a drop
+    along z growing with the square of q2 (no error of the model does that)."""
+    home = np.deg2rad([0.0, 20.0, 30.0, 40.0, 50.0])
+    q = []
+    for j in range(5):
+        for t in np.linspace(-150.0, 150.0, 16):
+            x = home.copy()
+            x[j] = np.deg2rad(t)
+            q.append(x)
+    q = np.array(q)
+    p = np.array([_fanuc(qi)[1] for qi in q])
+    p[:, 2] -= sag_mm * (np.rad2deg(q[:, 1]) / 150.0) ** 2
+    return q, p + np.random.default_rng(0).normal(0, 0.01, p.shape)
+
+
+def test_outliers_that_are_the_model_failing_are_said_to_be_systematic():
+    """--robust sets aside the ends of a sweep where the model is weakest; the result says
+    they look systematic and gives the RMS over all poses beside the inliers'."""
+    q, p = _sweeps(sag_mm=0.6)
+    result = identify(SCHEME, Measurements(q, p), robust=True)
+    assert len(result.outliers) >= 3
+    lines = [w for w in result.warnings if "look systematic" in w]
+    assert len(lines) == 1 and f"{result.rms_all_mm:.4g} mm" in lines[0]
+    assert result.rms_all_mm > 3 * result.rms_after
+    assert "outliers included" in result.table()
+    assert result.as_dict()["rms_residual_mm"]["after_all_poses"] == pytest.approx(
+        float(np.sqrt(np.mean(result.residuals_mm**2))))
+
+
+def test_gross_outliers_are_not_called_systematic():
+    q, p = _sweeps()
+    rng = np.random.default_rng(1)
+    bad = rng.choice(len(q), 6, replace=False)
+    p[bad] += rng.normal(0, 3.0, (6, 3))                      # the beam broken six times
+    result = identify(SCHEME, Measurements(q, p), robust=True)
+    assert sorted(result.outliers) == sorted(bad.tolist())
+    assert not any("systematic" in w for w in result.warnings)

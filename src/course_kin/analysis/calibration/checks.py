@@ -226,6 +226,52 @@ def warnings_for(scheme, model, result, given=(None, None), robust=False) -> lis
             + _dof(model, result) + _outlier_share(result) + _repeats(model))
 
 
+#: The poses (at most) the outliers' joint-space clustering is judged on, and the random draws
+#: of as many poses it is compared with.
+CLUSTER_POSES = 200
+CLUSTER_DRAWS = 200
+
+
+def _nearest(x):
+    """The median distance from each point of ``x`` (k, n) to its nearest other point."""
+    d = np.sum((x[:, None, :] - x[None, :, :]) ** 2, axis=-1)
+    np.fill_diagonal(d, np.inf)
+    return float(np.median(np.sqrt(d.min(axis=1))))
+
+
+def systematic_outliers(model, result, r_mm) -> list[str]:
+    """With ``robust``: whether the poses set aside look systematic rather than gross, seen in
+    two ways: clustered in joint space (closer to one another than as many poses drawn at
+    random from the campaign, in 99 of 100 draws), or residuals that point the same way (the
+    mean of their directions longer than 0.5 and than 3 / sqrt(k); a tracker's gross errors
+    point anywhere). ``r_mm``: the position residuals (3, N)."""
+    out = np.asarray(result.outliers, dtype=int)
+    if len(out) < 3:
+        return []
+    rng = np.random.default_rng(0)
+    if len(out) > CLUSTER_POSES:
+        out = np.sort(rng.choice(out, CLUSTER_POSES, replace=False))
+    q = model.m.q
+    spread = q.std(axis=0)
+    x = q / np.where(spread > 0, spread, 1.0)
+    draws = [_nearest(x[rng.choice(len(q), len(out), replace=False)])
+             for _ in range(CLUSTER_DRAWS)]
+    seen = []
+    if _nearest(x[out]) < np.quantile(draws, 0.01):
+        seen.append("they sit together in joint space")
+    u = r_mm[:, out].T
+    u = u / np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
+    if np.linalg.norm(u.mean(axis=0)) > max(0.5, 3.0 / np.sqrt(len(out))):
+        seen.append("their residuals point the same way")
+    if not seen:
+        return []
+    every = float(np.sqrt(np.mean(result.residuals_mm**2)))
+    return [f"the {len(result.outliers)} poses set aside look systematic, not gross ("
+            + " and ".join(seen) + "): the model likely misses an error where they are; judge "
+            f"the fit by its RMS over all poses ({every:.4g} mm) and on fresh poses "
+            f"(--validate), not by the inliers' ({result.rms_after:.4g} mm)"]
+
+
 #: Validation RMS above this many times the fit's residual is warned about.
 VALIDATION_FACTOR = 5.0
 

@@ -346,7 +346,7 @@ def _standard_errors(fit, model, last, inliers):
 
 
 def _result(fit, model, state, last, inliers) -> CalibrationResult:
-    from course_kin.analysis.calibration.checks import warnings_for
+    from course_kin.analysis.calibration.checks import systematic_outliers, warnings_for
 
     scheme, m, k = fit.scheme, fit.m, model.k
     std_all, chi2_dof = _standard_errors(fit, model, last, inliers)
@@ -384,6 +384,7 @@ def _result(fit, model, state, last, inliers) -> CalibrationResult:
                                f"({reason}): the estimates are where it stopped, not a best fit")
     result.warnings.extend(warnings_for(scheme, model, result, (fit.noise_mm, fit.noise_deg),
                                         fit.robust))
+    result.warnings.extend(systematic_outliers(model, result, last.r_mm))
     return result
 
 

@@ -115,6 +115,12 @@ class CalibrationResult:
         return "" if self.solver is None else self.solver.message
 
     @property
+    def rms_all_mm(self) -> float:
+        """The RMS position residual after the fit over every pose, outliers included."""
+        r = np.asarray(self.residuals_mm, dtype=float)
+        return float(np.sqrt(np.mean(r**2))) if r.size else math.nan
+
+    @property
     def identifiable(self) -> np.ndarray:
         """Per kinematic error: identified on its own (True)."""
         return self.identifiability.identifiable[: len(self.parameters)]
@@ -180,7 +186,8 @@ class CalibrationResult:
             "rank": ident.rank,
             "condition_number": _finite(ident.condition_number),
             "observability_index": _finite(ident.observability_index),
-            "rms_residual_mm": {"before": self.rms_before, "after": self.rms_after},
+            "rms_residual_mm": {"before": self.rms_before, "after": self.rms_after,
+                                "after_all_poses": _finite(self.rms_all_mm)},
             "poses": self.poses,
             "orientation_used": self.used_orientation,
             "noise": {"mm": self.noise_mm, "deg": self.noise_deg,
@@ -266,6 +273,8 @@ class CalibrationResult:
                          f"{self.rms_deg_after:.4f} deg after")
         if self.outliers:
             lines.append("outliers (0-based poses): " + ", ".join(map(str, self.outliers)))
+            lines.append(f"RMS position residual over all {self.poses} poses, outliers "
+                         f"included: {self.rms_all_mm:.4f} mm after")
         if self.solver is not None:
             lines.append(f"solver: {self.solver.message} ({self.solver.passes} passes over the "
                          "campaign)")
