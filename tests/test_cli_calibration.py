@@ -221,3 +221,49 @@ def test_compensate_says_what_its_errors_left_are(capsys, tmp_path):
                             str(tmp_path / "out.csv"), *errors)
     assert code == 0 and "largest errors left" in out
     assert "the identified model against itself" in out
+
+
+def test_compensate_reads_the_calibration_and_says_the_accuracy_to_expect(
+        fanuc_reference, tmp_path, capsys):
+    """calibrate --json's output feeds compensate: the same command as typing its estimates
+    (null = held at 0) by hand, and the accuracy to expect is the calibration's validation."""
+    campaign = _campaign(fanuc_reference, tmp_path / "c.csv", rotations=True)
+    fresh = _campaign(fanuc_reference, tmp_path / "v.csv", poses=20, rotations=True, seed=9)
+    code, out, _ = run_main(capsys, "calibrate", str(campaign), "--validate", str(fresh),
+                            "--json")
+    record = json.loads(out)
+    result = tmp_path / "result.json"
+    result.write_text(out)
+    q = ["10", "20", "30", "40", "50"]
+    code, out, err = run_main(capsys, "compensate", "--q", *q, "--calibration", str(result),
+                              "--json")
+    assert code == 0 and err == ""
+    got = json.loads(out)
+    assert got["accuracy_to_expect_mm"] == record["validation"]["rms_mm"]
+    e = [0.0 if v is None else v for v in record["estimate"]]
+    code, out, _ = run_main(capsys, "compensate", "--q", *q, "--dq", *map(repr, e[:5]),
+                            "--dl", *map(repr, e[5:]), "--json")
+    assert json.loads(out)["command_deg"] == pytest.approx(got["command_deg"], abs=1e-12)
+    code, out, _ = run_main(capsys, "compensate", "--q", *q, "--calibration", str(result))
+    assert f"accuracy to expect on the robot: {record['validation']['rms_mm']:.4g} mm" in out
+    del record["validation"]
+    result.write_text(json.dumps(record))
+    code, out, _ = run_main(capsys, "compensate", "--q", *q, "--calibration", str(result))
+    assert code == 0 and "unknown, the calibration was not validated" in out
+
+
+@pytest.mark.parametrize("text, words", [
+    ("not json", "expected calibrate --json's output, got text that is not JSON"),
+    ('{"a": 1}', "expected calibrate --json's output (with 'parameters' and 'estimate')"),
+    ('{"parameters": ["dq1"], "units": ["deg"], "estimate": [1]}',
+     "expected a calibration of"),
+])
+def test_compensate_refuses_what_is_not_this_robots_calibration(tmp_path, capsys, text, words):
+    path = tmp_path / "r.json"
+    path.write_text(text)
+    code, out, err = run_main(capsys, "compensate", "--q", "1", "2", "3", "4", "5",
+                              "--calibration", str(path))
+    assert code == 2 and out == "" and err.count("\n") == 1 and words in err, err
+    code, _, err = run_main(capsys, "compensate", "--q", "1", "2", "3", "4", "5",
+                            "--calibration", str(path), "--dq", "0", "0", "0", "0", "0")
+    assert code == 2 and "not both" in err

@@ -190,14 +190,45 @@ def _compensate_options(p):
                         "orientation_error_deg, exact, within_limits), refused if it exists "
                         "unless --force")
     p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
-    _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS}", required=True)
-    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS}", required=True)
+    p.add_argument("--calibration", metavar="RESULT.json", action=_Once,
+                   help="the errors from calibrate --json's output (instead of --dq and --dl), "
+                        "and the accuracy to expect: its validation RMS (calibrate --validate)")
+    _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS} (or --calibration)")
+    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS} (or --calibration)")
 
 
-def _compensate_program(args, scheme, dq, dl) -> str:
+def _compensation_errors(args, scheme):
+    """The errors to compensate (internal units) and what accuracy to expect on the robot, as
+    ``(dq, dl, expect)``; ``expect`` is ``{"mm": RMS or None, "says": sentence}`` or None."""
+    from course_kin.analysis.calibration.result import read_calibration
+    from course_kin.model.scheme import joints_from_edge
+
+    if args.calibration is None:
+        if args.dq is None or args.dl is None:
+            raise UsageError("--dq, --dl: expected the robot's errors (or --calibration "
+                             "RESULT.json), got " + ("neither" if args.dq is None and
+                                                     args.dl is None else "only one"))
+        dq = joints_from_edge(scheme, _joints("--dq", args.dq, scheme))
+        return dq, _count("--dl", args.dl, scheme, "lengths"), None
+    if args.dq is not None or args.dl is not None:
+        raise UsageError("--calibration: expected it or --dq/--dl, not both")
+    with user_input():
+        read = read_calibration(args.calibration, scheme)
+    rms = read["validation_rms_mm"]
+    if rms is not None:
+        says = (f"accuracy to expect on the robot: {rms:.4g} mm RMS (the calibration's "
+                f"validation on {read['validation_poses']} fresh poses)")
+    else:
+        own = read["residual_mm"]
+        says = ("accuracy to expect on the robot: unknown, the calibration was not validated "
+                "(calibrate --validate)" + ("" if own is None else
+                                              f"; at best its {own:.4g} mm RMS on its own poses"))
+    return read["dq"], read["dl"], {"mm": rms, "says": says}
+
+
+def _compensate_program(args, scheme, dq, dl, expect) -> str:
     from course_kin.analysis.compensation import compensate
     from course_kin.analysis.program import read_program, write_program
-    from course_kin.model.scheme import joints_from_edge
 
     if not args.output:
         raise UsageError("-o: expected the file to write the corrected program to, got none")
@@ -207,7 +238,7 @@ def _compensate_program(args, scheme, dq, dl) -> str:
                          "which exists")
     with user_input():
         q = read_program(args.program, scheme)
-    result = compensate(scheme, q, joints_from_edge(scheme, dq), dl)
+    result = compensate(scheme, q, dq, dl)
     try:
         write_program(path, scheme, result)
     except OSError as exc:
@@ -218,12 +249,15 @@ def _compensate_program(args, scheme, dq, dl) -> str:
                "position_error_mm_max": float(result.position_error_after.max()),
                "orientation_error_deg_max": float(result.orientation_error_after_deg.max()),
                "output": str(path), "errors_left_are": ERRORS_LEFT}
+    if expect is not None:
+        summary["accuracy_to_expect_mm"] = expect["mm"]
     if args.json:
         return json.dumps(summary, allow_nan=False)
     return (f"wrote {len(q)} poses to {path}: {exact} exact, {len(q) - exact} without an exact "
             f"solution, {len(q) - inside} outside the joint limits; largest errors left "
             f"{summary['position_error_mm_max']:.3g} mm, "
-            f"{summary['orientation_error_deg_max']:.3g} deg\n({ERRORS_LEFT})")
+            f"{summary['orientation_error_deg_max']:.3g} deg\n({ERRORS_LEFT})"
+            + ("" if expect is None else "\n" + expect["says"]))
 
 
 def cmd_compensate(args) -> str:
@@ -231,21 +265,23 @@ def cmd_compensate(args) -> str:
     from course_kin.model.scheme import joints_from_edge
 
     scheme = _robot(args)
-    dq = _joints("--dq", args.dq, scheme)
-    dl = _count("--dl", args.dl, scheme, "lengths")
+    dq, dl, expect = _compensation_errors(args, scheme)
     if args.q is not None and args.program:
         raise UsageError("--q, --program: expected --q or --program, not both")
     if args.program:
-        return _compensate_program(args, scheme, dq, dl)
+        return _compensate_program(args, scheme, dq, dl, expect)
     if args.q is None:
         raise UsageError("--q: expected a pose (or --program FILE.csv), got none")
     if args.output:
         raise UsageError("-o: expected --program with it, got a single pose (--q)")
     q = _joints("--q", args.q, scheme)
-    result = compensate(scheme, joints_from_edge(scheme, q), joints_from_edge(scheme, dq), dl)
+    result = compensate(scheme, joints_from_edge(scheme, q), dq, dl)
     if args.json:
-        return json.dumps({**result.as_dict(), "errors_left_are": ERRORS_LEFT}, allow_nan=False)
-    return result.table() + f"\n(pos after, ori after: {ERRORS_LEFT})"
+        extra = {} if expect is None else {"accuracy_to_expect_mm": expect["mm"]}
+        return json.dumps({**result.as_dict(), "errors_left_are": ERRORS_LEFT, **extra},
+                          allow_nan=False)
+    return (result.table() + f"\n(pos after, ori after: {ERRORS_LEFT})"
+            + ("" if expect is None else "\n" + expect["says"]))
 
 
 # --- grading --------------------------------------------------------------------------------------
