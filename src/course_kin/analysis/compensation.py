@@ -15,6 +15,12 @@ only when both errors are below :data:`EXACT_MM` and :data:`EXACT_DEG`. A pose w
 solution gets the position made exact when it can be (a position-first fit, then minimum-norm
 Newton steps on the position) and is flagged, never called exact.
 
+A command is never worse than the uncorrected one, in position or in orientation: where the
+solver's is, the first guess ``q - dq`` or, failing that, ``q`` itself is returned (not exact).
+``largest_move`` says, per pose, how far the command moves a joint from the program's value
+(rad or mm); a move above :data:`LARGE_MOVE_DEG` is far beyond any calibration's errors (a
+change of branch, or a pose near a singularity) and is for a person to check.
+
 Joint limits: ``scheme.joint_limits`` (one ``(low, high)`` per joint, radians or mm, or None for
 none). A revolute joint's command is moved by whole turns into its range when it can be;
 ``within_limits`` flags the poses whose command still leaves it.
@@ -53,6 +59,8 @@ EXACT_MM = 1e-7
 EXACT_DEG = 1e-6
 #: Iterations of the batched solver.
 ITERATIONS = 60
+#: A correction moving a revolute joint more than this (deg) is flagged (``large_move``).
+LARGE_MOVE_DEG = 15.0
 
 
 @dataclass(frozen=True)
@@ -76,6 +84,19 @@ class CompensationResult:
     joint_units: tuple[str, ...] = ()
     exact: np.ndarray | bool = True
     within_limits: np.ndarray | bool = True
+
+    @property
+    def largest_move(self):
+        """Per pose, the largest change of a joint from ``q`` to ``command`` (rad or mm)."""
+        return np.max(np.abs(np.asarray(self.command) - np.asarray(self.q)), axis=-1)
+
+    @property
+    def large_move(self):
+        """Per pose: a revolute joint moved by more than :data:`LARGE_MOVE_DEG`."""
+        units = self.joint_units or ("deg",) * np.shape(self.q)[-1]
+        turns = np.array(units) == "deg"
+        moved = np.abs(np.asarray(self.command) - np.asarray(self.q))[..., turns]
+        return np.any(np.rad2deg(moved) > LARGE_MOVE_DEG, axis=-1)
 
     def _edge(self, values):
         """Joint values in the units a person reads: degrees (revolute) or mm (prismatic)."""
@@ -120,6 +141,7 @@ class CompensationResult:
                                       "after": plain(self.orientation_error_after_deg)},
             "exact": np.asarray(self.exact).tolist(),
             "within_limits": np.asarray(self.within_limits).tolist(),
+            "large_move": np.asarray(self.large_move).tolist(),
         }
 
     def table(self) -> str:
@@ -239,10 +261,24 @@ def commands(fk, scheme, q, dq, dl, l):  # noqa: E741
         pos_b, ang_b = _errors(fk, q[bad], cb, dq, dl, l)
         keep = (pos_b < pos[bad]) | ~np.isfinite(pos[bad])
         c[bad[keep]] = cb[keep]
+    c = _never_worse(fk, q, c, dq, dl, l)
     c, inside = _into_limits(scheme, q, c)
     pos, ang = _errors(fk, q, c, dq, dl, l)
     exact = (pos < EXACT_MM) & (np.degrees(ang) < EXACT_DEG)
     return c, exact, inside
+
+
+def _never_worse(fk, q, c, dq, dl, l):  # noqa: E741
+    """Per pose, the command ``c`` where it is no worse than the uncorrected ``q`` in position
+    and in orientation; else the first guess ``q - dq`` where that is no worse; else ``q``
+    itself (a correction that trades one error for a larger other is not a correction)."""
+    pos_q, ang_q = _errors(fk, q, q, dq, dl, l)
+    out = q.copy()
+    for guess in (q - dq, c):                       # the later one wins where both qualify
+        pos, ang = _errors(fk, q, guess, dq, dl, l)
+        ok = (pos <= pos_q + 1e-9) & (ang <= ang_q + 1e-12)
+        out[ok] = guess[ok]
+    return out
 
 
 def _errors(fk, q, c, dq, dl, l):  # noqa: E741

@@ -227,7 +227,9 @@ def _compensation_errors(args, scheme):
 
 
 def _compensate_program(args, scheme, dq, dl, expect) -> str:
-    from course_kin.analysis.compensation import compensate
+    import numpy as np
+
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
     from course_kin.analysis.program import read_program, write_program
 
     if not args.output:
@@ -244,6 +246,14 @@ def _compensate_program(args, scheme, dq, dl, expect) -> str:
     except OSError as exc:
         raise UsageError(f"-o: expected a writable file, got {str(path)!r} "
                          f"({exc.strerror or exc})") from None
+    moved = np.flatnonzero(result.large_move)
+    if moved.size:
+        worst = int(moved[np.argmax(result.largest_move[moved])])
+        print(f"warning: {moved.size} of {len(q)} corrected poses move a joint by more than "
+              f"{LARGE_MOVE_DEG:g} deg (largest: row {worst + 1}, "
+              f"{np.rad2deg(result.largest_move[worst]):.4g}), far beyond a calibration's "
+              "errors: a change of branch or a pose near a singularity; check them",
+              file=sys.stderr)
     exact, inside = int(result.exact.sum()), int(result.within_limits.sum())
     summary = {"poses": len(q), "exact": exact, "within_limits": inside,
                "position_error_mm_max": float(result.position_error_after.max()),
@@ -261,7 +271,9 @@ def _compensate_program(args, scheme, dq, dl, expect) -> str:
 
 
 def cmd_compensate(args) -> str:
-    from course_kin.analysis.compensation import compensate
+    import numpy as np
+
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
     from course_kin.model.scheme import joints_from_edge
 
     scheme = _robot(args)
@@ -276,6 +288,10 @@ def cmd_compensate(args) -> str:
         raise UsageError("-o: expected --program with it, got a single pose (--q)")
     q = _joints("--q", args.q, scheme)
     result = compensate(scheme, joints_from_edge(scheme, q), dq, dl)
+    if result.large_move:
+        print(f"warning: the correction moves a joint by {np.rad2deg(result.largest_move):.4g} "
+              f"deg, more than {LARGE_MOVE_DEG:g} deg and far beyond a calibration's errors: a "
+              "change of branch or a pose near a singularity; check it", file=sys.stderr)
     if args.json:
         extra = {} if expect is None else {"accuracy_to_expect_mm": expect["mm"]}
         return json.dumps({**result.as_dict(), "errors_left_are": ERRORS_LEFT, **extra},
