@@ -84,11 +84,9 @@ def test_poses_the_real_arm_cannot_reach_are_flagged(fanuc_reference, rotation_a
     exact = _check_rows(fanuc_reference, rotation_angle, q, result, dq, dl)
     assert not exact[~reach].any()
     assert exact[reach].mean() >= 0.99
-    # the position made exact where that costs no orientation; never worse than uncorrected
-    after, before = result.position_error_after, result.position_error_before
-    ang_after, ang_before = result.orientation_error_after, result.orientation_error_before
-    assert np.all(after <= before + 1e-9) and np.all(ang_after <= ang_before + 1e-12)
-    assert (after[~reach] < 1e-6).mean() > 0.5
+    assert np.all(result.position_error_after[~reach] < 1e-6)     # the position still exact
+    # (five joints cannot hold the orientation too: the position is made exact at its cost)
+    assert np.all(result.position_error_after <= result.position_error_before + 1e-9)
 
 
 def test_joint_limits_are_respected_or_flagged(fanuc_reference):

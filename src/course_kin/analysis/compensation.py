@@ -15,8 +15,10 @@ only when both errors are below :data:`EXACT_MM` and :data:`EXACT_DEG`. A pose w
 solution gets the position made exact when it can be (a position-first fit, then minimum-norm
 Newton steps on the position) and is flagged, never called exact.
 
-A command is never worse than the uncorrected one, in position or in orientation: where the
-solver's is, the first guess ``q - dq`` or, failing that, ``q`` itself is returned (not exact).
+A command is never worse than the uncorrected one in position and, on a robot of six joints or
+more, in orientation: where the solver's is, the first guess ``q - dq`` or, failing that, ``q``
+itself is returned (not exact). With fewer joints the orientation cannot be held in general: a
+command making the position exact at its cost is kept, flagged not exact.
 ``largest_move`` says, per pose, how far the command moves a joint from the program's value
 (rad or mm); a move above :data:`LARGE_MOVE_DEG` is far beyond any calibration's errors (a
 change of branch, or a pose near a singularity) and is for a person to check.
@@ -261,22 +263,26 @@ def commands(fk, scheme, q, dq, dl, l):  # noqa: E741
         pos_b, ang_b = _errors(fk, q[bad], cb, dq, dl, l)
         keep = (pos_b < pos[bad]) | ~np.isfinite(pos[bad])
         c[bad[keep]] = cb[keep]
-    c = _never_worse(fk, q, c, dq, dl, l)
+    c = _never_worse(fk, scheme, q, c, dq, dl, l)
     c, inside = _into_limits(scheme, q, c)
     pos, ang = _errors(fk, q, c, dq, dl, l)
     exact = (pos < EXACT_MM) & (np.degrees(ang) < EXACT_DEG)
     return c, exact, inside
 
 
-def _never_worse(fk, q, c, dq, dl, l):  # noqa: E741
+def _never_worse(fk, scheme, q, c, dq, dl, l):  # noqa: E741
     """Per pose, the command ``c`` where it is no worse than the uncorrected ``q`` in position
-    and in orientation; else the first guess ``q - dq`` where that is no worse; else ``q``
-    itself (a correction that trades one error for a larger other is not a correction)."""
+    and, for a robot of six joints or more, in orientation; else the first guess ``q - dq``
+    where that is no worse; else ``q`` itself (a correction that trades one error for a larger
+    other is not a correction). With fewer than six joints the orientation cannot be held in
+    general, and a command that makes the position exact at its cost is kept (flagged not
+    exact)."""
+    orientation = scheme.n_joints >= 6
     pos_q, ang_q = _errors(fk, q, q, dq, dl, l)
     out = q.copy()
     for guess in (q - dq, c):                       # the later one wins where both qualify
         pos, ang = _errors(fk, q, guess, dq, dl, l)
-        ok = (pos <= pos_q + 1e-9) & (ang <= ang_q + 1e-12)
+        ok = (pos <= pos_q + 1e-9) & ((ang <= ang_q + 1e-12) | (not orientation))
         out[ok] = guess[ok]
     return out
 

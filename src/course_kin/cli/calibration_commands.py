@@ -57,6 +57,10 @@ def _calibrate_options(p):
     p.add_argument("--validate", metavar="FILE.csv", action=_Once,
                    help="fresh poses (same columns) to predict with the identified model: "
                         "RMS and largest distance, mm")
+    p.add_argument("--report", metavar="DIR", action=_Once,
+                   help="write a report to DIR (a new or empty directory): residuals.png (each "
+                        "pose before and after), histogram.png, correlation.png and report.json "
+                        "(correlations, condition number, the poses that would improve it most)")
     p.add_argument("--session", action=_OnceFlag,
                    help="with --validate: the fresh poses come from a new measuring session "
                         "(the tracker moved): register its frame on them before comparing")
@@ -114,11 +118,45 @@ def cmd_calibrate(args) -> str:
             text += ("\n(the new session's frame, registered on them: moved "
                      f"{sum(c * c for c in moved['translation_mm']) ** 0.5:.4f} mm, turned "
                      f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
+    if args.report:
+        text += "\n" + _write_report(Path(args.report), scheme, result)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
         return json.dumps(record, allow_nan=False)
     return text
+
+
+def _write_report(folder, scheme, result) -> str:
+    """The report's figures and numbers into ``folder`` (new, or empty: nothing is
+    overwritten)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from course_kin.analysis.calibration.report import report_record
+    from course_kin.teaching.calibration_plots import correlation_figure, residual_figures
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if any(folder.iterdir()):
+            raise UsageError(f"--report: expected a new or empty directory, got {str(folder)!r}, "
+                             "which holds files")
+        poses, hist = residual_figures(result)
+        for name, fig in (("residuals.png", poses), ("histogram.png", hist),
+                          ("correlation.png", correlation_figure(result))):
+            fig.savefig(folder / name, dpi=110)
+            plt.close(fig)
+        record = report_record(scheme, result)
+        (folder / "report.json").write_text(json.dumps(record, allow_nan=False) + "\n")
+    except OSError as exc:
+        raise UsageError(f"--report: expected a writable directory, got {str(folder)!r} "
+                         f"({exc.strerror or exc})") from None
+    best = record["improving_poses"][:1]
+    return (f"report written to {folder}" + (f" (the pose that would lower the condition "
+            f"number most, to {best[0]['condition_number']:.4g}: "
+            + " ".join(f"{v:.1f}" for v in best[0]["q"]) + ")" if best else ""))
 
 
 def _simulate_options(p):

@@ -13,7 +13,9 @@
   Gauss-Newton iteration on them, each solve ending in a result that says how it ended;
 - :mod:`~course_kin.analysis.calibration.result`: what a fit found and how it ended;
 - :mod:`~course_kin.analysis.calibration.fit`: :func:`identify`, the whole fit;
-- :mod:`~course_kin.analysis.calibration.checks`: the warnings, and validation on fresh poses.
+- :mod:`~course_kin.analysis.calibration.checks`: the warnings, and validation on fresh poses;
+- :mod:`~course_kin.analysis.calibration.report`: a report's numbers (correlations, the poses
+  that would improve the conditioning most).
 
 The names callers use are here, imported from their module on first use (PEP 562), so importing
 this package costs nothing. No module is named after a name exported here (``identify`` lives in
@@ -37,6 +39,8 @@ _EXPORTS = {
     **dict.fromkeys(("DEG", "Model"), "course_kin.analysis.calibration.model"),
     **dict.fromkeys(("MeasurementFileError", "Measurements", "read_measurements",
                      "write_measurements"), "course_kin.analysis.calibration.campaigns"),
+    **dict.fromkeys(("improving_poses", "report_record"),
+                    "course_kin.analysis.calibration.report"),
     **dict.fromkeys(("random_poses", "select_poses", "simulate"),
                     "course_kin.analysis.calibration.design"),
 }

@@ -325,8 +325,9 @@ class _Fit:
 
 
 def _standard_errors(fit, model, last, inliers):
-    """The standard errors of all unknowns (NaN where not identifiable) and chi2 per degree of
-    freedom, from the normal equations of the final pass at the final noise."""
+    """The standard errors of all unknowns (NaN where not identifiable), chi2 per degree of
+    freedom and the covariance (NaN outside the identifiable unknowns), from the normal
+    equations of the final pass at the final noise."""
     nm, nd = model.noise_mm, model.noise_deg
     active = fit.active
     A, _ = last.normal(nm, nd)
@@ -335,21 +336,22 @@ def _standard_errors(fit, model, last, inliers):
     dof = max(int(inliers.sum()) * model.rows - int(active.sum()), 1)
     chi2_dof = float(sq[inliers].sum()) / dof
     factor = 1.0 if fit.given else chi2_dof
+    cov = np.full((model.p, model.p), np.nan)
     try:
-        std_active = np.sqrt(np.clip(np.diag(factor * np.linalg.inv(A)), 0, None))
+        cov[np.ix_(active, active)] = factor * np.linalg.inv(A)
     except np.linalg.LinAlgError:
-        std_active = np.full(int(active.sum()), np.nan)
-    std_all = np.full(model.p, np.nan)
-    std_all[active] = std_active
-    std_all[~fit.ident.identifiable] = np.nan
-    return std_all, chi2_dof
+        pass
+    cov[~fit.ident.identifiable] = np.nan
+    cov[:, ~fit.ident.identifiable] = np.nan
+    std_all = np.sqrt(np.clip(np.diag(cov), 0, None))
+    return std_all, chi2_dof, cov
 
 
 def _result(fit, model, state, last, inliers) -> CalibrationResult:
     from course_kin.analysis.calibration.checks import systematic_outliers, warnings_for
 
     scheme, m, k = fit.scheme, fit.m, model.k
-    std_all, chi2_dof = _standard_errors(fit, model, last, inliers)
+    std_all, chi2_dof, cov = _standard_errors(fit, model, last, inliers)
 
     def rms(r):
         return float(np.sqrt(np.mean(np.einsum("an,an->n", r, r)[inliers])))
@@ -374,6 +376,8 @@ def _result(fit, model, state, last, inliers) -> CalibrationResult:
         tuple(scheme.error_names), units, fit.ident, state.e.copy(), std_all[:k], dq, dl,
         rms(fit.before.r_mm), rms(last.r_mm), *deg, len(m), model.orient,
         residuals_mm=np.sqrt(np.einsum("an,an->n", last.r_mm, last.r_mm)),
+        residuals_before_mm=np.sqrt(np.einsum("an,an->n", fit.before.r_mm, fit.before.r_mm)),
+        covariance=cov, jacobian_r=fit.first.R, jacobian_noise=fit.first.noise,
         outliers=tuple(int(i) for i in np.flatnonzero(~inliers)), noise_mm=model.noise_mm,
         noise_deg=model.noise_deg if model.orient else None, noise_given=fit.given,
         rotation_deviation=m.rotation_deviation, solver=fit.report(chi2_dof), **extra)

@@ -100,6 +100,23 @@ class CalibrationResult:
     registered_base_rotation: np.ndarray | None = None
     registered_base_translation: np.ndarray | None = None
     registered_tool_offset: np.ndarray | None = None
+    #: Per pose, the position residual before (the nominal model, registered).
+    residuals_before_mm: np.ndarray | None = field(default=None, repr=False)
+    #: The covariance of all unknowns (edge units; NaN outside the identifiable ones).
+    covariance: np.ndarray | None = field(default=None, repr=False)
+    #: The whitened R factor of the campaign's Jacobian (what its conditioning is read from).
+    jacobian_r: np.ndarray | None = field(default=None, repr=False)
+    #: The noise (mm, deg) the rows of ``jacobian_r`` are whitened by.
+    jacobian_noise: tuple = (1.0, 1.0)
+
+    @property
+    def correlation(self) -> np.ndarray | None:
+        """The correlation matrix of all unknowns (NaN outside the identifiable ones)."""
+        if self.covariance is None:
+            return None
+        s = np.sqrt(np.diag(self.covariance))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.covariance / np.outer(s, s)
 
     @property
     def success(self) -> bool:
