@@ -9,7 +9,10 @@ respect to ``q`` and ``l``.
 frame by frame, each frame's entries held by new symbols (so the work grows with the number of
 links, not with the size of a fully expanded product): plain sums of products, no ``TR10i``,
 no ``simplify`` (those are for a person reading the result, see
-:func:`course_kin.model.perturbation.derive`).
+:func:`course_kin.model.perturbation.derive`). Consecutive revolute joints about the same axis
+(the FANUC's q2, q3, q4) are folded first: ``Rot(a) Trans(p) Rot(b) = Trans(Rot(a) p) Rot(a + b)``,
+so the run is one turn by the sum of its angles, whose cosine and sine are held and updated by
+the angle-sum rule, and the frames inside it are never multiplied out.
 
 :func:`jacobian_steps` writes the error Jacobians from twists: the derivative of a link matrix
 ``L`` with respect to one of its parameters ``x`` is ``dL/dx = Xi L`` with the twist
@@ -22,11 +25,13 @@ the columns at the tool point ``p_n``::
 summed over the links that hold ``x`` (a length may appear in several offsets).
 
 >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
->>> blocks, T_0_2 = pose_steps(SCHEME, 2)
->>> blocks                  # T_0_1's entries, held
-[[(t0, cos(q1)), (t1, -sin(q1)), (t2, sin(q1)), (t3, cos(q1))]]
->>> T_0_2[:3, 3].T          # then T_0_2 = T_0_1 T_1_2 in terms of them
-Matrix([[l1*t1, l1*t3, l0]])
+>>> blocks, T_0_4 = pose_steps(SCHEME, 4)
+>>> blocks[0][:2]           # cos and sin of q2 + q3, by the angle-sum rule
+[(t0, -sin(q2)*sin(q3) + cos(q2)*cos(q3)), (t1, sin(q2)*cos(q3) + sin(q3)*cos(q2))]
+>>> blocks[1][:2]           # then of q2 + q3 + q4
+[(t4, t0*cos(q4) - t1*sin(q4)), (t5, t0*sin(q4) + t1*cos(q4))]
+>>> T_0_4[2, :]              # the last row of T_0_1 Rot_x(q2 + q3 + q4), the tool point's height
+Matrix([[0, t5, t4, l0 + t7]])
 """
 
 from __future__ import annotations
@@ -72,29 +77,109 @@ def _product(F, L):
     return sympy.Matrix(rows + [[0, 0, 0, 1]])
 
 
+def _cheap(e) -> bool:
+    """Whether ``e`` is used as it stands rather than held: a number, a symbol, or (up to its
+    sign) the cosine or sine of a symbol, which the generated code computes once anyway; a sign
+    kept in the expression vanishes in the products (``-(-s) c = s c``) where a held ``-s``
+    would cost a pass."""
+    e = -e if e.could_extract_minus_sign() else e
+    return e.is_Number or e.is_Symbol or (isinstance(e, sympy.cos | sympy.sin)
+                                          and e.args[0].is_Symbol)
+
+
 def _held(M, names, block):
-    """``M`` with every entry that is not a number or a symbol replaced by a new symbol, the
-    pair appended to ``block``."""
+    """``M`` with every entry that is not :func:`_cheap` replaced by a new symbol, the pair
+    appended to ``block``."""
     H = sympy.Matrix(M)
     for r in range(3):
         for c in range(4):
-            if not (M[r, c].is_Number or M[r, c].is_Symbol):
+            if not _cheap(M[r, c]):
                 H[r, c] = next(names)
                 block.append((H[r, c], M[r, c]))
     return H
 
 
-def _frames(links, names):
-    """``(blocks, frames)``: the frames T_0_1 .. T_0_n, all but the last held by symbols."""
-    blocks, frames = [], [links[0]]
-    for L in links[1:]:
+def _plain_revolute(link) -> bool:
+    """Whether ``link`` is ``Trans(offset) . Rot(axis, q)`` and nothing else."""
+    return (link.kind == "revolute" and not link.before and not link.after
+            and link.rotation_deg is None)
+
+
+def _parallel(before, link) -> bool:
+    """Whether ``link`` turns about the same axis as the link ``before`` it, both plain revolute
+    joints: then ``Rot(a) Trans(p) Rot(b) = Trans(Rot(a) p) Rot(a + b)`` about that axis."""
+    return _plain_revolute(before) and _plain_revolute(link) and before.axis == link.axis
+
+
+def _turn(L, q, c, s):
+    """The rotation block of the link matrix ``L`` (a turn by ``q``) with ``cos q``, ``sin q``
+    replaced by ``c``, ``s``: the same turn by any angle whose cosine and sine they are."""
+    return sympy.Matrix(L[:3, :3]).xreplace({sympy.cos(q): c, sympy.sin(q): s})
+
+
+class _Run:
+    """A run of consecutive parallel revolute joints, folded: the frame ``G`` before it (held)
+    and the run's own frame ``[Rot(axis, theta), P]``, theta the sum of its joint angles, whose
+    cosine and sine are held symbols updated by the angle-sum rule (one product a joint, not one
+    per row of the frame)."""
+
+    def __init__(self, G, L, q):
+        self.G, self.L, self.q = G, L, q
+        self.c, self.s = sympy.cos(q), sympy.sin(q)
+        self.P = sympy.Matrix(L[:3, 3])
+
+    def add(self, L, q, names, block):
+        """Fold the next link ``L`` (a turn by ``q`` after an offset) into the run."""
+        offset = _turn(self.L, self.q, self.c, self.s) * sympy.Matrix(L[:3, 3])
+        c, s = sympy.cos(q), sympy.sin(q)
+        sums = (self.c * c - self.s * s, self.s * c + self.c * s)
+        self.c, self.s = next(names), next(names)
+        block += [(self.c, sums[0]), (self.s, sums[1])]
+        P = self.P + offset
+        self.P = sympy.Matrix([e if e.is_Number or e.is_Symbol else _hold(e, names, block)
+                               for e in P])
+
+    def frame(self):
+        """``G`` times the run's frame: the frame after its last joint."""
+        H = sympy.Matrix(sympy.BlockMatrix([[_turn(self.L, self.q, self.c, self.s), self.P]]))
+        return _product(self.G, H.col_join(sympy.Matrix([[0, 0, 0, 1]])))
+
+
+def _hold(e, names, block):
+    sym = next(names)
+    block.append((sym, e))
+    return sym
+
+
+def _frames(links, names, scheme_links=None):
+    """``(blocks, frames)``: the frames T_0_1 .. T_0_n, all but the last held by symbols.
+
+    With ``scheme_links`` (the :class:`~course_kin.model.scheme.Link` of each matrix), a run
+    of consecutive parallel revolute joints (the FANUC's q2, q3, q4) is folded (:class:`_Run`):
+    the frames inside it are products of the frame before the run and one turn by the sum of
+    its angles, and are not held (only what is used is computed)."""
+    blocks, frames, run = [], [links[0]], None
+    for i, L in enumerate(links[1:], start=1):
         block = []
-        held = _held(frames[-1], names, block)
-        frames[-1] = held
+        if scheme_links is not None and _parallel(scheme_links[i - 1], scheme_links[i]):
+            if run is None:
+                G = frames[-2] if i >= 2 else sympy.eye(4)
+                q = scheme_links[i - 1].joint
+                run = _Run(G, links[i - 1], _joint_symbol(links[i - 1], q))
+            run.add(L, _joint_symbol(L, scheme_links[i].joint), names, block)
+            frames.append(run.frame())
+        else:
+            run = None
+            frames[-1] = _held(frames[-1], names, block)
+            frames.append(_product(frames[-1], L))
         if block:
             blocks.append(block)
-        frames.append(_product(held, L))
     return blocks, frames
+
+
+def _joint_symbol(L, joint: int):
+    """The joint symbol ``q<joint>`` that the link matrix ``L`` turns by."""
+    return next(s for s in L.free_symbols if s.name == f"q{joint}")
 
 
 def pose_steps(scheme, frame: int, names=None):
@@ -105,7 +190,7 @@ def pose_steps(scheme, frame: int, names=None):
     ``names`` (default: ``t0, t1, ...``) gives the symbols of the held entries.
     """
     names = sympy.numbered_symbols(SYMBOLS) if names is None else names
-    blocks, frames = _frames(_links(scheme)[:frame], names)
+    blocks, frames = _frames(_links(scheme)[:frame], names, scheme.links[:frame])
     return blocks, frames[-1]
 
 
@@ -147,7 +232,7 @@ def jacobian_steps(scheme, names=None):
     """
     names = sympy.numbered_symbols(SYMBOLS) if names is None else names
     links = _links(scheme)
-    blocks, frames = _frames(links, names)
+    blocks, frames = _frames(links, names, scheme.links)
     tail = []
     last = frames[-1] = _held(frames[-1], names, tail)
     if tail:

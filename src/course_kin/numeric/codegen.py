@@ -24,7 +24,7 @@ from __future__ import annotations
 import re
 
 #: Bump when the generated code changes: old cache files then stop matching.
-GENERATOR_VERSION = "2"
+GENERATOR_VERSION = "3"
 #: numpy ufuncs that can write a one-argument function straight into the output buffer.
 _TEMPORARY = re.compile(r"\bt\d+\b")
 _UFUNCS = {"cos", "sin", "tan", "exp", "log", "sqrt", "arctan", "arcsin", "arccos"}
@@ -100,11 +100,13 @@ def fill_source(entries, shape: tuple[int, ...], arguments, name: str = "fill", 
     names = sympy.numbered_symbols("t") if names is None else names
     printer = NumPyPrinter({"fully_qualified_modules": True})
     show = printer.doprint
-    lines = []
+    steps = [[(sym, e.xreplace(renamed)) for sym, e in block] for block in steps]
+    lines, paired = _paired_trigonometry(steps, entries, set(renamed.values()), names, show)
+    steps = [[(sym, e.xreplace(paired)) for sym, e in block] for block in steps]
+    entries = [e.xreplace(paired) for e in entries]
     for block in steps:
         held = [sym for sym, _ in block]
-        done, values = sympy.cse([e.xreplace(renamed) for _, e in block], symbols=names,
-                                 order="none")
+        done, values = sympy.cse([e for _, e in block], symbols=names, order="none")
         lines += [f"{sym} = {show(value)}" for sym, value in done]
         lines += [f"{sym} = {show(value)}" for sym, value in zip(held, values, strict=True)]
     # out[i, j, ...] is a view even for a single pose (out[i, j] would be a numpy scalar)
@@ -127,7 +129,35 @@ def fill_source(entries, shape: tuple[int, ...], arguments, name: str = "fill", 
             lines += _emit(e, slots[k], show)
     args = ", ".join(["out"] + [str(renamed[a]) for a in arguments])
     body = "\n".join("    " + line for line in _free_temporaries(lines))
-    return f"import numpy\n\ndef {name}({args}):\n{body}\n"
+    imports = "import numpy\n" + (f"from {SINCOS} import sincos\n" if paired else "")
+    return f"{imports}\ndef {name}({args}):\n{body}\n"
+
+
+#: The module whose ``sincos`` the generated code calls for an angle whose cosine and sine it
+#: both needs (numpy only; :mod:`course_kin.numeric.sincos`).
+SINCOS = "course_kin.numeric.sincos"
+
+
+def _paired_trigonometry(steps, entries, arguments, names, show):
+    """``(lines, mapping)``: for every angle made of the arguments alone whose cosine and sine
+    are both used, one line ``t_c, t_s = sincos(angle)`` (one pass instead of two, see
+    :mod:`course_kin.numeric.sincos`) and the mapping of ``cos(angle)``, ``sin(angle)`` to the
+    two new symbols."""
+    import sympy
+
+    found = set()
+    for e in [e for block in steps for _, e in block] + list(entries):
+        found |= e.atoms(sympy.cos, sympy.sin)
+    cosines = {f.args[0] for f in found if isinstance(f, sympy.cos)}
+    sines = {f.args[0] for f in found if isinstance(f, sympy.sin)}
+    lines, mapping = [], {}
+    for angle in sorted(cosines & sines, key=sympy.default_sort_key):
+        if not angle.free_symbols <= arguments:
+            continue
+        c, s = next(names), next(names)
+        lines.append(f"{c}, {s} = sincos({show(angle)})")
+        mapping[sympy.cos(angle)], mapping[sympy.sin(angle)] = c, s
+    return lines, mapping
 
 
 def _free_temporaries(lines: list[str]) -> list[str]:

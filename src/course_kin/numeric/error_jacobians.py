@@ -29,7 +29,7 @@ def jacobian_source(scheme) -> str:
     twists of :func:`course_kin.numeric.chain_code.jacobian_steps`, no simplification.
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> jacobian_source(SCHEME).splitlines()[2]
+    >>> jacobian_source(SCHEME).splitlines()[3]
     'def fill(out, v_q1, v_q2, v_q3, v_q4, v_q5, v_l0, v_l1, v_l2, v_l3, v_l4):'
     """
     import sympy

@@ -30,6 +30,7 @@ import numpy as np
 
 from course_kin._validate import all_finite, describe, real_array, real_scalar
 from course_kin.model.scheme import check_scheme
+from course_kin.numeric.blocks import fill_in_blocks
 
 
 class MissingValueError(ValueError):
@@ -106,6 +107,16 @@ def _pose_filler(scheme, frame: int):
     return load_or_build(key, lambda: _pose_source(scheme, frame))
 
 
+def _columns(q, l, dq, dl):  # noqa: E741
+    """The arguments of a generated pose ``fill`` as columns (views; a single vector gives
+    numbers, broadcast by numpy) and the errors to add to them (None where there are none)."""
+    def split(p, count):
+        return [None] * count if p is None else list(p.T if p.ndim > 1 else p)
+
+    n, m = q.shape[-1], l.shape[-1]
+    return split(q, n) + split(l, m), split(dq, n) + split(dl, m)
+
+
 def _check_finite(names, parts) -> None:
     for name, p in zip(names, parts, strict=True):
         if not all_finite(p):
@@ -141,8 +152,7 @@ def trusted_pose_function(scheme, frame: int | None = None):
         batch = np.broadcast_shapes(*(p.shape[:-1] for p in (q, l, dq, dl) if p is not None))
         out = np.empty((4, 4) + batch)
         with np.errstate(over="ignore", invalid="ignore"):
-            real = [q if dq is None else q + dq, l if dl is None else l + dl]
-            filler(out, *(c for p in real for c in (p.T if p.ndim > 1 else p)))
+            fill_in_blocks(filler, out, *_columns(q, l, dq, dl))
         return np.moveaxis(out, (0, 1), (-2, -1))
 
     return fk
@@ -201,9 +211,7 @@ def pose_function(scheme, frame: int | None = None):
         # faster for large N than strided writes into (N, 4, 4). The result is a (N, 4, 4) view.
         out = np.empty((4, 4) + batch)
         with np.errstate(over="ignore", invalid="ignore"):
-            real = [q if dq is None else q + parts[2], l if dl is None else l + parts[3]]
-            # one column per argument: views (a single vector gives numbers, broadcast by numpy)
-            filler(out, *(c for p in real for c in (p.T if p.ndim > 1 else p)))
+            fill_in_blocks(filler, out, *_columns(*parts, *[None] * (4 - len(parts))))
         if not all_finite(out[:3, 3] if inputs_first else out[:3]):
             _check_finite(names, parts)
             raise ValueError(
