@@ -23,6 +23,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from course_kin.numeric.blocks import fill_in_blocks
+
 
 def jacobian_source(scheme) -> str:
     """The generated source writing J_p and J_w into a (2, 3, k, ...) buffer: the frames and the
@@ -77,6 +79,6 @@ def trusted_error_jacobians(scheme, q: np.ndarray, l: np.ndarray):  # noqa: E741
                for p in (q, l) for c in np.moveaxis(p, -1, 0)]
     k = scheme.n_errors
     out = np.empty((2, 3, k) + batch)
-    jacobian_filler(scheme)(out, *columns)
+    fill_in_blocks(jacobian_filler(scheme), out, columns)
     out = np.moveaxis(out, (1, 2), (-2, -1))
     return out[0], out[1]
