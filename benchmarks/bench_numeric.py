@@ -10,12 +10,13 @@
 3. Cold and warm start of ``course-kin pose --robot FILE`` (CPU time of the whole process, user +
    system, from ``resource.getrusage`` of the children): cold in a fresh cache folder (sympy
    imported, the code generated from the link product), warm in the same folder again, for the
-   FANUC LR Mate 100iB, the shipped PUMA 560, a Panda-like arm (7 joints and a flange, modified
-   DH, 16 frames) and a random six-joint DH arm with non-round fixed angles. Budget: cold at
-   most 3 s of CPU for any robot of up to 8 joints and 16 frames.
+   shipped robots (FANUC LR Mate 100iB and 200iD, PUMA 560, the course's six-joint URDF), a
+   Panda-like arm (7 joints and a flange, modified DH, 16 frames), a random six-joint DH arm
+   with non-round fixed angles, and example-robot-data's z1, xarm7 and so101 URDFs (when
+   installed). Budget: cold at most 3 s of CPU for any robot of up to 8 joints and 16 frames.
 
 Ratios are printed as speed relative to the baseline (1.0 = as fast; the package's targets: at
-least 0.9 in-process, whole process at most 3x the time of importing numpy). Exit status 1 if
+least 1.5 in-process, whole process at most 3x the time of importing numpy). Exit status 1 if
 the results disagree or a target is missed.
 
 Usage::
@@ -31,11 +32,13 @@ import platform
 import shutil
 import subprocess
 import sys
+import sysconfig
 import time
+from pathlib import Path
 
 import numpy as np
 
-MIN_SPEED = 0.9
+MIN_SPEED = 1.5
 MAX_PROCESS_RATIO = 3.0
 MAX_COLD_CPU = 3.0
 
@@ -53,6 +56,13 @@ alpha = {alpha}
     ("revolute", '"d1"', 0, 0), ("revolute", 0, 0, -90), ("revolute", '"d3"', 0, 90),
     ("revolute", 0, '"a4"', 90), ("revolute", '"d5"', '"-a4"', -90), ("revolute", 0, 0, 90),
     ("revolute", 0, '"a7"', 90), ("fixed", '"df"', 0, 0)])
+
+
+#: Example-robot-data's plain URDFs: (name, path under its robots folder, tip, joints).
+ERD = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
+ERD_URDFS = [("z1", "z1_description/urdf/z1.urdf", "gripperMover", 7),
+             ("xarm7", "xarm_description/urdf/xarm7.urdf", "link_eef", 7),
+             ("so101", "so_arm_description/urdf/so101.urdf", "gripper_frame_link", 5)]
 
 
 def random_arm_toml(seed: int = 7) -> str:
@@ -211,15 +221,19 @@ def cold_and_warm(repeat: int) -> bool:
         handle.write(PANDA_TOML)
     with open(arm, "w") as handle:
         handle.write(random_arm_toml())
-    robots = [("FANUC LR Mate 100iB", str(robot_file("fanuc_lr_mate_100ib")), 5),
-              ("PUMA 560", str(robot_file("puma560")), 6),
-              ("Panda-like, 7 joints + flange", panda, 7),
-              ("random 6-joint DH, non-round", arm, 6)]
+    robots = [("FANUC LR Mate 100iB", [str(robot_file("fanuc_lr_mate_100ib"))], 5),
+              ("FANUC LR Mate 200iD", [str(robot_file("fanuc_lr_mate_200id"))], 6),
+              ("PUMA 560", [str(robot_file("puma560"))], 6),
+              ("course_arm6.urdf", [str(robot_file("course_arm6.urdf")), "--tip", "tool0"], 6),
+              ("Panda-like, 7 joints + flange", [panda], 7),
+              ("random 6-joint DH, non-round", [arm], 6)]
+    robots += [(f"example-robot-data {name}", [str(ERD / path), "--tip", tip], n)
+               for name, path, tip, n in ERD_URDFS if (ERD / path).exists()]
     ok = True
     print(f"Cold and warm course-kin pose --robot FILE, CPU (user + system) of the whole process,"
           f" best of {repeat}")
     for label, path, n in robots:
-        cmd = [exe, "pose", "--robot", path, "--q", *(["10"] * n), "--dq", *(["0.1"] * n)]
+        cmd = [exe, "pose", "--robot", *path, "--q", *(["10"] * n), "--dq", *(["0.1"] * n)]
         cold, warm = float("inf"), float("inf")
         for _ in range(repeat):
             cache = tempfile.mkdtemp(prefix="cache_", dir=folder)

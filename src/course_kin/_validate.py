@@ -32,6 +32,17 @@ def is_symbolic(*values) -> bool:
     return sp is not None and any(isinstance(v, sp.Basic | sp.MatrixBase) for v in values)
 
 
+def is_finite_number(value) -> bool:
+    """True for a finite real number that is not a bool (an int, a float, a numpy number): what
+    a robot's numbers (offsets, angles, lengths) must be.
+
+    >>> [is_finite_number(v) for v in (2, 1.5, np.float32(3), True, float("nan"), "1")]
+    [True, True, True, False, False, False]
+    """
+    return (isinstance(value, numbers.Real) and not isinstance(value, bool)
+            and math.isfinite(float(value)))
+
+
 def describe(value) -> str:
     """A short description of a value for error messages.
 

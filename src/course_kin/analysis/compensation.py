@@ -236,7 +236,7 @@ def commands(fk, scheme, q, dq, dl, l):  # noqa: E741
         bad = np.flatnonzero(~exact)
         cb = _solve(fk, scheme, c[bad], dq, dl, l, p_t[bad], R_t[bad], 1e-3)
         cb = _position_newton(fk, scheme, cb, dq, dl, l, p_t[bad])
-        pos_b, ang_b = _errors(fk, q[bad], cb, dq, dl, l)
+        pos_b = position_error_norm(fk(q[bad], l), fk(cb, l, dq, dl))   # the position decides
         keep = (pos_b < pos[bad]) | ~np.isfinite(pos[bad])
         c[bad[keep]] = cb[keep]
     c, inside = _into_limits(scheme, q, c)

@@ -43,7 +43,7 @@ from course_kin._validate import real_array
 from course_kin.analysis.tolerance import (
     NORMAL_SIGMAS,
     ToleranceResult,
-    _distribution,
+    checked_distribution,
     monte_carlo_arguments,
     trusted_monte_carlo,
 )
@@ -147,7 +147,7 @@ def _checked(scheme, q, l, tol, distribution) -> tuple:  # noqa: E741
     tol = real_array(tol, (scheme.n_errors,), "tol")
     if tol.ndim != 1 or np.any(tol < 0):
         raise ValueError(f"tol: expected {scheme.n_errors} non-negative tolerances, got {tol}")
-    return scheme, q, l, tol, _distribution(distribution)
+    return scheme, q, l, tol, checked_distribution(distribution)
 
 
 def trusted_linear_prediction(scheme: KinematicScheme, q: np.ndarray, l: np.ndarray,  # noqa: E741

@@ -42,7 +42,7 @@ import numpy as np
 
 from course_kin._validate import real_array
 from course_kin.model.scheme import KinematicScheme, check_scheme, lengths_or_nominal
-from course_kin.numeric.pose_error import _error_norms, error_norms_operator
+from course_kin.numeric.pose_error import error_norms_operator, trusted_error_norms
 
 DISTRIBUTIONS = ("uniform", "normal")
 #: For the normal distribution the tolerance is this many standard deviations.
@@ -85,7 +85,12 @@ def _tolerances(scheme: KinematicScheme, tol_dq, tol_dl) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def _distribution(distribution: str) -> str:
+def checked_distribution(distribution: str) -> str:
+    """``distribution`` if it is one of :data:`DISTRIBUTIONS`, else a one-line ValueError.
+
+    >>> checked_distribution("normal")
+    'normal'
+    """
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"distribution: expected one of {', '.join(DISTRIBUTIONS)}, "
                          f"got {distribution!r}")
@@ -99,7 +104,7 @@ def standard_deviations(tol, distribution: str = "uniform") -> np.ndarray:
     [1.0]
     """
     tol = real_array(tol, (len(np.atleast_1d(tol)),), "tol")
-    divisor = math.sqrt(3.0) if _distribution(distribution) == "uniform" else NORMAL_SIGMAS
+    divisor = math.sqrt(3.0) if checked_distribution(distribution) == "uniform" else NORMAL_SIGMAS
     return tol / divisor
 
 
@@ -124,7 +129,7 @@ def sample_errors(rng: np.random.Generator, samples: int, tol, distribution: str
     tol = np.asarray(tol, dtype=float)
     shape = (samples, tol.size)
     u = np.empty(shape) if out is None else out
-    if _distribution(distribution) == "uniform":
+    if checked_distribution(distribution) == "uniform":
         rng.random(out=u)
         u *= 2.0
         u -= 1.0
@@ -249,7 +254,7 @@ def monte_carlo_arguments(scheme, q, tol_dq, tol_dl, l, samples, seed, distribut
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int | np.integer)
                              or seed < 0):
         raise ValueError(f"seed: expected a non-negative integer or None, got {seed!r}")
-    distribution = _distribution(distribution)
+    distribution = checked_distribution(distribution)
     tol = _tolerances(scheme, tol_dq, tol_dl)
     q = real_array(q, (scheme.n_joints,), "q")
     l = lengths_or_nominal(scheme, l)  # noqa: E741
@@ -280,7 +285,7 @@ def trusted_monte_carlo(scheme: KinematicScheme, q: np.ndarray, l: np.ndarray,  
             stop = min(start + chunk_size, samples)
             errors = sample_errors(rng, stop - start, tol, distribution, out=buffer[:stop - start])
             T = fk(q, l, errors[:, :n], errors[:, n:])
-            position[start:stop], orientation[start:stop] = _error_norms(operator, T)
+            position[start:stop], orientation[start:stop] = trusted_error_norms(operator, T)
     for what, values in (("position", position), ("orientation", orientation)):
         if not np.all(np.isfinite(values)):
             raise ValueError(f"monte_carlo: expected finite {what} errors, got inf or NaN "

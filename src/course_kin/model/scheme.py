@@ -44,7 +44,7 @@ from functools import cached_property, lru_cache
 import numpy
 import numpy as np
 
-from course_kin._validate import describe, real_array
+from course_kin._validate import describe, is_finite_number, real_array
 from course_kin.model.steps import axis_vector, check_step
 
 #: The kinds of link: a joint turning, a joint sliding, or no joint.
@@ -58,10 +58,6 @@ def _reserved_names() -> frozenset:
     """Names a length may not take: numpy's, Python's builtins and keywords (``sin``, ``sum``)."""
     return frozenset(dir(numpy)) | frozenset(dir(builtins)) | frozenset(keyword.kwlist)
 
-
-def _is_number(value) -> bool:
-    return (isinstance(value, numbers.Real) and not isinstance(value, bool)
-            and math.isfinite(float(value)))
 
 
 @dataclass(frozen=True)
@@ -107,7 +103,7 @@ class Link:
         if not isinstance(self.offset, tuple) or len(self.offset) != 3:
             raise ValueError(f"Link offset: expected a tuple of 3 entries, got {self.offset!r}")
         for entry in self.offset:
-            if not (isinstance(entry, str) or _is_number(entry)):
+            if not (isinstance(entry, str) or is_finite_number(entry)):
                 raise ValueError(
                     f"Link offset: expected finite numbers (mm) or length names, got {entry!r}"
                 )
@@ -126,7 +122,7 @@ class Link:
             )
         r = self.rotation_deg
         if r is not None and not (isinstance(r, tuple) and len(r) == 2 and r[0] in ("x", "y", "z")
-                                  and _is_number(r[1])):
+                                  and is_finite_number(r[1])):
             raise ValueError(
                 "Link rotation_deg: expected (axis 'x', 'y' or 'z', finite angle in degrees), "
                 f"got {r!r}"
@@ -164,7 +160,7 @@ class Preset:
             raise ValueError(f"Preset name: expected a non-empty string, got {self.name!r}")
         for key in ("q", "dq", "dl"):
             values = getattr(self, key)
-            if not isinstance(values, tuple) or not all(_is_number(v) for v in values):
+            if not isinstance(values, tuple) or not all(is_finite_number(v) for v in values):
                 raise ValueError(
                     f"preset {self.name!r} {key}: expected a tuple of finite numbers, "
                     f"got {values!r}"
@@ -197,7 +193,7 @@ class KinematicScheme:
                 f"{self.name}: {len(self.lengths)} length names but "
                 f"{len(self.nominal_lengths)} nominal values"
             )
-        if not all(_is_number(v) and v != 0 for v in self.nominal_lengths):
+        if not all(is_finite_number(v) and v != 0 for v in self.nominal_lengths):
             raise ValueError(
                 f"{self.name}: nominal lengths must be finite and non-zero (mm, either sign), "
                 f"got {self.nominal_lengths}"

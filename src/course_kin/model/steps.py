@@ -35,6 +35,7 @@ import numbers
 
 import numpy
 
+from course_kin._validate import is_finite_number
 from course_kin.model.rotations import AXES, rot
 
 #: The kinds of constant step.
@@ -42,10 +43,6 @@ STEP_KINDS = ("trans", "rot", "rpy", "matrix")
 #: How far from orthonormal a ``matrix`` step may be (entries given to about 10 digits).
 ORTHONORMAL_TOL = 1e-9
 
-
-def _is_number(value) -> bool:
-    return (isinstance(value, numbers.Real) and not isinstance(value, bool)
-            and math.isfinite(float(value)))
 
 
 def axis_vector(axis):
@@ -58,7 +55,7 @@ def axis_vector(axis):
             raise ValueError(f"Link axis: expected 'x', 'y', 'z', a vector or None, got {axis!r}")
         return axis
     if (not isinstance(axis, tuple | list) or len(axis) != 3
-            or not all(_is_number(v) for v in axis)):
+            or not all(is_finite_number(v) for v in axis)):
         raise ValueError(f"Link axis: expected 'x', 'y', 'z' or 3 finite numbers, got {axis!r}")
     norm = math.sqrt(sum(float(v) ** 2 for v in axis))
     if not norm > 1e-9:
@@ -75,15 +72,15 @@ def check_step(step, where: str = "step"):
     ok = isinstance(step, tuple) and step and step[0] in STEP_KINDS
     if ok and step[0] == "trans":
         ok = (len(step) == 2 and isinstance(step[1], tuple) and len(step[1]) == 3
-              and all(isinstance(e, str) or _is_number(e) for e in step[1]))
+              and all(isinstance(e, str) or is_finite_number(e) for e in step[1]))
     elif ok and step[0] == "rot":
-        ok = len(step) == 3 and step[1] in AXES and _is_number(step[2])
+        ok = len(step) == 3 and step[1] in AXES and is_finite_number(step[2])
     elif ok and step[0] == "rpy":
         ok = (len(step) == 2 and isinstance(step[1], tuple) and len(step[1]) == 3
-              and all(_is_number(v) for v in step[1]))
+              and all(is_finite_number(v) for v in step[1]))
     elif ok:
         ok = (len(step) == 2 and isinstance(step[1], tuple) and len(step[1]) == 9
-              and all(_is_number(v) for v in step[1]))
+              and all(is_finite_number(v) for v in step[1]))
         if ok:
             R = numpy.array(step[1], dtype=float).reshape(3, 3)
             if (numpy.abs(R @ R.T - numpy.eye(3)).max() > ORTHONORMAL_TOL

@@ -186,11 +186,20 @@ def error_norms(T_nominal, T_real, operator=None):
     T = real_array(T_real, (4, 4), "T_real")
     if T.ndim != 3:
         raise ValueError(f"T_real: expected a batch of shape (N, 4, 4), got shape {T.shape}")
-    return _error_norms(M, T)
+    return trusted_error_norms(M, T)
 
 
-def _error_norms(M, T):
-    """:func:`error_norms` without the checks (the Monte Carlo's inner loop)."""
+def trusted_error_norms(M, T):
+    """:func:`error_norms` without the checks, for callers that made ``M`` with
+    :func:`error_norms_operator` and ``T`` (N, 4, 4) with the model (the Monte Carlo's inner
+    loop): fastest on the (N, 4, 4) view of a (4, 4, N) buffer that ``pose_function`` returns.
+
+    >>> from course_kin.model.rotations import rotz
+    >>> from course_kin.model.transforms import situation
+    >>> T = np.stack([situation(rotz(0.5), [0, 0, 2])])
+    >>> [v.round(12).tolist() for v in trusted_error_norms(error_norms_operator(np.eye(4)), T)]
+    [[2.0], [0.5]]
+    """
     # (16, N): a view when T is the (N, 4, 4) view of a (4, 4, N) buffer, as pose_function gives
     flat = np.moveaxis(T, 0, -1).reshape(16, -1)
     # M is sparse (45 of 112 entries): row by row on contiguous rows, no BLAS call (on a
