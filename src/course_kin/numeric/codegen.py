@@ -21,6 +21,7 @@ def fill(out, v_x, v_y):
 
 from __future__ import annotations
 
+import math
 import re
 
 #: Bump when the generated code changes: old cache files then stop matching.
@@ -32,38 +33,12 @@ _UFUNCS = {"cos", "sin", "tan", "exp", "log", "sqrt", "arctan", "arcsin", "arcco
 
 def _emit(expr, target: str, show) -> list[str]:
     """Lines that compute ``expr`` into ``target`` (a slot of ``out``), the last op with out=."""
-    import sympy
-
     if expr.is_Add:
-        terms = list(expr.args)
-        negative = [t.could_extract_minus_sign() for t in terms]
-        pos = [t for t, n in zip(terms, negative, strict=True) if not n]
-        neg = [-t for t, n in zip(terms, negative, strict=True) if n]
-        if len(pos) >= 2 and not (pos[0].is_Mul or pos[0].is_Function):
-            lines = [f"numpy.add({show(pos[0])}, {show(pos[1])}, out={target})"]
-            pos = pos[2:]
-        elif len(pos) == 1 and neg and not (pos[0].is_Mul or pos[0].is_Function):
-            lines = [f"numpy.subtract({show(pos[0])}, {show(neg[0])}, out={target})"]
-            pos, neg = [], neg[1:]
-        elif pos:
-            lines = _emit(pos[0], target, show)
-            pos = pos[1:]
-        else:
-            lines = _emit(neg[0], target, show) + [f"numpy.negative({target}, out={target})"]
-            neg = neg[1:]
-        lines += [f"numpy.add({target}, {show(t)}, out={target})" for t in pos]
-        lines += [f"numpy.subtract({target}, {show(t)}, out={target})" for t in neg]
-        return lines
+        return _emit_sum(expr, target, show)
     if expr.is_Mul:
-        coeff, factors = expr.as_coeff_mul()
-        if coeff == -1:
-            rest = sympy.Mul(*factors)
-            return _emit(rest, target, show) + [f"numpy.negative({target}, out={target})"]
-        if coeff != 1:
-            factors = (coeff,) + factors
-        if len(factors) >= 2:
-            rest = show(sympy.Mul(*factors[1:]))
-            return [f"numpy.multiply({show(factors[0])}, {rest}, out={target})"]
+        lines = _emit_product(expr, target, show)
+        if lines:
+            return lines
     if expr.is_Function and len(expr.args) == 1:
         name = {"asin": "arcsin", "acos": "arccos", "atan": "arctan"}.get(
             type(expr).__name__, type(expr).__name__)
@@ -72,6 +47,47 @@ def _emit(expr, target: str, show) -> list[str]:
     if expr.is_Number:
         return [f"{target} = {float(expr)!r}"]
     return [f"{target} = {show(expr)}"]
+
+
+def _emit_sum(expr, target: str, show) -> list[str]:
+    """:func:`_emit` for a sum: the first one or two terms into ``target``, then each other term
+    added or subtracted in place (a negative term is subtracted, never negated first)."""
+    terms = list(expr.args)
+    negative = [t.could_extract_minus_sign() for t in terms]
+    pos = [t for t, n in zip(terms, negative, strict=True) if not n]
+    neg = [-t for t, n in zip(terms, negative, strict=True) if n]
+    simple = bool(pos) and not (pos[0].is_Mul or pos[0].is_Function)
+    if len(pos) >= 2 and simple:
+        lines = [f"numpy.add({show(pos[0])}, {show(pos[1])}, out={target})"]
+        pos = pos[2:]
+    elif len(pos) == 1 and neg and simple:
+        lines = [f"numpy.subtract({show(pos[0])}, {show(neg[0])}, out={target})"]
+        pos, neg = [], neg[1:]
+    elif pos:
+        lines = _emit(pos[0], target, show)
+        pos = pos[1:]
+    else:
+        lines = _emit(neg[0], target, show) + [f"numpy.negative({target}, out={target})"]
+        neg = neg[1:]
+    lines += [f"numpy.add({target}, {show(t)}, out={target})" for t in pos]
+    lines += [f"numpy.subtract({target}, {show(t)}, out={target})" for t in neg]
+    return lines
+
+
+def _emit_product(expr, target: str, show) -> list[str]:
+    """:func:`_emit` for a product (a sign as one negation at the end); [] for a lone factor."""
+    import sympy
+
+    coeff, factors = expr.as_coeff_mul()
+    if coeff == -1:
+        rest = sympy.Mul(*factors)
+        return _emit(rest, target, show) + [f"numpy.negative({target}, out={target})"]
+    if coeff != 1:
+        factors = (coeff,) + factors
+    if len(factors) >= 2:
+        rest = show(sympy.Mul(*factors[1:]))
+        return [f"numpy.multiply({show(factors[0])}, {rest}, out={target})"]
+    return []
 
 
 def fill_source(entries, shape: tuple[int, ...], arguments, name: str = "fill", *,
@@ -89,35 +105,53 @@ def fill_source(entries, shape: tuple[int, ...], arguments, name: str = "fill", 
     from sympy.printing.numpy import NumPyPrinter
 
     entries = [sympy.sympify(e) for e in entries]
-    size = 1
-    for s in shape:
-        size *= s
+    size = math.prod(shape)
     if len(entries) != size:
         raise ValueError(f"entries: expected {size} for shape {shape}, got {len(entries)}")
     # arguments get a prefix (v_), temporaries are t0, t1, ...: no clash with numpy or out
     renamed = {a: sympy.Symbol(f"v_{a.name}") for a in arguments}
     entries = [e.xreplace(renamed) for e in entries]
     names = sympy.numbered_symbols("t") if names is None else names
-    printer = NumPyPrinter({"fully_qualified_modules": True})
-    show = printer.doprint
+    show = NumPyPrinter({"fully_qualified_modules": True}).doprint
     steps = [[(sym, e.xreplace(renamed)) for sym, e in block] for block in steps]
     lines, paired = _paired_trigonometry(steps, entries, set(renamed.values()), names, show)
     steps = [[(sym, e.xreplace(paired)) for sym, e in block] for block in steps]
-    entries = [e.xreplace(paired) for e in entries]
+    lines += _step_lines(steps, names, show)
+    lines += _entry_lines([e.xreplace(paired) for e in entries], shape, names, show)
+    args = ", ".join(["out"] + [str(renamed[a]) for a in arguments])
+    body = "\n".join("    " + line for line in _free_temporaries(lines))
+    imports = "import numpy\n" + (f"from {SINCOS} import sincos\n" if paired else "")
+    return f"{imports}\ndef {name}({args}):\n{body}\n"
+
+
+def _step_lines(steps, names, show) -> list[str]:
+    """The lines that compute the held ``steps``, block by block, each block's common
+    subexpressions once."""
+    import sympy
+
+    lines = []
     for block in steps:
         held = [sym for sym, _ in block]
         done, values = sympy.cse([e for _, e in block], symbols=names, order="none")
         lines += [f"{sym} = {show(value)}" for sym, value in done]
         lines += [f"{sym} = {show(value)}" for sym, value in zip(held, values, strict=True)]
+    return lines
+
+
+def _entry_lines(entries, shape, names, show) -> list[str]:
+    """The lines that write ``entries`` into their slots of ``out``: common subexpressions once,
+    a temporary that is a whole entry computed in its slot and read from there."""
+    import sympy
+
     # out[i, j, ...] is a view even for a single pose (out[i, j] would be a numpy scalar)
     slots = [f"out[{', '.join(str(i) for i in idx)}, ...]" for idx in _indices(shape)]
     replacements, reduced = sympy.cse(entries, symbols=names, order="none")
-    # a temporary that is a whole entry is computed in its slot and read from there
     made = {sym for sym, _ in replacements}
     home = {}
     for k, e in enumerate(reduced):
         if e in made and e not in home:
             home[e] = k
+    lines = []
     for sym, value in replacements:
         if sym in home:
             lines += _emit(value, slots[home[sym]], show)
@@ -127,10 +161,7 @@ def fill_source(entries, shape: tuple[int, ...], arguments, name: str = "fill", 
     for k, e in enumerate(reduced):
         if home.get(e) != k:
             lines += _emit(e, slots[k], show)
-    args = ", ".join(["out"] + [str(renamed[a]) for a in arguments])
-    body = "\n".join("    " + line for line in _free_temporaries(lines))
-    imports = "import numpy\n" + (f"from {SINCOS} import sincos\n" if paired else "")
-    return f"{imports}\ndef {name}({args}):\n{body}\n"
+    return lines
 
 
 #: The module whose ``sincos`` the generated code calls for an angle whose cosine and sine it

@@ -117,8 +117,8 @@ def _columns(q, l, dq, dl):  # noqa: E741
     return split(q, n) + split(l, m), split(dq, n) + split(dl, m)
 
 
-def _check_finite(names, parts) -> None:
-    for name, p in zip(names, parts, strict=True):
+def _check_finite(parts: dict) -> None:
+    for name, p in parts.items():
         if not all_finite(p):
             raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
 
@@ -158,66 +158,93 @@ def trusted_pose_function(scheme, frame: int | None = None):
     return fk
 
 
+def _pose_arguments(scheme, q, l, dq, dl):  # noqa: E741
+    """``(parts, batch)``: the arguments of ``fk`` by name as float64 arrays (``l`` nominal if
+    not given, an error not given left out; finiteness not yet checked) and the batch shape, or
+    a one-line ValueError for shapes that do not fit."""
+    n, m = scheme.n_joints, len(scheme.lengths)
+    parts = {"q": real_array(q, (n,), "q", finite=False),
+             "l": (np.asarray(scheme.nominal_lengths, dtype=np.float64) if l is None
+                   else real_array(l, (m,), "l", finite=False))}
+    for name, value, size in (("dq", dq, n), ("dl", dl, m)):
+        if value is not None:
+            parts[name] = real_array(value, (size,), name, finite=False)
+    try:
+        batch = np.broadcast_shapes(*(p.shape[:-1] for p in parts.values()))
+    except ValueError:
+        sizes = ", ".join(f"{a} {p.shape}" for a, p in parts.items())
+        raise ValueError(
+            f"expected the same number of rows N in every batched argument, got {sizes}"
+        ) from None
+    if len(batch) > 1:
+        raise ValueError(f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
+    return parts, batch
+
+
+def _inputs_first(parts: dict, unused: dict, rows: int) -> bool:
+    """Check the inputs' finiteness before the result when that is the fewer passes (True), or
+    only the inputs the result cannot show (False: the result is checked whole afterwards).
+
+    Non-finite inputs are refused by name and a result that overflows by frame: the entries
+    are sums and products of the inputs and of their sines and cosines, so a NaN or an infinity
+    in an input they use makes an entry non-finite, and with finite inputs only the position
+    column can overflow."""
+    if sum(p.size for p in parts.values()) < 9 * rows:
+        _check_finite(parts)
+        return True
+    for name, p in parts.items():
+        if unused[name] and not all_finite(p[..., unused[name]]):
+            raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
+    return False
+
+
+def _checked_frame(scheme, frame) -> int:
+    frame = scheme.n_frames if frame is None else frame
+    if isinstance(frame, bool) or not isinstance(frame, int) or not 1 <= frame <= scheme.n_frames:
+        raise ValueError(f"frame: expected an integer 1..{scheme.n_frames}, got {frame!r}")
+    return frame
+
+
 def pose_function(scheme, frame: int | None = None):
     """A numpy function ``fk(q, l=None, dq=None, dl=None)`` giving T_0_frame (default: the last).
 
     ``q`` (radians) of shape (n,) or (N, n); ``l`` (mm, default nominal), ``dq`` (radians) and
     ``dl`` (mm) either one vector for all or one row per pose. Returns (4, 4) or (N, 4, 4).
     A result that overflows (absurdly large inputs) is refused with ValueError, never returned.
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> fk = pose_function(SCHEME)
+    >>> (fk(np.zeros(5))[:3, 3] + 0.0).tolist()                # (0, l1 + l3 + l4, l0 + l2)
+    [0.0, 595.0, 600.0]
+    >>> fk(np.zeros((3, 5)), dl=[1.0, 0, 0, 0, 0])[:, 2, 3].tolist()   # dl0 lifts every pose
+    [601.0, 601.0, 601.0]
+    >>> fk(np.full(5, np.nan))
+    Traceback (most recent call last):
+    ...
+    ValueError: q: expected finite numbers, got NaN or infinity
     """
     check_scheme(scheme)
-    frame = scheme.n_frames if frame is None else frame
-    if isinstance(frame, bool) or not isinstance(frame, int) or not 1 <= frame <= scheme.n_frames:
-        raise ValueError(f"frame: expected an integer 1..{scheme.n_frames}, got {frame!r}")
-    n, m = scheme.n_joints, len(scheme.lengths)
-    nominal = np.asarray(scheme.nominal_lengths, dtype=np.float64)
+    frame = _checked_frame(scheme, frame)
     unused_q, unused_l = _unused_inputs(scheme, frame)
+    unused = {"q": unused_q, "l": unused_l, "dq": unused_q, "dl": unused_l}
     filler = _pose_filler(scheme, frame)
 
     def fk(q, l=None, dq=None, dl=None):  # noqa: E741
-        # finiteness is checked below, on the inputs or on the result (whichever costs less)
-        q = real_array(q, (n,), "q", finite=False)
-        l = nominal if l is None else real_array(l, (m,), "l", finite=False)  # noqa: E741
-        has_errors = dq is not None or dl is not None
-        parts = [q, l]
-        if has_errors:
-            parts.append(np.zeros(n) if dq is None else real_array(dq, (n,), "dq", finite=False))
-            parts.append(np.zeros(m) if dl is None else real_array(dl, (m,), "dl", finite=False))
-        names = ("q", "l", "dq", "dl")[: len(parts)]
-        try:
-            batch = np.broadcast_shapes(*(p.shape[:-1] for p in parts))
-        except ValueError:
-            sizes = ", ".join(f"{a} {p.shape}" for a, p in zip(names, parts, strict=True))
-            raise ValueError(
-                f"expected the same number of rows N in every batched argument, got {sizes}"
-            ) from None
-        if len(batch) > 1:
-            raise ValueError(
-                f"expected one pose or a batch of shape (N, k), got batch shape {batch}")
-        # Non-finite inputs are refused by name and a result that overflows by frame, checked
-        # in the fewer passes: the entries are sums and products of the inputs and of their
-        # sines and cosines, so a NaN or an infinity in an input they use makes an entry
-        # non-finite, and with finite inputs only the position column can overflow.
-        rows = math.prod(batch)
-        inputs_first = sum(p.size for p in parts) < 9 * rows
-        if inputs_first:
-            _check_finite(names, parts)
-        else:
-            for name, p, unused in zip(names, parts, (unused_q, unused_l) * 2, strict=False):
-                if unused and not all_finite(p[..., unused]):  # inputs the result cannot show
-                    raise ValueError(f"{name}: expected finite numbers, got NaN or infinity")
-        # the errors enter only as q + dq and l + dl: the real pose is the same code there
-        # Filled entry by entry in a (4, 4, N) buffer: each write is contiguous, about 10x
-        # faster for large N than strided writes into (N, 4, 4). The result is a (N, 4, 4) view.
+        parts, batch = _pose_arguments(scheme, q, l, dq, dl)
+        inputs_first = _inputs_first(parts, unused, math.prod(batch))
+        # Filled entry by entry in a (4, 4, N) buffer, block by block: each write is
+        # contiguous, about 10x faster for large N than strided writes into (N, 4, 4). The
+        # errors enter only as q + dq and l + dl: the real pose is the same code there.
         out = np.empty((4, 4) + batch)
         with np.errstate(over="ignore", invalid="ignore"):
-            fill_in_blocks(filler, out, *_columns(*parts, *[None] * (4 - len(parts))))
+            fill_in_blocks(filler, out, *_columns(parts["q"], parts["l"], parts.get("dq"),
+                                                  parts.get("dl")))
         if not all_finite(out[:3, 3] if inputs_first else out[:3]):
-            _check_finite(names, parts)
-            raise ValueError(
-                f"T_0_{frame}: expected a finite result, got infinity or NaN "
-                "(the inputs are too large for float64)")
-        return np.moveaxis(out, (0, 1), (-2, -1))
+            _check_finite(parts)
+            raise ValueError(f"T_0_{frame}: expected a finite result, got infinity or NaN "
+                             "(the inputs are too large for float64)")
+        return np.moveaxis(out, (0, 1), (-2, -1))     # a (N, 4, 4) view
 
     fk.__doc__ = f"T_0_{frame} of the {scheme.name} for q, l, dq, dl (radians, mm)."
     return fk
