@@ -107,6 +107,17 @@ def link_matrices(scheme: KinematicScheme, q=None, l=None) -> list:  # noqa: E74
 
     ``q`` and ``l`` replace the joint and length symbols (e.g. ``q1 + dq1``); by default they are
     the scheme's own symbols.
+
+    >>> arm = KinematicScheme(
+    ...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
+    ...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)),
+    ...            Link(None, None, ("l2", 0, 0))))
+    >>> link_matrices(arm)[1]
+    Matrix([
+    [cos(q2), -sin(q2), 0, l1],
+    [sin(q2),  cos(q2), 0,  0],
+    [      0,        0, 1,  0],
+    [      0,        0, 0,  1]])
     """
     import sympy
 
@@ -141,6 +152,12 @@ def compose(matrices, simplify=None) -> list:
 
     ``simplify``, if given, is applied to every product (the paper simplifies after each).
     Works for sympy matrices and for numpy arrays alike.
+
+    >>> import numpy as np
+    >>> from course_kin.model.transforms import situation
+    >>> step = situation(np.eye(3), [1.0, 0, 0])
+    >>> [float(T[0, 3]) for T in compose([step, step, step])]  # 1, 2, 3 mm along x
+    [1.0, 2.0, 3.0]
     """
     frames = []
     for T in matrices:
@@ -156,6 +173,14 @@ def chain_numeric(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> list[
 
     ``q`` in radians (revolute joints) or mm (prismatic joints), ``l`` in mm (default: the
     nominal lengths), errors default to zero.
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> frames = chain_numeric(SCHEME, np.zeros(5))
+    >>> len(frames), (frames[-1][:3, 3] + 0.0).tolist()      # (0, l1 + l3 + l4, l0 + l2)
+    (6, [0.0, 595.0, 600.0])
+    >>> float(chain_numeric(SCHEME, np.zeros(5), dl=[2.0, 0, 0, 0, 0])[-1][2, 3])   # l0 + dl0 + l2
+    602.0
     """
     n, m = scheme.n_joints, len(scheme.lengths)
     q = real_array(q, (n,), "q")

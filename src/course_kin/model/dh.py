@@ -43,7 +43,11 @@ CONVENTIONS = ("standard", "modified")
 
 
 class DHRow(NamedTuple):
-    """One row of a DH table: joint kind, theta and alpha (degrees), d and a (mm or names)."""
+    """One row of a DH table: joint kind, theta and alpha (degrees), d and a (mm or names).
+
+    >>> DHRow("revolute", 0, "d1", 0, -90).alpha_deg
+    -90
+    """
 
     joint: str
     theta_deg: float
@@ -103,6 +107,11 @@ def dh_scheme(name: str, lengths: dict, rows, convention: str = "standard") -> K
     """A :class:`~course_kin.model.chain.KinematicScheme` from a DH table.
 
     ``lengths`` maps each length name to its nominal value (mm), in order.
+
+    >>> arm = dh_scheme("slide and turn", {"h": 100.0},
+    ...                 [("prismatic", 0, "h", 0, 0), ("revolute", 0, 0, 0, 90)])
+    >>> arm.joint_kinds, arm.lengths
+    (('prismatic', 'revolute'), ('h',))
     """
     return KinematicScheme(
         name=name,

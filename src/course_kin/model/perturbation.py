@@ -71,6 +71,15 @@ def derive(scheme: KinematicScheme, errors: bool = True) -> tuple[sympy.Immutabl
 
     Returned as immutable matrices (they are cached and shared); ``sympy.Matrix(T)`` gives an
     editable copy.
+
+    >>> from course_kin.model.scheme import Link
+    >>> arm = KinematicScheme(
+    ...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
+    ...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)),
+    ...            Link(None, None, ("l2", 0, 0))))
+    >>> T = derive(arm, errors=True)[-1]
+    >>> T[0, 3]
+    (dl1 + l1)*cos(dq1 + q1) + (dl2 + l2)*cos(dq1 + dq2 + q1 + q2)
     """
     check_scheme(scheme)
     # One cache entry per (scheme, errors), however the caller spells the arguments.
@@ -98,6 +107,14 @@ def derive_paper_way(scheme: KinematicScheme, n_frames: int | None = None) -> li
 
     Slow (about a minute for the whole FANUC): kept to compare against, in the benchmark and,
     for the first frames only, in the notebooks.
+
+    >>> from course_kin.model.scheme import Link
+    >>> arm = KinematicScheme(
+    ...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
+    ...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)),
+    ...            Link(None, None, ("l2", 0, 0))))
+    >>> derive_paper_way(arm)[-1][1, 3]
+    (dl1 + l1)*sin(dq1 + q1) + (dl2 + l2)*sin(dq1 + dq2 + q1 + q2)
     """
     n_frames = check_scheme(scheme).n_frames if n_frames is None else n_frames
     if not 1 <= n_frames <= scheme.n_frames:

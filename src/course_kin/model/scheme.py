@@ -74,6 +74,15 @@ class Link:
     rotation_deg: an optional constant rotation after the motion, ``(axis, angle in degrees)``.
     before:       constant steps applied first (:mod:`course_kin.model.steps`), default none.
     after:        constant steps applied last, default none.
+
+    >>> Link("z", 1, (0, 0, "l0")).kind                    # a joint axis: revolute by default
+    'revolute'
+    >>> Link(None, None, (0, "l4", 0)).kind
+    'fixed'
+    >>> Link("q", 1, (0, 0, 0))
+    Traceback (most recent call last):
+    ...
+    ValueError: Link axis: expected 'x', 'y', 'z', a vector or None, got 'q'
     """
 
     axis: str | tuple | None
@@ -148,6 +157,9 @@ class Preset:
     dl:   the length errors, mm, one per length (default zeros).
 
     :func:`preset_values` turns it into the package's internal units (radians and mm).
+
+    >>> Preset("home", (0.0, 90.0)).dq
+    ()
     """
 
     name: str
@@ -177,6 +189,13 @@ class KinematicScheme:
     in internal units (radians, or mm for a prismatic joint), ``-inf``/``inf`` for a side
     without limit (a continuous joint). ``frame_names``: None, or one name per frame (a URDF's
     link names). None of the three takes part in comparing or hashing schemes.
+
+    >>> arm = KinematicScheme(
+    ...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
+    ...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)),
+    ...            Link(None, None, ("l2", 0, 0))))
+    >>> arm.n_joints, arm.n_frames, arm.q, arm.error_names
+    (2, 3, (q1, q2), ('dq1', 'dq2', 'dl1', 'dl2'))
     """
 
     name: str
@@ -370,6 +389,11 @@ def joints_to_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
     """Joint values (or errors) from radians/mm to the edge units: degrees or mm, per kind.
 
     The inverse of :func:`joints_from_edge`.
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> joints_to_edge(SCHEME, [np.pi / 2, 0, 0, 0, np.pi]).round(12).tolist()
+    [90.0, 0.0, 0.0, 0.0, 180.0]
     """
     values = real_array(values, (scheme.n_joints,), "joint values")
     turns = ~numpy.array(scheme.prismatic, dtype=bool)
@@ -377,7 +401,12 @@ def joints_to_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
 
 
 def preset(scheme: KinematicScheme, name: str) -> Preset:
-    """The preset called ``name`` of ``scheme`` (edge units), or a one-line ValueError."""
+    """The preset called ``name`` of ``scheme`` (edge units), or a one-line ValueError.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> preset(SCHEME, "paper").q
+    (45.0, 12.0, 22.5, -15.0, 90.0)
+    """
     for p in scheme.presets:
         if p.name == name:
             return p

@@ -49,6 +49,9 @@ def axis_vector(axis):
     """The joint axis checked: ``'x'``, ``'y'``, ``'z'`` or a tuple of three floats of norm 1.
 
     A vector along a positive coordinate axis becomes its letter (exact everywhere after).
+
+    >>> axis_vector("x"), axis_vector((0, 3.0, 4.0))
+    ('x', (0.0, 0.6, 0.8))
     """
     if isinstance(axis, str):
         if axis not in AXES:
@@ -68,7 +71,16 @@ def axis_vector(axis):
 
 
 def check_step(step, where: str = "step"):
-    """``step`` if it is one of the constant steps above, else a one-line ValueError."""
+    """``step`` if it is one of the constant steps above, else a one-line ValueError.
+
+    >>> check_step(("rot", "x", 90))
+    ('rot', 'x', 90)
+    >>> try:
+    ...     check_step(("rot", "w", 90), "link 2 before")
+    ... except ValueError as exc:
+    ...     print(str(exc)[:22], "...", str(exc)[-20:])
+    link 2 before: expecte ... got ('rot', 'w', 90)
+    """
     ok = isinstance(step, tuple) and step and step[0] in STEP_KINDS
     if ok and step[0] == "trans":
         ok = (len(step) == 2 and isinstance(step[1], tuple) and len(step[1]) == 3
@@ -96,7 +108,11 @@ def check_step(step, where: str = "step"):
 # --- exact numbers for sympy ----------------------------------------------------------------------
 
 def exact_rational(value):
-    """A number as sympy reads its decimal: ``0.425`` -> ``17/40`` (ints stay ints)."""
+    """A number as sympy reads its decimal: ``0.425`` -> ``17/40`` (ints stay ints).
+
+    >>> exact_rational(0.425), exact_rational(3)
+    (17/40, 3)
+    """
     import sympy
 
     if isinstance(value, numbers.Integral):
@@ -107,7 +123,11 @@ def exact_rational(value):
 def exact_degrees(angle):
     """An angle in degrees as an exact sympy multiple of pi (90 -> pi/2, 22.5 -> pi/8), from its
     decimal digits (:func:`exact_rational`): ``nsimplify`` gives the same for such numbers but
-    searches for a closed form first, most of a cold start for a robot with non-round angles."""
+    searches for a closed form first, most of a cold start for a robot with non-round angles.
+
+    >>> exact_degrees(90), exact_degrees(22.5), exact_degrees(0.1)
+    (pi/2, pi/8, pi/1800)
+    """
     import sympy
 
     return exact_rational(angle) * sympy.pi / 180
@@ -115,7 +135,12 @@ def exact_degrees(angle):
 
 def exact_radians(angle):
     """An angle in radians, exact: a multiple of pi/12 (or pi/8) when the float is one to the
-    last bit or two, else the rational its decimal reads."""
+    last bit or two, else the rational its decimal reads.
+
+    >>> import math
+    >>> exact_radians(math.pi / 2), exact_radians(1.5708)
+    (pi/2, 3927/2500)
+    """
     import sympy
 
     x = float(angle)
@@ -129,7 +154,14 @@ def exact_radians(angle):
 
 
 def rotation_exact(step):
-    """The 3 x 3 sympy rotation of a ``rot``, ``rpy`` or ``matrix`` step."""
+    """The 3 x 3 sympy rotation of a ``rot``, ``rpy`` or ``matrix`` step.
+
+    >>> rotation_exact(("rot", "z", 90))
+    Matrix([
+    [0, -1, 0],
+    [1,  0, 0],
+    [0,  0, 1]])
+    """
     import sympy
 
     kind = step[0]
@@ -142,7 +174,11 @@ def rotation_exact(step):
 
 
 def rotation_float(step) -> numpy.ndarray:
-    """The 3 x 3 float64 rotation of a ``rot``, ``rpy`` or ``matrix`` step."""
+    """The 3 x 3 float64 rotation of a ``rot``, ``rpy`` or ``matrix`` step.
+
+    >>> rotation_float(("rot", "z", 90)).round(12).tolist()
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    """
     kind = step[0]
     if kind == "rot":
         return rot(step[1], math.radians(float(step[2])))
@@ -157,7 +193,11 @@ def rotation_float(step) -> numpy.ndarray:
 def unit_exact(axis):
     """The axis as a sympy column: exact for a letter; for a general vector (already unit in
     floating point) the rationals its components read, so that no square root of a huge
-    integer reaches the generated code."""
+    integer reaches the generated code.
+
+    >>> unit_exact("y").T
+    Matrix([[0, 1, 0]])
+    """
     import sympy
 
     if isinstance(axis, str):
@@ -166,6 +206,11 @@ def unit_exact(axis):
 
 
 def unit_float(axis) -> numpy.ndarray:
+    """The axis as a float64 unit vector (a letter or any non-zero vector).
+
+    >>> unit_float((0, 3, 4)).tolist(), unit_float("z").tolist()
+    ([0.0, 0.6, 0.8], [0.0, 0.0, 1.0])
+    """
     if isinstance(axis, str):
         return numpy.array([float(axis == a) for a in AXES])
     v = numpy.array(axis, dtype=float)
@@ -173,7 +218,18 @@ def unit_float(axis) -> numpy.ndarray:
 
 
 def turn_exact(axis, q):
-    """The rotation by ``q`` about ``axis`` (Rodrigues' formula for a general axis), sympy."""
+    """The rotation by ``q`` about ``axis`` (Rodrigues' formula for a general axis), sympy.
+
+    >>> import sympy
+    >>> q = sympy.Symbol("q")
+    >>> turn_exact("x", q)
+    Matrix([
+    [1,      0,       0],
+    [0, cos(q), -sin(q)],
+    [0, sin(q),  cos(q)]])
+    >>> turn_exact((0.0, 0.6, 0.8), sympy.pi)[0, 0]            # a half turn about a general axis
+    -1
+    """
     import sympy
 
     if isinstance(axis, str):
@@ -184,7 +240,12 @@ def turn_exact(axis, q):
 
 
 def turn_float(axis, q: float) -> numpy.ndarray:
-    """The rotation by ``q`` (radians) about ``axis``, float64."""
+    """The rotation by ``q`` (radians) about ``axis``, float64.
+
+    >>> import math
+    >>> (turn_float((0.0, 0.0, 2.0), math.pi / 2) @ [1.0, 0.0, 0.0]).round(12).tolist()
+    [0.0, 1.0, 0.0]
+    """
     if isinstance(axis, str):
         return rot(axis, q)
     k = unit_float(axis)

@@ -41,15 +41,27 @@ def symbol(name: str) -> sp.Symbol:
 
 
 def joint_symbols(n: int) -> tuple[sp.Symbol, ...]:
-    """``q1 .. qn``, the generalized coordinates (radians)."""
+    """``q1 .. qn``, the generalized coordinates (radians).
+
+    >>> joint_symbols(3)
+    (q1, q2, q3)
+    """
     return tuple(symbol(f"q{i}") for i in range(1, n + 1))
 
 
 def length_symbols(m: int) -> tuple[sp.Symbol, ...]:
-    """``l0 .. l(m-1)``, the constructive lengths (mm)."""
+    """``l0 .. l(m-1)``, the constructive lengths (mm).
+
+    >>> length_symbols(3)
+    (l0, l1, l2)
+    """
     return tuple(symbol(f"l{i}") for i in range(m))
 
 
 def error_symbols(symbols) -> tuple[sp.Symbol, ...]:
-    """The error symbol ``d<name>`` of each symbol: ``q1 -> dq1``, ``l0 -> dl0``."""
+    """The error symbol ``d<name>`` of each symbol: ``q1 -> dq1``, ``l0 -> dl0``.
+
+    >>> error_symbols(joint_symbols(2) + length_symbols(1))
+    (dq1, dq2, dl0)
+    """
     return tuple(symbol(f"d{s.name}") for s in symbols)

@@ -188,6 +188,11 @@ def pose_steps(scheme, frame: int, names=None):
     terms of them, for the joint and length symbols ``scheme.q``, ``scheme.l``.
 
     ``names`` (default: ``t0, t1, ...``) gives the symbols of the held entries.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> blocks, T = pose_steps(SCHEME, 1)              # T_0_1: no step before it
+    >>> blocks, T[:3, 3].T
+    ([], Matrix([[0, 0, l0]]))
     """
     names = sympy.numbered_symbols(SYMBOLS) if names is None else names
     blocks, frames = _frames(_links(scheme)[:frame], names, scheme.links[:frame])
@@ -229,6 +234,11 @@ def jacobian_steps(scheme, names=None):
     ``scheme.error_names``) in terms of them, for the symbols ``scheme.q``, ``scheme.l``.
 
     Units: radians and mm (``J_p`` in mm/rad and mm/mm, ``J_w`` in rad/rad and rad/mm).
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> blocks, entries = jacobian_steps(SCHEME)
+    >>> len(entries), entries[2 * 10 + 5]            # 2 x 3 x 10; d p_z / d l0 = 1
+    (60, 1)
     """
     names = sympy.numbered_symbols(SYMBOLS) if names is None else names
     links = _links(scheme)

@@ -91,7 +91,11 @@ MODEL_SOURCES = ("model", "numeric", "_validate.py", "__init__.py")
 
 
 def source_files() -> list[str]:
-    """The files of :data:`MODEL_SOURCES`, absolute paths in a fixed order."""
+    """The files of :data:`MODEL_SOURCES`, absolute paths in a fixed order.
+
+    >>> sorted({os.path.basename(os.path.dirname(f)) for f in source_files()})
+    ['course_kin', 'model', 'numeric']
+    """
     package = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     files = []
     for name in MODEL_SOURCES:
@@ -194,6 +198,14 @@ def trusted_folder(folder: str) -> bool:
     """Whether the cache ``folder`` may be used: it exists (made here, mode 0700, if it did
     not), is a folder of this user, and no one else may write to it. A folder that is unsafe
     is refused with one line on stderr (once per process); one that cannot be made quietly.
+
+    >>> import tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> trusted_folder(folder)
+    True
+    >>> os.chmod(folder, 0o777)
+    >>> trusted_folder(folder)                       # writable by others: refused, said on stderr
+    False
     """
     import stat
     import sys
@@ -266,6 +278,14 @@ def prune(folder: str, max_entries: int | None = None, max_bytes: int | None = N
     files and ``max_bytes`` bytes are left (default :data:`MAX_ENTRIES`, :data:`MAX_BYTES`), and
     temporary files older than an hour (a save that was cut off). Returns the number of files
     removed; other files are never touched.
+
+    >>> import os, tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> for i in range(3):
+    ...     with open(os.path.join(folder, f"{i:040x}.py"), "w") as handle:
+    ...         _ = handle.write("x = 1\\n")
+    >>> prune(folder, max_entries=1), len(os.listdir(folder))
+    (2, 1)
     """
     import time
 
@@ -311,6 +331,16 @@ def load_or_build(key: str | None, build_source, name: str = "fill", folder=None
     is pruned). A ``key`` of None means: never cached, built in memory.
 
     ``folder`` defaults to :func:`cache_folder`.
+
+    >>> import tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> source = "def fill(out, x):\\n    out[0] = 2 * x\\n"
+    >>> key = code_key("doctest", 1)
+    >>> f = load_or_build(key, lambda: source, folder=folder)
+    >>> out = [0.0]; f(out, 1.5); out
+    [3.0]
+    >>> load_or_build(key, lambda: 1 / 0, folder=folder) is not None     # a hit: nothing is built
+    True
     """
     folder = cache_folder() if folder is None else os.fspath(folder)
     if key is None or not trusted_folder(folder):

@@ -100,6 +100,18 @@ def fill_source(entries, shape: tuple[int, ...], arguments, name: str = "fill", 
     ``names`` the generator of temporaries' symbols (``t0, t1, ...``, continued after the
     steps' own). Needs sympy (``cse`` and the numpy printer); the function it writes needs only
     numpy.
+
+    >>> import sympy
+    >>> x = sympy.Symbol("x")
+    >>> print(fill_source([sympy.cos(x), sympy.sin(x)], (2,), (x,)), end="")   # both: one sincos
+    import numpy
+    from course_kin.numeric.sincos import sincos
+    <BLANKLINE>
+    def fill(out, v_x):
+        t0, t1 = sincos(v_x)
+        out[0, ...] = t0
+        del t0
+        out[1, ...] = t1
     """
     import sympy
     from sympy.printing.numpy import NumPyPrinter

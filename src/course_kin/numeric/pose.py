@@ -34,7 +34,15 @@ from course_kin.numeric.blocks import fill_in_blocks
 
 
 class MissingValueError(ValueError):
-    """Raised when symbols are left without a value after substitution."""
+    """Raised when symbols are left without a value after substitution.
+
+    >>> import sympy
+    >>> try:
+    ...     substitute(sympy.Symbol("l0"), {})
+    ... except MissingValueError as exc:
+    ...     print(exc)
+    no value given for: l0
+    """
 
 
 def substitute(expr, values: dict, *, allow_free: bool = False):

@@ -114,13 +114,23 @@ def _poses(T_nominal, T_real):
 
 
 def position_error(T_nominal, T_real) -> np.ndarray:
-    """``p_real - p_nominal`` in mm, shape (..., 3)."""
+    """``p_real - p_nominal`` in mm, shape (..., 3).
+
+    >>> T = np.eye(4); T[:3, 3] = 1.0, 2.0, 2.0
+    >>> position_error(np.eye(4), T).tolist()
+    [1.0, 2.0, 2.0]
+    """
     A, B = _poses(T_nominal, T_real)
     return B[..., :3, 3] - A[..., :3, 3]
 
 
 def position_error_norm(T_nominal, T_real) -> np.ndarray:
-    """The distance (mm) between the real and the nominal tool point."""
+    """The distance (mm) between the real and the nominal tool point.
+
+    >>> T = np.eye(4); T[:3, 3] = 1.0, 2.0, 2.0
+    >>> float(position_error_norm(np.eye(4), T))
+    3.0
+    """
     return np.linalg.norm(position_error(T_nominal, T_real), axis=-1)
 
 
@@ -132,12 +142,24 @@ def _relative_rotation(T_nominal, T_real):
 
 
 def orientation_error(T_nominal, T_real) -> np.ndarray:
-    """Rotation vector ``w`` (radians, base frame) with ``R_real = exp([w]x) R_nominal``."""
+    """Rotation vector ``w`` (radians, base frame) with ``R_real = exp([w]x) R_nominal``.
+
+    >>> from course_kin.model.rotations import rotx
+    >>> from course_kin.model.transforms import situation
+    >>> orientation_error(np.eye(4), situation(rotx(-0.1), [0, 0, 0])).round(12).tolist()
+    [-0.1, 0.0, 0.0]
+    """
     return rotation_vector(_relative_rotation(T_nominal, T_real))
 
 
 def orientation_error_angle(T_nominal, T_real) -> np.ndarray:
-    """The angle (radians) of the rotation from the nominal to the real orientation: ``|w|``."""
+    """The angle (radians) of the rotation from the nominal to the real orientation: ``|w|``.
+
+    >>> from course_kin.model.rotations import rotx
+    >>> from course_kin.model.transforms import situation
+    >>> round(float(orientation_error_angle(np.eye(4), situation(rotx(-0.1), [0, 0, 0]))), 12)
+    0.1
+    """
     return rotation_angle(_relative_rotation(T_nominal, T_real))
 
 
@@ -149,6 +171,12 @@ def error_norms_operator(T_nominal) -> np.ndarray:
     ``sin(a) k = vee(R_delta - R_delta^T) / 2`` are linear in the entries of ``R`` (and the constant
     ``T[3, 3] = 1`` carries the offsets), so a whole batch of poses costs one matrix product.
     Used by :func:`error_norms`.
+
+    >>> from course_kin.model.rotations import rotz
+    >>> from course_kin.model.transforms import situation
+    >>> M = error_norms_operator(np.eye(4))
+    >>> (M @ situation(rotz(0.5), [3, 4, 0]).ravel()).round(12).tolist()   # cos a, sin(a) k, dp
+    [0.87758256189, 0.0, 0.0, 0.479425538604, 3.0, 4.0, 0.0]
     """
     A = real_array(T_nominal, (4, 4), "T_nominal")
     if A.ndim != 2:
