@@ -73,6 +73,14 @@ def compare(scheme: KinematicScheme, q, l=None, dq=None, dl=None) -> PoseCompari
     """Evaluate the end-effector pose without and with errors (radians and mm).
 
     ``l`` defaults to the nominal lengths; the real lengths are ``l + dl``.
+
+    >>> import numpy as np
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> c = compare(SCHEME, np.zeros(5), dl=[1.0, 0, 0, 0, 0])     # l0 one mm too long
+    >>> (c.position_error + 0.0).round(12).tolist(), round(c.position_error_mm, 12)
+    ([0.0, 0.0, 1.0], 1.0)
+    >>> float(c.delta[2, 3].round(12))                 # nominal - real, the paper's sign
+    -1.0
     """
     fk = pose_function(check_scheme(scheme))
     return PoseComparison(nominal=fk(q, l), real=fk(q, l, dq, dl), frame=scheme.n_frames)
@@ -93,6 +101,10 @@ def paper_case() -> PoseComparison:
     dimensional and joint errors (the preset "paper" of its robot file).
 
     The robot is read only when this is called.
+
+    >>> case = paper_case()
+    >>> case.delta[:3, 3].round(4).tolist()        # the paper prints 0.7389, 3.4897, -2.8801
+    [0.7389, 3.4897, -2.8801]
     """
     from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 

@@ -28,6 +28,14 @@ def paper_str(expr) -> str:
     """sympy's text form with ``cos``/``sin`` written ``c``/``s`` as in the paper.
 
     A matrix is printed one row per line, like the paper's listings.
+
+    >>> import sympy
+    >>> q1, q2 = sympy.symbols("q1 q2")
+    >>> paper_str(sympy.cos(q1) * sympy.sin(q1 + q2))
+    's(q1 + q2)*c(q1)'
+    >>> print(paper_str(sympy.Matrix([[sympy.cos(q1), 0], [0, 1]])))
+    [c(q1), 0]
+    [0, 1]
     """
     import sympy
 
@@ -52,7 +60,13 @@ def _symbol_latex(sym) -> str:
 
 
 def latex(expr) -> str:
-    """LaTeX with the errors written ``\\Delta q_{1}``, ``\\Delta l_{0}``."""
+    """LaTeX with the errors written ``\\Delta q_{1}``, ``\\Delta l_{0}``.
+
+    >>> import sympy
+    >>> q1, dq1 = sympy.symbols("q1 dq1")
+    >>> print(latex(sympy.cos(q1 + dq1)))
+    \\cos{\\left(\\Delta q_{1} + q_{1} \\right)}
+    """
     import sympy
 
     if not isinstance(expr, sympy.Basic | sympy.MatrixBase):
@@ -64,7 +78,12 @@ def latex(expr) -> str:
 
 
 def format_matrix(A, decimals: int = 4) -> str:
-    """A numeric matrix as aligned text rows with a fixed number of decimals."""
+    """A numeric matrix as aligned text rows with a fixed number of decimals.
+
+    >>> print(format_matrix([[1, 0.5], [-2, 1 / 3]], decimals=2))
+    [ 1.00  0.50]
+    [-2.00  0.33]
+    """
     A = real_array(A, (), "matrix")
     if A.ndim != 2:
         raise ValueError(f"matrix: expected a 2-D array, got shape {A.shape}")

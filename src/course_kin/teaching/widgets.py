@@ -389,6 +389,12 @@ def explore(scheme: KinematicScheme | None = None, **kwargs) -> Explorer:
 
     Keyword arguments go to :class:`Explorer`. Assign the result (``explorer = explore()``) to
     drive it from code, e.g. ``explorer.set_values(dq5=0.0)`` or ``print(explorer.readout)``.
+
+    >>> import contextlib, io
+    >>> with contextlib.redirect_stdout(io.StringIO()):      # outside a notebook display prints
+    ...     explorer = explore()
+    >>> print(explorer.readout.splitlines()[4])              # the paper's errors, as preset
+    position error    |dp| = 4.585 mm
     """
     from IPython.display import display
 
