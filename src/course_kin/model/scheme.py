@@ -184,18 +184,18 @@ class Preset:
 class KinematicScheme:
     """A serial robot: its links in order, its length names and their nominal values (mm).
 
-    ``presets`` are named poses and errors (:class:`Preset`, edge units: degrees or mm) read
-    from its robot file. ``joint_limits``: None when unknown, else one ``(low, high)`` per joint
-    in internal units (radians, or mm for a prismatic joint), ``-inf``/``inf`` for a side
-    without limit (a continuous joint). ``frame_names``: None, or one name per frame (a URDF's
-    link names). None of the three takes part in comparing or hashing schemes.
-
     >>> arm = KinematicScheme(
     ...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
     ...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)),
     ...            Link(None, None, ("l2", 0, 0))))
     >>> arm.n_joints, arm.n_frames, arm.q, arm.error_names
     (2, 3, (q1, q2), ('dq1', 'dq2', 'dl1', 'dl2'))
+
+    ``presets`` are named poses and errors (:class:`Preset`, edge units: degrees or mm) read
+    from its robot file. ``joint_limits``: None when unknown, else one ``(low, high)`` per joint
+    in internal units (radians, or mm for a prismatic joint), ``-inf``/``inf`` for a side
+    without limit (a continuous joint). ``frame_names``: None, or one name per frame (a URDF's
+    link names). None of the three takes part in comparing or hashing schemes.
     """
 
     name: str
