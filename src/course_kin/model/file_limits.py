@@ -31,7 +31,11 @@ MAX_URDF_ELEMENTS = 20_000
 
 
 class RobotFileError(ValueError):
-    """A robot file that cannot be read: one line naming the file, the link and the field."""
+    """A robot file that cannot be read: one line naming the file, the link and the field.
+
+    >>> str(RobotFileError("/some/where/arm.toml", "link 2", "offset", "expected 3 numbers"))
+    "arm.toml, link 2, 'offset': expected 3 numbers"
+    """
 
     def __init__(self, path, where: str, field: str, message: str):
         self.path, self.where, self.field = str(path), where, field
@@ -40,14 +44,30 @@ class RobotFileError(ValueError):
 
 
 def describe(value) -> str:
-    """A short repr of a value for an error message (40 characters at most)."""
+    """A short repr of a value for an error message (40 characters at most).
+
+    >>> describe("x" * 50)
+    "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx..."
+    """
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
 
 
 def read_bounded(path) -> bytes:
     """The bytes of the file at ``path``, refused (RobotFileError) past :data:`MAX_FILE_BYTES`
-    without reading more than that."""
+    without reading more than that.
+
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "arm.toml")
+    >>> with open(path, "wb") as handle:
+    ...     _ = handle.write(b'name = "arm"')
+    >>> read_bounded(path)
+    b'name = "arm"'
+    >>> read_bounded(path + ".missing")            # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    course_kin.model.file_limits.RobotFileError: arm.toml.missing: cannot be read ...
+    """
     if not isinstance(path, str | os.PathLike):
         raise TypeError(f"path: expected a file path, got {describe(path)}")
     try:
@@ -63,7 +83,14 @@ def read_bounded(path) -> bytes:
 
 
 def check_counts(path, n_frames: int, n_joints: int) -> None:
-    """Refuse a chain past :data:`MAX_FRAMES` frames or :data:`MAX_JOINTS` joints."""
+    """Refuse a chain past :data:`MAX_FRAMES` frames or :data:`MAX_JOINTS` joints.
+
+    >>> check_counts("arm.toml", 6, 6)             # within the limits: nothing said
+    >>> check_counts("arm.toml", MAX_FRAMES + 1, 6)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    course_kin.model.file_limits.RobotFileError: arm.toml: expected at most ... frames ...
+    """
     if n_frames > MAX_FRAMES:
         raise RobotFileError(path, "", "", f"expected at most {MAX_FRAMES} frames (links after "
                                            f"the base), got {n_frames}")
@@ -73,8 +100,18 @@ def check_counts(path, n_frames: int, n_joints: int) -> None:
 
 
 def length_ok(value) -> bool:
+    """Whether a length (mm) is finite and at most :data:`MAX_LENGTH_MM` in size.
+
+    >>> length_ok(350.0), length_ok(float("inf")), length_ok(10 * MAX_LENGTH_MM)
+    (True, False, False)
+    """
     return math.isfinite(value) and abs(value) <= MAX_LENGTH_MM
 
 
 def angle_ok(value_deg) -> bool:
+    """Whether an angle (degrees) is finite and at most :data:`MAX_ANGLE_DEG` in size.
+
+    >>> angle_ok(-90.0), angle_ok(float("nan"))
+    (True, False)
+    """
     return math.isfinite(value_deg) and abs(value_deg) <= MAX_ANGLE_DEG

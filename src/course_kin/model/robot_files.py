@@ -355,6 +355,10 @@ def load_robot(path, tip: str | None = None, root: str | None = None) -> Kinemat
     ``tip`` (required for a URDF).
 
     At most :data:`course_kin.model.file_limits.MAX_FILE_BYTES` bytes are read.
+
+    >>> scheme = load_robot(robot_file("puma560"))
+    >>> scheme.name, scheme.n_joints
+    ('PUMA 560', 6)
     """
     if not isinstance(path, str | os.PathLike):
         raise TypeError(f"path: expected a file path, got {_describe(path)}")
@@ -378,7 +382,11 @@ def load_robot(path, tip: str | None = None, root: str | None = None) -> Kinemat
 
 
 def shipped_robots() -> tuple[str, ...]:
-    """The names of the robot files shipped with the package (``robots/*.toml``)."""
+    """The names of the robot files shipped with the package (``robots/*.toml``).
+
+    >>> "fanuc_lr_mate_100ib" in shipped_robots()
+    True
+    """
     folder = resources.files("course_kin.robots")
     return tuple(sorted(p.name.removesuffix(".toml") for p in folder.iterdir()
                         if p.name.endswith(".toml")))
@@ -397,7 +405,15 @@ def shipped_urdfs() -> tuple[str, ...]:
 
 def robot_file(name: str) -> Path:
     """The path of a shipped robot file, e.g. ``robot_file("puma560")``, or of a shipped URDF
-    by its file name, e.g. ``robot_file("course_arm6.urdf")``."""
+    by its file name, e.g. ``robot_file("course_arm6.urdf")``.
+
+    >>> robot_file("fanuc_lr_mate_100ib").name
+    'fanuc_lr_mate_100ib.toml'
+    >>> robot_file("no_such_robot")                 # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: robot: expected one of ..., got 'no_such_robot'
+    """
     folder = resources.files("course_kin.robots")
     if isinstance(name, str) and name.endswith(".urdf") and "/" not in name and "\\" not in name:
         urdfs = shipped_urdfs()

@@ -20,7 +20,20 @@ _AXES = ("x", "y", "z")
 
 
 class PlaceReader:
-    """Reads ``[base]``, ``[tool]`` and rotation tables into steps (see ``robot_files``)."""
+    """Reads ``[base]``, ``[tool]`` and rotation tables into steps (see ``robot_files``).
+
+    >>> from course_kin.model.robot_files import read_robot
+    >>> arm = read_robot('''name = "turned base"
+    ... lengths = { h = 100.0 }
+    ... base = { offset = [0, 0, 50], rotation = { axis = "z", deg = 90 } }
+    ... [[links]]
+    ... joint = "revolute"
+    ... axis = "z"
+    ... offset = [0, 0, "h"]
+    ... ''')
+    >>> arm.links[0].before                          # the [base] table, read by this mixin
+    (('trans', (0, 0, 50)), ('rot', 'z', 90))
+    """
 
     def rotation_steps(self, value, where, key="rotation"):
         """A rotation: ``{rpy = [r, p, y]}`` (degrees), ``{rpy_rad = [...]}`` (radians, as a

@@ -51,7 +51,17 @@ def _axis(axis) -> str:
 
 def urdf_to_toml(data: bytes, path="<string>", tip: str | None = None,
                  root: str | None = None) -> str:
-    """The robot file (TOML text) of the chain from ``root`` to ``tip`` of the URDF ``data``."""
+    """The robot file (TOML text) of the chain from ``root`` to ``tip`` of the URDF ``data``.
+
+    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
+    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
+    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
+    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
+    >>> text = urdf_to_toml(data, "r2.urdf", tip="hand")
+    >>> [line for line in text.splitlines() if line.startswith("offset")]
+    ['offset = [0, 0, "l1z"]', 'offset = ["l2x", 0, 0]']
+    """
     tree = parse_urdf(data, path)
     joints, top = chain(tree, tip, root, path)
     links, lengths, _ = urdf_links(joints)   # the same checks as loading the URDF
