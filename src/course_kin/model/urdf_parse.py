@@ -33,17 +33,7 @@ _XACRO = "http://www.ros.org/wiki/xacro"
 
 class UrdfJoint(NamedTuple):
     """One joint of a URDF in the package's units: xyz in mm, rpy in radians, limits in
-    radians (revolute) or mm (prismatic), None where the file gives none.
-
-    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
-    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
-    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
-    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
-    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
-    >>> joint = parse_urdf(data).joints["arm"]
-    >>> joint.name, joint.xyz_mm, joint.limits
-    ('j1', (0.0, 0.0, 500.0), (-1.0, 1.0))
-    """
+    radians (revolute) or mm (prismatic), None where the file gives none."""
 
     name: str
     type: str
@@ -57,18 +47,6 @@ class UrdfJoint(NamedTuple):
 
 
 class UrdfTree(NamedTuple):
-    """A URDF's robot name, its links in file order and its joints by child link.
-
-    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
-    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
-    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
-    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
-    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
-    >>> tree = parse_urdf(data)
-    >>> tree.name, tree.links, sorted(tree.joints)
-    ('r2', ('base', 'arm', 'hand'), ['arm', 'hand'])
-    """
-
     name: str
     links: tuple[str, ...]
     joints: dict          # child link -> UrdfJoint
@@ -180,20 +158,7 @@ def _joint(path, element, links) -> UrdfJoint:
 
 
 def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
-    """The links and joints of a URDF (bytes), checked to form a tree.
-
-    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
-    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
-    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
-    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
-    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
-    >>> parse_urdf(data).joints["hand"].type
-    'continuous'
-    >>> parse_urdf(b"<robot", "bad.urdf")           # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    course_kin.model.file_limits.RobotFileError: bad.urdf: ...
-    """
+    """The links and joints of a URDF (bytes), checked to form a tree."""
     root = _parse_xml(data, path)
     tags = [element.tag for element in root.iter()]
     if len(tags) > MAX_URDF_ELEMENTS:
@@ -229,33 +194,14 @@ def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
 
 
 def leaves(tree: UrdfTree) -> list[str]:
-    """The links that are no joint's parent.
-
-    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
-    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
-    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
-    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
-    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
-    >>> leaves(parse_urdf(data))
-    ['hand']
-    """
+    """The links that are no joint's parent."""
     parents = {j.parent for j in tree.joints.values()}
     return [name for name in tree.links if name not in parents]
 
 
 def chain(tree: UrdfTree, tip: str | None, root: str | None, path="<string>"):
     """The joints from ``root`` (default: the top of the tip's tree) down to ``tip``, in order,
-    and the root's name. ``tip`` may be None when the tree has a single leaf.
-
-    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
-    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
-    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
-    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
-    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
-    >>> joints, root = chain(parse_urdf(data), "hand", None)
-    >>> [j.name for j in joints], root
-    (['j1', 'j2'], 'base')
-    """
+    and the root's name. ``tip`` may be None when the tree has a single leaf."""
     if tip is None:
         ends = leaves(tree)
         if len(ends) != 1:

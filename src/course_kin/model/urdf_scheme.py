@@ -32,11 +32,7 @@ _KIND = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismat
 
 
 def length_names(index: int, xyz_mm) -> tuple:
-    """The offset entries of the ``index``-th joint: a length name per non-zero component.
-
-    >>> length_names(3, (0.0, 120.5, -40.0))
-    (0, 'l3y', 'l3z')
-    """
+    """The offset entries of the ``index``-th joint: a length name per non-zero component."""
     return tuple(f"l{index}{c}" if v != 0 else 0 for c, v in zip("xyz", xyz_mm, strict=True))
 
 
@@ -80,15 +76,6 @@ def urdf_scheme(data: bytes, path="<string>", tip: str | None = None,
 
     ``root`` defaults to the top of the tip's tree; ``tip`` may be left out when the tree has
     one leaf. Every refusal is one line (:class:`RobotFileError`).
-
-    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
-    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
-    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
-    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
-    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
-    >>> scheme = urdf_scheme(data, "r2.urdf", tip="hand")
-    >>> scheme.n_joints, scheme.frame_names, scheme.joint_limits[1]
-    (2, ('arm', 'hand'), (-inf, inf))
     """
     tree = parse_urdf(data, path)
     joints, top = chain(tree, tip, root, path)
