@@ -102,13 +102,7 @@ class Link:
                 raise ValueError(f"Link {key}: expected a tuple of steps, got {steps!r}")
             for step in steps:
                 check_step(step, f"Link {key}")
-        if (self.axis is None) != (self.joint is None):
-            raise ValueError(
-                "Link: a joint needs both an axis and a joint number, a fixed link neither"
-            )
-        if self.joint is not None and (isinstance(self.joint, bool)
-                                       or not isinstance(self.joint, int) or self.joint < 1):
-            raise ValueError(f"Link joint: expected a joint number >= 1, got {self.joint!r}")
+        self._check_joint()
         if not isinstance(self.offset, tuple) or len(self.offset) != 3:
             raise ValueError(f"Link offset: expected a tuple of 3 entries, got {self.offset!r}")
         for entry in self.offset:
@@ -116,6 +110,27 @@ class Link:
                 raise ValueError(
                     f"Link offset: expected finite numbers (mm) or length names, got {entry!r}"
                 )
+        self._check_kind()
+        r = self.rotation_deg
+        if r is not None and not (isinstance(r, tuple) and len(r) == 2 and r[0] in ("x", "y", "z")
+                                  and is_finite_number(r[1])):
+            raise ValueError(
+                "Link rotation_deg: expected (axis 'x', 'y' or 'z', finite angle in degrees), "
+                f"got {r!r}"
+            )
+
+    def _check_joint(self):
+        """An axis and a joint number >= 1 together, or neither (a fixed link)."""
+        if (self.axis is None) != (self.joint is None):
+            raise ValueError(
+                "Link: a joint needs both an axis and a joint number, a fixed link neither"
+            )
+        if self.joint is not None and (isinstance(self.joint, bool)
+                                       or not isinstance(self.joint, int) or self.joint < 1):
+            raise ValueError(f"Link joint: expected a joint number >= 1, got {self.joint!r}")
+
+    def _check_kind(self):
+        """The kind, 'revolute' by default for a joint and 'fixed' without one, agreeing with it."""
         kind = self.kind
         if kind is None:
             kind = "fixed" if self.joint is None else "revolute"
@@ -128,13 +143,6 @@ class Link:
             raise ValueError(
                 f"Link kind: a {kind} link needs "
                 + ("no axis and no joint number" if kind == "fixed" else "an axis and a joint")
-            )
-        r = self.rotation_deg
-        if r is not None and not (isinstance(r, tuple) and len(r) == 2 and r[0] in ("x", "y", "z")
-                                  and is_finite_number(r[1])):
-            raise ValueError(
-                "Link rotation_deg: expected (axis 'x', 'y' or 'z', finite angle in degrees), "
-                f"got {r!r}"
             )
 
     @property

@@ -81,28 +81,31 @@ def check_step(step, where: str = "step"):
     ...     print(str(exc)[:22], "...", str(exc)[-20:])
     link 2 before: expecte ... got ('rot', 'w', 90)
     """
-    ok = isinstance(step, tuple) and step and step[0] in STEP_KINDS
-    if ok and step[0] == "trans":
-        ok = (len(step) == 2 and isinstance(step[1], tuple) and len(step[1]) == 3
-              and all(isinstance(e, str) or is_finite_number(e) for e in step[1]))
-    elif ok and step[0] == "rot":
-        ok = len(step) == 3 and step[1] in AXES and is_finite_number(step[2])
-    elif ok and step[0] == "rpy":
-        ok = (len(step) == 2 and isinstance(step[1], tuple) and len(step[1]) == 3
-              and all(is_finite_number(v) for v in step[1]))
-    elif ok:
-        ok = (len(step) == 2 and isinstance(step[1], tuple) and len(step[1]) == 9
-              and all(is_finite_number(v) for v in step[1]))
-        if ok:
-            R = numpy.array(step[1], dtype=float).reshape(3, 3)
-            if (numpy.abs(R @ R.T - numpy.eye(3)).max() > ORTHONORMAL_TOL
-                    or numpy.linalg.det(R) < 0):
-                raise ValueError(f"{where}: expected a rotation matrix (orthonormal to "
-                                 f"{ORTHONORMAL_TOL:g}, determinant +1), got {step[1]!r}")
+    ok = isinstance(step, tuple) and step and step[0] in STEP_KINDS and _SHAPES[step[0]](step)
     if not ok:
         raise ValueError(f"{where}: expected ('trans', (x, y, z)), ('rot', axis, deg), "
                          f"('rpy', (r, p, y)) or ('matrix', 9 numbers), got {step!r}")
+    if step[0] == "matrix":
+        R = numpy.array(step[1], dtype=float).reshape(3, 3)
+        if numpy.abs(R @ R.T - numpy.eye(3)).max() > ORTHONORMAL_TOL or numpy.linalg.det(R) < 0:
+            raise ValueError(f"{where}: expected a rotation matrix (orthonormal to "
+                             f"{ORTHONORMAL_TOL:g}, determinant +1), got {step[1]!r}")
     return step
+
+
+def _numbers(values, count: int, names: bool = False) -> bool:
+    """Whether ``values`` is a tuple of ``count`` finite numbers (or length names)."""
+    return (isinstance(values, tuple) and len(values) == count
+            and all((names and isinstance(v, str)) or is_finite_number(v) for v in values))
+
+
+#: The shape of each kind of step (its numbers checked; a matrix's rotation checked apart).
+_SHAPES = {
+    "trans": lambda step: len(step) == 2 and _numbers(step[1], 3, names=True),
+    "rot": lambda step: len(step) == 3 and step[1] in AXES and is_finite_number(step[2]),
+    "rpy": lambda step: len(step) == 2 and _numbers(step[1], 3),
+    "matrix": lambda step: len(step) == 2 and _numbers(step[1], 9),
+}
 
 
 # --- exact numbers for sympy ----------------------------------------------------------------------
