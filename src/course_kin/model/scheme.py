@@ -215,6 +215,29 @@ class KinematicScheme:
     frame_names: tuple | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
+        self._check_lengths()
+        joints = [link.joint for link in self.links if link.joint is not None]
+        if joints != list(range(1, len(joints) + 1)):
+            raise ValueError(
+                f"{self.name}: joints must be numbered 1, 2, ... in order, got {joints}"
+            )
+        for link in self.links:
+            for name in sorted(link.length_names):
+                if name not in self.lengths:
+                    raise ValueError(
+                        f"{self.name}: offset {name!r} names no length of {self.lengths}"
+                    )
+        self._check_presets()
+        self._check_limits()
+        names = self.frame_names
+        if names is not None and (not isinstance(names, tuple) or len(names) != len(self.links)
+                                  or not all(isinstance(n, str) for n in names)):
+            raise ValueError(f"{self.name}: frame_names: expected {len(self.links)} strings, "
+                             f"got {names!r}")
+
+    def _check_lengths(self):
+        """Length names as many as their nominal values (finite, non-zero), distinct, and
+        clashing with no joint or error symbol and no Python or numpy name."""
         if len(self.lengths) != len(self.nominal_lengths):
             raise ValueError(
                 f"{self.name}: {len(self.lengths)} length names but "
@@ -240,24 +263,6 @@ class KinematicScheme:
                     f"{self.name}: length name {name!r} is a Python or numpy name (it would "
                     "shadow a function in the numeric model), expected another name"
                 )
-        joints = [link.joint for link in self.links if link.joint is not None]
-        if joints != list(range(1, len(joints) + 1)):
-            raise ValueError(
-                f"{self.name}: joints must be numbered 1, 2, ... in order, got {joints}"
-            )
-        for link in self.links:
-            for name in sorted(link.length_names):
-                if name not in self.lengths:
-                    raise ValueError(
-                        f"{self.name}: offset {name!r} names no length of {self.lengths}"
-                    )
-        self._check_presets()
-        self._check_limits()
-        names = self.frame_names
-        if names is not None and (not isinstance(names, tuple) or len(names) != len(self.links)
-                                  or not all(isinstance(n, str) for n in names)):
-            raise ValueError(f"{self.name}: frame_names: expected {len(self.links)} strings, "
-                             f"got {names!r}")
 
     def _check_limits(self):
         limits = self.joint_limits
