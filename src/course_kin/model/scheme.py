@@ -235,35 +235,6 @@ class KinematicScheme:
             raise ValueError(f"{self.name}: frame_names: expected {len(self.links)} strings, "
                              f"got {names!r}")
 
-    def _check_lengths(self):
-        """Length names as many as their nominal values (finite, non-zero), distinct, and
-        clashing with no joint or error symbol and no Python or numpy name."""
-        if len(self.lengths) != len(self.nominal_lengths):
-            raise ValueError(
-                f"{self.name}: {len(self.lengths)} length names but "
-                f"{len(self.nominal_lengths)} nominal values"
-            )
-        if not all(is_finite_number(v) and v != 0 for v in self.nominal_lengths):
-            raise ValueError(
-                f"{self.name}: nominal lengths must be finite and non-zero (mm, either sign), "
-                f"got {self.nominal_lengths}"
-            )
-        if len(set(self.lengths)) != len(self.lengths):
-            raise ValueError(f"{self.name}: length names must differ, got {self.lengths}")
-        n = sum(link.joint is not None for link in self.links)
-        taken = {f"q{i}" for i in range(1, n + 1)} | {f"dq{i}" for i in range(1, n + 1)}
-        taken |= {f"d{name}" for name in self.lengths}
-        for name in self.lengths:
-            if name in taken:
-                raise ValueError(
-                    f"{self.name}: length name {name!r} clashes with a joint or error symbol"
-                )
-            if name in _reserved_names():
-                raise ValueError(
-                    f"{self.name}: length name {name!r} is a Python or numpy name (it would "
-                    "shadow a function in the numeric model), expected another name"
-                )
-
     def _check_limits(self):
         limits = self.joint_limits
         if limits is None:
@@ -300,6 +271,35 @@ class KinematicScheme:
                                      f"values, got {got}")
             filled.append(replace(p, dq=p.dq or (0.0,) * n, dl=p.dl or (0.0,) * m))
         object.__setattr__(self, "presets", tuple(filled))
+
+    def _check_lengths(self):
+        """Length names as many as their nominal values (finite, non-zero), distinct, and
+        clashing with no joint or error symbol and no Python or numpy name."""
+        if len(self.lengths) != len(self.nominal_lengths):
+            raise ValueError(
+                f"{self.name}: {len(self.lengths)} length names but "
+                f"{len(self.nominal_lengths)} nominal values"
+            )
+        if not all(is_finite_number(v) and v != 0 for v in self.nominal_lengths):
+            raise ValueError(
+                f"{self.name}: nominal lengths must be finite and non-zero (mm, either sign), "
+                f"got {self.nominal_lengths}"
+            )
+        if len(set(self.lengths)) != len(self.lengths):
+            raise ValueError(f"{self.name}: length names must differ, got {self.lengths}")
+        n = sum(link.joint is not None for link in self.links)
+        taken = {f"q{i}" for i in range(1, n + 1)} | {f"dq{i}" for i in range(1, n + 1)}
+        taken |= {f"d{name}" for name in self.lengths}
+        for name in self.lengths:
+            if name in taken:
+                raise ValueError(
+                    f"{self.name}: length name {name!r} clashes with a joint or error symbol"
+                )
+            if name in _reserved_names():
+                raise ValueError(
+                    f"{self.name}: length name {name!r} is a Python or numpy name (it would "
+                    "shadow a function in the numeric model), expected another name"
+                )
 
     @property
     def n_joints(self) -> int:
