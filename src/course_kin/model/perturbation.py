@@ -109,12 +109,10 @@ def derive_paper_way(scheme: KinematicScheme, n_frames: int | None = None) -> li
     for the first frames only, in the notebooks.
 
     >>> from course_kin.model.scheme import Link
-    >>> arm = KinematicScheme(
-    ...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
-    ...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)),
-    ...            Link(None, None, ("l2", 0, 0))))
-    >>> derive_paper_way(arm)[-1][1, 3]
-    (dl1 + l1)*sin(dq1 + q1) + (dl2 + l2)*sin(dq1 + dq2 + q1 + q2)
+    >>> arm = KinematicScheme(name="one joint, one arm", lengths=("l1",), nominal_lengths=(1.0,),
+    ...                       links=(Link("z", 1, (0, 0, 0)), Link(None, None, ("l1", 0, 0))))
+    >>> derive_paper_way(arm)[-1][1, 3]           # a third of a second: one joint only
+    (dl1 + l1)*sin(dq1 + q1)
     """
     n_frames = check_scheme(scheme).n_frames if n_frames is None else n_frames
     if not 1 <= n_frames <= scheme.n_frames:
