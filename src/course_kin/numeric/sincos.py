@@ -100,7 +100,8 @@ def _one(x: float):
     k = x * _PER_STEP
     k = float(round(k)) if abs(k) <= 2 * _MAX_STEPS else math.inf  # half to even, as rint
     if not abs(k) <= _MAX_STEPS:
-        return np.cos(np.float64(x)), np.sin(np.float64(x))
+        with np.errstate(invalid="ignore"):         # as for an array
+            return np.cos(np.float64(x)), np.sin(np.float64(x))
     r = (x - k * _H1) - k * _H2
     ck, sk = _COS_LIST[int(k) & (STEPS - 1)], _SIN_LIST[int(k) & (STEPS - 1)]
     r2 = r * r
