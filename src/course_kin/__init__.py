@@ -26,9 +26,10 @@ this list (imports inside functions included), and no import cycle exists anywhe
    ``file_limits``), URDF (``urdf_parse``, ``urdf_scheme``, ``urdf_convert``) and the symbolic
    model with errors (``perturbation``).
 3. ``robots``: the shipped robot files, and the FANUC with the paper's case as loaded data.
-4. ``numeric``: generated code (``chain_code`` from the raw link product, ``codegen``, and its
-   guarded disk cache ``code_cache``), pose functions (``pose``) and the measures of a pose error
-   (``pose_error``).
+4. ``numeric``: generated code (``chain_code`` from the raw link product, parallel axes folded,
+   ``codegen``, and its guarded disk cache ``code_cache``) for pose functions (``pose``) and the
+   error Jacobians (``error_jacobians``), run on ``blocks`` that stay in cache with ``sincos``,
+   and the measures of a pose error (``pose_error``).
 5. ``analysis``: nominal against real (``comparison``), ``sensitivity``, ``tolerance`` (Monte
    Carlo) and ``linear_tolerance``, the ``calibration`` subpackage (measurement ``campaigns``,
    CSV read by ``csv_numbers``, identifiability ``rank``, campaign ``design``, the measurement
