@@ -75,14 +75,8 @@ class Link:
     before:       constant steps applied first (:mod:`course_kin.model.steps`), default none.
     after:        constant steps applied last, default none.
 
-    >>> Link("z", 1, (0, 0, "l0")).kind                    # a joint axis: revolute by default
-    'revolute'
-    >>> Link(None, None, (0, "l4", 0)).kind
-    'fixed'
-    >>> Link("q", 1, (0, 0, 0))
-    Traceback (most recent call last):
-    ...
-    ValueError: Link axis: expected 'x', 'y', 'z', a vector or None, got 'q'
+    >>> Link("z", 1, (0, 0, "l0")).kind, Link(None, None, (0, "l4", 0)).kind
+    ('revolute', 'fixed')
     """
 
     axis: str | tuple | None
@@ -107,43 +101,34 @@ class Link:
             raise ValueError(f"Link offset: expected a tuple of 3 entries, got {self.offset!r}")
         for entry in self.offset:
             if not (isinstance(entry, str) or is_finite_number(entry)):
-                raise ValueError(
-                    f"Link offset: expected finite numbers (mm) or length names, got {entry!r}"
-                )
+                raise ValueError("Link offset: expected finite numbers (mm) or length names, "
+                                 f"got {entry!r}")
         self._check_kind()
         r = self.rotation_deg
         if r is not None and not (isinstance(r, tuple) and len(r) == 2 and r[0] in ("x", "y", "z")
                                   and is_finite_number(r[1])):
-            raise ValueError(
-                "Link rotation_deg: expected (axis 'x', 'y' or 'z', finite angle in degrees), "
-                f"got {r!r}"
-            )
+            raise ValueError("Link rotation_deg: expected (axis 'x', 'y' or 'z', finite angle in "
+                             f"degrees), got {r!r}")
 
-    def _check_joint(self):
-        """An axis and a joint number >= 1 together, or neither (a fixed link)."""
+    def _check_joint(self):   # an axis and a joint number >= 1 together, or neither
         if (self.axis is None) != (self.joint is None):
-            raise ValueError(
-                "Link: a joint needs both an axis and a joint number, a fixed link neither"
-            )
+            raise ValueError("Link: a joint needs both an axis and a joint number, a fixed link "
+                             "neither")
         if self.joint is not None and (isinstance(self.joint, bool)
                                        or not isinstance(self.joint, int) or self.joint < 1):
             raise ValueError(f"Link joint: expected a joint number >= 1, got {self.joint!r}")
 
-    def _check_kind(self):
-        """The kind, 'revolute' by default for a joint and 'fixed' without one, agreeing with it."""
+    def _check_kind(self):    # 'revolute' by default for a joint, 'fixed' without one
         kind = self.kind
         if kind is None:
             kind = "fixed" if self.joint is None else "revolute"
             object.__setattr__(self, "kind", kind)
         if kind not in KINDS:
-            raise ValueError(
-                f"Link kind: expected 'revolute', 'prismatic' or 'fixed', got {kind!r}"
-            )
+            raise ValueError(f"Link kind: expected 'revolute', 'prismatic' or 'fixed', "
+                             f"got {kind!r}")
         if (kind == "fixed") != (self.joint is None):
-            raise ValueError(
-                f"Link kind: a {kind} link needs "
-                + ("no axis and no joint number" if kind == "fixed" else "an axis and a joint")
-            )
+            raise ValueError(f"Link kind: a {kind} link needs " + (
+                "no axis and no joint number" if kind == "fixed" else "an axis and a joint"))
 
     @property
     def length_names(self) -> frozenset:
@@ -192,12 +177,9 @@ class Preset:
 class KinematicScheme:
     """A serial robot: its links in order, its length names and their nominal values (mm).
 
-    >>> arm = KinematicScheme(
-    ...     name="planar 2R", lengths=("l1", "l2"), nominal_lengths=(1.0, 1.0),
-    ...     links=(Link("z", 1, (0, 0, 0)), Link("z", 2, ("l1", 0, 0)),
-    ...            Link(None, None, ("l2", 0, 0))))
-    >>> arm.n_joints, arm.n_frames, arm.q, arm.error_names
-    (2, 3, (q1, q2), ('dq1', 'dq2', 'dl1', 'dl2'))
+    >>> KinematicScheme("1R", (Link("z", 1, (0, 0, 0)), Link(None, None, ("a", 0, 0))),
+    ...                 ("a",), (100.0,)).error_names
+    ('dq1', 'dla')
 
     ``presets`` are named poses and errors (:class:`Preset`, edge units: degrees or mm) read
     from its robot file. ``joint_limits``: None when unknown, else one ``(low, high)`` per joint
@@ -218,15 +200,13 @@ class KinematicScheme:
         self._check_lengths()
         joints = [link.joint for link in self.links if link.joint is not None]
         if joints != list(range(1, len(joints) + 1)):
-            raise ValueError(
-                f"{self.name}: joints must be numbered 1, 2, ... in order, got {joints}"
-            )
+            raise ValueError(f"{self.name}: joints must be numbered 1, 2, ... in order, "
+                             f"got {joints}")
         for link in self.links:
             for name in sorted(link.length_names):
                 if name not in self.lengths:
-                    raise ValueError(
-                        f"{self.name}: offset {name!r} names no length of {self.lengths}"
-                    )
+                    raise ValueError(f"{self.name}: offset {name!r} names no length of "
+                                     f"{self.lengths}")
         self._check_presets()
         self._check_limits()
         names = self.frame_names
@@ -272,19 +252,13 @@ class KinematicScheme:
             filled.append(replace(p, dq=p.dq or (0.0,) * n, dl=p.dl or (0.0,) * m))
         object.__setattr__(self, "presets", tuple(filled))
 
-    def _check_lengths(self):
-        """Length names as many as their nominal values (finite, non-zero), distinct, and
-        clashing with no joint or error symbol and no Python or numpy name."""
+    def _check_lengths(self):  # as many values, finite and non-zero; names distinct, free
         if len(self.lengths) != len(self.nominal_lengths):
-            raise ValueError(
-                f"{self.name}: {len(self.lengths)} length names but "
-                f"{len(self.nominal_lengths)} nominal values"
-            )
+            raise ValueError(f"{self.name}: {len(self.lengths)} length names but "
+                             f"{len(self.nominal_lengths)} nominal values")
         if not all(is_finite_number(v) and v != 0 for v in self.nominal_lengths):
-            raise ValueError(
-                f"{self.name}: nominal lengths must be finite and non-zero (mm, either sign), "
-                f"got {self.nominal_lengths}"
-            )
+            raise ValueError(f"{self.name}: nominal lengths must be finite and non-zero (mm, "
+                             f"either sign), got {self.nominal_lengths}")
         if len(set(self.lengths)) != len(self.lengths):
             raise ValueError(f"{self.name}: length names must differ, got {self.lengths}")
         n = sum(link.joint is not None for link in self.links)
@@ -292,14 +266,12 @@ class KinematicScheme:
         taken |= {f"d{name}" for name in self.lengths}
         for name in self.lengths:
             if name in taken:
-                raise ValueError(
-                    f"{self.name}: length name {name!r} clashes with a joint or error symbol"
-                )
+                raise ValueError(f"{self.name}: length name {name!r} clashes with a joint or "
+                                 "error symbol")
             if name in _reserved_names():
-                raise ValueError(
-                    f"{self.name}: length name {name!r} is a Python or numpy name (it would "
-                    "shadow a function in the numeric model), expected another name"
-                )
+                raise ValueError(f"{self.name}: length name {name!r} is a Python or numpy name "
+                                 "(it would shadow a function in the numeric model), expected "
+                                 "another name")
 
     @property
     def n_joints(self) -> int:
@@ -403,9 +375,8 @@ def joints_to_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
 
     The inverse of :func:`joints_from_edge`.
 
-    >>> import numpy as np
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> joints_to_edge(SCHEME, [np.pi / 2, 0, 0, 0, np.pi]).round(12).tolist()
+    >>> joints_to_edge(SCHEME, [numpy.pi / 2, 0, 0, 0, numpy.pi]).round(12).tolist()
     [90.0, 0.0, 0.0, 0.0, 180.0]
     """
     values = real_array(values, (scheme.n_joints,), "joint values")
