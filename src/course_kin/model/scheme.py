@@ -177,9 +177,8 @@ class Preset:
 class KinematicScheme:
     """A serial robot: its links in order, its length names and their nominal values (mm).
 
-    >>> KinematicScheme("1R", (Link("z", 1, (0, 0, 0)), Link(None, None, ("a", 0, 0))),
-    ...                 ("a",), (100.0,)).error_names
-    ('dq1', 'dla')
+    >>> KinematicScheme("1R", (Link("z", 1, (0, 0, 0)), Link("x", 2, (0, 0, 0))), (), ()).dq
+    (dq1, dq2)
 
     ``presets`` are named poses and errors (:class:`Preset`, edge units: degrees or mm) read
     from its robot file. ``joint_limits``: None when unknown, else one ``(low, high)`` per joint
@@ -371,9 +370,8 @@ def joints_from_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
 
 
 def joints_to_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
-    """Joint values (or errors) from radians/mm to the edge units: degrees or mm, per kind.
-
-    The inverse of :func:`joints_from_edge`.
+    """Joint values (or errors) from radians/mm to the edge units (degrees or mm, per kind):
+    the inverse of :func:`joints_from_edge`.
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
     >>> joints_to_edge(SCHEME, [numpy.pi / 2, 0, 0, 0, numpy.pi]).round(12).tolist()
