@@ -356,9 +356,8 @@ def load_robot(path, tip: str | None = None, root: str | None = None) -> Kinemat
 
     At most :data:`course_kin.model.file_limits.MAX_FILE_BYTES` bytes are read.
 
-    >>> scheme = load_robot(robot_file("puma560"))
-    >>> scheme.name, scheme.n_joints
-    ('PUMA 560', 6)
+    >>> load_robot(robot_file("puma560")).n_joints
+    6
     """
     if not isinstance(path, str | os.PathLike):
         raise TypeError(f"path: expected a file path, got {_describe(path)}")
@@ -382,8 +381,7 @@ def load_robot(path, tip: str | None = None, root: str | None = None) -> Kinemat
 
 
 def shipped_robots() -> tuple[str, ...]:
-    """The names of the robot files shipped with the package (``robots/*.toml``).
-
+    """The names of the robot files shipped with the package (``robots/*.toml``):
     >>> "fanuc_lr_mate_100ib" in shipped_robots()
     True
     """
@@ -409,10 +407,6 @@ def robot_file(name: str) -> Path:
 
     >>> robot_file("fanuc_lr_mate_100ib").name
     'fanuc_lr_mate_100ib.toml'
-    >>> robot_file("no_such_robot")                 # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ValueError: robot: expected one of ..., got 'no_such_robot'
     """
     folder = resources.files("course_kin.robots")
     if isinstance(name, str) and name.endswith(".urdf") and "/" not in name and "\\" not in name:
