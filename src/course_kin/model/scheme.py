@@ -44,7 +44,7 @@ from functools import cached_property, lru_cache
 import numpy
 import numpy as np
 
-from course_kin._validate import describe, real_array
+from course_kin._validate import describe, is_finite_number, real_array
 from course_kin.model.steps import axis_vector, check_step
 
 #: The kinds of link: a joint turning, a joint sliding, or no joint.
@@ -58,10 +58,6 @@ def _reserved_names() -> frozenset:
     """Names a length may not take: numpy's, Python's builtins and keywords (``sin``, ``sum``)."""
     return frozenset(dir(numpy)) | frozenset(dir(builtins)) | frozenset(keyword.kwlist)
 
-
-def _is_number(value) -> bool:
-    return (isinstance(value, numbers.Real) and not isinstance(value, bool)
-            and math.isfinite(float(value)))
 
 
 @dataclass(frozen=True)
@@ -78,6 +74,9 @@ class Link:
     rotation_deg: an optional constant rotation after the motion, ``(axis, angle in degrees)``.
     before:       constant steps applied first (:mod:`course_kin.model.steps`), default none.
     after:        constant steps applied last, default none.
+
+    >>> Link("z", 1, (0, 0, "l0")).kind, Link(None, None, (0, "l4", 0)).kind
+    ('revolute', 'fixed')
     """
 
     axis: str | tuple | None
@@ -97,40 +96,39 @@ class Link:
                 raise ValueError(f"Link {key}: expected a tuple of steps, got {steps!r}")
             for step in steps:
                 check_step(step, f"Link {key}")
-        if (self.axis is None) != (self.joint is None):
-            raise ValueError(
-                "Link: a joint needs both an axis and a joint number, a fixed link neither"
-            )
-        if self.joint is not None and (isinstance(self.joint, bool)
-                                       or not isinstance(self.joint, int) or self.joint < 1):
-            raise ValueError(f"Link joint: expected a joint number >= 1, got {self.joint!r}")
+        self._check_joint()
         if not isinstance(self.offset, tuple) or len(self.offset) != 3:
             raise ValueError(f"Link offset: expected a tuple of 3 entries, got {self.offset!r}")
         for entry in self.offset:
-            if not (isinstance(entry, str) or _is_number(entry)):
-                raise ValueError(
-                    f"Link offset: expected finite numbers (mm) or length names, got {entry!r}"
-                )
+            if not (isinstance(entry, str) or is_finite_number(entry)):
+                raise ValueError("Link offset: expected finite numbers (mm) or length names, "
+                                 f"got {entry!r}")
+        self._check_kind()
+        r = self.rotation_deg
+        if r is not None and not (isinstance(r, tuple) and len(r) == 2 and r[0] in ("x", "y", "z")
+                                  and is_finite_number(r[1])):
+            raise ValueError("Link rotation_deg: expected (axis 'x', 'y' or 'z', finite angle in "
+                             f"degrees), got {r!r}")
+
+    def _check_joint(self):   # an axis and a joint number >= 1 together, or neither
+        if (self.axis is None) != (self.joint is None):
+            raise ValueError("Link: a joint needs both an axis and a joint number, a fixed link "
+                             "neither")
+        if self.joint is not None and (isinstance(self.joint, bool)
+                                       or not isinstance(self.joint, int) or self.joint < 1):
+            raise ValueError(f"Link joint: expected a joint number >= 1, got {self.joint!r}")
+
+    def _check_kind(self):    # 'revolute' by default for a joint, 'fixed' without one
         kind = self.kind
         if kind is None:
             kind = "fixed" if self.joint is None else "revolute"
             object.__setattr__(self, "kind", kind)
         if kind not in KINDS:
-            raise ValueError(
-                f"Link kind: expected 'revolute', 'prismatic' or 'fixed', got {kind!r}"
-            )
+            raise ValueError(f"Link kind: expected 'revolute', 'prismatic' or 'fixed', "
+                             f"got {kind!r}")
         if (kind == "fixed") != (self.joint is None):
-            raise ValueError(
-                f"Link kind: a {kind} link needs "
-                + ("no axis and no joint number" if kind == "fixed" else "an axis and a joint")
-            )
-        r = self.rotation_deg
-        if r is not None and not (isinstance(r, tuple) and len(r) == 2 and r[0] in ("x", "y", "z")
-                                  and _is_number(r[1])):
-            raise ValueError(
-                "Link rotation_deg: expected (axis 'x', 'y' or 'z', finite angle in degrees), "
-                f"got {r!r}"
-            )
+            raise ValueError(f"Link kind: a {kind} link needs " + (
+                "no axis and no joint number" if kind == "fixed" else "an axis and a joint"))
 
     @property
     def length_names(self) -> frozenset:
@@ -152,6 +150,9 @@ class Preset:
     dl:   the length errors, mm, one per length (default zeros).
 
     :func:`preset_values` turns it into the package's internal units (radians and mm).
+
+    >>> Preset("home", (0.0, 90.0)).dq
+    ()
     """
 
     name: str
@@ -164,7 +165,7 @@ class Preset:
             raise ValueError(f"Preset name: expected a non-empty string, got {self.name!r}")
         for key in ("q", "dq", "dl"):
             values = getattr(self, key)
-            if not isinstance(values, tuple) or not all(_is_number(v) for v in values):
+            if not isinstance(values, tuple) or not all(is_finite_number(v) for v in values):
                 raise ValueError(
                     f"preset {self.name!r} {key}: expected a tuple of finite numbers, "
                     f"got {values!r}"
@@ -175,6 +176,9 @@ class Preset:
 @dataclass(frozen=True)
 class KinematicScheme:
     """A serial robot: its links in order, its length names and their nominal values (mm).
+
+    >>> KinematicScheme("1R", (Link("z", 1, (0, 0, 0)), Link("x", 2, (0, 0, 0))), (), ()).dq
+    (dq1, dq2)
 
     ``presets`` are named poses and errors (:class:`Preset`, edge units: degrees or mm) read
     from its robot file. ``joint_limits``: None when unknown, else one ``(low, high)`` per joint
@@ -192,42 +196,16 @@ class KinematicScheme:
     frame_names: tuple | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
-        if len(self.lengths) != len(self.nominal_lengths):
-            raise ValueError(
-                f"{self.name}: {len(self.lengths)} length names but "
-                f"{len(self.nominal_lengths)} nominal values"
-            )
-        if not all(_is_number(v) and v != 0 for v in self.nominal_lengths):
-            raise ValueError(
-                f"{self.name}: nominal lengths must be finite and non-zero (mm, either sign), "
-                f"got {self.nominal_lengths}"
-            )
-        if len(set(self.lengths)) != len(self.lengths):
-            raise ValueError(f"{self.name}: length names must differ, got {self.lengths}")
-        n = sum(link.joint is not None for link in self.links)
-        taken = {f"q{i}" for i in range(1, n + 1)} | {f"dq{i}" for i in range(1, n + 1)}
-        taken |= {f"d{name}" for name in self.lengths}
-        for name in self.lengths:
-            if name in taken:
-                raise ValueError(
-                    f"{self.name}: length name {name!r} clashes with a joint or error symbol"
-                )
-            if name in _reserved_names():
-                raise ValueError(
-                    f"{self.name}: length name {name!r} is a Python or numpy name (it would "
-                    "shadow a function in the numeric model), expected another name"
-                )
+        self._check_lengths()
         joints = [link.joint for link in self.links if link.joint is not None]
         if joints != list(range(1, len(joints) + 1)):
-            raise ValueError(
-                f"{self.name}: joints must be numbered 1, 2, ... in order, got {joints}"
-            )
+            raise ValueError(f"{self.name}: joints must be numbered 1, 2, ... in order, "
+                             f"got {joints}")
         for link in self.links:
             for name in sorted(link.length_names):
                 if name not in self.lengths:
-                    raise ValueError(
-                        f"{self.name}: offset {name!r} names no length of {self.lengths}"
-                    )
+                    raise ValueError(f"{self.name}: offset {name!r} names no length of "
+                                     f"{self.lengths}")
         self._check_presets()
         self._check_limits()
         names = self.frame_names
@@ -272,6 +250,27 @@ class KinematicScheme:
                                      f"values, got {got}")
             filled.append(replace(p, dq=p.dq or (0.0,) * n, dl=p.dl or (0.0,) * m))
         object.__setattr__(self, "presets", tuple(filled))
+
+    def _check_lengths(self):  # as many values, finite and non-zero; names distinct, free
+        if len(self.lengths) != len(self.nominal_lengths):
+            raise ValueError(f"{self.name}: {len(self.lengths)} length names but "
+                             f"{len(self.nominal_lengths)} nominal values")
+        if not all(is_finite_number(v) and v != 0 for v in self.nominal_lengths):
+            raise ValueError(f"{self.name}: nominal lengths must be finite and non-zero (mm, "
+                             f"either sign), got {self.nominal_lengths}")
+        if len(set(self.lengths)) != len(self.lengths):
+            raise ValueError(f"{self.name}: length names must differ, got {self.lengths}")
+        n = sum(link.joint is not None for link in self.links)
+        taken = {f"q{i}" for i in range(1, n + 1)} | {f"dq{i}" for i in range(1, n + 1)}
+        taken |= {f"d{name}" for name in self.lengths}
+        for name in self.lengths:
+            if name in taken:
+                raise ValueError(f"{self.name}: length name {name!r} clashes with a joint or "
+                                 "error symbol")
+            if name in _reserved_names():
+                raise ValueError(f"{self.name}: length name {name!r} is a Python or numpy name "
+                                 "(it would shadow a function in the numeric model), expected "
+                                 "another name")
 
     @property
     def n_joints(self) -> int:
@@ -371,9 +370,12 @@ def joints_from_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
 
 
 def joints_to_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
-    """Joint values (or errors) from radians/mm to the edge units: degrees or mm, per kind.
+    """Joint values (or errors) from radians/mm to the edge units (degrees or mm, per kind):
+    the inverse of :func:`joints_from_edge`.
 
-    The inverse of :func:`joints_from_edge`.
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> joints_to_edge(SCHEME, [numpy.pi / 2, 0, 0, 0, numpy.pi]).round(12).tolist()
+    [90.0, 0.0, 0.0, 0.0, 180.0]
     """
     values = real_array(values, (scheme.n_joints,), "joint values")
     turns = ~numpy.array(scheme.prismatic, dtype=bool)
@@ -381,7 +383,12 @@ def joints_to_edge(scheme: KinematicScheme, values) -> numpy.ndarray:
 
 
 def preset(scheme: KinematicScheme, name: str) -> Preset:
-    """The preset called ``name`` of ``scheme`` (edge units), or a one-line ValueError."""
+    """The preset called ``name`` of ``scheme`` (edge units), or a one-line ValueError.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> preset(SCHEME, "paper").q
+    (45.0, 12.0, 22.5, -15.0, 90.0)
+    """
     for p in scheme.presets:
         if p.name == name:
             return p
