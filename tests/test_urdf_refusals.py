@@ -1,6 +1,7 @@
 """Bad URDFs and robot files past their bounds: each refused in one line, exit status 2, no
 traceback, nothing evaluated; and ``robot convert`` writes a TOML that reads back the same."""
 
+import json
 import math
 import subprocess
 import sys
@@ -59,14 +60,32 @@ BAD = {
     "planar on the chain": (ARM.replace('type="revolute"><parent link="upper"',
                                         'type="planar"><parent link="upper"'),
                             ["--tip", "tip"], "planar joint on the chain"),
-    "xacro": (ARM.replace('<robot name="two">',
-                          '<robot name="two" xmlns:xacro="http://www.ros.org/wiki/xacro">'),
-              ["--tip", "tip"], "xacro FILE.urdf.xacro > FILE.urdf"),
+    "xacro element": (ARM.replace('<robot name="two">',
+                                  '<robot name="two" xmlns:xacro="http://www.ros.org/wiki/xacro">'
+                                  '\n<xacro:property name="h" value="0.3"/>'),
+                      ["--tip", "tip"], "line 3: an element <xacro:property>"),
+    "xacro property": (ARM.replace('xyz="0 0 0.3"', 'xyz="0 0 ${h}"'), ["--tip", "tip"],
+                       "line 5: an attribute 'xyz' holding '0 0 ${h}'"),
+    "xacro substitution": (ARM.replace('<link name="tip"/>',
+                                       '<link name="tip"><visual>$(find arm)/m.stl</visual>'
+                                       '</link>'),
+                           ["--tip", "tip"], "line 3: a text holding '$(find arm)/m.stl'"),
+    "xacro without namespace": (ARM.replace('<link name="tip"/>',
+                                            '<link name="tip"/><xacro:include filename="a"/>'),
+                                ["--tip", "tip"], "xacro content"),
+    "overflow in an origin": (ARM.replace('xyz="0 0 0.3"', 'xyz="0 0 1e999999"'),
+                              ["--tip", "tip"], "expected each |value| <= 100 m"),
+    "overflow in a limit": (ARM.replace('upper="1"', 'upper="1e999999"'), ["--tip", "tip"],
+                            "limit, 'upper': expected each |value| <= 12.5664 rad"),
+    "overflow in an axis": (ARM.replace('<axis xyz="0 0 1"/>', '<axis xyz="0 0 1e999999"/>'),
+                            ["--tip", "tip"], "axis"),
+    "nan in an origin": (ARM.replace('rpy="0 0 0.5"', 'rpy="0 nan 0.5"'), ["--tip", "tip"],
+                         "expected finite numbers"),
     "bad number": (ARM.replace('xyz="0 0 0.3"', 'xyz="0 0 __import__"'), ["--tip", "tip"],
                    "expected 3 numbers"),
     "huge offset": (ARM.replace('xyz="0 0 0.3"', 'xyz="0 0 1e300"'), ["--tip", "tip"],
-                    "expected |xyz| <= 100 m"),
-    "no joint": (ARM, ["--tip", "base"], "has no joint"),
+                    "expected each |value| <= 100 m"),
+    "no joint": (ARM, ["--tip", "base"], "has no moving joint"),
 }
 
 
@@ -256,3 +275,79 @@ def test_sliders_follow_the_limits():
     ranges = joint_ranges(scheme)
     assert ranges[0][:2] == (0.0, 3500.0)
     assert ranges[1][:2] == (round(math.degrees(-2.618), 6), round(math.degrees(2.618), 6))
+
+
+# --- what xacro writes is read; only xacro content is refused ------------------------------------
+
+XACRO_NS = 'xmlns:xacro="http://www.ros.org/wiki/xacro"'
+
+
+def test_a_xacro_namespace_alone_is_read_as_the_same_robot(tmp_path, capsys):
+    plain, declared = tmp_path / "plain.urdf", tmp_path / "declared.urdf"
+    plain.write_text(ARM, encoding="utf-8")
+    declared.write_text(ARM.replace('<robot name="two">', f'<robot name="two" {XACRO_NS}>'),
+                        encoding="utf-8")
+    outputs = []
+    for path in (plain, declared):
+        assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "10", "20",
+                     "--json"]) == 0
+        out, err = capsys.readouterr()
+        assert err == ""
+        outputs.append(out)
+    assert outputs[0] == outputs[1]
+
+
+def test_limits_off_the_chain_do_not_block_it(tmp_path, capsys):
+    text = ARM.replace('<link name="tip"/>', '<link name="tip"/><link name="leg"/>').replace(
+        "</robot>", '<joint name="bad" type="revolute"><parent link="base"/>'
+        '<child link="leg"/><origin xyz="nan 0 0"/><limit lower="2" upper="1"/></joint>'
+        '</robot>')
+    path = tmp_path / "robot.urdf"
+    path.write_text(text, encoding="utf-8")
+    assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "0", "0"]) == 0
+    capsys.readouterr()
+    assert main(["pose", "--robot", str(path), "--tip", "leg", "--q", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "joint 'bad', origin, 'xyz': expected finite numbers" in err
+
+
+@pytest.mark.parametrize("kind, value, unit", [("revolute", 0.7, "deg"),
+                                                ("prismatic", 0.05, "mm")])
+def test_a_locked_joint_is_a_fixed_joint_at_its_value_said_once(tmp_path, capsys, kind, value,
+                                                                unit):
+    locked = ARM.replace('type="revolute"><parent link="upper"',
+                         f'type="{kind}"><parent link="upper"').replace(
+        '<axis xyz="0 1 0"/>', f'<axis xyz="0 0.6 0.8"/><limit lower="{value}" upper="{value}"/>')
+    path = tmp_path / "locked.urdf"
+    path.write_text(locked, encoding="utf-8")
+    assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "30", "--json"]) == 0
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "joint 'j2'" in lines[0] and "fixed" in lines[0], err
+    shown = math.degrees(value) if unit == "deg" else value * 1000
+    assert f"{shown:.6g} {unit}" in lines[0]
+    got = np.array(json.loads(out)["nominal"])
+    # the same chain written by hand: j1 at 30 deg, then j2's origin, rpy and its locked motion
+    from course_kin.model.steps import rotation_float, turn_float
+
+    axis = np.array([0, 0.6, 0.8])
+    T = np.eye(4)
+    T[:3, :3] = turn_float("z", math.radians(30))
+    T[:3, 3] = [0, 0, 300]
+    step = np.eye(4)
+    step[:3, :3] = rotation_float(("rpy", (0, 0, 0.5)))
+    step[:3, 3] = [400, 0, 0]
+    motion = np.eye(4)
+    if kind == "revolute":
+        motion[:3, :3] = turn_float(tuple(axis), value)
+    else:
+        motion[:3, 3] = axis * value * 1000
+    assert np.abs(got - T @ step @ motion).max() < 1e-9
+
+
+def test_a_yaw_of_five_pi_is_read(tmp_path, capsys):
+    path = tmp_path / "turns.urdf"
+    path.write_text(ARM.replace('rpy="0 0 0.5"', f'rpy="0 0 {5 * math.pi!r}"'), encoding="utf-8")
+    assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "0", "0", "--json"]) == 0
+    nominal = np.array(json.loads(capsys.readouterr().out)["nominal"])
+    assert np.abs(nominal[:3, :3] - np.diag([-1, -1, 1])).max() < 1e-12

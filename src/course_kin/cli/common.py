@@ -74,7 +74,20 @@ def _robot(args=None):
                 and len(path.parts) == 1):
             raise UsageError(f"--robot: expected a robot file (.toml or .urdf) or one of "
                              f"{_shipped()}, got {value!r}")
-        return load_robot(path, tip=tip, root=root)
+        return _load_telling(load_robot, path, tip, root)
+
+
+def _load_telling(load_robot, path, tip, root):
+    """``load_robot(path, tip=tip, root=root)``, each of its warnings (a locked joint of a
+    URDF) printed as one line on stderr."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scheme = load_robot(path, tip=tip, root=root)
+    for warning in caught:
+        print(f"{PROG}: warning: {warning.message}", file=sys.stderr)
+    return scheme
 
 
 # --- options, shared by the subcommands --------------------------------------------------------

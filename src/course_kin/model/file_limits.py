@@ -7,7 +7,10 @@ minutes or printing 300-digit numbers, and each refusal says the cap.
 - the chain: at most :data:`MAX_FRAMES` frames (links after the base) and :data:`MAX_JOINTS`
   joints, the sizes at which the first, cold pose stays within a few seconds;
 - every length and offset: ``|value| <=`` :data:`MAX_LENGTH_MM` (100 m); every angle of a fixed
-  rotation or a joint limit: ``|value| <=`` :data:`MAX_ANGLE_DEG` (two turns).
+  rotation (degrees) or a joint limit: ``|value| <=`` :data:`MAX_ANGLE_DEG` (two turns);
+- a URDF's fixed roll, pitch or yaw (radians): ``|value| <=`` :data:`MAX_RPY_RAD`. An orientation
+  written as several turns (a yaw of ``5*pi``) is valid; the cap only keeps the float's angle
+  within a few units of its last digit of a turn.
 """
 
 from __future__ import annotations
@@ -26,6 +29,9 @@ MAX_JOINTS = 8
 MAX_LENGTH_MM = 1e5
 #: The largest fixed angle or revolute limit (degrees).
 MAX_ANGLE_DEG = 720.0
+#: The largest fixed roll, pitch or yaw of a URDF origin (radians): about 160 turns, where a
+#: float still holds an angle to 1e-13 rad.
+MAX_RPY_RAD = 1000.0
 #: The most elements of a URDF (links, joints and all they hold) looked at.
 MAX_URDF_ELEMENTS = 20_000
 

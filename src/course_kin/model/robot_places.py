@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from course_kin.model.file_limits import MAX_ANGLE_DEG
+from course_kin.model.file_limits import MAX_RPY_RAD
 from course_kin.model.file_limits import describe as _describe
 from course_kin.model.scheme import Link
 from course_kin.model.steps import check_step
@@ -33,9 +33,9 @@ class PlaceReader:
                                      + ", ".join(sorted(rot)))
         if "rpy_rad" in rot:
             rpy = self.values(rot, "rpy_rad", 3, "radians: roll, pitch, yaw", where)
-            if any(abs(v) > math.radians(MAX_ANGLE_DEG) for v in rpy):
-                self.fail(where, "rpy_rad", f"expected |angle| <= "
-                                            f"{math.radians(MAX_ANGLE_DEG):.4g} rad, got {rpy}")
+            if any(abs(v) > MAX_RPY_RAD for v in rpy):
+                self.fail(where, "rpy_rad", f"expected |angle| <= {MAX_RPY_RAD:g} rad, got "
+                                            f"{rpy}")
             return (("rpy", rpy),) if any(rpy) else ()
         if "rpy" in rot:
             r, p, y = self.values(rot, "rpy", 3, "degrees: roll, pitch, yaw", where)

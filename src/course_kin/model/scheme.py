@@ -16,7 +16,8 @@ the same for every link:
   steps`), for what the rule above cannot say in one link: a DH row, a URDF joint, a base.
 
 The joint ``axis`` may be any unit vector (a URDF axis); the scheme may know its joints' limits
-(``joint_limits``) and name its frames (``frame_names``, a URDF's link names).
+(``joint_limits``) and name its frames (``frame_names``, a URDF's link names) and its joints
+(``joint_labels``, a URDF's joint names).
 
 Joint errors ``dq_j`` enter as ``q_j + dq_j`` for both kinds of joint (radians or mm); length
 errors as ``l + dl``. Several links may share no joint (fixed links), so frames and joints are
@@ -180,7 +181,8 @@ class KinematicScheme:
     from its robot file. ``joint_limits``: None when unknown, else one ``(low, high)`` per joint
     in internal units (radians, or mm for a prismatic joint), ``-inf``/``inf`` for a side
     without limit (a continuous joint). ``frame_names``: None, or one name per frame (a URDF's
-    link names). None of the three takes part in comparing or hashing schemes.
+    link names); ``joint_labels``: None, or one name per joint q1..qn (a URDF's joint names).
+    None of the four takes part in comparing or hashing schemes.
     """
 
     name: str
@@ -190,6 +192,7 @@ class KinematicScheme:
     presets: tuple[Preset, ...] = field(default=(), compare=False, repr=False)
     joint_limits: tuple | None = field(default=None, compare=False, repr=False)
     frame_names: tuple | None = field(default=None, compare=False, repr=False)
+    joint_labels: tuple | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         if len(self.lengths) != len(self.nominal_lengths):
@@ -235,6 +238,11 @@ class KinematicScheme:
                                   or not all(isinstance(n, str) for n in names)):
             raise ValueError(f"{self.name}: frame_names: expected {len(self.links)} strings, "
                              f"got {names!r}")
+        labels = self.joint_labels
+        if labels is not None and (not isinstance(labels, tuple) or len(labels) != self.n_joints
+                                   or not all(isinstance(n, str) for n in labels)):
+            raise ValueError(f"{self.name}: joint_labels: expected {self.n_joints} strings, "
+                             f"got {labels!r}")
 
     def _check_limits(self):
         limits = self.joint_limits

@@ -6,9 +6,25 @@ URDF only the kinematics is read: ``<link name>``, and each ``<joint name type>`
 ``<parent link>``, ``<child link>``, ``<origin xyz rpy>`` (metres, radians), ``<axis xyz>``,
 ``<limit lower upper>`` and ``<mimic>``. Meshes, inertias and the rest are ignored.
 
-Every refusal is one line (:class:`course_kin.model.file_limits.RobotFileError`): not XML, a
-xacro macro (expand it first), a joint naming a missing link, a link with two parents, a loop,
-an unknown root or tip, and on the chain a mimic, floating or planar joint.
+The whole file is checked only for what makes it a tree (names, parents, children); the joints'
+numbers, types, axes and limits are read, and checked, only on the chain that is used (root to
+tip): a bad limit on a leg does not block an arm of the same file. A file that xacro wrote is
+plain XML (it keeps ``xmlns:xacro`` on ``<robot>``, which is no xacro content); only real xacro
+content is refused, named with its line (:func:`xacro_content`).
+
+A joint whose limits are given equal (``lower == upper``) is locked: it is read as a fixed joint
+at that value (:attr:`UrdfJoint.locked` names the value, for one warning line).
+
+Every refusal is one line (:class:`course_kin.model.file_limits.RobotFileError`): not XML, xacro
+content (expand it first), a joint naming a missing link, a link with two parents, a loop, an
+unknown root or tip, and on the chain a mimic, floating or planar joint or a bad number.
+
+>>> data = b'''<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
+... <link name="a"/><link name="b"/>
+... <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+... <limit lower="${-pi}" upper="1"/></joint></robot>'''
+>>> xacro_content(data)
+"line 4: an attribute 'lower' holding '${-pi}'"
 """
 
 from __future__ import annotations
@@ -20,6 +36,7 @@ from typing import NamedTuple
 from course_kin.model.file_limits import (
     MAX_ANGLE_DEG,
     MAX_LENGTH_MM,
+    MAX_RPY_RAD,
     MAX_URDF_ELEMENTS,
     RobotFileError,
     describe,
@@ -28,12 +45,15 @@ from course_kin.model.file_limits import (
 #: The joint types read, and those refused on the chain.
 MOVING = ("revolute", "continuous", "prismatic")
 REFUSED = ("floating", "planar")
-_XACRO = "http://www.ros.org/wiki/xacro"
+#: xacro's markers in an attribute or a text: a property ``${...}`` and a substitution ``$(...)``.
+XACRO_MARKS = ("${", "$(")
 
 
 class UrdfJoint(NamedTuple):
     """One joint of a URDF in the package's units: xyz in mm, rpy in radians, limits in
-    radians (revolute) or mm (prismatic), None where the file gives none."""
+    radians (revolute) or mm (prismatic), None where the file gives none. ``locked``: for a
+    joint read as fixed because its limits are equal, the value it is locked at (radians or
+    mm) and its file type, else None."""
 
     name: str
     type: str
@@ -44,16 +64,64 @@ class UrdfJoint(NamedTuple):
     axis: tuple[float, float, float]
     limits: tuple[float, float] | None
     mimic: str | None
+    locked: tuple[float, str] | None = None
 
 
 class UrdfTree(NamedTuple):
+    """The structure of a URDF: its links and, per child link, the joints naming it as child
+    (one in a tree), each ``(name, parent, element)``; numbers are read by :func:`chain`."""
+
     name: str
     links: tuple[str, ...]
-    joints: dict          # child link -> UrdfJoint
+    joints: dict          # child link -> list of (joint name, parent link, XML element)
 
 
 def _fail(path, message, where="", field=""):
     raise RobotFileError(path, where, field, message)
+
+
+class _Found(Exception):
+    pass
+
+
+def _is_xacro(uri: str) -> bool:
+    return "xacro" in uri.lower()
+
+
+def xacro_content(data: bytes) -> str | None:
+    """The first xacro content of a well-formed XML file, with its line, or None: an element or
+    attribute in a xacro namespace, or ``${...}`` / ``$(...)`` in an attribute or a text. A
+    namespace declared and never used (as every file xacro writes has) is not content.
+
+    Call it only on bytes that ``defusedxml`` has accepted (no DTD, no entity)."""
+    from xml.parsers import expat
+
+    parser = expat.ParserCreate(namespace_separator="}")
+
+    def start(name, attributes):
+        uri = name.rpartition("}")[0]
+        if uri and _is_xacro(uri):
+            raise _Found(f"an element <xacro:{name.rpartition('}')[2]}>")
+        for key, value in attributes.items():
+            local = key.rpartition("}")[2]
+            if "}" in key and _is_xacro(key.rpartition("}")[0]):
+                raise _Found(f"an attribute xacro:{local}")
+            if any(mark in value for mark in XACRO_MARKS):
+                raise _Found(f"an attribute {local!r} holding {describe(value)[1:-1]!r}")
+
+    def text(value):
+        if any(mark in value for mark in XACRO_MARKS):
+            raise _Found(f"a text holding {describe(value.strip())[1:-1]!r}")
+
+    parser.StartElementHandler = start
+    parser.CharacterDataHandler = text
+    try:
+        parser.Parse(data, True)
+    except _Found as found:
+        return f"line {parser.CurrentLineNumber}: {found}"
+    except expat.ExpatError:
+        return None
+    return None
 
 
 def _parse_xml(data: bytes, path):
@@ -72,103 +140,117 @@ def _parse_xml(data: bytes, path):
         _fail(path, f"refused: a DTD or entity declaration in untrusted XML "
                     f"({type(exc).__name__}); a URDF needs none")
     except ParseError as exc:
+        if "unbound prefix" in str(exc) and b"xacro:" in data:
+            _fail(path, f"xacro content, not a plain URDF ({exc}: a xacro: element without "
+                        "its namespace): expand it first (xacro FILE.urdf.xacro > FILE.urdf)")
         _fail(path, f"not well-formed XML ({exc})")
     except (ValueError, UnicodeError) as exc:
         _fail(path, f"not readable XML ({type(exc).__name__})")
 
 
-def _numbers(path, element, attribute, default, where, scale=1):
+def _decimal(path, part, text, where, attribute, cap, unit, scale):
+    """One number of an attribute, scaled, within ``cap`` (in the scaled unit)."""
+    what = "3 numbers" if len(text.split()) == 3 else "a number"
+    try:
+        value = Decimal(part)
+    except InvalidOperation:
+        _fail(path, f"expected {what}, got {describe(text)}", where, attribute)
+    if not value.is_finite():
+        _fail(path, f"expected finite numbers, got {describe(text)}", where, attribute)
+    if abs(value) > Decimal(repr(cap)) / scale:   # compared before scaling: no overflow
+        _fail(path, f"expected each |value| <= {cap / scale:.6g} {unit}, got {describe(text)}",
+              where, attribute)
+    return float(value * scale)
+
+
+def _numbers(path, element, attribute, default, where, cap, unit, scale=1):
     text = element.get(attribute) if element is not None else None
     if text is None:
         return default
     parts = text.split()
     if len(parts) != 3:
         _fail(path, f"expected 3 numbers, got {describe(text)}", where, attribute)
-    out = []
-    for part in parts:
-        try:
-            value = Decimal(part) * scale
-        except InvalidOperation:
-            _fail(path, f"expected 3 numbers, got {describe(text)}", where, attribute)
-        if not value.is_finite():
-            _fail(path, f"expected finite numbers, got {describe(text)}", where, attribute)
-        out.append(float(value))
-    return tuple(out)
+    return tuple(_decimal(path, p, text, where, attribute, cap, unit, scale) for p in parts)
 
 
-def _number(path, element, attribute, where, scale=1):
+def _number(path, element, attribute, where, cap, unit, scale=1):
     text = element.get(attribute)
     if text is None:
         return None
-    try:
-        value = Decimal(text.strip()) * scale
-    except InvalidOperation:
-        _fail(path, f"expected a number, got {describe(text)}", where, attribute)
-    if not value.is_finite():
-        _fail(path, f"expected a finite number, got {describe(text)}", where, attribute)
-    return float(value)
+    return _decimal(path, text.strip(), text, where, attribute, cap, unit, scale)
 
 
-def _joint(path, element, links) -> UrdfJoint:
-    name = element.get("name")
-    if not name:
-        _fail(path, "a joint without a name", "joint", "name")
+def _limits(path, element, kind, where):
+    """``(low, high)`` of a revolute or prismatic joint (radians or mm), or None."""
+    limit = element.find("limit")
+    if kind not in ("revolute", "prismatic") or limit is None:
+        return None
+    scale, unit = (1000, "m") if kind == "prismatic" else (1, "rad")
+    cap = MAX_LENGTH_MM if kind == "prismatic" else math.radians(MAX_ANGLE_DEG)
+    low = _number(path, limit, "lower", where + ", limit", cap, unit, scale)
+    high = _number(path, limit, "upper", where + ", limit", cap, unit, scale)
+    if low is None and high is None:
+        return None
+    low, high = low or 0.0, high or 0.0
+    if low > high:
+        _fail(path, f"expected lower <= upper, got [{low:g}, {high:g}]", where, "limit")
+    return low, high
+
+
+def _joint(path, name, parent, element, links) -> UrdfJoint:
+    """A joint of the chain read and checked (its links, type, numbers, axis and limits)."""
     where = f"joint {name!r}"
     kind = element.get("type")
     if kind not in (*MOVING, "fixed", *REFUSED):
         _fail(path, f"expected a URDF joint type (revolute, continuous, prismatic, fixed, "
                     f"floating, planar), got {describe(kind)}", where, "type")
-    ends = []
-    for tag in ("parent", "child"):
-        end = element.find(tag)
-        link = end.get("link") if end is not None else None
-        if not link:
-            _fail(path, f"missing <{tag} link=...>", where, tag)
+    for tag, link in (("parent", parent), ("child", element.find("child").get("link"))):
         if link not in links:
             _fail(path, f"{tag} link {link!r} is no <link> of the file", where, tag)
-        ends.append(link)
     origin = element.find("origin")
-    xyz = _numbers(path, origin, "xyz", (0.0, 0.0, 0.0), where + ", origin", 1000)
-    rpy = _numbers(path, origin, "rpy", (0.0, 0.0, 0.0), where + ", origin")
-    if any(abs(v) > MAX_LENGTH_MM for v in xyz):
-        _fail(path, f"expected |xyz| <= {MAX_LENGTH_MM / 1000:g} m, got {xyz}", where, "xyz")
-    if any(abs(v) > math.radians(MAX_ANGLE_DEG) for v in rpy):
-        _fail(path, f"expected |rpy| <= {math.radians(MAX_ANGLE_DEG):.4g} rad, got {rpy}",
-              where, "rpy")
-    axis = _numbers(path, element.find("axis"), "xyz", (1.0, 0.0, 0.0), where + ", axis")
+    xyz = _numbers(path, origin, "xyz", (0.0, 0.0, 0.0), where + ", origin", MAX_LENGTH_MM,
+                   "m", 1000)
+    rpy = _numbers(path, origin, "rpy", (0.0, 0.0, 0.0), where + ", origin", MAX_RPY_RAD, "rad")
+    axis = _numbers(path, element.find("axis"), "xyz", (1.0, 0.0, 0.0), where + ", axis",
+                    1e6, "")
     if kind in MOVING and not math.hypot(*axis) > 1e-9:
         _fail(path, f"expected a non-zero axis, got {axis}", where, "axis")
-    limits = None
-    limit = element.find("limit")
-    if kind in ("revolute", "prismatic") and limit is not None:
-        scale = 1000 if kind == "prismatic" else 1
-        low = _number(path, limit, "lower", where + ", limit", scale)
-        high = _number(path, limit, "upper", where + ", limit", scale)
-        low, high = low or 0.0, high or 0.0
-        cap = MAX_LENGTH_MM if kind == "prismatic" else math.radians(MAX_ANGLE_DEG)
-        if max(abs(low), abs(high)) > cap:
-            _fail(path, f"expected limits within +-{cap:.6g}, got [{low:g}, {high:g}]",
-                  where, "limit")
-        if low > high:
-            _fail(path, f"expected lower <= upper, got [{low:g}, {high:g}]", where, "limit")
-        limits = (low, high) if low < high else None
+    limits = _limits(path, element, kind, where)
     mimic = element.find("mimic")
-    return UrdfJoint(name, kind, ends[0], ends[1], xyz, rpy, axis, limits,
-                     None if mimic is None else (mimic.get("joint") or "?"))
+    mimic = None if mimic is None else (mimic.get("joint") or "?")
+    child = element.find("child").get("link")
+    if limits is not None and limits[0] == limits[1] and mimic is None:
+        return _locked(UrdfJoint(name, kind, parent, child, xyz, rpy, axis, None, None),
+                       limits[0])
+    return UrdfJoint(name, kind, parent, child, xyz, rpy, axis, limits, mimic)
 
 
-def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
-    """The links and joints of a URDF (bytes), checked to form a tree."""
-    root = _parse_xml(data, path)
-    tags = [element.tag for element in root.iter()]
-    if len(tags) > MAX_URDF_ELEMENTS:
-        _fail(path, f"expected at most {MAX_URDF_ELEMENTS} XML elements, got more")
-    if any(isinstance(t, str) and t.startswith("{" + _XACRO) for t in tags) or (
-            b"xmlns:xacro" in data):
-        _fail(path, "a xacro macro, not a plain URDF: expand it first "
-                    "(xacro FILE.urdf.xacro > FILE.urdf)")
-    if root.tag != "robot":
-        _fail(path, f"expected a URDF (a <robot> element), got <{describe(root.tag)[1:-1]}>")
+def _rpy_of(R) -> tuple[float, float, float]:
+    """Roll, pitch, yaw of a rotation ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
+    pitch = math.atan2(-R[2][0], math.hypot(R[0][0], R[1][0]))
+    if math.hypot(R[0][0], R[1][0]) < 1e-12:   # pitch +-90 deg: roll and yaw share one turn
+        return 0.0, pitch, math.atan2(-R[0][1], R[1][1])
+    return math.atan2(R[2][1], R[2][2]), pitch, math.atan2(R[1][0], R[0][0])
+
+
+def _locked(joint: UrdfJoint, value: float) -> UrdfJoint:
+    """A joint whose limits are equal (both ``value``), as the fixed joint it is: its turn or
+    slide at ``value`` folded into the origin (the same transform); untouched at 0."""
+    locked = joint._replace(type="fixed", limits=None, locked=(value, joint.type))
+    if value == 0:
+        return locked
+    from course_kin.model.steps import rotation_float, turn_float, unit_float
+
+    R = rotation_float(("rpy", joint.rpy))
+    if joint.type == "prismatic":
+        moved = R @ (unit_float(joint.axis) * value)
+        return locked._replace(xyz_mm=tuple(float(a + b) for a, b in zip(joint.xyz_mm, moved,
+                                                                         strict=True)))
+    return locked._replace(rpy=_rpy_of((R @ turn_float(joint.axis, value)).tolist()))
+
+
+def _structure(path, root):
+    """The links and, per child link, the joints naming it: ``(name, parent, element)``."""
     links = []
     for element in root.findall("link"):
         name = element.get("name")
@@ -177,31 +259,72 @@ def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
         if name in links:
             _fail(path, "two links have this name", f"link {name!r}")
         links.append(name)
-    known = set(links)
-    joints, names = {}, set()
-    for element in root.findall("joint"):
-        joint = _joint(path, element, known)
-        if joint.name in names:
-            _fail(path, "two joints have this name", f"joint {joint.name!r}")
-        names.add(joint.name)
-        if joint.child in joints:
-            _fail(path, f"link {joint.child!r} is the child of two joints "
-                        f"({joints[joint.child].name!r}, {joint.name!r}): a URDF is a tree")
-        joints[joint.child] = joint
     if not links:
         _fail(path, "expected at least one <link>, got none")
-    return UrdfTree(root.get("name") or "robot", tuple(links), joints)
+    joints, names = {}, set()
+    for element in root.findall("joint"):
+        name = element.get("name")
+        if not name:
+            _fail(path, "a joint without a name", "joint", "name")
+        if name in names:
+            _fail(path, "two joints have this name", f"joint {name!r}")
+        names.add(name)
+        ends = []
+        for tag in ("parent", "child"):
+            end = element.find(tag)
+            link = end.get("link") if end is not None else None
+            if not link:
+                _fail(path, f"missing <{tag} link=...>", f"joint {name!r}", tag)
+            ends.append(link)
+        joints.setdefault(ends[1], []).append((name, ends[0], element))
+    return tuple(links), joints
+
+
+def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
+    """The links and joints of a URDF (bytes): its structure, refused only when it is no URDF
+    (not XML, xacro content, no ``<robot>``, nameless or twice-named links and joints)."""
+    root = _parse_xml(data, path)
+    count = sum(1 for _ in root.iter())
+    if count > MAX_URDF_ELEMENTS:
+        _fail(path, f"expected at most {MAX_URDF_ELEMENTS} XML elements, got {count}")
+    found = xacro_content(data)
+    if found is not None:
+        _fail(path, f"xacro content, not a plain URDF ({found}): expand it first "
+                    "(xacro FILE.urdf.xacro > FILE.urdf)")
+    if root.tag != "robot":
+        _fail(path, f"expected a URDF (a <robot> element), got <{describe(root.tag)[1:-1]}>")
+    links, joints = _structure(path, root)
+    return UrdfTree(root.get("name") or "robot", links, joints)
 
 
 def leaves(tree: UrdfTree) -> list[str]:
     """The links that are no joint's parent."""
-    parents = {j.parent for j in tree.joints.values()}
+    parents = {parent for entries in tree.joints.values() for _, parent, _ in entries}
     return [name for name in tree.links if name not in parents]
+
+
+def _walk(tree: UrdfTree, tip: str, root: str | None, path):
+    """The ``(name, parent, element)`` of each joint from ``root`` (or the top) down to
+    ``tip``, tip first, and the top link reached."""
+    entries, seen, link = [], {tip}, tip
+    while link != root and link in tree.joints:
+        named = tree.joints[link]
+        if len(named) > 1:
+            _fail(path, f"link {link!r} is the child of two joints ({named[0][0]!r}, "
+                        f"{named[1][0]!r}): a URDF is a tree")
+        entries.append(named[0])
+        link = named[0][1]
+        if link in seen:
+            _fail(path, f"the joints form a loop through link {link!r}: a URDF is a tree")
+        seen.add(link)
+    return entries, link
 
 
 def chain(tree: UrdfTree, tip: str | None, root: str | None, path="<string>"):
     """The joints from ``root`` (default: the top of the tip's tree) down to ``tip``, in order,
-    and the root's name. ``tip`` may be None when the tree has a single leaf."""
+    read and checked (:class:`UrdfJoint`), and the root's name. ``tip`` may be None when the
+    tree has a single leaf. Only these joints are read: the rest of the file may hold anything
+    that keeps it a tree."""
     if tip is None:
         ends = leaves(tree)
         if len(ends) != 1:
@@ -212,18 +335,13 @@ def chain(tree: UrdfTree, tip: str | None, root: str | None, path="<string>"):
         if name is not None and name not in tree.links:
             close = ", ".join(leaves(tree)[:8]) if option == "tip" else ", ".join(tree.links[:8])
             _fail(path, f"no link {name!r} in the file (e.g. {close})", "", option)
-    joints, seen, link = [], {tip}, tip
-    while link != root and link in tree.joints:
-        joint = tree.joints[link]
-        joints.append(joint)
-        link = joint.parent
-        if link in seen:
-            _fail(path, f"the joints form a loop through link {link!r}: a URDF is a tree")
-        seen.add(link)
+    entries, link = _walk(tree, tip, root, path)
     if root is not None and link != root:
         _fail(path, f"link {root!r} is not above the tip {tip!r} (the chain's top is "
                     f"{link!r})", "", "root")
-    joints.reverse()
+    known = set(tree.links)
+    joints = tuple(_joint(path, name, parent, element, known)
+                   for name, parent, element in reversed(entries))
     for joint in joints:
         where = f"joint {joint.name!r}"
         if joint.type in REFUSED:
@@ -233,4 +351,4 @@ def chain(tree: UrdfTree, tip: str | None, root: str | None, path="<string>"):
             _fail(path, f"mimics joint {joint.mimic!r} on the chain: a coupled joint is not a "
                         f"coordinate of its own (choose a tip past it, or unmimic it)",
                   where, "mimic")
-    return tuple(joints), link
+    return joints, link

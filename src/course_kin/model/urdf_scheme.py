@@ -6,22 +6,32 @@ joint's motion about or along its axis, a unit vector in the joint frame. In a s
 (:mod:`course_kin.model.chain`) the origin is a constant step ``before`` the motion, so the
 symbolic and numeric chains follow the file exactly (:mod:`course_kin.model.steps`).
 
-Each non-zero component of an origin becomes a named length (``l3z`` for the z of the third
-joint on the chain), so that it can carry a length error ``dl3z``. ``continuous`` joints are
-revolute without limits; ``limit lower upper`` gives :attr:`KinematicScheme.joint_limits`; the
-frames are named after the child links (``frame_names``).
+The error model: each origin component of at least :data:`NOISE_MM` in magnitude becomes a named
+length (``l3z`` for the z of the third joint on the chain), so that it carries a length error
+``dl3z``; a smaller one (0, or the residue of a CAD export or of printing a rounded float, such
+as ``-1.9e-11`` m) stays the constant the file gives, in the pose, and carries no error. So the
+model does not follow rounding noise, and the pose is still the file's to the last bit.
+:func:`origin_errors` says which errors each joint's origin carries.
+
+``continuous`` joints are revolute without limits; ``limit lower upper`` gives
+:attr:`KinematicScheme.joint_limits`; a joint with equal limits is locked: fixed at that value,
+said in one warning (:class:`UrdfWarning`). The frames are named after the child links
+(``frame_names``), the joints after the URDF's joints (``joint_labels``).
 
 >>> data = b'''<robot name="r1"><link name="base"/><link name="arm"/>
 ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
-... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint></robot>'''
+... <origin xyz="1e-14 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint></robot>'''
 >>> scheme = urdf_scheme(data, "r1.urdf", tip="arm")
 >>> scheme.lengths, scheme.nominal_lengths, scheme.joint_limits, scheme.frame_names
 (('l1z',), (500.0,), ((-1.0, 1.0),), ('arm',))
+>>> scheme.joint_labels, origin_errors(scheme)
+(('j1',), (('arm', ('dl1z',)),))
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 
 from course_kin.model.file_limits import RobotFileError, check_counts
 from course_kin.model.scheme import KinematicScheme, Link
@@ -30,10 +40,25 @@ from course_kin.model.urdf_parse import chain, parse_urdf
 _KIND = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic",
          "fixed": "fixed"}
 
+#: An origin component smaller than this (mm; 1 micrometre) carries no length error: no
+#: arm's offset is machined, or specified, below it, while the files' rounding residues (seen in
+#: example-robot-data: 1e-51 to 1e-9 m) and CAD residues (1e-7 m) are all far below it.
+NOISE_MM = 1e-3
+
+
+class UrdfWarning(UserWarning):
+    """Something read from a URDF that the user should know (a locked joint): one line."""
+
 
 def length_names(index: int, xyz_mm) -> tuple:
-    """The offset entries of the ``index``-th joint: a length name per non-zero component."""
-    return tuple(f"l{index}{c}" if v != 0 else 0 for c, v in zip("xyz", xyz_mm, strict=True))
+    """The offset entries of the ``index``-th joint: a length name per component of at least
+    :data:`NOISE_MM` in magnitude, else the file's number (mm).
+
+    >>> length_names(2, (0.0, -1.9e-8, 425.0))
+    (0, -1.9e-08, 'l2z')
+    """
+    return tuple(f"l{index}{c}" if abs(v) >= NOISE_MM else (v or 0)
+                 for c, v in zip("xyz", xyz_mm, strict=True))
 
 
 def urdf_links(joints):
@@ -51,7 +76,7 @@ def urdf_links(joints):
             axis, joint_number = joint.axis, number
             limits.append((-math.inf, math.inf) if joint.limits is None else joint.limits)
         if any(joint.rpy):
-            before = ((("trans", entries),) if any(isinstance(e, str) for e in entries)
+            before = ((("trans", entries),) if any(e != 0 for e in entries)
                       else ()) + (("rpy", joint.rpy),)
             links.append(Link(axis, joint_number, (0, 0, 0), kind, before=before))
         else:
@@ -59,23 +84,57 @@ def urdf_links(joints):
     return tuple(links), lengths, tuple(limits)
 
 
+def locked_note(joint) -> str:
+    """The warning line of a locked joint (equal limits, read as fixed)."""
+    value, kind = joint.locked
+    shown = f"{math.degrees(value):.6g} deg" if kind != "prismatic" else f"{value:.6g} mm"
+    return (f"joint {joint.name!r} ({kind}) has equal limits, lower = upper = {shown}: read as "
+            "a fixed joint at that value")
+
+
 def urdf_scheme(data: bytes, path="<string>", tip: str | None = None,
                 root: str | None = None) -> KinematicScheme:
     """The scheme of the chain from ``root`` to ``tip`` of the URDF ``data`` (bytes).
 
     ``root`` defaults to the top of the tip's tree; ``tip`` may be left out when the tree has
-    one leaf. Every refusal is one line (:class:`RobotFileError`).
+    one leaf. Every refusal is one line (:class:`RobotFileError`); each locked joint on the
+    chain is one :class:`UrdfWarning`.
     """
     tree = parse_urdf(data, path)
     joints, top = chain(tree, tip, root, path)
-    if not joints:
-        raise RobotFileError(path, "", "tip", f"the chain from {top!r} to the tip has no joint")
+    end = joints[-1].child if joints else top
+    if not any(_KIND[j.type] != "fixed" for j in joints):
+        fixed = f"only fixed joints: {', '.join(j.name for j in joints)}" if joints else "none"
+        raise RobotFileError(path, "", "tip", f"the chain from {top!r} to {end!r} has no moving "
+                             f"joint ({fixed}): expected a tip past a revolute, continuous or "
+                             "prismatic joint")
+    for joint in joints:
+        if joint.locked is not None:
+            warnings.warn(locked_note(joint), UrdfWarning, stacklevel=2)
     links, lengths, limits = urdf_links(joints)
     check_counts(path, len(links), len(limits))
     known = None if all(lim == (-math.inf, math.inf) for lim in limits) else limits
     try:
         return KinematicScheme(name=tree.name, links=links, lengths=tuple(lengths),
                                nominal_lengths=tuple(lengths.values()), joint_limits=known,
-                               frame_names=tuple(j.child for j in joints))
+                               frame_names=tuple(j.child for j in joints),
+                               joint_labels=tuple(j.name for j in joints
+                                                  if _KIND[j.type] != "fixed"))
     except ValueError as exc:
         raise RobotFileError(path, "", "", str(exc)) from None
+
+
+def origin_errors(scheme: KinematicScheme) -> tuple:
+    """For each frame of a scheme, its name (``frame_names``, else ``frame i``) and the length
+    errors its origin carries, in order: what the error model holds, origin by origin (for a
+    URDF, frame i is the child link of the chain's i-th joint)."""
+    out = []
+    for i, link in enumerate(scheme.links, start=1):
+        entries = list(link.offset)
+        for step in link.before:
+            if step[0] == "trans":
+                entries += list(step[1])
+        name = scheme.frame_names[i - 1] if scheme.frame_names else f"frame {i}"
+        out.append((name, tuple("d" + e.removeprefix("-") for e in entries
+                                if isinstance(e, str))))
+    return tuple(out)
