@@ -6,7 +6,6 @@ Part of the reader of :mod:`course_kin.model.robot_files` (a mixin of its reader
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 from course_kin.model.file_limits import MAX_RPY_RAD
