@@ -104,7 +104,9 @@ def urdf_scheme(data: bytes, path="<string>", tip: str | None = None,
     joints, top = chain(tree, tip, root, path)
     end = joints[-1].child if joints else top
     if not any(_KIND[j.type] != "fixed" for j in joints):
-        fixed = f"only fixed joints: {', '.join(j.name for j in joints)}" if joints else "none"
+        fixed = ("only fixed joints: " + ", ".join(
+            j.name + (" (locked: lower = upper)" if j.locked else "") for j in joints)
+            if joints else "none")
         raise RobotFileError(path, "", "tip", f"the chain from {top!r} to {end!r} has no moving "
                              f"joint ({fixed}): expected a tip past a revolute, continuous or "
                              "prismatic joint")

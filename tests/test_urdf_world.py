@@ -1,0 +1,225 @@
+"""Every arm of the registry's ``example-robot-data`` (real URDFs nobody here wrote) against
+pinocchio, a peer library that reads URDF on its own: the pose at random joint values, and the
+error model (the real pose with small dq, dl against pinocchio on the file perturbed by hand).
+
+Which files are arms is decided by a rule on the tree (:func:`arm_tip`), not by a list of
+names; each file skipped says why.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pin = pytest.importorskip("pinocchio")
+
+from course_kin.analysis.comparison import compare  # noqa: E402
+from course_kin.model.file_limits import MAX_JOINTS, RobotFileError  # noqa: E402
+from course_kin.model.robot_files import load_robot  # noqa: E402
+
+MOVING = ("revolute", "continuous", "prismatic")
+
+
+def _robots_folder() -> Path | None:
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    try:
+        dist = distribution("example-robot-data")
+    except PackageNotFoundError:
+        return None
+    for file in dist.files or ():
+        parts = Path(str(file)).parts
+        if "example-robot-data" in parts and "robots" in parts:
+            path = Path(str(dist.locate_file(file)))
+            while path.name != "robots":
+                path = path.parent
+            return path
+    return None
+
+
+ROBOTS = _robots_folder()
+FILES = sorted(ROBOTS.rglob("*.urdf")) if ROBOTS else []
+
+
+def _kind(joint) -> str:
+    """The joint's type, ``fixed`` for one locked by equal limits (as URDF means it)."""
+    limit = joint.find("limit")
+    if (limit is not None and limit.get("lower") is not None
+            and limit.get("lower") == limit.get("upper")):
+        return "fixed"
+    return joint.get("type")
+
+
+def arm_tip(path: Path):
+    """``(tip, None)`` for a serial arm, ``(None, reason)`` for any other robot.
+
+    The rule: take the root-to-leaf chain with the most moving joints (the deepest on a tie). A
+    robot is a serial arm when every other moving joint of the file hangs from that chain past
+    half of its moving joints (a gripper's fingers, a hand); a moving joint off the chain nearer
+    the base is another limb, a wheel or a leg: a legged, multi-limbed or mobile robot.
+    """
+    root = ET.parse(path).getroot()
+    parent = {j.find("child").get("link"): (j.find("parent").get("link"), _kind(j))
+              for j in root.findall("joint")}
+    links = [link.get("name") for link in root.findall("link")]
+    if not parent:
+        return None, "no joint (a single body)"
+    parents = {p for p, _ in parent.values()}
+
+    def path_up(link):
+        out = []
+        while link in parent:
+            out.append(link)
+            link = parent[link][0]
+        return out[::-1]          # child links from the top down to the leaf
+
+    chains = {leaf: path_up(leaf) for leaf in links if leaf not in parents}
+    moving = {leaf: [c for c in chain if parent[c][1] in MOVING] for leaf, chain in chains.items()}
+    tip = max(chains, key=lambda leaf: (len(moving[leaf]), len(chains[leaf])))
+    main = moving[tip]
+    if not main:
+        return None, "no moving joint"
+    on_chain = set(chains[tip])
+    for leaf, chain in chains.items():
+        off = [c for c in chain if c not in on_chain and parent[c][1] in MOVING]
+        if off:
+            shared = sum(1 for c in chain if c in on_chain and parent[c][1] in MOVING)
+            if shared < len(main) / 2:
+                return None, (f"a legged, multi-limbed or mobile robot: moving joints off the "
+                              f"longest chain start after {shared} of its {len(main)}")
+    if len(main) > MAX_JOINTS:
+        return None, f"{len(main)} moving joints, past the cap of {MAX_JOINTS}"
+    return tip, None
+
+
+CASES = [(path, *arm_tip(path)) for path in FILES]
+ARMS = [(path, tip) for path, tip, _ in CASES if tip]
+
+
+def _label(path: Path) -> str:
+    return str(path.relative_to(ROBOTS)) if ROBOTS else path.name
+
+
+def test_the_package_ships_arms_and_the_rule_finds_them():
+    if ROBOTS is None:
+        pytest.skip("example-robot-data is not installed (the test extra)")
+    assert len(FILES) > 50
+    names = {_label(p) for p, _ in ARMS}
+    # the rule, checked on the ones whose kind is known: the UR, Panda and Kinova arms are in,
+    # quadrupeds and the mobile TIAGo out
+    assert any("ur5_robot" in n for n in names) and any("panda.urdf" in n for n in names)
+    assert any(n.endswith("/kinova.urdf") for n in names)
+    assert not any("solo" in n or "anymal" in n or n.endswith("/tiago.urdf") for n in names)
+    assert len(ARMS) >= 15
+
+
+def _pinocchio_pose(model, tip, labels, q_ours, perturbed_values=None):
+    """The tip's pose (mm) from pinocchio, our joints set by name, every other at its neutral
+    value, a locked joint (equal limits) at its value."""
+    data = model.createData()
+    q = pin.neutral(model)
+    for jid in range(1, model.njoints):
+        j = model.joints[jid]
+        if j.nq == 1 and model.lowerPositionLimit[j.idx_q] == model.upperPositionLimit[j.idx_q]:
+            q[j.idx_q] = model.lowerPositionLimit[j.idx_q]
+    for name, value in zip(labels, q_ours, strict=True):
+        j = model.joints[model.getJointId(name)]
+        if j.nq == 2:                                    # continuous: (cos, sin)
+            q[j.idx_q:j.idx_q + 2] = math.cos(value), math.sin(value)
+        elif j.shortname().startswith("JointModelP"):    # prismatic: metres
+            q[j.idx_q] = value / 1000
+        else:
+            q[j.idx_q] = value
+    pin.framesForwardKinematics(model, data, q)
+    T = data.oMf[model.getFrameId(tip)].homogeneous.copy()
+    T[:3, 3] *= 1000
+    return T
+
+
+def _random_q(scheme, rng):
+    out = []
+    for (low, high), unit in zip(scheme.joint_limits or [(-math.inf, math.inf)] * scheme.n_joints,
+                                 scheme.joint_units, strict=True):
+        span = (-math.pi, math.pi) if unit == "deg" else (-200.0, 200.0)
+        low, high = max(low, span[0]), min(high, span[1])
+        out.append(rng.uniform(low, high))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("path, tip", ARMS, ids=[_label(p) for p, _ in ARMS])
+def test_every_arm_poses_as_pinocchio_says(path, tip):
+    scheme = load_robot(path, tip=tip)
+    model = pin.buildModelFromUrdf(str(path))
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for _ in range(20):
+        q = _random_q(scheme, rng)
+        ours = compare(scheme, q).nominal
+        theirs = _pinocchio_pose(model, tip, scheme.joint_labels, q)
+        worst = max(worst, np.abs(ours[:3, 3] - theirs[:3, 3]).max(),
+                    1000 * np.abs(ours[:3, :3] - theirs[:3, :3]).max())
+    assert worst < 1e-9, f"{worst:.3g} mm"
+
+
+def _perturbed(path: Path, tip: str, dl: dict, tmp_path: Path) -> Path:
+    """The URDF with each chain joint's origin moved by hand: ``dl`` maps (index on the chain
+    from 1, component 'x'/'y'/'z') to mm; the file's own numbers otherwise."""
+    tree = ET.parse(path)
+    joints = {j.find("child").get("link"): j for j in tree.getroot().findall("joint")}
+    chain, link = [], tip
+    while link in joints:
+        chain.append(joints[link])
+        link = joints[link].find("parent").get("link")
+    chain.reverse()
+    for (index, component), mm in dl.items():
+        joint = chain[index - 1]
+        origin = joint.find("origin")
+        if origin is None:
+            origin = ET.SubElement(joint, "origin")
+        xyz = [float(v) for v in origin.get("xyz", "0 0 0").split()]
+        xyz["xyz".index(component)] += float(mm) / 1000
+        origin.set("xyz", " ".join(repr(v) for v in xyz))
+    out = tmp_path / path.name
+    tree.write(out)
+    return out
+
+
+@pytest.mark.parametrize("path, tip", ARMS, ids=[_label(p) for p, _ in ARMS])
+def test_the_error_model_moves_the_tool_as_the_perturbed_file_does(path, tip, tmp_path):
+    scheme = load_robot(path, tip=tip)
+    rng = np.random.default_rng(11)
+    q = _random_q(scheme, rng)
+    dq = rng.uniform(-1e-3, 1e-3, scheme.n_joints)          # rad or mm
+    dl = rng.uniform(-0.5, 0.5, len(scheme.lengths))        # mm
+    by_place = {}
+    for name, value in zip(scheme.lengths, dl, strict=True):   # l3z: chain joint 3, its z
+        by_place[(int(name[1:-1]), name[-1])] = value
+    model = pin.buildModelFromUrdf(str(_perturbed(path, tip, by_place, tmp_path)))
+    ours = compare(scheme, q, dq=dq, dl=dl).real
+    theirs = _pinocchio_pose(model, tip, scheme.joint_labels, q + dq)
+    moved = np.abs(ours[:3, 3] - compare(scheme, q).nominal[:3, 3]).max()
+    assert moved > 1e-3                                       # the errors did move the tool
+    assert np.abs(ours[:3, 3] - theirs[:3, 3]).max() < 1e-9
+    assert np.abs(ours[:3, :3] - theirs[:3, :3]).max() < 1e-12
+
+
+@pytest.mark.parametrize("path, reason", [(p, r) for p, t, r in CASES if not t],
+                         ids=[_label(p) for p, t, _ in CASES if not t])
+def test_every_other_robot_is_skipped_for_a_stated_reason(path, reason):
+    assert reason
+    try:   # read or refused, never a bug: a refusal is one line
+        load_robot(path, tip=arm_tip_any(path))
+    except RobotFileError as error:
+        assert "\n" not in str(error)
+
+
+def arm_tip_any(path: Path):
+    """The deepest leaf, for a file that is no arm (read only to check it raises no bug)."""
+    root = ET.parse(path).getroot()
+    parents = {j.find("parent").get("link") for j in root.findall("joint")}
+    leaves = [link.get("name") for link in root.findall("link") if link.get("name") not in parents]
+    return leaves[0] if leaves else None
