@@ -199,10 +199,11 @@ def test_options_are_not_numbers(text):
     (["5.01"], ["0.1"], "--tol-dq: expected at most 5 deg (the first-order model's range), "
                         "got 5.01"),
     (["0.1", "0", "0", "6", "0"], ["0.1"], "--tol-dq: expected at most 5 deg"),
-    (["0.1"], ["150"], "--tol-dl: expected tolerances below the nominal lengths, got 150 for "
-                       "l1=150"),
-    (["0.1"], ["0", "0", "0", "0", "225"], "--tol-dl: expected tolerances below the nominal "
-                                           "lengths, got 225 for l4=225"),
+    (["0.1"], ["150"], "--tol-dl: expected each tolerance 0 or below the size |l| of its "
+                       "length (the band keeps the length's sign), got 150 for l1=150"),
+    (["0.1"], ["0", "0", "0", "0", "225"], "--tol-dl: expected each tolerance 0 or below the "
+                                           "size |l| of its length (the band keeps the "
+                                           "length's sign), got 225 for l4=225"),
 ])
 def test_tolerances_beyond_the_model_are_refused(capsys, tol_dq, tol_dl, message):
     code, out, err = run_main(capsys, "tolerance", "--q", *POSE, "--tol-dq", *tol_dq,
@@ -221,7 +222,7 @@ def test_limits_are_in_the_help(capsys):
     with pytest.raises(SystemExit, match="0"):
         main(["tolerance", "--help"])
     out = " ".join(capsys.readouterr().out.split())
-    assert "0 to 5" in out and "below its nominal length" in out
+    assert "0 to 5" in out and "below the size |l| of its nominal length" in out
 
 
 # --- bugs show as bugs ----------------------------------------------------------------------

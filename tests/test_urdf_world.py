@@ -84,7 +84,7 @@ def arm_tip(path: Path):
     if not main:
         return None, "no moving joint"
     on_chain = set(chains[tip])
-    for leaf, chain in chains.items():
+    for chain in chains.values():
         off = [c for c in chain if c not in on_chain and parent[c][1] in MOVING]
         if off:
             shared = sum(1 for c in chain if c in on_chain and parent[c][1] in MOVING)
@@ -223,3 +223,44 @@ def arm_tip_any(path: Path):
     parents = {j.find("parent").get("link") for j in root.findall("joint")}
     leaves = [link.get("name") for link in root.findall("link") if link.get("name") not in parents]
     return leaves[0] if leaves else None
+
+
+# --- the command line on every arm: tolerance, simulate, calibrate, compensate ------------------
+
+def _run(capsys, *args):
+    from course_kin.cli.main import main
+
+    code = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("path, tip", ARMS, ids=[_label(p) for p, _ in ARMS])
+def test_every_arm_runs_the_analysis_commands(path, tip, tmp_path, capsys):
+    import json
+
+    scheme = load_robot(path, tip=tip)
+    rng = np.random.default_rng(3)
+    q = _random_q(scheme, rng)
+    q_edge = [f"{v:.4f}" for v in np.where(scheme.prismatic, q, np.degrees(q))]
+    dq = ["0.02"] * scheme.n_joints
+    dl = [f"{v:.3f}" for v in rng.uniform(-0.3, 0.3, len(scheme.lengths))]
+    robot = ["--robot", path, "--tip", tip]
+    for tol_dl in ("0", "0.05"):     # 0 is always a valid tolerance, signed offsets or not
+        code, out, err = _run(capsys, "tolerance", *robot, "--q", *q_edge, "--tol-dq", "0.01",
+                              "--tol-dl", tol_dl, "--samples", "200", "--json")
+        assert code == 0, err
+        assert json.loads(out)["position_error_mm"]["max"] > 0
+    campaign = tmp_path / "campaign.csv"
+    code, out, err = _run(capsys, "simulate", *robot, "--dq", *dq, "--dl", *dl, "--poses", "40",
+                          "--orientation", "-o", campaign)
+    assert code == 0, err
+    code, out, err = _run(capsys, "calibrate", *robot, campaign, "--json")
+    assert code == 0, err
+    record = json.loads(out)
+    assert record["rms_residual_mm"]["after"] < 1e-6 < record["rms_residual_mm"]["before"]
+    code, out, err = _run(capsys, "compensate", *robot, "--q", *q_edge, "--dq", *dq, "--dl",
+                          *dl, "--json")
+    assert code == 0, err
+    errors = json.loads(out)["position_error_mm"]
+    assert errors["after"] < errors["before"]

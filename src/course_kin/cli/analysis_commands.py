@@ -76,8 +76,9 @@ def _tolerance_options(p):
     p.add_argument("--tol-dl", nargs="+", type=finite_float, metavar="MM", required=True,
                    action=_Once,
                    help="tolerance on the lengths, mm: 1 value for all or one per length of the "
-                        "robot; each at least 0 and below its nominal length (the band must "
-                        "leave every length positive)")
+                        "robot; each 0, or positive and below the size |l| of its nominal "
+                        "length (an offset may be negative: the band must leave it on its "
+                        "side of zero)")
     p.add_argument("--samples", type=_integer_in(1, 100_000_000, "an integer in 1..1e8"),
                    default=100_000, metavar="N", action=_Once,
                    help="number of Monte Carlo samples, at most 1e8 (default 100000)")
@@ -112,13 +113,15 @@ def _joint_tolerances(values: list[float], scheme) -> list[float]:
 
 
 def _length_tolerances(values: list[float], scheme, lengths) -> list[float]:
-    """--tol-dl: each below its nominal length."""
+    """--tol-dl: each 0 (always valid) or below the size of its nominal length, whose sign it
+    keeps (a URDF's offsets are signed: l4y = -119.7 mm takes a band up to 119.7 mm)."""
     full = _tolerance_counts("--tol-dl", values, len(scheme.lengths))
     bad = [f"{t:g} for {name}={m:g}"
-           for name, t, m in zip(scheme.lengths, full, lengths, strict=True) if t >= m]
+           for name, t, m in zip(scheme.lengths, full, lengths, strict=True)
+           if t != 0 and not t < abs(m)]
     if bad:
-        raise UsageError("--tol-dl: expected tolerances below the nominal lengths, got "
-                         + ", ".join(bad))
+        raise UsageError("--tol-dl: expected each tolerance 0 or below the size |l| of its "
+                         "length (the band keeps the length's sign), got " + ", ".join(bad))
     return full
 
 

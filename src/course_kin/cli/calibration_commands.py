@@ -113,8 +113,10 @@ def _simulate_options(p):
     _numbers(p, "--dl", "MM", f"the hidden length errors, {_LENGTHS} (default 0)")
     p.add_argument("--poses", type=_integer_in(1, 1_000_000, "an integer in 1..1000000"),
                    default=40, metavar="N", action=_Once,
-                   help="number of random poses, each revolute joint uniform in -180..180 deg, "
-                        "each prismatic one in -100..100 mm (default 40)")
+                   help="number of random poses (default 40), each joint uniform inside its "
+                        "limits where the robot file gives them, else in -180..180 deg "
+                        "(revolute) or -100..100 mm (prismatic); a side without a limit keeps "
+                        "that span")
     p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=_Once,
                    help="standard deviation of the position noise, mm (default 0)")
     p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=_Once,
