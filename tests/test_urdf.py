@@ -205,3 +205,83 @@ def test_each_nonzero_origin_component_is_a_length_with_an_error():
     assert named == {"l1z": 89.159, "l2y": 135.85, "l3y": -119.7, "l3z": 425.0,
                      "l4z": 392.25, "l5y": 93.0, "l6z": 94.65, "l7y": 82.3}
     assert ur5.n_errors == 6 + 8
+
+
+# --- the error model does not follow rounding noise ---------------------------------------------
+
+def _with_noise(text: str) -> str:
+    """ur5_like with rounding residues written into two origins (as CAD exports leave them)."""
+    return (text.replace('xyz="0.0 0.0 0.089159"', 'xyz="-1.9e-11 5.55112e-17 0.089159"', 1)
+            .replace('xyz="0.0 0.13585 0.0"', 'xyz="4.2e-10 0.13585 0"', 1))
+
+
+def test_an_origin_component_below_a_micrometre_carries_no_error(tmp_path, capsys):
+    from course_kin.model.robot_files import load_robot
+    from course_kin.model.urdf_scheme import NOISE_MM
+
+    text = (DATA / "ur5_like.urdf").read_text(encoding="utf-8")
+    assert 'xyz="0.0 0.0 0.089159"' in text and 'xyz="0.0 0.13585 0.0"' in text
+    noisy_file = tmp_path / "noisy.urdf"
+    noisy_file.write_text(_with_noise(text), encoding="utf-8")
+    clean = load_robot(DATA / "ur5_like.urdf", tip="tool0")
+    noisy = load_robot(noisy_file, tip="tool0")
+    assert NOISE_MM == 1e-3 and noisy.lengths == clean.lengths     # the same error model
+    # ... and the noise is still in the pose, as the file gives it (the oracle reads it)
+    q = [10, -40, 60, 15, 70, -20]
+    for path in (noisy_file,):
+        assert main(["pose", "--robot", str(path), "--tip", "tool0", "--q", *map(str, q),
+                     "--json"]) == 0
+        got = np.array(json.loads(capsys.readouterr().out)["nominal"])
+        expected = oracle_pose(oracle_chain(path, "tool0"), np.radians(q))
+        assert np.abs(got - expected).max() < 1e-9
+    # the tolerance of the two files is the same Monte Carlo, sample for sample
+    records = []
+    for path in (DATA / "ur5_like.urdf", noisy_file):
+        assert main(["tolerance", "--robot", str(path), "--tip", "tool0", "--q", *map(str, q),
+                     "--tol-dq", "0.01", "--tol-dl", "0.05", "--samples", "2000", "--json"]) == 0
+        records.append(json.loads(capsys.readouterr().out)["position_error_mm"])
+    assert records[0]["p95"] == pytest.approx(records[1]["p95"], rel=1e-9)
+
+
+# --- joint names -------------------------------------------------------------------------------
+
+def test_pose_json_and_tables_name_each_joint(capsys):
+    root = ET.parse(DATA / "ur5_like.urdf").getroot()
+    moving = [j.get("name") for j in root.findall("joint") if j.get("type") != "fixed"]
+    robot = ["--robot", str(DATA / "ur5_like.urdf"), "--tip", "tool0"]
+    q = ["0"] * 6
+    assert main(["pose", *robot, "--q", *q, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["input"]["joints"] == moving
+    assert main(["pose", *robot, "--q", *q]) == 0
+    assert f"joints = {moving!r}" in capsys.readouterr().out
+    legend = "joints: " + ", ".join(f"q{i} = {n}" for i, n in enumerate(moving, start=1))
+    assert main(["sensitivity", *robot, "--q", *q]) == 0
+    assert capsys.readouterr().out.rstrip().endswith(legend)
+    assert main(["tolerance", *robot, "--q", *q, "--tol-dq", "0.01", "--tol-dl", "0",
+                 "--samples", "10"]) == 0
+    assert capsys.readouterr().out.rstrip().endswith(legend)
+
+
+def test_robot_show_lists_the_chain_as_the_file_gives_it(capsys):
+    path = DATA / "arm_with_hand.urdf"
+    assert main(["robot", "show", str(path), "--tip", "hand_tcp"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    rows = [line.split() for line in out[2:] if line.split()[0].isdigit()]
+    # the chain from the file by hand: walk up from the tip
+    joints = {j.find("child").get("link"): j for j in ET.parse(path).getroot().findall("joint")}
+    chain, link = [], "hand_tcp"
+    while link in joints:
+        chain.append(joints[link])
+        link = joints[link].find("parent").get("link")
+    chain.reverse()
+    assert len(rows) == len(chain)
+    for row, joint in zip(rows, chain, strict=True):
+        assert row[2] == joint.get("name") and row[3] == joint.get("type")
+        assert joint.find("child").get("link") in row
+        limit = joint.find("limit")
+        if joint.get("type") == "revolute" and limit is not None:
+            low = math.degrees(float(limit.get("lower")))
+            assert f"[{low:.6g}," in row
+    assert main(["robot", "show", str(path)]) == 0          # a tree: its leaves to choose from
+    listing = capsys.readouterr().out
+    assert "--tip hand_tcp" in listing and "--tip leftfinger" in listing

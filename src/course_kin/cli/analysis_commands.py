@@ -14,6 +14,7 @@ from course_kin.cli.common import (
     _joints,
     _lengths,
     _robot,
+    with_legend,
 )
 from course_kin.cli.parsing import (
     UsageError,
@@ -63,7 +64,8 @@ def cmd_sensitivity(args) -> str:
     if args.json:
         return json.dumps(sensitivity_record(names, units, Jp, Jw, ranked,
                                              {**_joint_inputs(scheme, q=q), "l_mm": lengths}))
-    return sensitivity_table(q, names, Jp, Jw, ranked, joint_units=scheme.joint_units)
+    return with_legend(sensitivity_table(q, names, Jp, Jw, ranked,
+                                         joint_units=scheme.joint_units), scheme)
 
 
 def _tolerance_options(p):
@@ -139,7 +141,8 @@ def cmd_tolerance(args) -> str:
               _joint_key(scheme, "tol_dq"): args.tol_dq, "tol_dl_mm": args.tol_dl}
     if args.json:
         return json.dumps(tolerance_record(result, inputs))
-    return tolerance_table(result, q, args.seed, joint_units=scheme.joint_units)
+    return with_legend(tolerance_table(result, q, args.seed, joint_units=scheme.joint_units),
+                       scheme)
 
 
 # --- calibration: identify, simulate a campaign, compensate -------------------------------------

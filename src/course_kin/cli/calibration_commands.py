@@ -17,6 +17,7 @@ from course_kin.cli.common import (
     _robot,
     _robot_option,
     user_input,
+    with_legend,
 )
 from course_kin.cli.parsing import (
     UsageError,
@@ -103,8 +104,10 @@ def cmd_calibrate(args) -> str:
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
+        if scheme.joint_labels is not None:
+            record["joints"] = list(scheme.joint_labels)
         return json.dumps(record, allow_nan=False)
-    return text
+    return with_legend(text, scheme)
 
 
 def _simulate_options(p):
@@ -226,8 +229,11 @@ def cmd_compensate(args) -> str:
     q = _joints("--q", args.q, scheme)
     result = compensate(scheme, joints_from_edge(scheme, q), joints_from_edge(scheme, dq), dl)
     if args.json:
-        return json.dumps(result.as_dict(), allow_nan=False)
-    return result.table()
+        record = result.as_dict()
+        if scheme.joint_labels is not None:
+            record["joints"] = list(scheme.joint_labels)
+        return json.dumps(record, allow_nan=False)
+    return with_legend(result.table(), scheme)
 
 
 # --- grading --------------------------------------------------------------------------------------

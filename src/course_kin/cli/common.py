@@ -207,7 +207,24 @@ def _joint_inputs(scheme, **values) -> dict:
     out = {_joint_key(scheme, k): v for k, v in values.items()}
     if not all(u == "deg" for u in scheme.joint_units):
         out["joint_units"] = list(scheme.joint_units)
+    if scheme.joint_labels is not None:
+        out["joints"] = list(scheme.joint_labels)
     return out
+
+
+def joint_legend(scheme) -> str:
+    """One line naming the joint of each q_i (a URDF's joint names), or "" when the robot file
+    names none: ``joints: q1 = shoulder_pan_joint, q2 = ...``."""
+    if scheme.joint_labels is None:
+        return ""
+    return "joints: " + ", ".join(f"{q} = {name}" for q, name in
+                                  zip(scheme.joint_names, scheme.joint_labels, strict=True))
+
+
+def with_legend(text: str, scheme) -> str:
+    """A text table with the :func:`joint_legend` line after it, when there is one."""
+    legend = joint_legend(scheme)
+    return text.rstrip("\n") + ("\n" + legend if legend else "")
 
 
 # --- the calls into the package: edge units -> radians and mm here, once -----------------------

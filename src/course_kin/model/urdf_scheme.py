@@ -133,7 +133,7 @@ def origin_errors(scheme: KinematicScheme) -> tuple:
     out = []
     for i, link in enumerate(scheme.links, start=1):
         entries = list(link.offset)
-        for step in link.before:
+        for step in link.before + link.after:
             if step[0] == "trans":
                 entries += list(step[1])
         name = scheme.frame_names[i - 1] if scheme.frame_names else f"frame {i}"
