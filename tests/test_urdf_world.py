@@ -259,8 +259,48 @@ def test_every_arm_runs_the_analysis_commands(path, tip, tmp_path, capsys):
     assert code == 0, err
     record = json.loads(out)
     assert record["rms_residual_mm"]["after"] < 1e-6 < record["rms_residual_mm"]["before"]
+    _check_the_report_reproduces_its_residual(scheme, campaign, record, robot, capsys)
     code, out, err = _run(capsys, "compensate", *robot, "--q", *q_edge, "--dq", *dq, "--dl",
                           *dl, "--json")
     assert code == 0, err
     errors = json.loads(out)["position_error_mm"]
     assert errors["after"] < errors["before"]
+
+
+def _rms_with(scheme, campaign, values):
+    """The RMS position residual (mm) of the campaign with the errors ``values`` (edge units),
+    computed here from the CSV and the pose (no calibration code)."""
+    import csv
+
+    from course_kin.model.scheme import joints_from_edge
+    from course_kin.numeric.pose import pose_function
+
+    with open(campaign, newline="", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    q = np.array([[float(r[f"q{i}"]) for i in range(1, scheme.n_joints + 1)] for r in rows])
+    p = np.array([[float(r[c]) for c in "xyz"] for r in rows])
+    n = scheme.n_joints
+    dq = joints_from_edge(scheme, np.asarray(values[:n]))
+    T = pose_function(scheme)(np.array([joints_from_edge(scheme, row) for row in q]), None, dq,
+                              np.asarray(values[n:]))
+    return float(np.sqrt(np.mean(np.sum((T[:, :3, 3] - p) ** 2, axis=1))))
+
+
+def _check_the_report_reproduces_its_residual(scheme, campaign, record, robot, capsys):
+    used = record["value_used"]
+    assert _rms_with(scheme, campaign, used) == pytest.approx(
+        record["rms_residual_mm"]["after"], abs=1e-9)
+    for c in record["combinations"]:           # what was held is at the value said, 0
+        assert used[record["parameters"].index(c["held"])] == c["held_at"] == 0.0
+    code, out, err = _run(capsys, "calibrate", *robot, campaign)
+    assert code == 0, err
+    printed = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if parts and parts[0] in record["parameters"]:
+            printed[parts[0]] = 0.0 if parts[1] == "--" else float(parts[1])
+            assert parts[1] != "--" or "held at 0" in line
+    values = [printed[name] for name in record["parameters"]]
+    assert np.abs(np.subtract(values, used)).max() <= 5e-6 + 1e-12
+    residual = float(out.split("RMS position residual:")[1].split("mm after")[0].split(",")[1])
+    assert _rms_with(scheme, campaign, values) == pytest.approx(residual, abs=2e-4)

@@ -172,7 +172,9 @@ class CalibrationResult:
             "identifiable": [bool(v) for v in ok],
             "estimate": values(self.estimate_deg),
             "std_error": values(self.std_error_deg),
+            "value_used": [float(v) for v in self.estimate_deg],
             "null_space": list(ident.null_space),
+            "combinations": self.combinations(),
             "singular_values": [float(v) for v in ident.singular_values],
             "rank": ident.rank,
             "condition_number": _finite(ident.condition_number),
@@ -202,18 +204,51 @@ class CalibrationResult:
                            "std_error_mm": [_finite(v) for v in self.tool_std]}
         return out
 
+    def combinations(self) -> list[dict]:
+        """Each unidentifiable combination: its text, the parameter held (at 0) and the fitted
+        parameters that carry its value (their ``value_used``; a base's or tool's in their own
+        record)."""
+        ident, k = self.identifiability, len(self.parameters)
+        out = []
+        for text, (held, carriers) in zip(ident.null_space, ident.combinations, strict=False):
+            out.append({"combination": text, "held": ident.parameters[held], "held_at": 0.0,
+                        "carried_by": [ident.parameters[i] for i in carriers],
+                        "carried_values": {ident.parameters[i]: float(self.estimate_deg[i])
+                                           for i in carriers if i < k}})
+        return out
+
+    def _combination_lines(self) -> list[str]:
+        lines = []
+        for c in self.combinations():
+            if not c["carried_by"]:
+                continue
+            unit = dict(zip(self.parameters, self.units, strict=True))
+            values = [f"{n} = {v:.5f} {unit[n]}" for n, v in c["carried_values"].items()]
+            values += [n for n in c["carried_by"] if n not in c["carried_values"]]
+            lines.append(f"  combination {c['combination']}: {c['held']} held at 0, its value "
+                         f"carried by {', '.join(values)}")
+        return lines
+
     def table(self) -> str:
-        """A plain-text report: one line per parameter, the frame and tool, the residuals."""
+        """A plain-text report: one line per parameter, the frame and tool, the residuals.
+        Every value printed is the one the fit used: a parameter fitted only as part of a
+        combination prints its value, marked; one held prints that it is held at 0."""
         from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
 
         what = "positions and orientations" if self.used_orientation else "positions"
         lines = [f"identified from {self.poses} poses ({what})"
                  + (f", {len(self.outliers)} outliers set aside" if self.outliers else ""),
                  f"{'parameter':<10} {'estimate':>12} {'std error':>12}  unit"]
-        for name, unit, ok, v, s in zip(self.parameters, self.units, self.identifiable,
-                                        self.estimate_deg, self.std_error_deg, strict=True):
+        fitted = self.identifiability.fitted
+        fitted = self.identifiable if fitted is None else fitted[: len(self.parameters)]
+        for name, unit, ok, used, v, s in zip(self.parameters, self.units, self.identifiable,
+                                              fitted, self.estimate_deg, self.std_error_deg,
+                                              strict=True):
             if ok:
                 lines.append(f"{name:<10} {v:12.5f} {s:12.5f}  {unit}")
+            elif used:
+                lines.append(f"{name:<10} {v:12.5f} {'--':>12}  {unit}  (fitted for an "
+                             "unidentifiable combination, below)")
             else:
                 lines.append(f"{name:<10} {'--':>12} {'--':>12}  {unit}"
                              "  (unidentifiable, held at 0)")
@@ -228,6 +263,7 @@ class CalibrationResult:
         ident = self.identifiability
         lines.append(f"rank {ident.rank} of {len(ident.parameters)}"
                      + (f"; null space: {', '.join(ident.null_space)}" if ident.null_space else ""))
+        lines += self._combination_lines()
         lines.append(f"condition number {ident.condition_number:.4g}, "
                      f"observability index O1 {ident.observability_index:.4g}")
         lines.append(f"RMS position residual: {self.rms_before:.4f} mm before, "

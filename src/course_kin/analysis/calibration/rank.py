@@ -93,6 +93,10 @@ class Identifiability:
     #: ones, every kept parameter that takes part in a named combination (its value there is
     #: the combination's, not its own).
     fitted: np.ndarray | None = None
+    #: One per entry of ``null_space``: (the held parameter's index, the indices of the fitted
+    #: parameters that carry the combination's value), so a report can say what was held at 0
+    #: and which fitted values stand for the combination.
+    combinations: tuple = ()
 
 
 def name_combination(v, names) -> str:
@@ -155,7 +159,7 @@ def analyse(J, names, poses, order=None) -> Identifiability:
     R = reduce_rows(J)
     order = list(range(p)) if order is None else list(order)
     ok, dependent, kept = select_columns(R, order)
-    described = []
+    described, members = [], []
     alone = ok.copy()
     for j in order:
         if j in dependent:
@@ -164,7 +168,9 @@ def analyse(J, names, poses, order=None) -> Identifiability:
             if dependent[j].size:
                 v[kept[:dependent[j].size]] -= dependent[j]
             described.append(name_combination(v, names))
-            alone &= ~(np.abs(v / np.abs(v).max()) > NULL_SHARE)
+            share = np.abs(v / np.abs(v).max()) > NULL_SHARE
+            alone &= ~share
+            members.append((j, tuple(int(i) for i in np.flatnonzero(share) if i != j)))
     s = np.zeros(p)
     sv = np.linalg.svd(R, compute_uv=False)
     s[: sv.size] = sv
@@ -175,7 +181,8 @@ def analyse(J, names, poses, order=None) -> Identifiability:
         cond = float(sk[0] / sk[-1])
         o1 = float(np.exp(np.mean(np.log(sk))) / math.sqrt(poses))
         smin = float(sk[-1])
-    return Identifiability(tuple(names), s, int(ok.sum()), alone, described, cond, o1, smin, ok)
+    return Identifiability(tuple(names), s, int(ok.sum()), alone, described, cond, o1, smin, ok,
+                           tuple(members))
 
 
 def campaign_rows(scheme, q, l, orientation, mm_per_deg):  # noqa: E741
