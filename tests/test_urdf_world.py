@@ -2,8 +2,9 @@
 pinocchio, a peer library that reads URDF on its own: the pose at random joint values, and the
 error model (the real pose with small dq, dl against pinocchio on the file perturbed by hand).
 
-Which files are arms is decided by a rule on the tree (:func:`arm_tip`), not by a list of
-names; each file skipped says why.
+Which files are arms is decided by a rule on the tree
+(:func:`course_kin.model.urdf_parse.arm_tip`), not by a list of names; each file skipped says
+why. The rule only chooses what is tested: every expected value comes from pinocchio.
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ pin = pytest.importorskip("pinocchio")
 from course_kin.analysis.comparison import compare  # noqa: E402
 from course_kin.model.file_limits import MAX_JOINTS, RobotFileError  # noqa: E402
 from course_kin.model.robot_files import load_robot  # noqa: E402
+from course_kin.model.urdf_parse import arm_tip as rule  # noqa: E402
+from course_kin.model.urdf_parse import parse_urdf, walk  # noqa: E402
 
 MOVING = ("revolute", "continuous", "prismatic")
 
@@ -45,55 +48,19 @@ ROBOTS = _robots_folder()
 FILES = sorted(ROBOTS.rglob("*.urdf")) if ROBOTS else []
 
 
-def _kind(joint) -> str:
-    """The joint's type, ``fixed`` for one locked by equal limits (as URDF means it)."""
-    limit = joint.find("limit")
-    if (limit is not None and limit.get("lower") is not None
-            and limit.get("lower") == limit.get("upper")):
-        return "fixed"
-    return joint.get("type")
-
-
 def arm_tip(path: Path):
-    """``(tip, None)`` for a serial arm, ``(None, reason)`` for any other robot.
-
-    The rule: take the root-to-leaf chain with the most moving joints (the deepest on a tie). A
-    robot is a serial arm when every other moving joint of the file hangs from that chain past
-    half of its moving joints (a gripper's fingers, a hand); a moving joint off the chain nearer
-    the base is another limb, a wheel or a leg: a legged, multi-limbed or mobile robot.
-    """
-    root = ET.parse(path).getroot()
-    parent = {j.find("child").get("link"): (j.find("parent").get("link"), _kind(j))
-              for j in root.findall("joint")}
-    links = [link.get("name") for link in root.findall("link")]
-    if not parent:
-        return None, "no joint (a single body)"
-    parents = {p for p, _ in parent.values()}
-
-    def path_up(link):
-        out = []
-        while link in parent:
-            out.append(link)
-            link = parent[link][0]
-        return out[::-1]          # child links from the top down to the leaf
-
-    chains = {leaf: path_up(leaf) for leaf in links if leaf not in parents}
-    moving = {leaf: [c for c in chain if parent[c][1] in MOVING] for leaf, chain in chains.items()}
-    tip = max(chains, key=lambda leaf: (len(moving[leaf]), len(chains[leaf])))
-    main = moving[tip]
-    if not main:
-        return None, "no moving joint"
-    on_chain = set(chains[tip])
-    for chain in chains.values():
-        off = [c for c in chain if c not in on_chain and parent[c][1] in MOVING]
-        if off:
-            shared = sum(1 for c in chain if c in on_chain and parent[c][1] in MOVING)
-            if shared < len(main) / 2:
-                return None, (f"a legged, multi-limbed or mobile robot: moving joints off the "
-                              f"longest chain start after {shared} of its {len(main)}")
-    if len(main) > MAX_JOINTS:
-        return None, f"{len(main)} moving joints, past the cap of {MAX_JOINTS}"
-    return tip, None
+    """The package's rule on the tree (:func:`course_kin.model.urdf_parse.arm_tip`), with the
+    cap on the joints a chain may have: ``(tip, None)`` or ``(None, reason)``."""
+    try:
+        tree = parse_urdf(path.read_bytes(), path)
+    except RobotFileError as error:       # no URDF at all (a xacro macro file's empty output)
+        return None, f"refused: {error}"
+    tip, reason = rule(tree)
+    if tip is not None:
+        joints = [e for e in walk(tree, tip, None, path)[0] if e[2].get("type") in MOVING]
+        if len(joints) > MAX_JOINTS:
+            return None, f"{len(joints)} moving joints, past the cap of {MAX_JOINTS}"
+    return tip, reason
 
 
 CASES = [(path, *arm_tip(path)) for path in FILES]

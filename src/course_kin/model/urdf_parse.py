@@ -303,7 +303,62 @@ def leaves(tree: UrdfTree) -> list[str]:
     return [name for name in tree.links if name not in parents]
 
 
-def _walk(tree: UrdfTree, tip: str, root: str | None, path):
+def _moves(element) -> bool:
+    """A joint that moves: revolute, continuous or prismatic, and not locked by equal limits."""
+    limit = element.find("limit")
+    locked = (limit is not None and limit.get("lower") is not None
+              and limit.get("lower") == limit.get("upper"))
+    return element.get("type") in MOVING and not locked
+
+
+def arm_tip(tree: UrdfTree):
+    """``(tip, None)`` when the tree is a serial arm, else ``(None, why not)``.
+
+    The rule, on the structure alone: take the root-to-leaf chain with the most moving joints
+    (the longest on a tie). The robot is a serial arm when every other moving joint of the file
+    hangs from that chain past half of its moving joints (a gripper's fingers, a hand); a moving
+    joint off the chain nearer the base is another limb, a leg or a wheel: a legged,
+    multi-limbed or mobile robot.
+
+    >>> arm = parse_urdf(b'<robot name="r"><link name="a"/><link name="b"/><link name="c"/>'
+    ...     b'<joint name="j1" type="revolute"><parent link="a"/><child link="b"/></joint>'
+    ...     b'<joint name="j2" type="continuous"><parent link="b"/><child link="c"/></joint>'
+    ...     b'</robot>')
+    >>> arm_tip(arm)
+    ('c', None)
+    """
+    parent = {child: entries[0] for child, entries in tree.joints.items() if len(entries) == 1}
+    if not parent:
+        return None, "no joint (a single body)"
+    parents = {entry[1] for entry in parent.values()}
+
+    def up(link):
+        out, seen = [], {link}
+        while link in parent:
+            out.append(link)
+            link = parent[link][1]
+            if link in seen:
+                break
+            seen.add(link)
+        return out[::-1]
+
+    chains = {leaf: up(leaf) for leaf in tree.links if leaf not in parents}
+    moving = {leaf: [c for c in chain if _moves(parent[c][2])] for leaf, chain in chains.items()}
+    tip = max(chains, key=lambda leaf: (len(moving[leaf]), len(chains[leaf])))
+    main = moving[tip]
+    if not main:
+        return None, "no moving joint"
+    on_chain = set(chains[tip])
+    for chain in chains.values():
+        if any(c not in on_chain and _moves(parent[c][2]) for c in chain):
+            shared = sum(1 for c in chain if c in on_chain and _moves(parent[c][2]))
+            if shared < len(main) / 2:
+                return None, (f"a legged, multi-limbed or mobile robot: moving joints leave "
+                              f"its longest chain after {shared} of its {len(main)}")
+    return tip, None
+
+
+def walk(tree: UrdfTree, tip: str, root: str | None, path):
     """The ``(name, parent, element)`` of each joint from ``root`` (or the top) down to
     ``tip``, tip first, and the top link reached."""
     entries, seen, link = [], {tip}, tip
@@ -335,7 +390,7 @@ def chain(tree: UrdfTree, tip: str | None, root: str | None, path="<string>"):
         if name is not None and name not in tree.links:
             close = ", ".join(leaves(tree)[:8]) if option == "tip" else ", ".join(tree.links[:8])
             _fail(path, f"no link {name!r} in the file (e.g. {close})", "", option)
-    entries, link = _walk(tree, tip, root, path)
+    entries, link = walk(tree, tip, root, path)
     if root is not None and link != root:
         _fail(path, f"link {root!r} is not above the tip {tip!r} (the chain's top is "
                     f"{link!r})", "", "root")
