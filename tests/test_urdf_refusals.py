@@ -351,3 +351,22 @@ def test_a_yaw_of_five_pi_is_read(tmp_path, capsys):
     assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "0", "0", "--json"]) == 0
     nominal = np.array(json.loads(capsys.readouterr().out)["nominal"])
     assert np.abs(nominal[:3, :3] - np.diag([-1, -1, 1])).max() < 1e-12
+
+
+def test_reversed_limits_are_read_as_none_said_once(tmp_path, capsys):
+    path = tmp_path / "reversed.urdf"
+    path.write_text(ARM.replace('lower="-1" upper="1"', 'lower="1" upper="-1"'),
+                    encoding="utf-8")
+    assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "170", "0"]) == 0
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "lower > upper" in lines[0] and "without limits" in lines[0]
+
+
+def test_blank_lines_before_the_declaration_and_a_final_nul_are_forgiven(tmp_path, capsys):
+    path = tmp_path / "loose.urdf"
+    path.write_bytes(b"\n\n" + ARM.replace("xyz=\"0 0 0.3\"", "xyz=\"0 0 ${h}\"").encode()
+                     + b"\0")
+    assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "0", "0"]) == 2
+    assert "line 7: an attribute 'xyz'" in capsys.readouterr().err    # lines of the file
+    path.write_bytes(b"\n\n" + ARM.encode() + b"\0")
+    assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "0", "0"]) == 0

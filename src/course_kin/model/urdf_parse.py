@@ -13,7 +13,9 @@ plain XML (it keeps ``xmlns:xacro`` on ``<robot>``, which is no xacro content); 
 content is refused, named with its line (:func:`xacro_content`).
 
 A joint whose limits are given equal (``lower == upper``) is locked: it is read as a fixed joint
-at that value (:attr:`UrdfJoint.locked` names the value, for one warning line).
+at that value (:attr:`UrdfJoint.locked` names the value, for one warning line). Limits given
+reversed (``lower > upper``, PyBullet's files' way of saying "no limit") are read as none, also
+with one warning line (:attr:`UrdfJoint.note`).
 
 Every refusal is one line (:class:`course_kin.model.file_limits.RobotFileError`): not XML, xacro
 content (expand it first), a joint naming a missing link, a link with two parents, a loop, an
@@ -65,6 +67,8 @@ class UrdfJoint(NamedTuple):
     limits: tuple[float, float] | None
     mimic: str | None
     locked: tuple[float, str] | None = None
+    #: A line to tell the user about how the joint was read (reversed limits), or None.
+    note: str | None = None
 
 
 class UrdfTree(NamedTuple):
@@ -115,13 +119,29 @@ def xacro_content(data: bytes) -> str | None:
 
     parser.StartElementHandler = start
     parser.CharacterDataHandler = text
+    data, cut = tidy_ends(data)
     try:
         parser.Parse(data, True)
     except _Found as found:
-        return f"line {parser.CurrentLineNumber}: {found}"
+        return f"line {parser.CurrentLineNumber + cut}: {found}"
     except expat.ExpatError:
         return None
     return None
+
+
+def tidy_ends(data: bytes) -> tuple[bytes, int]:
+    r"""The bytes with what every URDF reader forgives and XML does not cut away: blank lines
+    before the ``<?xml ...?>`` declaration, NUL bytes after the end (a C program's string
+    terminator); and the number of lines cut from the start (to keep line numbers right).
+
+    >>> tidy_ends(b'\n\n<?xml version="1.0"?><robot/>\0')
+    (b'<?xml version="1.0"?><robot/>', 2)
+    """
+    data = data.rstrip(b"\0")
+    head = data.lstrip(b" \t\r\n")
+    if head.startswith(b"<?xml") and len(head) < len(data):
+        return head, data[: len(data) - len(head)].count(b"\n")
+    return data, 0
 
 
 def _parse_xml(data: bytes, path):
@@ -192,8 +212,6 @@ def _limits(path, element, kind, where):
     if low is None and high is None:
         return None
     low, high = low or 0.0, high or 0.0
-    if low > high:
-        _fail(path, f"expected lower <= upper, got [{low:g}, {high:g}]", where, "limit")
     return low, high
 
 
@@ -222,7 +240,13 @@ def _joint(path, name, parent, element, links) -> UrdfJoint:
     if limits is not None and limits[0] == limits[1] and mimic is None:
         return _locked(UrdfJoint(name, kind, parent, child, xyz, rpy, axis, None, None),
                        limits[0])
-    return UrdfJoint(name, kind, parent, child, xyz, rpy, axis, limits, mimic)
+    note = None
+    if limits is not None and limits[0] > limits[1]:
+        unit = "mm" if kind == "prismatic" else "rad"
+        note = (f"joint {name!r} has lower > upper ([{limits[0]:g}, {limits[1]:g}] {unit}), "
+                "PyBullet's way of saying it has no limit: read without limits")
+        limits = None
+    return UrdfJoint(name, kind, parent, child, xyz, rpy, axis, limits, mimic, note=note)
 
 
 def _rpy_of(R) -> tuple[float, float, float]:
@@ -283,7 +307,7 @@ def _structure(path, root):
 def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
     """The links and joints of a URDF (bytes): its structure, refused only when it is no URDF
     (not XML, xacro content, no ``<robot>``, nameless or twice-named links and joints)."""
-    root = _parse_xml(data, path)
+    root = _parse_xml(tidy_ends(data)[0], path)
     count = sum(1 for _ in root.iter())
     if count > MAX_URDF_ELEMENTS:
         _fail(path, f"expected at most {MAX_URDF_ELEMENTS} XML elements, got {count}")
@@ -304,21 +328,22 @@ def leaves(tree: UrdfTree) -> list[str]:
 
 
 def _moves(element) -> bool:
-    """A joint that moves: revolute, continuous or prismatic, and not locked by equal limits."""
+    """A joint that moves on its own: revolute, continuous or prismatic, neither locked by
+    equal limits nor mimicking another joint."""
     limit = element.find("limit")
     locked = (limit is not None and limit.get("lower") is not None
               and limit.get("lower") == limit.get("upper"))
-    return element.get("type") in MOVING and not locked
+    return element.get("type") in MOVING and not locked and element.find("mimic") is None
 
 
 def arm_tip(tree: UrdfTree):
     """``(tip, None)`` when the tree is a serial arm, else ``(None, why not)``.
 
     The rule, on the structure alone: take the root-to-leaf chain with the most moving joints
-    (the longest on a tie). The robot is a serial arm when every other moving joint of the file
-    hangs from that chain past half of its moving joints (a gripper's fingers, a hand); a moving
-    joint off the chain nearer the base is another limb, a leg or a wheel: a legged,
-    multi-limbed or mobile robot.
+    (the longest on a tie; a chain through a mimic joint only when there is no other). The
+    robot is a serial arm when every other moving joint of the file hangs from that chain past
+    half of its moving joints (a gripper's fingers, a hand); a moving joint off the chain
+    nearer the base is another limb, a leg or a wheel: a legged, multi-limbed or mobile robot.
 
     >>> arm = parse_urdf(b'<robot name="r"><link name="a"/><link name="b"/><link name="c"/>'
     ...     b'<joint name="j1" type="revolute"><parent link="a"/><child link="b"/></joint>'
@@ -344,7 +369,11 @@ def arm_tip(tree: UrdfTree):
 
     chains = {leaf: up(leaf) for leaf in tree.links if leaf not in parents}
     moving = {leaf: [c for c in chain if _moves(parent[c][2])] for leaf, chain in chains.items()}
-    tip = max(chains, key=lambda leaf: (len(moving[leaf]), len(chains[leaf])))
+    def coupled(leaf):             # a mimic joint on the chain: no coordinate of its own
+        return any(parent[c][2].find("mimic") is not None for c in chains[leaf])
+
+    tip = max(chains, key=lambda leaf: (not coupled(leaf), len(moving[leaf]),
+                                        len(chains[leaf])))
     main = moving[tip]
     if not main:
         return None, "no moving joint"

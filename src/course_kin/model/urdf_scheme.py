@@ -47,7 +47,8 @@ NOISE_MM = 1e-3
 
 
 class UrdfWarning(UserWarning):
-    """Something read from a URDF that the user should know (a locked joint): one line."""
+    """Something read from a URDF that the user should know (a locked joint, reversed limits):
+    one line."""
 
 
 def length_names(index: int, xyz_mm) -> tuple:
@@ -111,8 +112,9 @@ def urdf_scheme(data: bytes, path="<string>", tip: str | None = None,
                              f"joint ({fixed}): expected a tip past a revolute, continuous or "
                              "prismatic joint")
     for joint in joints:
-        if joint.locked is not None:
-            warnings.warn(locked_note(joint), UrdfWarning, stacklevel=2)
+        note = locked_note(joint) if joint.locked is not None else joint.note
+        if note is not None:
+            warnings.warn(note, UrdfWarning, stacklevel=2)
     links, lengths, limits = urdf_links(joints)
     check_counts(path, len(links), len(limits))
     known = None if all(lim == (-math.inf, math.inf) for lim in limits) else limits
