@@ -75,8 +75,8 @@ BAD = {
                                 ["--tip", "tip"], "xacro content"),
     "overflow in an origin": (ARM.replace('xyz="0 0 0.3"', 'xyz="0 0 1e999999"'),
                               ["--tip", "tip"], "expected each |value| <= 100 m"),
-    "overflow in a limit": (ARM.replace('upper="1"', 'upper="1e999999"'), ["--tip", "tip"],
-                            "limit, 'upper': expected each |value| <= 12.5664 rad"),
+    "bad limit": (ARM.replace('upper="1"', 'upper="1e99x"'), ["--tip", "tip"],
+                  "limit, 'upper': expected a number, got '1e99x'"),
     "overflow in an axis": (ARM.replace('<axis xyz="0 0 1"/>', '<axis xyz="0 0 1e999999"/>'),
                             ["--tip", "tip"], "axis"),
     "nan in an origin": (ARM.replace('rpy="0 0 0.5"', 'rpy="0 nan 0.5"'), ["--tip", "tip"],
@@ -370,3 +370,17 @@ def test_blank_lines_before_the_declaration_and_a_final_nul_are_forgiven(tmp_pat
     assert "line 7: an attribute 'xyz'" in capsys.readouterr().err    # lines of the file
     path.write_bytes(b"\n\n" + ARM.encode() + b"\0")
     assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "0", "0"]) == 0
+
+
+@pytest.mark.parametrize("upper", ["999999", "1e999999"])
+def test_a_limit_past_two_turns_is_no_limit_on_that_side_said_once(tmp_path, capsys, upper):
+    from course_kin.model.robot_files import load_robot
+
+    path = tmp_path / "loose.urdf"
+    path.write_text(ARM.replace('upper="1"', f'upper="{upper}"'), encoding="utf-8")
+    assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "170", "0"]) == 0
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"upper = {upper} rad" in lines[0]
+    assert "none on that side" in lines[0]
+    with pytest.warns(UserWarning):
+        assert load_robot(path, tip="tip").joint_limits[0] == (-1.0, math.inf)

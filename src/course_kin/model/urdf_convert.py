@@ -79,7 +79,8 @@ def urdf_to_toml(data: bytes, path="<string>", tip: str | None = None,
         if any(joint.rpy):
             out.append("origin_rotation = { rpy_rad = ["
                        + ", ".join(_number(v) for v in joint.rpy) + "] }")
-        if link.kind != "fixed" and joint.limits is not None:
+        if (link.kind != "fixed" and joint.limits is not None
+                and all(math.isfinite(v) for v in joint.limits)):   # TOML: both sides or none
             low, high = joint.limits
             if link.kind == "revolute":
                 low, high = math.degrees(low), math.degrees(high)

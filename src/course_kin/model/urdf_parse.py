@@ -168,8 +168,9 @@ def _parse_xml(data: bytes, path):
         _fail(path, f"not readable XML ({type(exc).__name__})")
 
 
-def _decimal(path, part, text, where, attribute, cap, unit, scale):
-    """One number of an attribute, scaled, within ``cap`` (in the scaled unit)."""
+def _decimal(path, part, text, where, attribute, cap, unit, scale, convert=True):
+    """One number of an attribute, scaled, within ``cap`` (in the scaled unit); the Decimal
+    itself (unscaled) when not ``convert``."""
     what = "3 numbers" if len(text.split()) == 3 else "a number"
     try:
         value = Decimal(part)
@@ -180,7 +181,7 @@ def _decimal(path, part, text, where, attribute, cap, unit, scale):
     if abs(value) > Decimal(repr(cap)) / scale:   # compared before scaling: no overflow
         _fail(path, f"expected each |value| <= {cap / scale:.6g} {unit}, got {describe(text)}",
               where, attribute)
-    return float(value * scale)
+    return float(value * scale) if convert else value
 
 
 def _numbers(path, element, attribute, default, where, cap, unit, scale=1):
@@ -201,18 +202,34 @@ def _number(path, element, attribute, where, cap, unit, scale=1):
 
 
 def _limits(path, element, kind, where):
-    """``(low, high)`` of a revolute or prismatic joint (radians or mm), or None."""
+    """``(low, high)`` of a revolute or prismatic joint (radians or mm), or None; and a note
+    or None. A side past the cap (two turns, 100 m: ``-999999``, a file's way of saying "no
+    limit") is read as no limit on that side, said in the note."""
     limit = element.find("limit")
     if kind not in ("revolute", "prismatic") or limit is None:
-        return None
+        return None, None
     scale, unit = (1000, "m") if kind == "prismatic" else (1, "rad")
     cap = MAX_LENGTH_MM if kind == "prismatic" else math.radians(MAX_ANGLE_DEG)
-    low = _number(path, limit, "lower", where + ", limit", cap, unit, scale)
-    high = _number(path, limit, "upper", where + ", limit", cap, unit, scale)
-    if low is None and high is None:
-        return None
-    low, high = low or 0.0, high or 0.0
-    return low, high
+    sides, loose = [], []
+    for attribute, unlimited in (("lower", -math.inf), ("upper", math.inf)):
+        text = limit.get(attribute)
+        if text is None:
+            sides.append(0.0)          # URDF's default
+            continue
+        value = _decimal(path, text.strip(), text, where + ", limit", attribute, math.inf,
+                         unit, 1, convert=False)
+        if abs(value) > Decimal(repr(cap)) / scale:
+            loose.append(f"{attribute} = {text.strip()} {unit}")
+            sides.append(unlimited)
+        else:
+            sides.append(float(value * scale))
+    if limit.get("lower") is None and limit.get("upper") is None:
+        return None, None
+    note = None
+    if loose:
+        note = (f"joint {element.get('name')!r}: limit {', '.join(loose)} is past "
+                f"{cap / scale:.6g} {unit}, no limit: read as none on that side")
+    return (sides[0], sides[1]), note
 
 
 def _joint(path, name, parent, element, links) -> UrdfJoint:
@@ -233,18 +250,19 @@ def _joint(path, name, parent, element, links) -> UrdfJoint:
                     1e6, "")
     if kind in MOVING and not math.hypot(*axis) > 1e-9:
         _fail(path, f"expected a non-zero axis, got {axis}", where, "axis")
-    limits = _limits(path, element, kind, where)
+    limits, note = _limits(path, element, kind, where)
     mimic = element.find("mimic")
     mimic = None if mimic is None else (mimic.get("joint") or "?")
     child = element.find("child").get("link")
     if limits is not None and limits[0] == limits[1] and mimic is None:
         return _locked(UrdfJoint(name, kind, parent, child, xyz, rpy, axis, None, None),
                        limits[0])
-    note = None
     if limits is not None and limits[0] > limits[1]:
         unit = "mm" if kind == "prismatic" else "rad"
         note = (f"joint {name!r} has lower > upper ([{limits[0]:g}, {limits[1]:g}] {unit}), "
                 "PyBullet's way of saying it has no limit: read without limits")
+        limits = None
+    elif limits is not None and limits == (-math.inf, math.inf):
         limits = None
     return UrdfJoint(name, kind, parent, child, xyz, rpy, axis, limits, mimic, note=note)
 
