@@ -82,8 +82,8 @@ from course_kin.model.file_limits import describe as _describe
 from course_kin.model.robot_places import PlaceReader
 from course_kin.model.scheme import JOINT_UNITS, KinematicScheme, Link, Preset
 
-__all__ = ["RobotFileError", "load_robot", "read_robot", "robot_file", "shipped_robots",
-           "shipped_urdfs"]
+__all__ = ["RobotFileError", "load_robot", "published_urdf", "read_robot", "robot_file",
+           "shipped_robots", "shipped_urdfs"]
 
 _TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets", "base", "tool"}
 _PRESET = {"name": True, "q": True, "dq": False, "dl": False}
@@ -407,3 +407,34 @@ def robot_file(name: str) -> Path:
     if name not in shipped_robots():
         raise ValueError(f"robot: expected one of {', '.join(shipped_robots())}, got {name!r}")
     return Path(str(resources.files("course_kin.robots") / f"{name}.toml"))
+
+
+def published_urdf(relative: str) -> Path:
+    """The path of a URDF published in the ``example-robot-data`` package, e.g.
+    ``published_urdf("ur_description/urdf/ur5_robot.urdf")``, relative to the package's
+    ``share/example-robot-data/robots``. Nothing is copied. The package (installed with the
+    course's locked packages) says BSD 2-Clause in its LICENSE file and BSD-3-Clause in its
+    metadata; each robot keeps its maker's licence, named in its folder's README or LICENSE.
+
+    >>> published_urdf("ur_description/urdf/ur5_robot.urdf").name
+    'ur5_robot.urdf'
+    """
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    try:
+        dist = distribution("example-robot-data")
+    except PackageNotFoundError:
+        raise ValueError("published_urdf: expected the example-robot-data package installed "
+                         "(pip install example-robot-data), got none") from None
+    for file in dist.files or ():
+        parts = Path(str(file)).parts
+        if "robots" in parts and parts[parts.index("robots") - 1] == "example-robot-data":
+            folder = Path(str(dist.locate_file(file)))
+            while folder.name != "robots":
+                folder = folder.parent
+            path = folder / relative
+            if ".." in Path(relative).parts or not path.is_file():
+                raise ValueError(f"published_urdf: expected a file under {folder}, got "
+                                 f"{relative!r}")
+            return path
+    raise ValueError("published_urdf: expected example-robot-data's robots folder, got none")
