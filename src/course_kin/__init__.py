@@ -23,8 +23,8 @@ this list (imports inside functions included), and no import cycle exists anywhe
 2. ``model``: rotations, transforms, symbols, the kinematic scheme (``scheme``) and its links'
    constant steps (``steps``), the chain of situation matrices (``chain``), Denavit-Hartenberg
    tables (``dh``), robot files (``robot_files``, ``robot_places`` for base and tool,
-   ``file_limits``), URDF (``urdf_parse``, ``urdf_scheme``, ``urdf_convert``) and the symbolic
-   model with errors (``perturbation``).
+   ``file_limits``), URDF (``urdf_xml``, ``urdf_parse``, ``urdf_scheme``, ``urdf_convert``) and
+   the symbolic model with errors (``perturbation``).
 3. ``robots``: the shipped robot files, and the FANUC with the paper's case as loaded data.
 4. ``numeric``: generated code (``chain_code`` from the raw link product, ``codegen``, and its
    guarded disk cache ``code_cache``), pose functions (``pose``) and the measures of a pose error

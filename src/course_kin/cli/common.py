@@ -74,10 +74,10 @@ def _robot(args=None):
                 and len(path.parts) == 1):
             raise UsageError(f"--robot: expected a robot file (.toml or .urdf) or one of "
                              f"{_shipped()}, got {value!r}")
-        return _load_telling(load_robot, path, tip, root)
+        return load_telling(load_robot, path, tip, root)
 
 
-def _load_telling(load_robot, path, tip, root):
+def load_telling(load_robot, path, tip, root):
     """``load_robot(path, tip=tip, root=root)``, each of its warnings (a locked joint of a
     URDF) printed as one line on stderr."""
     import warnings

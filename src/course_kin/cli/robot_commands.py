@@ -95,7 +95,7 @@ def _axis_text(axis) -> str:
 
 
 def _show(args) -> str:
-    from course_kin.cli.common import _load_telling
+    from course_kin.cli.common import load_telling
     from course_kin.model.robot_files import load_robot
 
     path = Path(args.file)
@@ -120,7 +120,7 @@ def _show(args) -> str:
         tree = parse_urdf(data, path)
         if args.tip is None and len(leaves(tree)) > 1:
             return _leaves_lines(tree, path)
-        scheme = _load_telling(load_robot, path, args.tip, args.root)
+        scheme = load_telling(load_robot, path, args.tip, args.root)
         joints, top = chain(tree, args.tip, args.root, path)
     return _scheme_lines(scheme, (joints, top))
 

@@ -10,7 +10,8 @@ The whole file is checked only for what makes it a tree (names, parents, childre
 numbers, types, axes and limits are read, and checked, only on the chain that is used (root to
 tip): a bad limit on a leg does not block an arm of the same file. A file that xacro wrote is
 plain XML (it keeps ``xmlns:xacro`` on ``<robot>``, which is no xacro content); only real xacro
-content is refused, named with its line (:func:`xacro_content`).
+content is refused, named with its line
+(:func:`course_kin.model.urdf_xml.xacro_content`).
 
 A joint whose limits are given equal (``lower == upper``) is locked: it is read as a fixed joint
 at that value (:attr:`UrdfJoint.locked` names the value, for one warning line). Limits given
@@ -20,13 +21,6 @@ with one warning line (:attr:`UrdfJoint.note`).
 Every refusal is one line (:class:`course_kin.model.file_limits.RobotFileError`): not XML, xacro
 content (expand it first), a joint naming a missing link, a link with two parents, a loop, an
 unknown root or tip, and on the chain a mimic, floating or planar joint or a bad number.
-
->>> data = b'''<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
-... <link name="a"/><link name="b"/>
-... <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
-... <limit lower="${-pi}" upper="1"/></joint></robot>'''
->>> xacro_content(data)
-"line 4: an attribute 'lower' holding '${-pi}'"
 """
 
 from __future__ import annotations
@@ -43,12 +37,11 @@ from course_kin.model.file_limits import (
     RobotFileError,
     describe,
 )
+from course_kin.model.urdf_xml import parse_xml, tidy_ends, xacro_content
 
 #: The joint types read, and those refused on the chain.
 MOVING = ("revolute", "continuous", "prismatic")
 REFUSED = ("floating", "planar")
-#: xacro's markers in an attribute or a text: a property ``${...}`` and a substitution ``$(...)``.
-XACRO_MARKS = ("${", "$(")
 
 
 class UrdfJoint(NamedTuple):
@@ -82,90 +75,6 @@ class UrdfTree(NamedTuple):
 
 def _fail(path, message, where="", field=""):
     raise RobotFileError(path, where, field, message)
-
-
-class _Found(Exception):
-    pass
-
-
-def _is_xacro(uri: str) -> bool:
-    return "xacro" in uri.lower()
-
-
-def xacro_content(data: bytes) -> str | None:
-    """The first xacro content of a well-formed XML file, with its line, or None: an element or
-    attribute in a xacro namespace, or ``${...}`` / ``$(...)`` in an attribute or a text. A
-    namespace declared and never used (as every file xacro writes has) is not content.
-
-    Call it only on bytes that ``defusedxml`` has accepted (no DTD, no entity)."""
-    from xml.parsers import expat
-
-    parser = expat.ParserCreate(namespace_separator="}")
-
-    def start(name, attributes):
-        uri = name.rpartition("}")[0]
-        if uri and _is_xacro(uri):
-            raise _Found(f"an element <xacro:{name.rpartition('}')[2]}>")
-        for key, value in attributes.items():
-            local = key.rpartition("}")[2]
-            if "}" in key and _is_xacro(key.rpartition("}")[0]):
-                raise _Found(f"an attribute xacro:{local}")
-            if any(mark in value for mark in XACRO_MARKS):
-                raise _Found(f"an attribute {local!r} holding {describe(value)[1:-1]!r}")
-
-    def text(value):
-        if any(mark in value for mark in XACRO_MARKS):
-            raise _Found(f"a text holding {describe(value.strip())[1:-1]!r}")
-
-    parser.StartElementHandler = start
-    parser.CharacterDataHandler = text
-    data, cut = tidy_ends(data)
-    try:
-        parser.Parse(data, True)
-    except _Found as found:
-        return f"line {parser.CurrentLineNumber + cut}: {found}"
-    except expat.ExpatError:
-        return None
-    return None
-
-
-def tidy_ends(data: bytes) -> tuple[bytes, int]:
-    r"""The bytes with what every URDF reader forgives and XML does not cut away: blank lines
-    before the ``<?xml ...?>`` declaration, NUL bytes after the end (a C program's string
-    terminator); and the number of lines cut from the start (to keep line numbers right).
-
-    >>> tidy_ends(b'\n\n<?xml version="1.0"?><robot/>\0')
-    (b'<?xml version="1.0"?><robot/>', 2)
-    """
-    data = data.rstrip(b"\0")
-    head = data.lstrip(b" \t\r\n")
-    if head.startswith(b"<?xml") and len(head) < len(data):
-        return head, data[: len(data) - len(head)].count(b"\n")
-    return data, 0
-
-
-def _parse_xml(data: bytes, path):
-    from xml.etree.ElementTree import ParseError
-
-    import defusedxml
-    from defusedxml import ElementTree as SafeET
-
-    head = data.lstrip(b"\xef\xbb\xbf \t\r\n")[:1]
-    if head != b"<":
-        _fail(path, "not XML (a URDF starts with '<'), got text that does not")
-    try:
-        return SafeET.fromstring(data, forbid_dtd=True, forbid_entities=True,
-                                 forbid_external=True)
-    except defusedxml.DefusedXmlException as exc:
-        _fail(path, f"refused: a DTD or entity declaration in untrusted XML "
-                    f"({type(exc).__name__}); a URDF needs none")
-    except ParseError as exc:
-        if "unbound prefix" in str(exc) and b"xacro:" in data:
-            _fail(path, f"xacro content, not a plain URDF ({exc}: a xacro: element without "
-                        "its namespace): expand it first (xacro FILE.urdf.xacro > FILE.urdf)")
-        _fail(path, f"not well-formed XML ({exc})")
-    except (ValueError, UnicodeError) as exc:
-        _fail(path, f"not readable XML ({type(exc).__name__})")
 
 
 def _decimal(path, part, text, where, attribute, cap, unit, scale, convert=True):
@@ -325,7 +234,7 @@ def _structure(path, root):
 def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
     """The links and joints of a URDF (bytes): its structure, refused only when it is no URDF
     (not XML, xacro content, no ``<robot>``, nameless or twice-named links and joints)."""
-    root = _parse_xml(tidy_ends(data)[0], path)
+    root = parse_xml(tidy_ends(data)[0], path)
     count = sum(1 for _ in root.iter())
     if count > MAX_URDF_ELEMENTS:
         _fail(path, f"expected at most {MAX_URDF_ELEMENTS} XML elements, got {count}")

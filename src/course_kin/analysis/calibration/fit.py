@@ -42,6 +42,8 @@ from course_kin.analysis.calibration.rank import (
     TOOL_NAMES,
     Identifiability,
     analyse,
+    combination_lines,
+    combination_records,
 )
 from course_kin.analysis.calibration.solver import (
     Fixed,
@@ -82,11 +84,10 @@ def _finite(value: float) -> float | None:
 class CalibrationResult:
     """The identified errors, how well they are known, and what is doubtful.
 
-    ``parameters`` and ``units`` (the kinematic errors); ``estimate_deg`` and ``std_error_deg``
-    in those units (deg for a revolute joint's error, mm otherwise); where a parameter is not
-    identifiable on its own the standard error is NaN and the estimate 0 (held) or the value
-    the fit gave it within its combination (the model needs it; ``as_dict`` and ``table`` show
-    neither); ``dq`` (rad) and ``dl`` (mm) for the model. With ``base``:
+    ``parameters``, ``units`` (the kinematic errors); ``estimate_deg``, ``std_error_deg`` in
+    those units (deg for a revolute joint's error, mm otherwise): the values the fit used, 0 for
+    a held one, a combination's value for its carrier (both with a NaN standard error, and so
+    reported); ``dq`` (rad) and ``dl`` (mm) for the model. With ``base``:
     ``base_rotation`` (3 x 3) and ``base_translation`` (mm), frame {0} in the measuring frame;
     with ``tool``: ``tool_offset`` (mm, in the tool frame). ``base_std`` (mm, deg) and
     ``tool_std`` (mm): standard errors along the axes of {0} and of the tool frame.
@@ -126,7 +127,7 @@ class CalibrationResult:
 
     @property
     def identifiable(self) -> np.ndarray:
-        """Per kinematic error: identified (True) or held at zero."""
+        """Per kinematic error: identified on its own (True), or not (held, or a carrier)."""
         return self.identifiability.identifiable[: len(self.parameters)]
 
     @property
@@ -156,8 +157,7 @@ class CalibrationResult:
         return p
 
     def as_dict(self) -> dict:
-        """JSON-ready record (the ``calibrate --json`` output): numbers in deg and mm, ``None``
-        where a parameter is unidentifiable."""
+        """The ``calibrate --json`` record (deg, mm): ``estimate`` None where unidentifiable."""
         from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
 
         ok = self.identifiable
@@ -174,7 +174,7 @@ class CalibrationResult:
             "std_error": values(self.std_error_deg),
             "value_used": [float(v) for v in self.estimate_deg],
             "null_space": list(ident.null_space),
-            "combinations": self.combinations(),
+            "combinations": combination_records(ident, self.estimate_deg),
             "singular_values": [float(v) for v in ident.singular_values],
             "rank": ident.rank,
             "condition_number": _finite(ident.condition_number),
@@ -204,51 +204,23 @@ class CalibrationResult:
                            "std_error_mm": [_finite(v) for v in self.tool_std]}
         return out
 
-    def combinations(self) -> list[dict]:
-        """Each unidentifiable combination: its text, the parameter held (at 0) and the fitted
-        parameters that carry its value (their ``value_used``; a base's or tool's in their own
-        record)."""
-        ident, k = self.identifiability, len(self.parameters)
-        out = []
-        for text, (held, carriers) in zip(ident.null_space, ident.combinations, strict=False):
-            out.append({"combination": text, "held": ident.parameters[held], "held_at": 0.0,
-                        "carried_by": [ident.parameters[i] for i in carriers],
-                        "carried_values": {ident.parameters[i]: float(self.estimate_deg[i])
-                                           for i in carriers if i < k}})
-        return out
-
-    def _combination_lines(self) -> list[str]:
-        lines = []
-        for c in self.combinations():
-            if not c["carried_by"]:
-                continue
-            unit = dict(zip(self.parameters, self.units, strict=True))
-            values = [f"{n} = {v:.5f} {unit[n]}" for n, v in c["carried_values"].items()]
-            values += [n for n in c["carried_by"] if n not in c["carried_values"]]
-            lines.append(f"  combination {c['combination']}: {c['held']} held at 0, its value "
-                         f"carried by {', '.join(values)}")
-        return lines
-
     def table(self) -> str:
-        """A plain-text report: one line per parameter, the frame and tool, the residuals.
-        Every value printed is the one the fit used: a parameter fitted only as part of a
-        combination prints its value, marked; one held prints that it is held at 0."""
+        """A plain-text report: one line per parameter (the value the fit used; a combination's
+        carrier marked, a held one said held at 0), the frame and tool, the residuals."""
         from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
 
         what = "positions and orientations" if self.used_orientation else "positions"
         lines = [f"identified from {self.poses} poses ({what})"
                  + (f", {len(self.outliers)} outliers set aside" if self.outliers else ""),
                  f"{'parameter':<10} {'estimate':>12} {'std error':>12}  unit"]
-        fitted = self.identifiability.fitted
-        fitted = self.identifiable if fitted is None else fitted[: len(self.parameters)]
+        fitted = self.identifiability.fitted[: len(self.parameters)]
         for name, unit, ok, used, v, s in zip(self.parameters, self.units, self.identifiable,
                                               fitted, self.estimate_deg, self.std_error_deg,
                                               strict=True):
             if ok:
                 lines.append(f"{name:<10} {v:12.5f} {s:12.5f}  {unit}")
-            elif used:
-                lines.append(f"{name:<10} {v:12.5f} {'--':>12}  {unit}  (fitted for an "
-                             "unidentifiable combination, below)")
+            elif used:   # the value the fit used, for the combination named below
+                lines.append(f"{name:<10} {v:12.5f} {'--':>12}  {unit}  (carries a combination)")
             else:
                 lines.append(f"{name:<10} {'--':>12} {'--':>12}  {unit}"
                              "  (unidentifiable, held at 0)")
@@ -263,7 +235,8 @@ class CalibrationResult:
         ident = self.identifiability
         lines.append(f"rank {ident.rank} of {len(ident.parameters)}"
                      + (f"; null space: {', '.join(ident.null_space)}" if ident.null_space else ""))
-        lines += self._combination_lines()
+        lines += combination_lines(combination_records(ident, self.estimate_deg),
+                                   dict(zip(self.parameters, self.units, strict=True)))
         lines.append(f"condition number {ident.condition_number:.4g}, "
                      f"observability index O1 {ident.observability_index:.4g}")
         lines.append(f"RMS position residual: {self.rms_before:.4f} mm before, "

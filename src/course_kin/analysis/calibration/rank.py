@@ -121,6 +121,38 @@ def name_combination(v, names) -> str:
     return text
 
 
+def combination_records(ident: Identifiability, estimate) -> list[dict]:
+    """Each entry of ``ident.null_space`` as a record: its text, the parameter held (at 0), the
+    fitted parameters that carry the combination's value and, for the kinematic ones (the first
+    ``len(estimate)``), the value the fit used (``estimate``: edge units)."""
+    out = []
+    for text, (held, carriers) in zip(ident.null_space, ident.combinations, strict=False):
+        out.append({"combination": text, "held": ident.parameters[held], "held_at": 0.0,
+                    "carried_by": [ident.parameters[i] for i in carriers],
+                    "carried_values": {ident.parameters[i]: float(estimate[i])
+                                       for i in carriers if i < len(estimate)}})
+    return out
+
+
+def combination_lines(records, units: dict) -> list[str]:
+    """One report line per combination that a fitted parameter carries.
+
+    >>> combination_lines([{"combination": "0.71 dl3y - 0.71 dl4y", "held": "dl4y",
+    ...                     "held_at": 0.0, "carried_by": ["dl3y"],
+    ...                     "carried_values": {"dl3y": 0.15}}], {"dl3y": "mm"})
+    ['  combination 0.71 dl3y - 0.71 dl4y: dl4y held at 0, its value carried by dl3y = 0.15000 mm']
+    """
+    lines = []
+    for c in records:
+        if not c["carried_by"]:
+            continue
+        values = [f"{n} = {v:.5f} {units[n]}" for n, v in c["carried_values"].items()]
+        values += [n for n in c["carried_by"] if n not in c["carried_values"]]
+        lines.append(f"  combination {c['combination']}: {c['held']} held at 0, its value "
+                     f"carried by {', '.join(values)}")
+    return lines
+
+
 def reduce_rows(J):
     """The R of a QR decomposition of a tall J (same J^T J, singular values and dependencies)."""
     if J.shape[0] > J.shape[1]:
