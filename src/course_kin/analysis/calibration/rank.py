@@ -135,7 +135,9 @@ def combination_records(ident: Identifiability, estimate) -> list[dict]:
 
 
 def combination_lines(records, units: dict) -> list[str]:
-    """One report line per combination that a fitted parameter carries.
+    """One report line per combination whose value a fitted kinematic error carries (one
+    carried by the measuring frame or the tool offset shows in their own lines, its held
+    parameter in its "held at 0" line).
 
     >>> combination_lines([{"combination": "0.71 dl3y - 0.71 dl4y", "held": "dl4y",
     ...                     "held_at": 0.0, "carried_by": ["dl3y"],
@@ -144,7 +146,7 @@ def combination_lines(records, units: dict) -> list[str]:
     """
     lines = []
     for c in records:
-        if not c["carried_by"]:
+        if not c["carried_values"]:
             continue
         values = [f"{n} = {v:.5f} {units[n]}" for n, v in c["carried_values"].items()]
         values += [n for n in c["carried_by"] if n not in c["carried_values"]]
