@@ -403,3 +403,18 @@ def test_library_units_per_joint_kind(tmp_path):
     assert float(row["q1"]) == pytest.approx(90) and float(row["q2"]) == 12.5
     assert float(row["q3"]) == pytest.approx(-45)
     np.testing.assert_allclose(read_measurements(path, scheme).q, q, rtol=0, atol=1e-15)
+
+
+def test_a_robot_without_lengths_compensates_without_dl(tmp_path, capsys):
+    """Every origin at zero (a cart and a pole turning on it): no length, so no --dl to give;
+    a robot with lengths still needs it."""
+    path = tmp_path / "cart.toml"
+    path.write_text('name = "cart"\n[[links]]\njoint = "prismatic"\naxis = "x"\n'
+                    'offset = [0, 0, 0]\n[[links]]\njoint = "revolute"\naxis = "y"\n'
+                    'offset = [0, 0, 0]\n', encoding="utf-8")
+    assert main(["compensate", "--robot", str(path), "--q", "10", "20", "--dq", "0.1", "0.1",
+                 "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["position_error_mm"]["after"] < 1e-9 < record["position_error_mm"]["before"]
+    assert main(["compensate", "--q", "45", "12", "22.5", "-15", "90", "--dq", *"12345"]) == 2
+    assert "--dl: expected 5 values" in capsys.readouterr().err

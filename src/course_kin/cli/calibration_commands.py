@@ -176,7 +176,8 @@ def _compensate_options(p):
                         "unless --force")
     p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
     _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS}", required=True)
-    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS}", required=True)
+    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS} (required unless the robot "
+                              "has no length)")
 
 
 def _compensate_program(args, scheme, dq, dl) -> str:
@@ -217,6 +218,9 @@ def cmd_compensate(args) -> str:
 
     scheme = _robot(args)
     dq = _joints("--dq", args.dq, scheme)
+    if args.dl is None and scheme.lengths:
+        raise UsageError(f"--dl: expected {len(scheme.lengths)} values (the robot's length "
+                         "errors), got none")
     dl = _count("--dl", args.dl, scheme, "lengths")
     if args.q is not None and args.program:
         raise UsageError("--q, --program: expected --q or --program, not both")
