@@ -384,3 +384,11 @@ def test_a_limit_past_two_turns_is_no_limit_on_that_side_said_once(tmp_path, cap
     assert "none on that side" in lines[0]
     with pytest.warns(UserWarning):
         assert load_robot(path, tip="tip").joint_limits[0] == (-1.0, math.inf)
+
+
+@pytest.mark.parametrize("number", ["1_000", "\u0661\u0662", "0x10", "1e", ".", "+-1"])
+def test_a_number_is_read_as_every_urdf_reader_reads_it_or_refused(tmp_path, capsys, number):
+    path = tmp_path / "robot.urdf"
+    path.write_text(ARM.replace('xyz="0 0 0.3"', f'xyz="0 0 {number}"'), encoding="utf-8")
+    assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "0", "0"]) == 2
+    assert "expected 3 numbers" in capsys.readouterr().err

@@ -26,6 +26,7 @@ unknown root or tip, and on the chain a mimic, floating or planar joint or a bad
 from __future__ import annotations
 
 import math
+import re
 from decimal import Decimal, InvalidOperation
 from typing import NamedTuple
 
@@ -42,6 +43,9 @@ from course_kin.model.urdf_xml import parse_xml, tidy_ends, xacro_content
 #: The joint types read, and those refused on the chain.
 MOVING = ("revolute", "continuous", "prismatic")
 REFUSED = ("floating", "planar")
+#: A number of a URDF: ASCII digits, a point, an exponent (and "nan", "inf", refused by name).
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)",
+                     re.IGNORECASE | re.ASCII)
 
 
 class UrdfJoint(NamedTuple):
@@ -81,6 +85,8 @@ def _decimal(path, part, text, where, attribute, cap, unit, scale, convert=True)
     """One number of an attribute, scaled, within ``cap`` (in the scaled unit); the Decimal
     itself (unscaled) when not ``convert``."""
     what = "3 numbers" if len(text.split()) == 3 else "a number"
+    if not _NUMBER.fullmatch(part):       # as C's strtod reads them: no '1_000', no other digits
+        _fail(path, f"expected {what}, got {describe(text)}", where, attribute)
     try:
         value = Decimal(part)
     except InvalidOperation:
