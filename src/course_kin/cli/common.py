@@ -171,8 +171,9 @@ def limit_warnings(scheme, values) -> list[str]:
         if unit == "deg":
             low, high = math.degrees(low), math.degrees(high)
         if not low <= value <= high:
+            joint = f", joint {scheme.joint_labels[i - 1]}" if scheme.joint_labels else ""
             out.append(f"--q: q{i} = {value:g} {unit} is outside its limits "
-                       f"[{low:.6g}, {high:.6g}] {unit} ({scheme.name})")
+                       f"[{low:.6g}, {high:.6g}] {unit} ({scheme.name}{joint})")
     return out
 
 
