@@ -112,8 +112,10 @@ SUBCOMMANDS = (
                 "within_limits (with --program: a summary)")),
                "compensate --q 45 12 22.5 -15 90 --dq 0.35 0.151 0.255 0.009 0.425 "
                "--dl 0.5 0.3 0.4 0.2 0.1"),
-    Subcommand("robot", "robot files: convert a URDF's chain to a robot file (TOML)", cmd_robot,
-               (_robot_options,), "robot convert arm.urdf --tip tool0 -o arm.toml"),
+    Subcommand("robot", "robot files: show a chain (joints, limits, frames, errors), or convert "
+               "a URDF's chain to a robot file (TOML)", cmd_robot, (_robot_options,),
+               "robot show arm.urdf --tip tool0\n"
+               f"  {PROG} robot convert arm.urdf --tip tool0 -o arm.toml"),
     Subcommand("grade", "grade students' notebook folders with the course's own checks (CSV)",
                cmd_grade, (_grade_options,), "grade submissions/* --out grades.csv"),
     Subcommand("grade-merge", "join the grades files of grade --shard", cmd_grade_merge,
