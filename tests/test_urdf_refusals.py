@@ -392,3 +392,20 @@ def test_a_number_is_read_as_every_urdf_reader_reads_it_or_refused(tmp_path, cap
     path.write_text(ARM.replace('xyz="0 0 0.3"', f'xyz="0 0 {number}"'), encoding="utf-8")
     assert main(["pose", "--robot", str(path), "--tip", "tip", "--q", "0", "0"]) == 2
     assert "expected 3 numbers" in capsys.readouterr().err
+
+
+def test_convert_keeps_a_locked_joint_fixed_at_its_value(tmp_path, capsys):
+    source, target = tmp_path / "locked.urdf", tmp_path / "locked.toml"
+    source.write_text(ARM.replace('<axis xyz="0 1 0"/>',
+                                  '<axis xyz="0 1 0"/><limit lower="0.4" upper="0.4"/>'),
+                      encoding="utf-8")
+    assert main(["robot", "convert", str(source), "--tip", "tip", "-o", str(target)]) == 0
+    capsys.readouterr()
+    assert "# joint 'j2' (revolute) has equal limits" in target.read_text(encoding="utf-8")
+    poses = []
+    for path in (source, target):
+        argv = ["pose", "--robot", str(path), "--q", "25", "--json"]
+        argv += ["--tip", "tip"] if path.suffix == ".urdf" else []
+        assert main(argv) == 0
+        poses.append(np.array(json.loads(capsys.readouterr().out)["nominal"]))
+    assert np.abs(poses[0] - poses[1]).max() < 1e-9

@@ -70,6 +70,11 @@ def urdf_to_toml(data: bytes, path="<string>", tip: str | None = None,
     for index, (joint, link) in enumerate(zip(joints, links, strict=True), start=1):
         out.append(f"[[links]]   # joint {joint.name!r} ({joint.type}): {joint.parent} -> "
                    f"{joint.child}".replace("\n", " "))
+        if joint.locked is not None or joint.note is not None:
+            from course_kin.model.urdf_scheme import locked_note
+
+            note = locked_note(joint) if joint.locked is not None else joint.note
+            out.append(f"# {note}".replace("\n", " "))
         out.append(f"frame = {_text(joint.child)}")
         out.append(f"joint = {_text(link.kind)}")
         if link.axis is not None:   # the file's own vector: read back, it is made unit alike
