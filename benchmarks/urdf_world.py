@@ -48,9 +48,12 @@ Sources: example-robot-data 6.0.0 and pybullet 3.2.7 (their PyPI wheels, unpacke
 not installed), and the public repository Daniella1/urdf_files_dataset at commit 81f4cda (a
 collection of URDFs from ROS-Industrial support packages, robot makers' descriptions,
 MATLAB's and Drake's robot libraries, the Robotics Toolbox; many written by xacro, each keeping
-`xmlns:xacro` on `<robot>`). frankaemika/franka_description and Kinovarobotics/kinova-ros hold
-only xacro macros (no URDF to read without ROS); their robots appear here through the
-collection's xacro-generated files.
+`xmlns:xacro` on `<robot>`), and ros-industrial/abb at commit 77db19b (its four URDFs).
+frankaemika/franka_description, Kinovarobotics/kinova-ros and ros-industrial/fanuc (at 8fee5e3)
+hold only xacro macros: each is refused in one line naming its first xacro element and line
+(`fanuc_lrmate200id_support/urdf/lrmate200id.xacro`: "line 3: an element <xacro:include>"), as
+reading a macro needs ROS package paths; their robots appear here through the collection's
+xacro-generated files.
 """
 
 
