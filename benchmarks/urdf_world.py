@@ -136,8 +136,8 @@ JUSTIFIED = (
     ("child link", "a fragment: a joint names a link the file does not hold"),
     ("two links have this name", "ambiguous: two links share one name"),
     ("two joints have this name", "ambiguous: two joints share one name"),
-    ("mimics joint", "a gripper whose joints are coupled (mimic): no joint of its own to be a "
-                     "coordinate of a serial chain"),
+    ("mimics joint", "a joint coupled to another (mimic: a gripper's fingers, a coupled "
+                     "wrist) is no coordinate of its own; the model takes independent joints"),
     ("expected a number", "a malformed number (such as '-1.57.')"),
     ("expected 3 numbers", "a malformed number"),
     ("expected at most", "past the chain size that keeps the first pose within seconds "

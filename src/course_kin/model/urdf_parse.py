@@ -305,8 +305,8 @@ def arm_tip(tree: UrdfTree):
     def coupled(leaf):             # a mimic joint on the chain: no coordinate of its own
         return any(parent[c][2].find("mimic") is not None for c in chains[leaf])
 
-    tip = max(chains, key=lambda leaf: (not coupled(leaf), len(moving[leaf]),
-                                        len(chains[leaf])))
+    tip = max(chains, key=lambda leaf: (bool(moving[leaf]) and not coupled(leaf),
+                                        len(moving[leaf]), len(chains[leaf])))
     main = moving[tip]
     if not main:
         return None, "no moving joint"
@@ -366,6 +366,6 @@ def chain(tree: UrdfTree, tip: str | None, root: str | None, path="<string>"):
                         f"prismatic or fixed", where, "type")
         if joint.mimic is not None:
             _fail(path, f"mimics joint {joint.mimic!r} on the chain: a coupled joint is not a "
-                        f"coordinate of its own (choose a tip past it, or unmimic it)",
+                        f"coordinate of its own (choose a tip before it, or remove its <mimic>)",
                   where, "mimic")
     return joints, link
