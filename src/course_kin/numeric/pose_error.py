@@ -114,13 +114,23 @@ def _poses(T_nominal, T_real):
 
 
 def position_error(T_nominal, T_real) -> np.ndarray:
-    """``p_real - p_nominal`` in mm, shape (..., 3)."""
+    """``p_real - p_nominal`` in mm, shape (..., 3).
+
+    >>> T = np.eye(4); T[:3, 3] = 1.0, 2.0, 2.0
+    >>> position_error(np.eye(4), T).tolist()
+    [1.0, 2.0, 2.0]
+    """
     A, B = _poses(T_nominal, T_real)
     return B[..., :3, 3] - A[..., :3, 3]
 
 
 def position_error_norm(T_nominal, T_real) -> np.ndarray:
-    """The distance (mm) between the real and the nominal tool point."""
+    """The distance (mm) between the real and the nominal tool point.
+
+    >>> T = np.eye(4); T[:3, 3] = 1.0, 2.0, 2.0
+    >>> float(position_error_norm(np.eye(4), T))
+    3.0
+    """
     return np.linalg.norm(position_error(T_nominal, T_real), axis=-1)
 
 
@@ -132,12 +142,24 @@ def _relative_rotation(T_nominal, T_real):
 
 
 def orientation_error(T_nominal, T_real) -> np.ndarray:
-    """Rotation vector ``w`` (radians, base frame) with ``R_real = exp([w]x) R_nominal``."""
+    """Rotation vector ``w`` (radians, base frame) with ``R_real = exp([w]x) R_nominal``.
+
+    >>> from course_kin.model.rotations import rotx
+    >>> from course_kin.model.transforms import situation
+    >>> orientation_error(np.eye(4), situation(rotx(-0.1), [0, 0, 0])).round(12).tolist()
+    [-0.1, 0.0, 0.0]
+    """
     return rotation_vector(_relative_rotation(T_nominal, T_real))
 
 
 def orientation_error_angle(T_nominal, T_real) -> np.ndarray:
-    """The angle (radians) of the rotation from the nominal to the real orientation: ``|w|``."""
+    """The angle (radians) of the rotation from the nominal to the real orientation: ``|w|``.
+
+    >>> from course_kin.model.rotations import rotx
+    >>> from course_kin.model.transforms import situation
+    >>> round(float(orientation_error_angle(np.eye(4), situation(rotx(-0.1), [0, 0, 0]))), 12)
+    0.1
+    """
     return rotation_angle(_relative_rotation(T_nominal, T_real))
 
 
@@ -149,6 +171,12 @@ def error_norms_operator(T_nominal) -> np.ndarray:
     ``sin(a) k = vee(R_delta - R_delta^T) / 2`` are linear in the entries of ``R`` (and the constant
     ``T[3, 3] = 1`` carries the offsets), so a whole batch of poses costs one matrix product.
     Used by :func:`error_norms`.
+
+    >>> from course_kin.model.rotations import rotz
+    >>> from course_kin.model.transforms import situation
+    >>> M = error_norms_operator(np.eye(4))
+    >>> (M @ situation(rotz(0.5), [3, 4, 0]).ravel()).round(12).tolist()   # cos a, sin(a) k, dp
+    [0.87758256189, 0.0, 0.0, 0.479425538604, 3.0, 4.0, 0.0]
     """
     A = real_array(T_nominal, (4, 4), "T_nominal")
     if A.ndim != 2:
@@ -186,11 +214,20 @@ def error_norms(T_nominal, T_real, operator=None):
     T = real_array(T_real, (4, 4), "T_real")
     if T.ndim != 3:
         raise ValueError(f"T_real: expected a batch of shape (N, 4, 4), got shape {T.shape}")
-    return _error_norms(M, T)
+    return trusted_error_norms(M, T)
 
 
-def _error_norms(M, T):
-    """:func:`error_norms` without the checks (the Monte Carlo's inner loop)."""
+def trusted_error_norms(M, T):
+    """:func:`error_norms` without the checks, for callers that made ``M`` with
+    :func:`error_norms_operator` and ``T`` (N, 4, 4) with the model (the Monte Carlo's inner
+    loop): fastest on the (N, 4, 4) view of a (4, 4, N) buffer that ``pose_function`` returns.
+
+    >>> from course_kin.model.rotations import rotz
+    >>> from course_kin.model.transforms import situation
+    >>> T = np.stack([situation(rotz(0.5), [0, 0, 2])])
+    >>> [v.round(12).tolist() for v in trusted_error_norms(error_norms_operator(np.eye(4)), T)]
+    [[2.0], [0.5]]
+    """
     # (16, N): a view when T is the (N, 4, 4) view of a (4, 4, N) buffer, as pose_function gives
     flat = np.moveaxis(T, 0, -1).reshape(16, -1)
     # M is sparse (45 of 112 entries): row by row on contiguous rows, no BLAS call (on a
