@@ -17,6 +17,7 @@ from course_kin.cli.common import (
     _robot,
     _robot_option,
     user_input,
+    with_legend,
 )
 from course_kin.cli.parsing import (
     UsageError,
@@ -123,8 +124,10 @@ def cmd_calibrate(args) -> str:
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
+        if scheme.joint_labels is not None:
+            record["joints"] = list(scheme.joint_labels)
         return json.dumps(record, allow_nan=False)
-    return text
+    return with_legend(text, scheme)
 
 
 def _write_report(folder, scheme, result) -> str:
@@ -165,8 +168,10 @@ def _simulate_options(p):
     _numbers(p, "--dl", "MM", f"the hidden length errors, {_LENGTHS} (default 0)")
     p.add_argument("--poses", type=_integer_in(1, 1_000_000, "an integer in 1..1000000"),
                    default=40, metavar="N", action=_Once,
-                   help="number of random poses, each revolute joint uniform in -180..180 deg, "
-                        "each prismatic one in -100..100 mm (default 40)")
+                   help="number of random poses (default 40), each joint uniform inside its "
+                        "limits where the robot file gives them, else in -180..180 deg "
+                        "(revolute) or -100..100 mm (prismatic); a side without a limit keeps "
+                        "that span")
     p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=_Once,
                    help="standard deviation of the position noise, mm (default 0)")
     p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=_Once,
@@ -232,7 +237,8 @@ def _compensate_options(p):
                    help="the errors from calibrate --json's output (instead of --dq and --dl), "
                         "and the accuracy to expect: its validation RMS (calibrate --validate)")
     _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS} (or --calibration)")
-    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS} (or --calibration)")
+    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS} (or --calibration; "
+                              "not needed when the robot has no length)")
 
 
 def _compensation_errors(args, scheme):
@@ -242,7 +248,8 @@ def _compensation_errors(args, scheme):
     from course_kin.model.scheme import joints_from_edge
 
     if args.calibration is None:
-        if args.dq is None or args.dl is None:
+        need_dl = bool(scheme.lengths)
+        if args.dq is None or (need_dl and args.dl is None):
             raise UsageError("--dq, --dl: expected the robot's errors (or --calibration "
                              "RESULT.json), got " + ("neither" if args.dq is None and
                                                      args.dl is None else "only one"))
@@ -332,10 +339,12 @@ def cmd_compensate(args) -> str:
               "change of branch or a pose near a singularity; check it", file=sys.stderr)
     if args.json:
         extra = {} if expect is None else {"accuracy_to_expect_mm": expect["mm"]}
-        return json.dumps({**result.as_dict(), "errors_left_are": ERRORS_LEFT, **extra},
-                          allow_nan=False)
-    return (result.table() + f"\n(pos after, ori after: {ERRORS_LEFT})"
-            + ("" if expect is None else "\n" + expect["says"]))
+        record = {**result.as_dict(), "errors_left_are": ERRORS_LEFT, **extra}
+        if scheme.joint_labels is not None:
+            record["joints"] = list(scheme.joint_labels)
+        return json.dumps(record, allow_nan=False)
+    return with_legend(result.table() + f"\n(pos after, ori after: {ERRORS_LEFT})"
+                       + ("" if expect is None else "\n" + expect["says"]), scheme)
 
 
 # --- grading --------------------------------------------------------------------------------------

@@ -74,7 +74,20 @@ def _robot(args=None):
                 and len(path.parts) == 1):
             raise UsageError(f"--robot: expected a robot file (.toml or .urdf) or one of "
                              f"{_shipped()}, got {value!r}")
-        return load_robot(path, tip=tip, root=root)
+        return load_telling(load_robot, path, tip, root)
+
+
+def load_telling(load_robot, path, tip, root):
+    """``load_robot(path, tip=tip, root=root)``, each of its warnings (a locked joint of a
+    URDF) printed as one line on stderr."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scheme = load_robot(path, tip=tip, root=root)
+    for warning in caught:
+        print(f"{PROG}: warning: {warning.message}", file=sys.stderr)
+    return scheme
 
 
 # --- options, shared by the subcommands --------------------------------------------------------
@@ -158,8 +171,9 @@ def limit_warnings(scheme, values) -> list[str]:
         if unit == "deg":
             low, high = math.degrees(low), math.degrees(high)
         if not low <= value <= high:
+            joint = f", joint {scheme.joint_labels[i - 1]}" if scheme.joint_labels else ""
             out.append(f"--q: q{i} = {value:g} {unit} is outside its limits "
-                       f"[{low:.6g}, {high:.6g}] {unit} ({scheme.name})")
+                       f"[{low:.6g}, {high:.6g}] {unit} ({scheme.name}{joint})")
     return out
 
 
@@ -194,7 +208,24 @@ def _joint_inputs(scheme, **values) -> dict:
     out = {_joint_key(scheme, k): v for k, v in values.items()}
     if not all(u == "deg" for u in scheme.joint_units):
         out["joint_units"] = list(scheme.joint_units)
+    if scheme.joint_labels is not None:
+        out["joints"] = list(scheme.joint_labels)
     return out
+
+
+def joint_legend(scheme) -> str:
+    """One line naming the joint of each q_i (a URDF's joint names), or "" when the robot file
+    names none: ``joints: q1 = shoulder_pan_joint, q2 = ...``."""
+    if scheme.joint_labels is None:
+        return ""
+    return "joints: " + ", ".join(f"{q} = {name}" for q, name in
+                                  zip(scheme.joint_names, scheme.joint_labels, strict=True))
+
+
+def with_legend(text: str, scheme) -> str:
+    """A text table with the :func:`joint_legend` line after it, when there is one."""
+    legend = joint_legend(scheme)
+    return text.rstrip("\n") + ("\n" + legend if legend else "")
 
 
 # --- the calls into the package: edge units -> radians and mm here, once -----------------------

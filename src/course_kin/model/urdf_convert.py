@@ -80,6 +80,11 @@ def urdf_to_toml(data: bytes, path="<string>", tip: str | None = None,
     for index, (joint, link) in enumerate(zip(joints, links, strict=True), start=1):
         out.append(f"[[links]]   # joint {joint.name!r} ({joint.type}): {joint.parent} -> "
                    f"{joint.child}".replace("\n", " "))
+        if joint.locked is not None or joint.note is not None:
+            from course_kin.model.urdf_scheme import locked_note
+
+            note = locked_note(joint) if joint.locked is not None else joint.note
+            out.append(f"# {note}".replace("\n", " "))
         out.append(f"frame = {_text(joint.child)}")
         out.append(f"joint = {_text(link.kind)}")
         if link.axis is not None:   # the file's own vector: read back, it is made unit alike
@@ -89,7 +94,8 @@ def urdf_to_toml(data: bytes, path="<string>", tip: str | None = None,
         if any(joint.rpy):
             out.append("origin_rotation = { rpy_rad = ["
                        + ", ".join(_number(v) for v in joint.rpy) + "] }")
-        if link.kind != "fixed" and joint.limits is not None:
+        if (link.kind != "fixed" and joint.limits is not None
+                and all(math.isfinite(v) for v in joint.limits)):   # TOML: both sides or none
             low, high = joint.limits
             if link.kind == "revolute":
                 low, high = math.degrees(low), math.degrees(high)

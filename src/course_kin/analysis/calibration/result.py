@@ -14,7 +14,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from course_kin.analysis.calibration.rank import BASE_NAMES, Identifiability
+from course_kin.analysis.calibration.rank import (
+    BASE_NAMES,
+    Identifiability,
+    combination_lines,
+    combination_records,
+)
 
 
 def _finite(value: float) -> float | None:
@@ -198,7 +203,9 @@ class CalibrationResult:
             "fitted": [bool(v) for v in self.fitted],
             "estimate": values(self.estimate_deg, self.fitted),
             "std_error": values(self.std_error_deg, ok),
+            "value_used": [float(v) for v in self.estimate_deg],
             "null_space": list(ident.null_space),
+            "combinations": combination_records(ident, self.estimate_deg),
             "singular_values": [float(v) for v in ident.singular_values],
             "rank": ident.rank,
             "condition_number": _finite(ident.condition_number),
@@ -278,6 +285,8 @@ class CalibrationResult:
         ident = self.identifiability
         lines.append(f"rank {ident.rank} of {len(ident.parameters)}"
                      + (f"; null space: {', '.join(ident.null_space)}" if ident.null_space else ""))
+        lines += combination_lines(combination_records(ident, self.estimate_deg),
+                                   dict(zip(self.parameters, self.units, strict=True)))
         lines.append(f"condition number {ident.condition_number:.4g}, "
                      f"observability index O1 {ident.observability_index:.4g}")
         before = ("before (nominal model, best base and tool)"
