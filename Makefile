@@ -1,6 +1,7 @@
 # course_kin: run the course (make lab) and check it (make test).
 # Everything lives in .venv/ at the root of the repository, made with the system python3 from the
-# pinned lock (requirements.lock), so every classroom runs the same versions.
+# pinned lock (requirements.lock: one version of each package, with its hashes, for every Python
+# from 3.11.5 to 3.14), so every classroom runs the same versions, checked by pip's hash mode.
 
 PYTHON ?= python3
 VENV   := .venv
@@ -11,15 +12,15 @@ LAB_ARGS ?=
 # Jupyter refuses to run as root unless told; root is what containers and CI machines are.
 ROOT_ARG := $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
-.PHONY: install lab test lint unit doctest notebooks test-browser bench student book lock clean \
-	grading-tools
+.PHONY: install lab test lint unit doctest notebooks test-browser test-slurm bench student book \
+	lock clean grading-tools
 
 install: $(STAMP)
 
 $(STAMP): requirements.lock pyproject.toml
-	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "course_kin needs Python >= 3.11, found " + sys.version.split()[0])'
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11, 5) else "the lock needs Python >= 3.11.5, found " + sys.version.split()[0])'
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r requirements.lock
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	@touch $(STAMP)
 
@@ -32,8 +33,10 @@ test: lint unit doctest notebooks
 lint: install
 	$(BIN)/ruff check src tests benchmarks notebooks
 
+# nbval is loaded only where notebooks are checked: its imports cost seconds in every pytest process
+# and every xdist worker.
 unit: install grading-tools
-	$(BIN)/pytest -q -p no:cacheprovider -n 2 tests --ignore=tests/browser
+	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval -n 2 tests --ignore=tests/browser
 
 # The grader's sandbox: Debian's bubblewrap (bwrap), installed with apt-get if missing, as
 # tests/browser/run.sh installs chromium. `course-kin grade` refuses to run without it.
@@ -47,7 +50,7 @@ grading-tools:
 		echo "grading-tools: prlimit and setpriv (util-linux) are needed" >&2; exit 1; }
 
 doctest: install
-	$(BIN)/pytest -q -p no:cacheprovider --doctest-modules src
+	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval --doctest-modules src
 
 # Strict nbval: every stored output is compared (only sanitized timings may differ).
 notebooks: install
@@ -62,6 +65,13 @@ test-browser: export COURSE_KIN_JUPYTERHUB ?= https://hub.example.org
 test-browser: install book
 	$(BOOK_VENV)/bin/python -m doctest book/stage.py book/links.py
 	COURSE_KIN_BOOK_DIR=$(BOOK_DIR) bash tests/browser/run.sh
+
+# A real engine: a one-node Slurm cluster started here (Debian's slurm-wlm and munge, installed
+# with apt-get if missing; as root) in a temporary folder, a class of 12 graded as an array job of
+# 4 shards (tests/slurm/grade.sh, the guide's recipe), joined with grade-merge and compared byte
+# for byte with one unsharded run; the daemons stopped and the folder removed at the end.
+test-slurm: install grading-tools
+	COURSE_KIN_BIN=$(abspath $(BIN)) bash tests/slurm/run.sh
 
 # Speed, as ratios measured in one run (minutes: the paper's way alone takes over a minute).
 bench: install
@@ -100,16 +110,19 @@ book: $(BOOK_STAMP)
 $(BOOK_STAMP): requirements-book.lock
 	$(PYTHON) -m venv $(BOOK_VENV)
 	$(BOOK_VENV)/bin/python -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION)
-	$(BOOK_VENV)/bin/python -m uv pip install --quiet --python $(BOOK_VENV)/bin/python -r requirements-book.lock
+	$(BOOK_VENV)/bin/python -m uv pip install --quiet --python $(BOOK_VENV)/bin/python \
+		--require-hashes -r requirements-book.lock
 	@touch $@
 
-# Refresh the pinned lock from pyproject.toml (universal: Linux, macOS, Windows).
+# Refresh the pinned locks from pyproject.toml (universal: Linux, macOS, Windows), with hashes.
+# --fork-strategy fewest: one version of each package for every Python from 3.11.5 on (where
+# a package has one that installs on all of them), not the newest for each Python.
+LOCK_ARGS := --universal --python-version 3.11.5 --fork-strategy fewest --generate-hashes
 lock:
-	$(PYTHON) -m pip install --quiet uv
-	$(PYTHON) -m uv pip compile pyproject.toml --extra test --universal --python-version 3.11 \
-		--upgrade -o requirements.lock
-	$(PYTHON) -m uv pip compile pyproject.toml --extra book --universal --python-version 3.11 \
-		-c requirements.lock --upgrade -o requirements-book.lock
+	$(PYTHON) -m pip install --quiet uv==$(UV_VERSION)
+	$(PYTHON) -m uv pip compile pyproject.toml --extra test $(LOCK_ARGS) --upgrade -o requirements.lock
+	$(PYTHON) -m uv pip compile pyproject.toml --extra book $(LOCK_ARGS) -c requirements.lock \
+		--upgrade -o requirements-book.lock
 
 clean:
 	rm -rf $(VENV) $(BOOK_VENV) build .pytest_cache .ruff_cache .hypothesis src/*.egg-info

@@ -4,6 +4,7 @@ import re
 import tomllib
 from pathlib import Path
 
+import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -17,13 +18,25 @@ def _name(requirement: str) -> str:
     return re.split(r"[<>=!~ ;\[]", requirement, maxsplit=1)[0].strip().lower().replace("_", "-")
 
 
+def _entries(lock: str) -> list[tuple[str, str, str, list[str]]]:
+    """(name, version, marker, hashes) of each requirement of a uv lock (continued lines joined)."""
+    text = (ROOT / lock).read_text().replace("\\\n", " ")
+    entries = []
+    for line in text.splitlines():
+        if line and not line.startswith((" ", "#")):
+            words = line.split()
+            hashes = [w.removeprefix("--hash=") for w in words if w.startswith("--hash=")]
+            requirement = " ".join(w for w in words if not w.startswith("--hash="))
+            pin, _, marker = requirement.partition(";")
+            name, _, version = pin.strip().partition("==")
+            entries.append((name.lower().replace("_", "-"), version, marker.strip(), hashes))
+    return entries
+
+
 def _lock() -> dict[str, list[str]]:
     pins: dict[str, list[str]] = {}
-    for line in (ROOT / "requirements.lock").read_text().splitlines():
-        if line and not line.startswith((" ", "#")):
-            pin = line.split(";")[0].strip()
-            name, _, version = pin.partition("==")
-            pins.setdefault(name.lower().replace("_", "-"), []).append(version)
+    for name, version, _, _ in _entries("requirements.lock"):
+        pins.setdefault(name, []).append(version)
     return pins
 
 
@@ -51,10 +64,14 @@ def test_environment_yml_pins_python_and_installs_lock_and_package():
     minimum = _pyproject()["project"]["requires-python"].removeprefix(">=")
     as_tuple = lambda v: tuple(int(x) for x in v.split(".")[:2])  # noqa: E731
     assert as_tuple(version) >= as_tuple(minimum), "environment.yml's python below requires-python"
-    lock_header = (ROOT / "requirements.lock").read_text().splitlines()[1]
-    assert f"--python-version {version}" in lock_header, "lock made for another Python"
+    floor = _lock_python_floor("requirements.lock")
+    assert as_tuple(floor) == as_tuple(version), "lock made for another Python"
     pip = next(d["pip"] for d in deps if isinstance(d, dict) and "pip" in d)
-    assert "-r requirements.lock" in pip and "-e ." in pip
+    # pip's hash mode refuses an editable install in the same call: Binder's postBuild does it.
+    assert pip == ["-r requirements.lock"]
+    post_build = (ROOT / "postBuild").read_text()
+    assert "pip install --no-deps -e ." in post_build
+    assert (ROOT / "postBuild").stat().st_mode & 0o100, "postBuild must be executable"
 
 
 def test_console_script_and_python_floor():
@@ -79,10 +96,8 @@ def test_readme_quickstart_and_ci_use_the_same_commands():
 
 def _pins(lock: str) -> dict[str, set[str]]:
     pins: dict[str, set[str]] = {}
-    for line in (ROOT / lock).read_text().splitlines():
-        if line and not line.startswith((" ", "#")):
-            name, _, version = line.split(";")[0].strip().partition("==")
-            pins.setdefault(name.lower().replace("_", "-"), set()).add(version)
+    for name, version, _, _ in _entries(lock):
+        pins.setdefault(name, set()).add(version)
     return pins
 
 
@@ -98,3 +113,82 @@ def test_book_tools_have_their_own_lock_that_agrees_with_the_main_one():
     head = (ROOT / "requirements-book.lock").read_text().splitlines()[1]
     assert "--extra book" in head and "-c requirements.lock" in head and "--universal" in head
     assert "book:" in (ROOT / "Makefile").read_text()
+
+
+def _lock_python_floor(lock: str) -> str:
+    header = (ROOT / lock).read_text().splitlines()[1]
+    found = re.search(r"--python-version (\d+\.\d+(?:\.\d+)?)", header)
+    assert found, f"{lock} does not say which Python it was compiled for"
+    return found.group(1)
+
+
+@pytest.mark.parametrize("lock", ["requirements.lock", "requirements-book.lock"])
+def test_every_pin_carries_sha256_hashes(lock):
+    entries = _entries(lock)
+    assert len(entries) > 50, f"{lock} looks truncated"
+    unhashed = [name for name, _, _, hashes in entries if not hashes]
+    assert not unhashed, f"{lock}: pins without a hash (run `make lock`): {unhashed}"
+    malformed = [(n, h) for n, _, _, hs in entries for h in hs
+                 if not re.fullmatch(r"sha256:[0-9a-f]{64}", h)]
+    assert not malformed, f"{lock}: not a sha256 hash: {malformed[:3]}"
+    head = (ROOT / lock).read_text().splitlines()[1]
+    assert "--generate-hashes" in head and "--fork-strategy fewest" in head
+
+
+@pytest.mark.parametrize("lock", ["requirements.lock", "requirements-book.lock"])
+def test_one_version_of_each_package_for_every_supported_python(lock):
+    """The README's promise: every classroom Python gets the same set (no per-Python forks)."""
+    forked = {n: v for n, v in _pins(lock).items() if len(v) > 1}
+    assert not forked, f"{lock} pins several versions by Python: {forked}"
+    floor = _lock_python_floor(lock)
+    readme = (ROOT / "README.md").read_text()
+    assert f"Python >= {floor}" in readme and f"every Python from {floor} to" in readme
+    makefile = (ROOT / "Makefile").read_text()
+    assert f"sys.version_info >= {tuple(int(x) for x in floor.split('.'))}" in makefile
+    assert f"--python-version {floor}" in makefile
+
+
+def test_the_readme_names_the_versions_the_lock_pins():
+    pins = _pins("requirements.lock")
+    readme = (ROOT / "README.md").read_text()
+    for name in ("numpy", "scipy", "sympy", "matplotlib", "jupyterlab"):
+        (version,) = pins[name]
+        assert f" {version}" in readme, f"README does not say {name} {version}"
+
+
+def test_install_checks_hashes_and_installs_the_package_in_its_own_call():
+    makefile = (ROOT / "Makefile").read_text()
+    recipe = makefile.split("$(STAMP): requirements.lock pyproject.toml", 1)[1].split("\n\n")[0]
+    lines = [line.strip() for line in recipe.splitlines() if "pip install" in line]
+    assert len(lines) == 2
+    assert "--require-hashes -r requirements.lock" in lines[0] and "-e ." not in lines[0]
+    assert "--no-deps -e ." in lines[1]
+    assert "--require-hashes" in makefile.split("$(BOOK_STAMP):", 1)[1].split("\n\n")[0]
+
+
+def test_test_extra_brings_the_peer_libraries():
+    extra = {_name(r) for r in _pyproject()["project"]["optional-dependencies"]["test"]}
+    assert {"pin", "example-robot-data", "radon"} <= extra
+    assert {"pin", "example-robot-data", "radon"} <= set(_pins("requirements.lock"))
+
+
+def test_nbval_is_loaded_only_where_notebooks_are_checked():
+    """nbval's import chain costs seconds in every pytest process and xdist worker."""
+    commands = [line for line in (ROOT / "Makefile").read_text().splitlines()
+                if "$(BIN)/pytest" in line]
+    assert commands
+    for line in commands:
+        assert ("$(NBVAL)" in line) != ("-p no:nbval" in line), line
+
+
+def test_workflow_token_is_read_only_but_for_deploy_and_actions_are_pinned_by_commit():
+    flow = yaml.safe_load((ROOT / ".github" / "workflows" / "book.yml").read_text())
+    assert flow["permissions"] == {"contents": "read"}
+    writers = {name for name, job in flow["jobs"].items()
+               if set(job.get("permissions", {}).values()) - {"read", "none"}}
+    assert writers == {"deploy"}
+    assert flow["jobs"]["deploy"]["permissions"] == {"pages": "write", "id-token": "write"}
+    assert "make test" in str(flow["jobs"]["test"]["steps"])
+    uses = [step["uses"] for job in flow["jobs"].values()
+            for step in job["steps"] if "uses" in step]
+    assert uses and all(re.fullmatch(r"actions/[a-z-]+@[0-9a-f]{40}", u) for u in uses), uses
