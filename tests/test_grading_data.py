@@ -82,9 +82,11 @@ needs_bwrap = pytest.mark.skipif(sandbox.available() != "", reason=sandbox.avail
 
 
 def _inside(code: str, limits=None, limit=120):
-    cmd = sandbox.command([sys.executable, "-c", code], {}, limits or sandbox.Limits())
-    out, killed = sandbox.run(cmd, limit)
-    return out.decode(), killed
+    limits = limits or sandbox.Limits()
+    with sandbox.prepared(limits) as box:
+        cmd = sandbox.command([sys.executable, "-c", code], {}, limits, box=box)
+        outcome = sandbox.run(cmd, limit, box=box, capture=2**20)
+    return outcome.output.decode(), outcome.killed != ""
 
 
 @needs_bwrap
@@ -199,8 +201,8 @@ def test_without_bwrap_the_reason_is_one_line(monkeypatch):
 
 
 def test_output_is_capped_and_read_to_the_end():
-    out, killed = sandbox.run([sys.executable, "-c",
-                               "import sys\nfor _ in range(2000): sys.stdout.write('x' * 10000)"],
-                              120, max_output=1000)
-    assert len(out) == 1000 and not killed    # read to the end: not killed at its limit
+    outcome = sandbox.run([sys.executable, "-c",
+                           "import sys\nfor _ in range(2000): sys.stdout.write('x' * 10000)"],
+                          120, capture=1000)
+    assert len(outcome.output) == 1000 and not outcome.killed   # read to the end
     assert subprocess.run(["true"]).returncode == 0

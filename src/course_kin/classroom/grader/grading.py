@@ -18,15 +18,12 @@ submissions: :mod:`course_kin.classroom.grader.batch`.
 from __future__ import annotations
 
 import json
-import os
-import sys
-import tempfile
 import tomllib
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from course_kin.classroom.grader import sandbox, verdicts
+from course_kin.classroom.grader import sandbox, verdicts, workspace
 from course_kin.classroom.grader.intake import copy_submission
 
 STATUSES = ("correct", "not yet", "error", "not attempted", "timed out")
@@ -37,10 +34,12 @@ COURSE = Path(__file__).resolve().parents[3] / "notebooks"
 
 @dataclass(frozen=True)
 class Settings:
-    """How to grade: seconds per cell and per notebook, the sandbox's limits, or no sandbox."""
+    """How to grade: seconds per cell, per notebook and per submission (wall time; its CPU
+    time is ``limits.cpu_s``), the sandbox's limits, or no sandbox."""
 
     timeout: float = 30.0
     notebook_limit: float = 300.0
+    submission_limit: float = 600.0
     limits: sandbox.Limits = sandbox.Limits()
     sandboxed: bool = True
 
@@ -186,24 +185,10 @@ def _run(tmp: Path, runnable: list, seed: int | None, settings: Settings) -> lis
            "PYDEVD_DISABLE_FILE_VALIDATION": "1"}
     if seed is not None:
         env["COURSE_KIN_SEED"] = str(seed)
-    limit = settings.notebook_limit * len(runnable) + 60
-    inner = [sys.executable, "-m", "course_kin.classroom.grader.sandbox_runner"]
-    if settings.sandboxed:
-        os.chmod(tmp, 0o755)
-        for path in tmp.rglob("*"):   # readable by the sandbox's user (nobody, under root)
-            if not path.is_symlink():
-                os.chmod(path, 0o755 if path.is_dir() else 0o644)
-        cmd = sandbox.command([*inner, "/grading", sandbox.WORK],
-                              {"/grading": str(tmp)}, settings.limits, env,
-                              key_stand_in=str(tmp / "key"))
-        out, _ = sandbox.run(cmd, limit)
-    else:
-        env = {**{k: v for k, v in os.environ.items() if k != "COURSE_KIN_SEED"}, **env,
-               "COURSE_KIN_GRADING": str(tmp / "plan.json")}
-        out, _ = sandbox.run([*inner, str(tmp), str(tmp / "work")], limit, env=env,
-                             cwd=str(tmp / "work"))
+    limit = min(settings.submission_limit, settings.notebook_limit * len(runnable) + 60)
+    outcome = sandbox.run_runner(tmp, env, settings.limits, limit, settings.sandboxed)
     lines = []
-    for line in out.decode("utf-8", "replace").splitlines():
+    for line in outcome.lines:
         try:
             record = json.loads(line)
         except ValueError:
@@ -217,7 +202,7 @@ def grade_submission(student: str, folder, checks: dict, seed: int | None = None
                      settings: Settings = Settings()) -> list[dict]:
     """The rows of one submission, for the course's ``checks`` (:func:`course_checks`)."""
     folder = Path(folder)
-    with tempfile.TemporaryDirectory(prefix="course-kin-grade-") as tmp:
+    with workspace.grading_folder() as tmp:
         runnable, info = _prepare(folder, Path(tmp), checks, seed)
         lines = _run(Path(tmp), runnable, seed, settings) if runnable else []
     by_notebook = {}
@@ -233,6 +218,8 @@ def grade_submission(student: str, folder, checks: dict, seed: int | None = None
                 status = "not attempted"
             elif record is None:
                 status = "timed out"
+            elif record.get("too_large") is True:
+                status = "error"
             else:
                 status = _status(ex, record, seed, info["trials"].get(ex))
             rows.append({"student": student, "notebook": stem, "exercise": ex,

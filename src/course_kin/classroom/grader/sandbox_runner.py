@@ -1,17 +1,19 @@
-"""Inside the sandbox: run a submission's notebooks, print what each check cell handed back.
+"""Inside the sandbox: run a submission's notebooks, hand back what each check cell gave.
 
-``python -m course_kin.classroom.grader.sandbox_runner GRADING_DIR WORK`` copies
+``python -m course_kin.classroom.grader.sandbox_runner GRADING_DIR WORK FD`` copies
 ``GRADING_DIR/work`` (the submission, already copied with limits by the grader) into ``WORK``,
-then runs each
-notebook of ``GRADING_DIR/notebooks`` (built by the grader: the student's cells with the course's
-check cells put back) in a fresh kernel in ``WORK``, with a time limit per cell and per notebook,
-and prints one JSON line per notebook on its standard output::
+then runs each notebook of ``GRADING_DIR/notebooks`` (built by the grader: the student's cells
+with the course's check cells put back) in a fresh kernel in ``WORK``, with a time limit per
+cell and per notebook, and writes one JSON line per notebook on the descriptor ``FD`` (the
+grader's result pipe; its standard output goes to ``/dev/null``)::
 
     {"notebook": stem, "answers": {exercise: data}, "problems": {exercise: status},
      "timed_out": bool}
 
 It judges nothing and never imports the key: whatever runs in the kernels can only change the
-data handed back, which the grader compares with the key in its own process.
+data handed back, which the grader compares with the key in its own process. The runner makes
+itself undumpable before any kernel starts, so a kernel cannot write lines of its own into
+that pipe (:func:`undumpable`).
 """
 
 from __future__ import annotations
@@ -100,12 +102,41 @@ def _copy_into(src: Path, dst: Path) -> None:
             shutil.copy(entry, target)
 
 
+def undumpable() -> bool:
+    """Make this process undumpable (``prctl(PR_SET_DUMPABLE, 0)``): its ``/proc`` files are
+    then root's, so a kernel of the same user cannot open the result pipe through
+    ``/proc/PID/fd``, read its memory or attach to it. Whether it worked."""
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(4, 0, 0, 0, 0) == 0   # PR_SET_DUMPABLE
+    except (OSError, AttributeError):
+        return False
+
+
+def result_line(record: dict, cap: int) -> str:
+    """``record`` as one JSON line, or ``{"notebook": stem, "too_large": true}`` if it would be
+    longer than ``cap`` bytes (the grader would not read it).
+
+    >>> result_line({"notebook": "00_x", "answers": {"e": "y" * 50}}, 40)
+    '{"notebook": "00_x", "too_large": true}\\n'
+    """
+    line = json.dumps(record) + "\n"
+    if len(line.encode()) > cap:
+        line = json.dumps({"notebook": record["notebook"], "too_large": True}) + "\n"
+    return line
+
+
 def main(argv: list[str]) -> int:
     import nbformat
 
+    from course_kin.classroom.grader.supervise import LINE_CAP
+
+    undumpable()   # first: before any kernel of the submission starts
     grading, work = Path(argv[0]), Path(argv[1])
+    out = os.fdopen(int(argv[2]), "w", encoding="utf-8")   # the result pipe (sandbox.Channel)
     settings = json.loads((grading / "settings.json").read_text(encoding="utf-8"))
-    out = os.fdopen(os.dup(1), "w", encoding="utf-8")   # a private descriptor for the results
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
     os.dup2(devnull, 2)
@@ -116,8 +147,8 @@ def main(argv: list[str]) -> int:
         nb = nbformat.read(path, as_version=4)
         timed_out = run_notebook(nb, work, settings["timeout"], settings["notebook_limit"])
         answers, problems = collect(nb)
-        out.write(json.dumps({"notebook": stem, "answers": answers, "problems": problems,
-                              "timed_out": timed_out}) + "\n")
+        out.write(result_line({"notebook": stem, "answers": answers, "problems": problems,
+                               "timed_out": timed_out}, LINE_CAP))
         out.flush()
     return 0
 
