@@ -36,6 +36,9 @@ def _grade_options(p):
                    help="seconds a cell may run (default 30; an endless loop is stopped)")
     p.add_argument("--notebook-limit", type=finite_float, default=300.0, metavar="S",
                    action=_Once, help="seconds a notebook may run in all (default 300)")
+    p.add_argument("--submission-limit", type=finite_float, default=600.0, metavar="S",
+                   action=_Once, help="seconds, of wall time and of CPU time of all its "
+                   "processes, one submission's whole grading may take (default 600)")
     p.add_argument("--course", metavar="DIR", action=_Once,
                    help="the course's own notebooks, whose check cells are put back (default: "
                         "the notebooks/ folder of this repository; needed after a wheel install)")
@@ -74,7 +77,8 @@ def cmd_grade(args) -> str:
     from course_kin.classroom.grader import batch, gradebook, grading, sandbox
     from course_kin.classroom.grader import roster as rosters
 
-    for option, value in (("--timeout", args.timeout), ("--notebook-limit", args.notebook_limit)):
+    for option, value in (("--timeout", args.timeout), ("--notebook-limit", args.notebook_limit),
+                          ("--submission-limit", args.submission_limit)):
         if value <= 0:
             raise UsageError(f"{option}: expected a positive number of seconds, got {value:g}")
     course = Path(args.course) if args.course else grading.COURSE
@@ -104,8 +108,12 @@ def cmd_grade(args) -> str:
         if reason:
             raise UsageError(f"sandbox: {reason}; or --no-sandbox to grade without one "
                              "(unsafe)")
-    settings = grading.Settings(args.timeout, args.notebook_limit,
-                                sandbox.Limits(memory_mb=args.memory), not args.no_sandbox)
+        for line in sandbox.warnings():
+            print(f"course-kin: warning: {line}", file=sys.stderr)
+    limits = sandbox.Limits(memory_mb=args.memory, cpu_s=max(1, round(args.submission_limit)))
+    settings = grading.Settings(timeout=args.timeout, notebook_limit=args.notebook_limit,
+                                submission_limit=args.submission_limit, limits=limits,
+                                sandboxed=not args.no_sandbox)
     with user_input():   # only the folders and options are checked before the first kernel
         rows = batch.grade(args.dirs, out, settings, course=course, roster=roster,
                            jobs=args.jobs, resume=args.resume, shard=args.shard)
