@@ -56,25 +56,24 @@ def read_lines(fd: int, line_cap: int = LINE_CAP, total_cap: int = TOTAL_CAP) ->
     together at most ``total_cap``: a longer line is kept as ``{"notebook": stem, "too_large":
     true}`` (its stem read from its first bytes), and nothing past the total is kept."""
     lines, current, dropping, total = [], bytearray(), False, 0
-    while True:
-        block = os.read(fd, 65536)
-        if not block:
-            break
+    while block := os.read(fd, 65536):
         for piece in re.split(b"(\n)", block):
-            if piece == b"\n":
-                if not dropping and total + len(current) <= total_cap:
-                    lines.append(bytes(current))
-                    total += len(current)
-                elif dropping or total < total_cap:
-                    stem = _STEM.match(bytes(current[:200]))
-                    if stem:
-                        lines.append(b'{"notebook": ' + stem.group(1) + b', "too_large": true}')
-                current, dropping = bytearray(), False
-            elif not dropping:
-                current += piece[: line_cap + 1 - len(current)]
-                if len(current) > line_cap:
-                    del current[200:]
-                    dropping = True
+            if piece != b"\n":
+                if not dropping:
+                    current += piece[: line_cap + 1 - len(current)]
+                    if len(current) > line_cap:
+                        del current[200:]
+                        dropping = True
+                continue
+            kept = bytes(current) if not dropping else b""
+            if dropping or total + len(kept) > total_cap:
+                stem = _STEM.match(bytes(current[:200]))
+                kept = b'{"notebook": ' + stem.group(1) + b', "too_large": true}' if stem \
+                    else b""
+            if kept and total + len(kept) <= total_cap:
+                lines.append(kept)
+                total += len(kept)
+            current, dropping = bytearray(), False
     return lines
 
 
