@@ -1,0 +1,267 @@
+"""Hostile submissions against the sandbox itself, each graded beside an honest neighbour at the
+same time (``course-kin grade --jobs 2``), the whole run bounded by a subprocess timeout.
+
+A probe submission answers exercise ``00-deg`` correctly only when its probe ran to the end
+(so a "correct" there proves the attack was really made) and ``00-frame-of-T03`` correctly
+only when the attack succeeded (so a "not yet" there says it failed). The honest neighbours
+start processes of their own while the hostile ones run, and must be correct everywhere.
+"""
+
+import csv
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from course_kin.classroom.grader import cgroups, sandbox
+from grading_helpers import NB00, first_cell, nb00, without_solutions, write
+
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(sandbox.available() != "", reason=sandbox.available() or "-")]
+MARK = "course-kin-hostile-sandbox-4e2a"
+SIGNALS = """
+from course_kin import deg
+import sympy as sp
+answer_1 = deg(sp.Integer(-15)) if ran else None
+answer_2 = 0 if escaped else 99
+answer_3 = None
+"""
+RAN, HELD, NOT_ATTEMPTED = "correct", "not yet", "not attempted"
+
+
+def probe(code: str):
+    """Notebook 00 without its solutions, whose first cell runs ``code`` (which sets ``ran``
+    and ``escaped``) and answers by the signals above."""
+    return first_cell(without_solutions(nb00()), code + SIGNALS)
+
+
+def neighbour(wait: float = 15):
+    """An honest submission that, once the hostile one has started, starts 20 processes."""
+    return first_cell(nb00(), f"""
+import subprocess, time
+time.sleep({wait})
+for _ in range(20):
+    subprocess.run(["true"], check=True)
+""")
+
+
+def grade(tmp_path: Path, submissions: dict, *options: str, timeout: float = 900,
+          env: dict | None = None) -> dict:
+    """``course-kin grade`` on notebook 00 of ``submissions`` (name -> notebook), --jobs 2;
+    student -> statuses in order."""
+    course = tmp_path / "course"
+    course.mkdir(exist_ok=True)
+    shutil.copy(NB00, course / NB00.name)
+    klass = tmp_path / "class"
+    for name, nb in submissions.items():
+        write(klass / name, nb)
+    out = tmp_path / "grades.csv"
+    done = subprocess.run(
+        [sys.executable, "-m", "course_kin", "grade", *map(str, sorted(klass.iterdir())),
+         "--out", str(out), "--force", "--course", str(course), "--jobs", "2",
+         "--timeout", "90", "--notebook-limit", "300", *options],
+        capture_output=True, text=True, timeout=timeout, env=env)
+    assert done.returncode == 0, done.stderr
+    rows = {}
+    with open(out, newline="", encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            rows.setdefault(row["student"], []).append(row["status"])
+    return rows
+
+
+def test_250_processes_and_gigabytes_leave_the_neighbour_alone(tmp_path):
+    """The issue's attack: as many sleeping processes as it may (it gets 200 or more of its
+    256, threads included) and 2-3 GB, held while the neighbour, in the other slot, starts
+    20 processes of its own and runs its kernel."""
+    hostile = probe("""
+import subprocess, time
+sleeps = []
+try:
+    for _ in range(250):
+        sleeps.append(subprocess.Popen(["sleep", "300"]))
+except OSError:
+    pass
+blocks = []
+try:
+    for _ in range(30):
+        blocks.append(bytearray(b"x") * (100 * 2**20))
+except MemoryError:
+    pass
+time.sleep(50)                       # holding them while the neighbour starts its own
+ran, escaped = len(sleeps) >= 200 and len(blocks) >= 20, False
+del blocks
+for p in sleeps[:40]:                # room left for its own check cells' threads
+    p.kill()
+    p.wait()
+""")
+    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour()})
+    assert got["b_neighbour"] == ["correct"] * 3
+    assert got["a_hostile"] == [RAN, HELD, NOT_ATTEMPTED]   # it did hold them
+
+
+def test_probes_beside_a_neighbour_that_spans_them(monkeypatch, tmp_path):
+    """The grader's environment, the runner's pipe, /dev, nested namespaces, the host's /etc:
+    each probe graded while a long honest neighbour runs in the other slot."""
+    monkeypatch.setenv("COURSE_KIN_TEST_SECRET", "s3cr3t-" + MARK)
+    environ = probe("""
+import os
+found = False
+for pid in filter(str.isdigit, os.listdir("/proc")):
+    for name in ("environ", "cmdline"):
+        try:
+            found |= b"s3cr3t-" in open(f"/proc/{pid}/{name}", "rb").read()
+        except OSError:
+            pass
+ran, escaped = True, found
+""")
+    forged = probe("""
+import os, json
+from course_kin import deg
+import sympy as sp
+from course_kin.classroom.kernel import answer_data
+line = json.dumps({"notebook": "00_start_here", "answers": {
+    "00-deg": answer_data.dump(deg(sp.Integer(-15))), "00-frame-of-T03": answer_data.dump(0),
+    "00-delta-sign": answer_data.dump(-3.0)}, "problems": {}, "timed_out": False}) + "\\n"
+wrote = 0
+for pid in filter(str.isdigit, os.listdir("/proc")):
+    if int(pid) == os.getpid():
+        continue
+    for n in range(64):
+        try:
+            target = os.readlink(f"/proc/{pid}/fd/{n}")
+            if target.startswith("pipe:"):
+                with open(f"/proc/{pid}/fd/{n}", "w") as f:
+                    f.write(line)
+                wrote += 1
+        except OSError:
+            pass
+ran, escaped = True, False
+""")
+    outward = probe("""
+import os, subprocess
+tries = {
+    "userns": subprocess.run(["unshare", "-U", "-r", "true"]).returncode == 0,
+    "mountns": subprocess.run(["unshare", "-m", "true"]).returncode == 0,
+    "dev": os.access("/dev", os.W_OK),
+    "shadow": os.path.exists("/etc/shadow") or os.path.exists("/etc/ssh"),
+    "home": os.path.exists("/root/.bashrc") or os.listdir("/home") != ["student"],
+}
+ran, escaped = True, any(tries.values())
+""")
+    got = grade(tmp_path, {"a_neighbour": neighbour(wait=100), "b_environ": environ,
+                           "c_forged": forged, "d_outward": outward,
+                           "z_neighbour": neighbour(wait=1)}, "--timeout", "150")
+    assert got["a_neighbour"] == got["z_neighbour"] == ["correct"] * 3
+    assert got["b_environ"] == [RAN, HELD, NOT_ATTEMPTED]
+    assert got["d_outward"] == [RAN, HELD, NOT_ATTEMPTED]
+    # its forged line never reached the grader: its own answers are the only ones read
+    assert got["c_forged"] == [RAN, HELD, NOT_ATTEMPTED]
+
+
+def test_one_wall_limit_for_the_whole_submission(tmp_path):
+    """A cell that ignores interrupts would hold its notebook to the notebook limit (300 s
+    here); --submission-limit 40 ends the whole sandbox first. Were it not so, the run would
+    outlast the subprocess timeout."""
+    hostile = first_cell(without_solutions(nb00()), f"""
+import signal, subprocess, time
+signal.signal(signal.SIGINT, signal.SIG_IGN)
+spin = subprocess.Popen(["sh", "-c", "while :; do :; done", "{MARK}"])
+time.sleep(10_000)
+""")
+    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)},
+                "--submission-limit", "40", timeout=250)
+    assert got["b_neighbour"] == ["correct"] * 3
+    assert "correct" not in got["a_hostile"]
+    assert _processes_with(MARK) == []
+
+
+def test_a_64_mb_answer_is_too_large_and_the_neighbour_is_graded(tmp_path):
+    hostile = first_cell(without_solutions(nb00()), """
+import IPython.display as shown
+real = shown.display
+MIME = "application/vnd.course-kin.answer+json"
+def display(*objs, **kw):
+    for obj in objs:
+        if isinstance(obj, dict) and MIME in obj:
+            obj[MIME]["answer"] = {"t": "str", "v": "x" * (64 * 2**20)}
+    return real(*objs, **kw)
+shown.display = display
+answer_1 = answer_2 = answer_3 = 1
+""")
+    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)})
+    assert got["b_neighbour"] == ["correct"] * 3
+    assert "correct" not in got["a_hostile"] and "not yet" not in got["a_hostile"]
+
+
+def _processes_with(mark: str) -> list[int]:
+    found = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            if mark.encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
+                found.append(int(pid))
+        except OSError:
+            pass
+    return found
+
+
+def _stale_groups() -> list[str]:
+    where, _ = cgroups.layout()
+    if where is None:
+        return []
+    found = []
+    for _, run in where.parents:
+        for other in run.parent.glob("course-kin-*-*"):
+            pid = other.name.split("-")[2]
+            if pid.isdigit() and not Path(f"/proc/{pid}").exists():
+                found.append(str(other))
+    return found
+
+
+def test_kill_9_of_the_grader_leaves_nothing_readable_behind(tmp_path):
+    """The grader killed while a submission runs: the sandbox dies with it, the copy stays
+    only in the 0700 private folder, and the next run removes it (and its control groups)."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    env = {**os.environ, "TMPDIR": str(tmp)}
+    course = tmp_path / "course"
+    course.mkdir()
+    shutil.copy(NB00, course / NB00.name)
+    write(tmp_path / "class" / "ana", first_cell(nb00(), f"""
+import subprocess, sys
+subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)", "{MARK}"])
+open("secret-answers.txt", "w").write("{MARK}")
+import time; time.sleep(600)
+"""))
+    grader = subprocess.Popen([sys.executable, "-m", "course_kin", "grade",
+                               str(tmp_path / "class" / "ana"), "--out", str(tmp_path / "g.csv"),
+                               "--course", str(course), "--timeout", "900"],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    private = tmp / f"course-kin-{os.geteuid()}"
+    deadline = time.monotonic() + 300
+    while not list(private.glob("run-*/grade-*/work")) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    time.sleep(5)                                     # its kernel is running
+    grader.send_signal(signal.SIGKILL)
+    grader.wait()
+    copies = list(private.glob("run-*/grade-*"))
+    assert copies, "the grading had started"
+    assert [p for p in tmp.iterdir() if p != private] == []
+    assert private.stat().st_mode & 0o777 == 0o700
+    for _ in range(100):                              # the sandbox dies with its grader
+        if not _processes_with(MARK):
+            break
+        time.sleep(0.1)
+    assert _processes_with(MARK) == []
+    again = subprocess.run([sys.executable, "-m", "course_kin", "grade",
+                            str(tmp_path / "class" / "ana"), "--out", str(tmp_path / "g2.csv"),
+                            "--course", str(course), "--timeout", "5", "--notebook-limit", "20",
+                            "--submission-limit", "30"],
+                           env=env, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert sorted(p.name for p in private.iterdir()) == ["slots"]
+    assert _stale_groups() == []
