@@ -358,3 +358,18 @@ def test_a_private_folder_someone_else_made_is_refused(tmp_path, monkeypatch):
     os.chmod(tmp_path / f"course-kin-{os.geteuid()}", 0o755)
     with pytest.raises(OSError, match="mode 0700"):
         workspace.private_folder()
+
+
+@needs_cgroup
+@needs_bwrap
+@pytest.mark.slow
+def test_the_whole_sandbox_stops_at_its_cpu_time():
+    """Three spinning processes share the sandbox's one CPU: none reaches its own 4 s, their
+    sum does, and the sandbox is stopped for it (not at the 300 s wall limit)."""
+    limits = sandbox.Limits(cpu_s=4)
+    with sandbox.prepared(limits) as box:
+        cmd = sandbox.command(["sh", "-c", "for i in 1 2 3; do (while :; do :; done) & done; "
+                               "wait"], {}, limits, box=box)
+        outcome = sandbox.run(cmd, 300, box=box)
+        assert box.group.cpu_seconds() >= 4
+    assert outcome.killed == "cpu"
