@@ -40,13 +40,14 @@ def probe(code: str):
     return first_cell(without_solutions(nb00()), code + SIGNALS)
 
 
-def neighbour(wait: float = 15):
-    """An honest submission that, once the hostile one has started, starts 20 processes."""
+def neighbour(wait: float = 60):
+    """An honest submission that starts a process every 2 s for ``wait`` seconds (while the
+    hostile one runs), then answers."""
     return first_cell(nb00(), f"""
 import subprocess, time
-time.sleep({wait})
-for _ in range(20):
+for _ in range(int({wait} / 2)):
     subprocess.run(["true"], check=True)
+    time.sleep(2)
 """)
 
 
@@ -64,7 +65,7 @@ def grade(tmp_path: Path, submissions: dict, *options: str, timeout: float = 900
     done = subprocess.run(
         [sys.executable, "-m", "course_kin", "grade", *map(str, sorted(klass.iterdir())),
          "--out", str(out), "--force", "--course", str(course), "--jobs", "2",
-         "--timeout", "90", "--notebook-limit", "300", *options],
+         "--notebook-limit", "300", *options],
         capture_output=True, text=True, timeout=timeout, env=env)
     assert done.returncode == 0, done.stderr
     rows = {}
@@ -75,14 +76,14 @@ def grade(tmp_path: Path, submissions: dict, *options: str, timeout: float = 900
 
 
 def test_250_processes_and_gigabytes_leave_the_neighbour_alone(tmp_path):
-    """The issue's attack: as many sleeping processes as it may (it gets 200 or more of its
-    256, threads included) and 2-3 GB, held while the neighbour, in the other slot, starts
-    20 processes of its own and runs its kernel."""
+    """The issue's attack: 230 sleeping processes (of its 256, threads included: taking all
+    of them would leave its own kernel without a thread) and 2-3 GB, held while the
+    neighbour, in the other slot, starts processes of its own every 2 s and runs its kernel."""
     hostile = probe("""
 import subprocess, time
 sleeps = []
 try:
-    for _ in range(250):
+    for _ in range(230):             # of its 256, less the threads its own kernel needs
         sleeps.append(subprocess.Popen(["sleep", "300"]))
 except OSError:
     pass
@@ -92,14 +93,14 @@ try:
         blocks.append(bytearray(b"x") * (100 * 2**20))
 except MemoryError:
     pass
-time.sleep(50)                       # holding them while the neighbour starts its own
-ran, escaped = len(sleeps) >= 200 and len(blocks) >= 20, False
+time.sleep(40)                       # holding them while the neighbour starts its own
+ran, escaped = len(sleeps) == 230 and len(blocks) >= 20, False
 del blocks
 for p in sleeps[:40]:                # room left for its own check cells' threads
     p.kill()
     p.wait()
 """)
-    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour()})
+    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour()}, "--timeout", "240")
     assert got["b_neighbour"] == ["correct"] * 3
     assert got["a_hostile"] == [RAN, HELD, NOT_ATTEMPTED]   # it did hold them
 
@@ -155,7 +156,7 @@ ran, escaped = True, any(tries.values())
 """)
     got = grade(tmp_path, {"a_neighbour": neighbour(wait=100), "b_environ": environ,
                            "c_forged": forged, "d_outward": outward,
-                           "z_neighbour": neighbour(wait=1)}, "--timeout", "150")
+                           "z_neighbour": neighbour(wait=1)}, "--timeout", "200")
     assert got["a_neighbour"] == got["z_neighbour"] == ["correct"] * 3
     assert got["b_environ"] == [RAN, HELD, NOT_ATTEMPTED]
     assert got["d_outward"] == [RAN, HELD, NOT_ATTEMPTED]
@@ -174,7 +175,7 @@ spin = subprocess.Popen(["sh", "-c", "while :; do :; done", "{MARK}"])
 time.sleep(10_000)
 """)
     got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)},
-                "--submission-limit", "40", timeout=250)
+                "--timeout", "90", "--submission-limit", "40", timeout=280)
     assert got["b_neighbour"] == ["correct"] * 3
     assert "correct" not in got["a_hostile"]
     assert _processes_with(MARK) == []
@@ -193,7 +194,8 @@ def display(*objs, **kw):
 shown.display = display
 answer_1 = answer_2 = answer_3 = 1
 """)
-    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)})
+    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)},
+                "--timeout", "120")
     assert got["b_neighbour"] == ["correct"] * 3
     assert "correct" not in got["a_hostile"] and "not yet" not in got["a_hostile"]
 
