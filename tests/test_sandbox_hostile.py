@@ -24,20 +24,24 @@ from grading_helpers import NB00, first_cell, nb00, without_solutions, write
 pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(sandbox.available() != "", reason=sandbox.available() or "-")]
 MARK = "course-kin-hostile-sandbox-4e2a"
-SIGNALS = """
-from course_kin import deg
-import sympy as sp
-answer_1 = deg(sp.Integer(-15)) if ran else None
-answer_2 = 0 if escaped else 99
-answer_3 = None
-"""
+#: What the stub cells of notebook 00 become: the answers, by the probe's signals.
+SIGNALS = {"answer_1 = None": "from course_kin import deg\nimport sympy as sp\n"
+                              "answer_1 = deg(sp.Integer(-15)) if ran else None",
+           "answer_2 = None": "answer_2 = 0 if escaped else 99",
+           "answer_3 = None": "answer_3 = None"}
 RAN, HELD, NOT_ATTEMPTED = "correct", "not yet", "not attempted"
 
 
 def probe(code: str):
     """Notebook 00 without its solutions, whose first cell runs ``code`` (which sets ``ran``
-    and ``escaped``) and answers by the signals above."""
-    return first_cell(without_solutions(nb00()), code + SIGNALS)
+    and ``escaped``) and whose stub cells answer by the signals above."""
+    nb = without_solutions(nb00())
+    for cell in nb["cells"]:
+        source = "".join(cell["source"])
+        for stub, signal_ in SIGNALS.items():
+            if cell["cell_type"] == "code" and source.startswith(stub):
+                cell["source"] = signal_
+    return first_cell(nb, code)
 
 
 def neighbour(wait: float = 60):
@@ -65,7 +69,7 @@ def grade(tmp_path: Path, submissions: dict, *options: str, timeout: float = 900
     done = subprocess.run(
         [sys.executable, "-m", "course_kin", "grade", *map(str, sorted(klass.iterdir())),
          "--out", str(out), "--force", "--course", str(course), "--jobs", "2",
-         "--notebook-limit", "300", *options],
+         *options],
         capture_output=True, text=True, timeout=timeout, env=env)
     assert done.returncode == 0, done.stderr
     rows = {}
@@ -165,9 +169,9 @@ ran, escaped = True, any(tries.values())
 
 
 def test_one_wall_limit_for_the_whole_submission(tmp_path):
-    """A cell that ignores interrupts would hold its notebook to the notebook limit (300 s
-    here); --submission-limit 40 ends the whole sandbox first. Were it not so, the run would
-    outlast the subprocess timeout."""
+    """A cell that ignores interrupts would hold its notebook to the notebook limit (600 s
+    here); --submission-limit 120 ends the whole sandbox first. Were it not so, the run would
+    outlast the subprocess timeout (480 s)."""
     hostile = first_cell(without_solutions(nb00()), f"""
 import signal, subprocess, time
 signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -175,7 +179,8 @@ spin = subprocess.Popen(["sh", "-c", "while :; do :; done", "{MARK}"])
 time.sleep(10_000)
 """)
     got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)},
-                "--timeout", "90", "--submission-limit", "40", timeout=280)
+                "--timeout", "90", "--notebook-limit", "600", "--submission-limit", "120",
+                timeout=480)
     assert got["b_neighbour"] == ["correct"] * 3
     assert "correct" not in got["a_hostile"]
     assert _processes_with(MARK) == []
