@@ -3,13 +3,19 @@
 Each check looks at the campaign and the fit and, when something is doubtful, returns one
 sentence that says what was seen and what to try (never a silent fit):
 
-- the residual far above the noise (a measuring frame or a reflector not modelled?);
+- the residual several times the noise, in position or in orientation, judged against the
+  noise given or, when none is, a tracker's typical noise (:data:`TRACKER_NOISE_MM`,
+  :data:`TRACKER_NOISE_DEG`, said in the sentence): the model misses an error, and the
+  sentence names the candidates (a measuring frame, a reflector offset or rotation, an axis
+  misalignment, coupled joints, outliers, units);
 - an estimate implausible for a calibration (above :data:`PLAUSIBLE_DEG` or
   :data:`PLAUSIBLE_MM`: radians? metres? a measuring frame?);
 - measured positions spread far more or less than the model's (metres? joints in radians?);
 - rotations that match the model better transposed (written column by column?);
 - a rank below the robot's own (the poses do not move enough joints);
-- few residuals left beyond the unknowns (standard errors resting on a handful of numbers).
+- few residuals left beyond the unknowns (standard errors resting on a handful of numbers);
+- a high share of poses set aside as outliers (something systematic, not gross errors);
+- rows repeated exactly (a repeat is not a second measurement: the standard errors shrink).
 """
 
 from __future__ import annotations
@@ -22,26 +28,57 @@ PLAUSIBLE_DEG = 5.0
 PLAUSIBLE_MM = 10.0
 #: Without a given noise, a residual above this (mm RMS) is far above any tracker's noise.
 PLAUSIBLE_RESIDUAL_MM = 1.0
-#: With a given noise, a residual RMS above this many times the noise is warned about.
+#: The noise of a laser tracker assumed when none is given: per position coordinate (mm) and
+#: per orientation axis of a six-degree-of-freedom probe (deg).
+TRACKER_NOISE_MM = 0.03
+TRACKER_NOISE_DEG = 0.01
+#: A residual RMS (per coordinate or axis) above this many times the noise is warned about.
 NOISE_FACTOR = 3.0
 #: Fewer residuals than this beyond the unknowns: the standard errors are unreliable.
 MIN_DOF = 10
+#: More than this share of the poses set aside as outliers is warned about.
+OUTLIER_SHARE = 0.1
 _HINT = "radians? metres? a measuring frame? see --base (and --tool for a reflector offset)"
 
 
-def _residual(model, result, chi2_dof):
-    after = result.rms_after
-    if result.noise_given:
-        ratio = float(np.sqrt(chi2_dof))
-        if ratio > NOISE_FACTOR:
-            return [f"the residual is {ratio:.3g} times the given noise (RMS {after:.4g} mm "
-                    f"against {model.noise_mm:g} mm per coordinate): a wrong model, "
-                    "outliers (see --robust), or " + _HINT]
-        return []
-    if after > PLAUSIBLE_RESIDUAL_MM:
-        return [f"RMS residual {after:.4g} mm after the fit, far above a tracker's noise "
-                f"(0.01-0.1 mm): {_HINT}"]
-    return []
+def _candidates(model, orientation, far):
+    """What a model could be missing when it leaves several times the noise."""
+    out = ["units (radians? metres?)"] if far else []
+    if not model.base:
+        out.append("the measuring frame (--base)")
+    if orientation:
+        out.append("a rotation of the measured frame against the tool frame (a probe's "
+                   "mounting; not modelled: --tool is an offset)")
+    elif not model.tool:
+        out.append("a reflector offset from the tool frame (--tool)")
+    out += ["an axis misalignment (not in this error model: joint offsets and lengths)",
+            "coupled joints (a joint read relative to another, as a FANUC's J3 to J2)"]
+    return out
+
+
+def _residual(model, result, given, robust):
+    """The residual against the noise, position and orientation apart (one line each)."""
+    out = []
+    kinds = [("position", result.rms_after, given[0], TRACKER_NOISE_MM, "mm", "coordinate")]
+    if result.rms_deg_after is not None:
+        kinds.append(("orientation", result.rms_deg_after, given[1], TRACKER_NOISE_DEG, "deg",
+                      "axis"))
+    for kind, rms, noise, typical, unit, per in kinds:
+        each = rms / np.sqrt(3.0)
+        ratio = each / (noise or typical)
+        if not ratio > NOISE_FACTOR:
+            continue
+        source = (f"the given noise ({noise:g} {unit})" if noise else
+                  f"a tracker's typical noise ({typical:g} {unit}, assumed: none was given; "
+                  f"--noise-{unit})")
+        far = kind == "position" and rms > PLAUSIBLE_RESIDUAL_MM * 10
+        hints = _candidates(model, kind == "orientation", far)
+        if not robust and kind == "position":
+            hints.append("outliers (--robust)")
+        out.append(f"the fit leaves {each:.3g} {unit} RMS per {per} in {kind}, {ratio:.3g} "
+                   f"times {source}: the model misses an error; candidates: "
+                   + ", ".join(hints))
+    return out
 
 
 def _implausible(scheme, result):
@@ -81,13 +118,17 @@ def _spread(scheme, model):
     return out
 
 
-def _transposed(model):
+def _base(result):
+    return np.eye(3) if result.base_rotation is None else result.base_rotation
+
+
+def _transposed(model, result):
     m = model.m.subset(slice(0, LOOK_POSES))
     if m.rotation is None or not model.orient:
         return []
     from course_kin.numeric.pose_error import rotation_angle
 
-    R = model.R_B @ model.fk(m.q, model.l)[:, :3, :3]
+    R = _base(result) @ model.fk(m.q, model.l)[:, :3, :3]
     as_given = np.degrees(np.median(rotation_angle(R @ np.swapaxes(m.rotation, 1, 2))))
     flipped = np.degrees(np.median(rotation_angle(R @ m.rotation)))
     if as_given > 5.0 and flipped < as_given / 3.0:
@@ -97,12 +138,12 @@ def _transposed(model):
     return []
 
 
-def structural_rank(scheme, model, names):
-    """The identifiability of the same model at 40 seeded random poses: the robot's own null
-    space, as opposed to a campaign's."""
+def structural_rank(scheme, model, names, R_B=None):
+    """The identifiability of the same model (with the base ``R_B``) at 40 seeded random poses:
+    the robot's own null space, as opposed to a campaign's."""
     from course_kin.analysis.calibration.campaigns import Measurements
     from course_kin.analysis.calibration.design import random_poses
-    from course_kin.analysis.calibration.model import Model, preference
+    from course_kin.analysis.calibration.model import Model, State, preference
     from course_kin.analysis.calibration.rank import analyse
     from course_kin.analysis.calibration.solver import scan
 
@@ -110,21 +151,33 @@ def structural_rank(scheme, model, names):
     R = np.broadcast_to(np.eye(3), (40, 3, 3)) if model.orient else None
     probe = Model(scheme, Measurements(q, np.zeros((40, 3)), R), model.l, model.orient,
                   model.base, model.tool, model.noise_mm, model.noise_deg)
-    probe.R_B = model.R_B
     u = np.array([1.0, 1.0, 1.0]) if model.tool else np.zeros(3)
-    return analyse(scan(probe, u).R, names, 40, preference(probe))
+    return analyse(scan(probe, State.zero(probe.k, R_B), u).R, names, 40, preference(probe))
 
 
 def _rank(scheme, model, result):
     ident = result.identifiability
-    generic = structural_rank(scheme, model, ident.parameters)
+    generic = structural_rank(scheme, model, ident.parameters, _base(result))
     if ident.rank < generic.rank:
-        held = [n for n, ok in zip(ident.parameters, ident.identifiable, strict=True) if not ok
-                and generic.identifiable[list(ident.parameters).index(n)]]
+        lost = [i for i, ok in enumerate(ident.identifiable) if not ok
+                and generic.identifiable[i]]
         return [f"rank {ident.rank} of {len(ident.parameters)}, where poses spread over the "
-                f"workspace give {generic.rank}: these poses cannot tell {', '.join(held)} "
-                "apart from the others (held at 0; move more joints, further)"]
+                f"workspace give {generic.rank}: these poses cannot tell "
+                f"{', '.join(ident.parameters[i] for i in lost)} apart from the others ("
+                + "; ".join(_how_held(ident, lost, model.k)) + "; move more joints, further)"]
     return []
+
+
+def _how_held(ident, lost, k):
+    """What became of the parameters ``lost``: fitted within a combination, held at 0 (an
+    error), or held at the nominal model's registered value (a base or tool unknown)."""
+    groups = {"fitted only within their combination": [], "held at 0": [],
+              "held at the nominal model's registered value": []}
+    for i in lost:
+        key = ("fitted only within their combination" if ident.fitted[i] else
+               "held at 0" if i < k else "held at the nominal model's registered value")
+        groups[key].append(ident.parameters[i])
+    return [f"{', '.join(names)} {how}" for how, names in groups.items() if names]
 
 
 def _dof(model, result):
@@ -137,22 +190,139 @@ def _dof(model, result):
     return []
 
 
-def warnings_for(scheme, model, result, chi2_dof) -> list[str]:
-    """Every warning for a fit, in a fixed order (see the module)."""
-    return (_spread(scheme, model) + _transposed(model) + _residual(model, result, chi2_dof)
+def _outlier_share(result):
+    share = len(result.outliers) / result.poses
+    if share <= OUTLIER_SHARE:
+        return []
+    return [f"{len(result.outliers)} of {result.poses} poses ({100 * share:.0f} %) were set "
+            "aside as outliers: more than a tracker's gross errors; the model likely misses "
+            "an error (poses where it is weakest look like outliers) or the noise is larger "
+            "than estimated"]
+
+
+def _repeats(model):
+    """Rows repeated exactly (joints and measurement): a cheap key per row, then exact
+    comparison of the rows that share one."""
+    m = model.m
+    rows = np.column_stack([m.q, m.position] + ([m.rotation.reshape(len(m), 9)]
+                                                if m.rotation is not None else []))
+    key = rows @ np.random.default_rng(0).normal(size=rows.shape[1])
+    order = np.argsort(key, kind="stable")
+    same = np.flatnonzero(key[order][1:] == key[order][:-1])
+    repeats = int(np.sum(np.all(rows[order[same]] == rows[order[same + 1]], axis=1)))
+    if not repeats:
+        return []
+    return [f"{repeats} of {len(m)} rows repeat another row exactly (same joints, same "
+            "measurement): a repeat is not a second measurement, and the standard errors "
+            "shrink as if it were (remove the repeats)"]
+
+
+def warnings_for(scheme, model, result, given=(None, None), robust=False) -> list[str]:
+    """Every warning for a fit, in a fixed order (see the module). ``given``: the noise the
+    caller gave (mm, deg; None where not given); ``robust``: outliers were looked for."""
+    return (_spread(scheme, model) + _transposed(model, result)
+            + _residual(model, result, given, robust)
             + _implausible(scheme, result) + _rank(scheme, model, result)
-            + _dof(model, result))
+            + _dof(model, result) + _outlier_share(result) + _repeats(model))
 
 
-def validate(scheme, result, measurements) -> dict:
+#: The poses (at most) the outliers' joint-space clustering is judged on, and the random draws
+#: of as many poses it is compared with.
+CLUSTER_POSES = 200
+CLUSTER_DRAWS = 200
+
+
+def _nearest(x):
+    """The median distance from each point of ``x`` (k, n) to its nearest other point."""
+    d = np.sum((x[:, None, :] - x[None, :, :]) ** 2, axis=-1)
+    np.fill_diagonal(d, np.inf)
+    return float(np.median(np.sqrt(d.min(axis=1))))
+
+
+def systematic_outliers(model, result, r_mm) -> list[str]:
+    """With ``robust``: whether the poses set aside look systematic rather than gross, seen in
+    two ways: clustered in joint space (closer to one another than as many poses drawn at
+    random from the campaign, in 99 of 100 draws), or residuals that point the same way (the
+    mean of their directions longer than 0.5 and than 3 / sqrt(k); a tracker's gross errors
+    point anywhere). ``r_mm``: the position residuals (3, N)."""
+    out = np.asarray(result.outliers, dtype=int)
+    if len(out) < 3:
+        return []
+    rng = np.random.default_rng(0)
+    if len(out) > CLUSTER_POSES:
+        out = np.sort(rng.choice(out, CLUSTER_POSES, replace=False))
+    q = model.m.q
+    spread = q.std(axis=0)
+    x = q / np.where(spread > 0, spread, 1.0)
+    draws = [_nearest(x[rng.choice(len(q), len(out), replace=False)])
+             for _ in range(CLUSTER_DRAWS)]
+    seen = []
+    if _nearest(x[out]) < np.quantile(draws, 0.01):
+        seen.append("they sit together in joint space")
+    u = r_mm[:, out].T
+    u = u / np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
+    if np.linalg.norm(u.mean(axis=0)) > max(0.5, 3.0 / np.sqrt(len(out))):
+        seen.append("their residuals point the same way")
+    if not seen:
+        return []
+    every = float(np.sqrt(np.mean(result.residuals_mm**2)))
+    return [f"the {len(result.outliers)} poses set aside look systematic, not gross ("
+            + " and ".join(seen) + "): the model likely misses an error where they are; judge "
+            f"the fit by its RMS over all poses ({every:.4g} mm) and on fresh poses "
+            f"(--validate), not by the inliers' ({result.rms_after:.4g} mm)"]
+
+
+#: Validation RMS above this many times the fit's residual is warned about.
+VALIDATION_FACTOR = 5.0
+
+
+def validate(scheme, result, measurements, session: bool = False) -> dict:
     """Predicted against measured positions of fresh poses (mm, in the measuring frame):
-    ``rms_mm``, ``max_mm`` and ``poses``."""
+    ``rms_mm``, ``max_mm`` and ``poses`` with the calibrated model, and ``before`` (``rms_mm``,
+    ``max_mm``) with the nominal model at the base and tool registered on the calibration's
+    poses, so the improvement is the calibration's alone.
+
+    ``session``: the fresh poses were measured in a new session (the tracker moved): its frame
+    is registered first, on these poses (a rigid motion of the measurements, six unknowns,
+    for each model), and given as ``session`` (translation, rotation vector of the new frame
+    in the old one). ``warnings``: a validation far beyond the fit's residual, said with its
+    likely causes."""
+    from course_kin.analysis.calibration.solver import register
     from course_kin.model.scheme import check_scheme
+    from course_kin.numeric.pose_error import rotation_vector
 
     check_scheme(scheme)
     m = measurements
     if m.q.shape[1] != scheme.n_joints:
         raise ValueError(f"measurements: expected {scheme.n_joints} joints, got {m.q.shape[1]}")
-    dist = np.linalg.norm(result.predict(scheme, m.q) - m.position, axis=1)
-    return {"rms_mm": float(np.sqrt(np.mean(dist**2))), "max_mm": float(dist.max()),
-            "poses": len(m)}
+    frames = {}
+
+    def distances(nominal):
+        p = result.predict(scheme, m.q, nominal)
+        if session:                         # measured = R p + t: the new session's frame
+            R, t = register(p, m.position)
+            frames[nominal] = R, t
+            p = p @ R.T + t
+        d = np.linalg.norm(p - m.position, axis=1)
+        return {"rms_mm": float(np.sqrt(np.mean(d**2))), "max_mm": float(d.max())}
+
+    out = {**distances(False), "poses": len(m), "before": distances(True)}
+    if session:
+        R, t = frames[False]
+        out["session"] = {"translation_mm": [float(v) for v in t],
+                          "rotation_vector_deg": [float(v) for v in
+                                                  np.rad2deg(rotation_vector(R))]}
+    out["warnings"] = _far_validation(result, out, session)
+    return out
+
+
+def _far_validation(result, check, session):
+    ratio = check["rms_mm"] / max(result.rms_after, 1e-12)
+    if ratio <= VALIDATION_FACTOR:
+        return []
+    causes = ([] if session else ["a new measuring session (the tracker moved since the "
+                                  "calibration: --session registers its frame)"])
+    causes += ["poses outside the calibrated workspace", "an error the model misses"]
+    return [f"the fresh poses are {check['rms_mm']:.4g} mm RMS from the calibrated model, "
+            f"{ratio:.3g} times the fit's residual ({result.rms_after:.4g} mm): likely "
+            + ", or ".join(causes)]
