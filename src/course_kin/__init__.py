@@ -32,7 +32,9 @@ this list (imports inside functions included), and no import cycle exists anywhe
 5. ``analysis``: nominal against real (``comparison``), ``sensitivity``, ``tolerance`` (Monte
    Carlo) and ``linear_tolerance``, measurement ``campaigns`` (CSV, read by ``csv_numbers``),
    ``campaign_design``, ``calibration`` (with ``calibration_model``, ``calibration_solver``,
-   ``identifiability``, ``calibration_checks``), ``compensation`` and whole programs (``program``).
+   ``identifiability``, ``calibration_checks``), ``compensation``, whole programs (``program``) and
+   the inverse geometric model (``inverse``: ``inverse_closed``, the FANUC's closed form, and
+   ``inverse_numeric``, damped least squares for any robot).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
    and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
 7. ``classroom``: answer comparison (``answers``, ``symbolic_answers``, ``function_answers``,

@@ -2,7 +2,8 @@
 one line and an exit status.
 
 The subcommands live one family a module: :mod:`course_kin.cli.model_commands` (``paper``,
-``pose``, ``derive``), :mod:`course_kin.cli.analysis_commands` (``sensitivity``, ``tolerance``),
+``pose``, ``derive``), :mod:`course_kin.cli.inverse_command` (``ik``),
+:mod:`course_kin.cli.analysis_commands` (``sensitivity``, ``tolerance``),
 :mod:`course_kin.cli.calibration_commands` (``simulate``, ``calibrate``, ``compensate``) and
 :mod:`course_kin.cli.grade_command` (``grade``); what they share (the robot chosen once with
 ``--robot``, the option builders, joint values in degrees or mm converted once) is
@@ -50,6 +51,7 @@ from course_kin.cli.grade_command import (
     cmd_grade,
     cmd_grade_merge,
 )
+from course_kin.cli.inverse_command import _ik_options, cmd_ik
 from course_kin.cli.model_commands import _derive_options, cmd_derive, cmd_paper, cmd_pose
 from course_kin.cli.parsing import (
     UsageError,
@@ -84,6 +86,11 @@ SUBCOMMANDS = (
                f"  {PROG} pose --robot puma560 --q 0 90 -90 0 0 0"),
     Subcommand("derive", "the symbolic situation matrix 0_NT", cmd_derive, (_derive_options,),
                "derive --errors --frame 3 --format latex"),
+    Subcommand("ik", "every joint solution for a tool pose (the inverse geometric model)", cmd_ik,
+               (_ik_options, partial(_json_option, help="print JSON: method, success, status, "
+                "message, solutions [{q_deg, residual_mm, residual_deg, within_limits, label, "
+                "iterations}] (with --program: one record per pose)")),
+               "ik --x -347.4894 --y 347.4894 --z 794.2528 --rz 45 --rx 19.5 --ry 90"),
     Subcommand("sensitivity", "first-order effect of each error on the tool (Jacobians, ranked)",
                cmd_sensitivity,
                (_NO_ERRORS, partial(_json_option, help="print JSON: parameters, 3 x k "
