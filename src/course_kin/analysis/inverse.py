@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from course_kin.analysis.csv_numbers import TableError, read_table
+from course_kin.analysis.calibration.csv_numbers import TableError, read_table
 from course_kin.model.scheme import check_scheme
 
 #: The columns of a file of target poses.

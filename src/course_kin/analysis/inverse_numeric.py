@@ -79,7 +79,7 @@ def _residual(fk, q, l, p_t, R_t, w):  # noqa: E741
 
 
 def _jacobian(scheme, q, l, w):  # noqa: E741
-    from course_kin.analysis.identifiability import error_jacobian
+    from course_kin.analysis.calibration.rank import error_jacobian
 
     J = error_jacobian(scheme, q[None, :], l)[0, :, :scheme.n_joints]
     return np.vstack([J[:3], w * J[3:]]) if w else J[:3]
