@@ -358,7 +358,31 @@ REFERENCE = {   # the reference answer of each exercise, in a form a student wou
     "12-fanuc-dh": lambda: [("revolute", 90, "l0", "l1", 90), ("revolute", 90, 0, "l2", 0),
                             ("revolute", -90, 0, "l3", 0)],
     "12-scara-file": lambda: SCARA_TOML,
+    "13-wrist-point": lambda: _wrist_13(),
+    "13-elbows": lambda: _elbows_13(),
+    "13-closed-compensation": lambda: _compensated_command((20.0, 40.0, 30.0, -50.0, 60.0)),
 }
+
+
+def _target_13():
+    from course_kin.classroom.key_13 import exercise_target
+    return exercise_target(exercises.parameters("13-wrist-point"))
+
+
+def _wrist_13():
+    T = _target_13()
+    return T[:3, 3] - SCHEME.nominal_lengths[4] * T[:3, 1]
+
+
+def _elbows_13():
+    """The law of cosines in the arm's plane, written out here (not the package's inverse)."""
+    l0, l1, l2, l3, _ = SCHEME.nominal_lengths
+    T = _target_13()
+    q1 = np.arctan2(-T[0, 1], T[1, 1])
+    w = _wrist_13()
+    Y, Z = -np.sin(q1) * w[0] + np.cos(q1) * w[1] - l1, w[2] - l0
+    a = np.degrees(np.arcsin((Y**2 + Z**2 - l2**2 - l3**2) / (2 * l2 * l3)))
+    return [a, 180.0 - a]
 
 
 @pytest.mark.parametrize("exercise", sorted(exercises.EXERCISES))
@@ -389,9 +413,9 @@ def test_every_check_cell_names_a_key_exercise_and_holds_no_expected_value():
     per_notebook = {}
     for ex in exercises.EXERCISES.values():
         per_notebook[ex.notebook] = per_notebook.get(ex.notebook, 0) + 1
-    assert all(per_notebook[f"{n:02d}"] >= 3 for n in range(13)), per_notebook
+    assert all(per_notebook[f"{n:02d}"] >= 3 for n in range(14)), per_notebook
     by_hand = {ex.notebook for ex in exercises.EXERCISES.values() if ex.by_hand}
-    assert by_hand == {f"{n:02d}" for n in range(13)}
+    assert by_hand == {f"{n:02d}" for n in range(14)}
 
 
 def test_per_student_numbers_follow_the_seed(monkeypatch, tmp_path, capsys):

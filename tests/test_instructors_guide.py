@@ -49,9 +49,9 @@ def _sessions():
     return rows
 
 
-def test_the_time_plan_has_eight_sessions_and_every_notebook_once():
+def test_the_time_plan_has_nine_sessions_and_every_notebook_once():
     sessions = _sessions()
-    assert [s[0] for s in sessions] == list(range(1, 9))
+    assert [s[0] for s in sessions] == list(range(1, 10))
     taught = [item for _, _, items, _ in sessions for item, _ in items if item.isdigit()]
     assert sorted(taught) == [p.name[:2] for p in NOTEBOOKS]
 
