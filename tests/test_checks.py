@@ -365,7 +365,7 @@ REFERENCE = {   # the reference answer of each exercise, in a form a student wou
 
 
 def _target_13():
-    from course_kin.classroom.key_13 import exercise_target
+    from course_kin.classroom.key.inverse import exercise_target
     return exercise_target(exercises.parameters("13-wrist-point"))
 
 

@@ -5,8 +5,9 @@ metadata (``{"course_kin": {"exercise": "<id>"}}``), so that
 :mod:`course_kin.classroom.grader.grading` can put the course's own check cell back. Every expected
 value is computed by the package, never typed in a notebook: one module per topic (``frames``
 00-02, ``scheme`` 03-04, ``errors`` 05-06, ``sensitivity`` 07-09, ``calibration`` 10,
-``compensation`` 11, ``own_robot`` 12, their shared FANUC computations in ``fanuc``), and this
-registry, :data:`EXERCISES`, naming each exercise's words, kind, hint and expected value.
+``compensation`` 11, ``own_robot`` 12, ``inverse`` 13, their shared FANUC computations in
+``fanuc``), and this registry, :data:`EXERCISES`, naming each exercise's words, kind, hint and
+expected value.
 
 Per-student numbers: :func:`parameters` gives the pose and errors of the numeric exercises for a
 seed. The seed comes from the environment variable ``COURSE_KIN_SEED`` (first) or from a file
@@ -38,6 +39,7 @@ from course_kin.classroom.key import (
     compensation,
     errors,
     frames,
+    inverse,
     own_robot,
     scheme,
     sensitivity,
@@ -189,6 +191,12 @@ EXERCISES: dict[str, Exercise] = {
                                 own_robot.flange_shift,
                                 "r = hypot(x, y) of the flange point; 0.01 deg is "
                                 "np.deg2rad(0.01) rad; an arc is radius times angle"),
+    "13-wrist-point": Exercise("13", "your wrist point, w = p - l4 R[:, 1]", "verify",
+                               inverse.wrist_point, per_student=True),
+    "13-elbows": Exercise("13", "your two elbow angles q3", "verify", inverse.elbows,
+                          per_student=True),
+    "13-closed-compensation": Exercise("13", "the closed-form compensated command", "verify",
+                                       inverse.closed_compensation),
 }
 
 
@@ -196,7 +204,7 @@ EXERCISES: dict[str, Exercise] = {
 BY_HAND = frozenset({"00-frame-of-T03", "00-delta-sign", "01-angle-z-xprime", "02-fanuc-O2",
                      "03-O6-at-zero", "04-p6-at-zero", "05-dl2-height", "06-dq5-alone",
                      "07-dq3-at-zero", "08-rms-lengths", "09-dq1-chord", "10-fewest-poses",
-                     "11-q1-corrected", "12-fanuc-dh"})
+                     "11-q1-corrected", "12-fanuc-dh", "13-wrist-point"})
 EXERCISES = {k: replace(v, by_hand=k in BY_HAND) for k, v in EXERCISES.items()}
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from course_kin.classroom import key
-from course_kin.classroom.key_13 import exercise_target
+from course_kin.classroom.key.inverse import exercise_target
 from course_kin.model.rotations import rotx, roty, rotz
 from course_kin.numeric.pose import pose_function
 from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DL_MM, PAPER_DQ_DEG, SCHEME
@@ -52,7 +52,11 @@ def test_wrist_mistakes_get_their_hint(capsys, seed):
              (p - L4 * R[:, 1] + 0.1, "close: give more digits"),
              (p - L4 * R[:, 1] + 50, "off by")]
     paper = pose_function(SCHEME)(np.deg2rad([45, 12, 22.5, -15, 90]))
-    cases.append((paper[:3, 3] - L4 * paper[:3, 1], "paper's pose"))
+    cases.append((paper[:3, 3] - L4 * paper[:3, 1], "lesson's target"))
+    if seed is not None:
+        nominal = pose_function(SCHEME)(np.deg2rad(key.parameters("13-wrist-point",
+                                                                  seed=seed)["q_deg"]))
+        cases.append((nominal[:3, 3] - L4 * nominal[:3, 1], "your nominal pose"))
     for answer, words in cases:
         ok, out = _verdict(capsys, "13-wrist-point", np.round(answer, 2).tolist(), seed)
         assert not ok and words in out, (words, out)
@@ -65,7 +69,7 @@ def test_elbow_mistakes_get_their_hint(capsys, seed):
              (float(right[1]), "one elbow"), ((-right).tolist(), "the sign"),
              ([right[0], right[0] + 180], "180 - q3"),
              ((right + 0.1).tolist(), "close: give more digits"), ([10.0, 20.0], "off by"),
-             ([22.5, 157.5], "paper's pose"), ("22.5, 157.5", "")]
+             ([22.5, 157.5], "lesson's target"), ("22.5, 157.5", "")]
     for answer, words in cases:
         ok, out = _verdict(capsys, "13-elbows", answer, seed)
         assert not ok and words in out, (answer, out)
@@ -103,9 +107,12 @@ def test_closed_compensation_accepts_any_right_command_and_names_the_mistakes(ca
         assert not ok and words in out, (words, out)
 
 
-def test_the_target_is_a_pose_of_the_arm():
-    T = exercise_target(key.parameters("13-wrist-point", seed=5))
+@pytest.mark.parametrize("seed", [None, 5, 17])
+def test_the_target_is_a_pose_of_the_nominal_arm(seed):
+    T = exercise_target(key.parameters("13-wrist-point", seed=seed))
     R = T[:3, :3]
     q1, s, q5 = (np.arctan2(-R[0, 1], R[1, 1]), np.arcsin(R[2, 1]),
                  np.arctan2(-R[2, 0], R[2, 2]))
     assert np.abs(rotz(q1) @ rotx(s) @ roty(q5) - R).max() < 1e-12
+    w = T[:3, 3] - L4 * R[:, 1]                      # the wrist lies in the arm's plane
+    assert abs(np.cos(q1) * w[0] + np.sin(q1) * w[1]) < 1e-9

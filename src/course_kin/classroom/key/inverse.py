@@ -1,5 +1,5 @@
-"""The answer key's computations for notebook 13 (the inverse geometric model). Private:
-:mod:`course_kin.classroom.key` is the one registry; these are its helpers.
+"""The answer key of notebook 13 (the inverse geometric model): the verifiers of its exercises;
+the registry is :data:`course_kin.classroom.key.EXERCISES`.
 
 Each helper takes the student's numbers (a dict: ``q_deg``, ``dq_deg``, ``dl_mm``) and returns
 a verifier: ``verify(answer)`` gives ``""`` for a right answer, else the reason, which names the
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from course_kin.classroom import answers as checks
+from course_kin.classroom.kernel import answers as checks
 from course_kin.robots.fanuc_lr_mate_100ib import (
     PAPER_DL_MM,
     PAPER_DQ_DEG,
@@ -29,9 +29,6 @@ WRIST_TOL_MM = 0.02
 ELBOW_TOL_DEG = 0.02
 #: How much farther than the tolerance still counts as "close: give more digits".
 CLOSE_FACTOR = 20.0
-#: The exercises' pose is the student's joints moved by this, so that without a seed the target
-#: is not the lesson's (the paper's pose, whose wrist and elbows the lesson prints).
-SHIFT_13_DEG = (-25.0, 20.0, 10.0, 15.0, -30.0)
 #: Exercise 3's program pose (notebook 11's exercise 3).
 COMMAND_13_DEG = (20.0, 40.0, 30.0, -50.0, 60.0)
 
@@ -42,20 +39,20 @@ def _target(q_deg):
 
 
 def exercise_target(numbers) -> np.ndarray:
-    """The target T* (4 x 4, mm) of exercises 1 and 2 for the student's numbers: the pose of
-    their joints moved by :data:`SHIFT_13_DEG` (q4 by 15 degrees more when q2 + q3 + q4 comes
-    within about 6 degrees of +-90, where the orientation no longer gives q1 and q5 apart).
+    """The target T* (4 x 4, mm) of exercises 1 and 2: the pose the student's *real* robot
+    reaches at their program pose, ``T(q + dq, l + dl)`` (without a seed the paper's T60nr, not
+    the lesson's nominal pose). The nominal arm reaches it too: the errors move the wrist
+    within the arm's plane.
 
-    >>> from course_kin.classroom.key import parameters
-    >>> from course_kin.numeric.pose import pose_function
-    >>> T = exercise_target(parameters("13-wrist-point", seed=None))   # the paper's q, moved
-    >>> bool(np.allclose(T, pose_function(SCHEME)(np.deg2rad([20, 32, 32.5, 0, 60]))))
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import PAPER_T60_REAL
+    >>> T = exercise_target({"q_deg": PAPER_POSE_DEG, "dq_deg": PAPER_DQ_DEG,
+    ...                      "dl_mm": PAPER_DL_MM})
+    >>> bool(np.abs(T - np.array(PAPER_T60_REAL)).max() < 1e-4)       # the paper's printed T60nr
     True
     """
-    q = np.add(numbers["q_deg"], SHIFT_13_DEG)
-    if abs(np.cos(np.radians(q[1:4].sum()))) < 0.1:   # the tool's y axis near vertical: q1
-        q[3] += 15.0                                   # and q5 would not separate; moved away
-    return _target(q)
+    from course_kin.numeric.pose import pose_function
+    return pose_function(SCHEME)(np.deg2rad(numbers["q_deg"]), None,
+                                 np.deg2rad(numbers["dq_deg"]), np.array(numbers["dl_mm"]))
 
 
 def _near(answer, value, tol):
@@ -87,6 +84,7 @@ def wrist_point(numbers):
     p, R = T[:3, 3], T[:3, :3]
     right = p - l4 * R[:, 1]
     paper = _target(PAPER_POSE_DEG)
+    nominal = _target(numbers["q_deg"])
     mistakes = (
         (p - l4 * R[1, :], "you took the second row of R; the tool's y axis is its second "
                            "column, T[:3, 1]"),
@@ -96,8 +94,10 @@ def wrist_point(numbers):
         (p - l4 * R[:, 0], "that is the x axis (first column); the tool point lies on y, the "
                            "axis of joint 5"),
         (p, "that is the tool point p itself; the wrist is l4 = 225 mm back along y"),
-        (paper[:3, 3] - l4 * paper[:3, 1], "that is the wrist point of the paper's pose (section "
-                                           "2); use your target T_mine, printed above"),
+        (paper[:3, 3] - l4 * paper[:3, 1], "that is the wrist point of the lesson's target (the "
+                                           "paper's nominal pose); use T_mine, printed above"),
+        (nominal[:3, 3] - l4 * nominal[:3, 1], "that is the wrist of your nominal pose T(q); the "
+                                               "target is your real robot's, T_mine"),
     )
 
     def verify(answer):
@@ -144,7 +144,8 @@ def elbows(numbers):
         if _near(np.sort(np.rad2deg(given)), right, ELBOW_TOL_DEG) <= ELBOW_TOL_DEG:
             return "these look like radians: give degrees (np.rad2deg)"
         if len(right) == len(paper_q3) and _near(given, paper_q3, 0) <= ELBOW_TOL_DEG:
-            return "those are the elbows of the paper's pose (section 2); use your target T_mine"
+            return ("those are the elbows of the lesson's target (the paper's nominal pose); use "
+                    "T_mine, printed above")
         if _near(np.sort(-given), right, 0) <= ELBOW_TOL_DEG:
             return "the sign: sin q3 = (Y^2 + Z^2 - l2^2 - l3^2) / (2 l2 l3), no minus"
         hits = [np.min(np.abs(right - g)) <= ELBOW_TOL_DEG for g in given]
