@@ -175,6 +175,28 @@ def _elbows(lengths, q1, w):
     return out
 
 
+def wrist_reach(scheme, T, l=None) -> tuple[float, float, float]:  # noqa: E741
+    """For the forward branch (cos(q2 + q3 + q4) >= 0) of the target ``T``: the distance from
+    the shoulder to the wrist point the arm must span (mm), and the span its upper arm and
+    forearm allow, ``(needed, |l2 - l3|, l2 + l3)``, all for the lengths ``l``.
+
+    >>> import numpy as np
+    >>> from course_kin.numeric.pose import pose_function
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> needed, low, high = wrist_reach(SCHEME, pose_function(SCHEME)(np.zeros(5)))
+    >>> import math
+    >>> bool(abs(needed - math.hypot(250, 220)) < 1e-9), low, high   # at zero: the elbow square
+    (True, 30.0, 470.0)
+    """
+    l0, l1, l2, l3, l4 = arm_lengths(scheme, l)
+    T = real_array(T, (4, 4), "T")
+    R = T[:3, :3]
+    w = T[:3, 3] - l4 * R[:, 1]
+    q1 = _branches(R, w)[0][0][0]
+    Y = -math.sin(q1) * w[0] + math.cos(q1) * w[1] - l1
+    return math.hypot(Y, w[2] - l0), abs(l2 - l3), l2 + l3
+
+
 def closed_form_inverse(scheme, T, l=None, plane_tol_mm: float = PLANE_TOL_MM):  # noqa: E741
     """Every joint solution (radians) putting the tool of a FANUC-shaped ``scheme`` at the pose
     ``T`` (4 x 4, mm), for lengths ``l`` (default nominal); see the module for the derivation.

@@ -157,7 +157,8 @@ EXERCISES: dict[str, Exercise] = {
                            "such q2 exist)", per_student=True),
     "10-fewest-poses": Exercise("10", "the fewest poses from positions", "equal",
                                 calibration.fewest_poses,
-                                "3 N must be larger than the number of unknowns, 10"),
+                                "3 N must be larger than the number of unknowns: the 9 errors "
+                                "positions can identify (dq5 is held at zero)"),
     "10-dl2-half": Exercise("10", "the estimate of dl2 from 20 poses", "close",
                             calibration.dl2_half,
                             "cal.identify(SCHEME, measurements).estimate lists the ten errors in "

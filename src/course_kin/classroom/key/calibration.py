@@ -17,8 +17,15 @@ SEED_10 = 10
 
 
 def fewest_poses(_):
-    from course_kin.analysis.calibration import minimum_poses
-    return minimum_poses(SCHEME, orientation=False)
+    """The fewest position-only poses with more residuals than the errors positions can
+    identify: the rank of a stacked Jacobian of many random poses (9: dq5 is invisible), plus
+    one, over 3 residuals a pose."""
+    import math
+
+    from course_kin.analysis.calibration.rank import identifiability
+    rng = np.random.default_rng(SEED_10)
+    rank = identifiability(SCHEME, rng.uniform(-np.pi, np.pi, (30, 5))).rank
+    return math.ceil((rank + 1) / 3)
 
 
 @cache
