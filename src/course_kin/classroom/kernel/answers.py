@@ -191,9 +191,35 @@ def _as_real_array(answer):
     return values, None
 
 
-def check_close(what: str, answer, expected, tol: float = 1e-9, hint: str = "") -> bool:
-    """Numbers, vectors or matrices equal to ``expected`` within ``tol`` (absolute).
+#: An answer this many times the rounding of the digits asked is "close: give more digits".
+CLOSE_FACTOR = 20.0
 
+
+def rounding_tolerance(expected, digits: int | None) -> float:
+    """Half a unit of the last of ``digits`` significant digits of ``expected``'s largest entry
+    (0 when no digits are asked): what rounding a hand computation to those digits leaves.
+
+    >>> rounding_tolerance(0.12909944, 4)
+    5e-05
+    >>> rounding_tolerance([0.0, 595.0], 3)
+    0.5
+    """
+    if not digits:
+        return 0.0
+    size = float(np.max(np.abs(np.asarray(expected, dtype=float)))) or 1.0
+    return 0.5 * 10.0 ** (math.floor(math.log10(size)) - digits + 1)
+
+
+def check_close(what: str, answer, expected, tol: float = 1e-9, hint: str = "",
+                digits: int | None = None, mistakes=()) -> bool:
+    """Numbers, vectors or matrices equal to ``expected`` within ``tol`` (absolute), or within
+    the rounding of the ``digits`` significant digits the statement asks for (a hand
+    computation), with a little margin for the rounding of intermediate steps.
+
+    ``mistakes``: ``(value, words)`` pairs, the results of the typical mistakes; an answer that
+    matches one gets its words, not the generic ``hint``. An answer within
+    :data:`CLOSE_FACTOR` times the rounding tolerance (or 0.5 % of the answer) gets "close: give
+    more digits".
     Refused with a hint, never raised on: None, bools, strings, complex numbers, symbols, a
     wrong shape, NaN, numbers too large for a float, lists nested too deeply.
     """
@@ -210,9 +236,19 @@ def check_close(what: str, answer, expected, tol: float = 1e-9, hint: str = "") 
         if not np.all(np.isfinite(a)):
             return _report(False, what, "the answer contains NaN or infinity", hint)
         diff = float(np.max(np.abs(a - e))) if a.size else 0.0
-        if diff <= tol:
+        by_hand = 1.2 * rounding_tolerance(e, digits)
+        if diff <= max(tol, by_hand):
             return _report(True, what)
-        return _report(False, what, f"largest difference {diff:.3g} (tolerance {tol:g})", hint)
+        for value, words in mistakes:
+            v = np.asarray(value, dtype=float)
+            if v.shape == a.shape and float(np.max(np.abs(a - v))) <= max(tol, by_hand):
+                return _report(False, what, words)
+        size = float(np.max(np.abs(e))) if e.size else 0.0
+        if digits and diff <= max(CLOSE_FACTOR * by_hand, 0.005 * size):
+            return _report(False, what, f"close: give more digits ({digits} significant "
+                                        f"digits are asked; off by {diff:.2g})")
+        return _report(False, what, f"largest difference {diff:.3g} (tolerance "
+                                    f"{max(tol, by_hand):g})", hint)
     except Exception as exc:  # noqa: BLE001 - a check never raises
         return _report(False, what, f"could not read the answer ({type(exc).__name__})", hint)
 

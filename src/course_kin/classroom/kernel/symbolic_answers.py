@@ -50,7 +50,22 @@ def _numeric_difference(answer, expected, symbols, points: int = 4) -> float:
     return worst
 
 
-def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
+def _matches(answer, value) -> bool:
+    """``answer`` (sympy) numerically equal to ``value`` (numbers): a typical mistake's result."""
+    import sympy
+
+    try:
+        if isinstance(answer, sympy.MatrixBase):
+            a = np.array(answer.evalf(), dtype=float)
+        else:
+            a = np.array(float(sympy.N(answer)))
+        v = np.asarray(value, dtype=float)
+        return a.shape == v.shape and float(np.max(np.abs(a - v))) < 1e-9
+    except (TypeError, ValueError, AttributeError):
+        return False
+
+
+def check_symbolic(what: str, answer, expected, hint: str = "", mistakes=()) -> bool:
     """A sympy expression or matrix equal to ``expected``.
 
     Compared first at seeded random real values of its symbols (fast, and enough to say
@@ -59,7 +74,8 @@ def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
     simplifying takes longer). An answer too heavy to evaluate within that time gets
     ``Undecided: ...``, not "Not yet".
     Symbols made without ``real=True`` are matched by name to the course's symbols. A string is
-    refused (text is never evaluated).
+    refused (text is never evaluated). ``mistakes``: ``(value, words)`` pairs; a wrong answer
+    numerically equal to a value gets its words instead of ``hint``.
 
     >>> import sympy
     >>> q = sympy.Symbol("q", real=True)
@@ -78,6 +94,10 @@ def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
     except CheckTimeout as timeout:
         return _undecided(what, timeout, "comparing it at random values; simplify it first",
                           hint)
+    if not ok:
+        for value, words in mistakes:
+            if _matches(answer, value):
+                return _report(False, what, words)
     return _report(ok, what, detail, "" if ok or detail.startswith("no answer yet") else hint)
 
 

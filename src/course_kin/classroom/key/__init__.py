@@ -40,6 +40,7 @@ from course_kin.classroom.key import (
     errors,
     frames,
     inverse,
+    mistakes,
     own_robot,
     scheme,
     sensitivity,
@@ -62,6 +63,8 @@ class Exercise:
     tol: float = 1e-9
     per_student: bool = False
     by_hand: bool = False     # derived on paper, then entered (not one package call)
+    digits: int | None = None  # significant digits the statement asks of a hand computation
+    mistakes: Any = None      # the student's numbers -> [(value, words)] of typical mistakes
 
 
 EXERCISES: dict[str, Exercise] = {
@@ -73,7 +76,8 @@ EXERCISES: dict[str, Exercise] = {
     "00-delta-sign": Exercise("00", "nominal minus real", "close",
                               lambda _: 0.0 - (0.0 + 3.0), "Delta T is nominal minus real"),
     "01-roty30": Exercise("01", "roty(30 deg), exactly", "symbolic", frames.e01_roty30,
-                          "deg() is exact only for a sympy number, e.g. sp.Integer(30)"),
+                          "deg() is exact only for a sympy number, e.g. sp.Integer(30)",
+                          mistakes=mistakes.roty30),
     "01-angle-z-xprime": Exercise("01", "angle between z and x' for a rotation about y",
                                   "symbolic", frames.e01_angle,
                                   "x' turns from x towards -z when q > 0; compare cos of it with "
@@ -94,7 +98,8 @@ EXERCISES: dict[str, Exercise] = {
     "03-same-origin": Exercise("03", "the frames that share their origin", "equal", scheme.e03_same,
                                "which link of the scheme has the origin (0, 0, 0)?"),
     "04-wrist": Exercise("04", "the wrist point at your pose", "close", scheme.e04_wrist,
-                         "take the position column T[:3, 3] of frame 4", 1e-6, True),
+                         "take the position column T[:3, 3] of frame 4", 1e-6, True,
+                         mistakes=mistakes.wrist),
     "04-p6-at-zero": Exercise("04", "the tool point with all joints at zero", "symbolic",
                               scheme.e04_p6,
                               "the offsets along y are l1, l3, l4; along z, l0 and l2"),
@@ -109,20 +114,21 @@ EXERCISES: dict[str, Exercise] = {
     "06-joints-only": Exercise("06", "the position error with joint errors only (mm)", "close",
                                errors.e06_joints,
                                "pass dl = np.zeros(5) and take .position_error_mm",
-                               1e-6, True),
+                               1e-6, True, mistakes=mistakes.joints_only),
     "06-dq5-alone": Exercise("06", "position and orientation error for dq5 alone", "close",
                              errors.e06_dq5,
                              "the tool point lies on the axis of joint 5", 1e-9, True),
     "06-angle-from-file": Exercise("06", "the orientation error read from the file", "close",
                                    errors.e06_file,
                                    "the key is 'orientation_error_deg', then 'angle'",
-                                   1e-9),
+                                   1e-9, digits=4, mistakes=mistakes.angle_from_file),
     "07-y6": Exercise("07", "the y axis of frame 6 at the pose of the exercise", "close",
                       sensitivity.e07_y6,
                       "the rotation part of T_0_6 holds the axes of frame 6 as columns"),
     "07-dq2-equivalent": Exercise("07", "the height change of that dq2 is 1 mm", "close",
                                   sensitivity.e07_dq2,
-                                  "the z row of the dq2 column is mm per degree"),
+                                  "the z row of the dq2 column is mm per degree", digits=3,
+                                  mistakes=mistakes.sensitivity_dq2),
     "07-residual-c": Exercise("07", "c, the residual at t = 0.1 divided by 0.1**2", "close",
                               sensitivity.e07_c, "the norm of exact minus linear at 0.1 * e_paper, "
                               "divided by 0.01", 1e-7),
@@ -132,7 +138,8 @@ EXERCISES: dict[str, Exercise] = {
                                "times pi / 180 for mm per degree", 1e-3),
     "08-rms-lengths": Exercise("08", "the linear rms for length tolerances alone", "close",
                                sensitivity.e08_rms,
-                               "sigma = t / sqrt(3) for a uniform band, and |J_p,k| = 1"),
+                               "sigma = t / sqrt(3) for a uniform band, and |J_p,k| = 1",
+                               digits=4, mistakes=mistakes.rms_lengths),
     "08-joint-tolerance": Exercise("08", "the linear rms position error with that joint "
                                    "tolerance", "close", sensitivity.e08_tq,
                                    "0.2**2 = (length part) + t_q**2 / 3 * sum of |J_p,k|**2 over "
@@ -162,7 +169,7 @@ EXERCISES: dict[str, Exercise] = {
     "10-dl2-half": Exercise("10", "the estimate of dl2 from 20 poses", "close",
                             calibration.dl2_half,
                             "cal.identify(SCHEME, measurements).estimate lists the ten errors in "
-                            "the order dq1..dq5, dl0..dl4", 1e-6),
+                            "the order dq1..dq5, dl0..dl4", 1e-6, mistakes=mistakes.dl2_half),
     "10-null-direction": Exercise("10", "a unit vector of the null space of J", "function",
                                   calibration.null_direction,
                                   "np.linalg.svd(J) returns U, s, Vt; the right singular vector "
@@ -241,10 +248,13 @@ def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
         print(f"Cannot check: {ex.what}: {exc}")
         return False
     value = expected(exercise, seed)
+    wrong = ex.mistakes(parameters(exercise, seed)) if ex.mistakes else ()
     if ex.kind == "close":
-        return checks.check_close(ex.what, answer, value, tol=ex.tol, hint=ex.hint)
+        return checks.check_close(ex.what, answer, value, tol=ex.tol, hint=ex.hint,
+                                  digits=ex.digits, mistakes=wrong)
     if ex.kind == "symbolic":
-        return symbolic_answers.check_symbolic(ex.what, answer, value, hint=ex.hint)
+        return symbolic_answers.check_symbolic(ex.what, answer, value, hint=ex.hint,
+                                               mistakes=wrong)
     if ex.kind == "equal":
         return checks.check_equal(ex.what, answer, value, hint=ex.hint)
     if ex.kind == "function":

@@ -39,12 +39,18 @@ def _campaign_10():
                     seed=SEED_10)
 
 
-def dl2_half(_):
+def dl2_variant(poses: int = 20, orientation: bool = False) -> float:
+    """dl2 identified from the first ``poses`` poses of notebook 10's campaign, from positions
+    only or (``orientation=True``) with the orientations kept (a typical mistake)."""
     from course_kin.analysis.calibration import identify
     from course_kin.analysis.calibration.campaigns import Measurements
-    half = _campaign_10().subset(slice(0, 20))
-    result = identify(SCHEME, Measurements(half.q, half.position))
+    part = _campaign_10().subset(slice(0, poses))
+    result = identify(SCHEME, part if orientation else Measurements(part.q, part.position))
     return float(result.estimate_deg[list(result.parameters).index("dl2")])
+
+
+def dl2_half(_):
+    return dl2_variant()
 
 
 def null_direction(_):
