@@ -36,7 +36,8 @@ this list (imports inside functions included), and no import cycle exists anywhe
    (``program``) and the inverse geometric model (``inverse``: ``inverse_closed``, the FANUC's
    closed form, and ``inverse_numeric``, damped least squares for any robot).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
-   and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
+   and JSON records), ``plotting``, ``scheme_drawing`` (a robot file's kinematic scheme, drawn),
+   ``widgets`` (the explorer) and ``explorer_settings``.
 7. ``classroom``, three subpackages: ``kernel``, what runs in a student's kernel (the notebooks'
    ``check``, answer comparison in ``answers``, ``symbolic_answers``, ``function_answers``, each
    slow step under a CPU-time cap: ``cpu_cap``, and ``answer_data``, answers as data); ``key``,
