@@ -96,3 +96,4 @@ def test_a_program_file_with_a_missing_column(tmp_path, capsys):
     path.write_text("x,y,z,rz,rx\n0,595,600,0,0\n")
     status, _, err = _run(capsys, "ik", "--program", str(path))
     assert status == 2 and "missing column 'ry'" in err and len(err.splitlines()) == 1
+

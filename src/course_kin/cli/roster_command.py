@@ -18,7 +18,8 @@ def _roster_options(p):
     p.add_argument("-o", "--out", required=True, metavar="ROSTER.csv", action=_Once,
                    help="the roster: student,seed (refused if it exists, unless --force)")
     p.add_argument("--students-dir", metavar="DIR", action=_Once,
-                   help="also write DIR/<name>/student.toml for each student (folders made)")
+                   help="also write DIR/<name>/student.toml for each student (DIR and the "
+                        "students' folders made)")
     p.add_argument("--force", action=_OnceFlag, help="overwrite existing files")
 
 
@@ -43,8 +44,13 @@ def cmd_roster(args) -> str:
         raise UsageError(f"--out: expected a file in an existing folder, got {str(out)!r}")
     files = {}
     if args.students_dir:
-        if not Path(args.students_dir).is_dir():
-            raise UsageError(f"--students-dir: expected a folder, got {args.students_dir!r}")
+        folder = Path(args.students_dir)
+        if folder.exists() and not folder.is_dir():
+            raise UsageError(f"--students-dir: expected a folder, got the file "
+                             f"{args.students_dir!r}")
+        if not folder.exists() and not folder.absolute().parent.is_dir():
+            raise UsageError(f"--students-dir: expected a folder in an existing folder, got "
+                             f"{args.students_dir!r}")
         files = roster.student_files(dict.fromkeys(names, 0), args.students_dir)
         there = [str(p) for p in files if p.exists()]
         if there and not args.force:
@@ -57,6 +63,8 @@ def cmd_roster(args) -> str:
     with user_input():
         seeds = roster.make(names, roster.read_secret(secret_path))
     roster.write(seeds, out)
+    if args.students_dir:
+        Path(args.students_dir).mkdir(exist_ok=True)
     for path, text in roster.student_files(seeds, args.students_dir or ".").items() \
             if args.students_dir else ():
         path.parent.mkdir(exist_ok=True)
