@@ -37,7 +37,18 @@ def length_names(index: int, xyz_mm) -> tuple:
 
 
 def urdf_links(joints):
-    """The scheme's links, lengths (name -> mm) and joint limits of a URDF chain."""
+    """The scheme's links, lengths (name -> mm) and joint limits of a URDF chain.
+
+    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
+    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
+    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
+    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
+    >>> from course_kin.model.urdf_parse import chain, parse_urdf
+    >>> links, lengths, limits = urdf_links(chain(parse_urdf(data), "hand", None)[0])
+    >>> lengths, limits[1]                          # a continuous joint has no limit
+    ({'l1z': 500.0, 'l2x': 250.0}, (-inf, inf))
+    """
     links, lengths, limits = [], {}, []
     number = 0
     for index, joint in enumerate(joints, start=1):
