@@ -33,10 +33,12 @@ this list (imports inside functions included), and no import cycle exists anywhe
 5. ``analysis``: nominal against real (``comparison``), ``sensitivity``, ``tolerance`` (Monte
    Carlo) and ``linear_tolerance``, the ``calibration`` subpackage (measurement ``campaigns``,
    CSV read by ``csv_numbers``, identifiability ``rank``, campaign ``design``, the measurement
-   ``model``, its ``solver``, the ``fit`` and its ``checks``), ``compensation`` and whole programs
-   (``program``).
+   ``model``, its ``solver``, the ``fit`` and its ``checks``), ``compensation``, whole programs
+   (``program``) and the inverse geometric model (``inverse``: ``inverse_closed``, the FANUC's
+   closed form, and ``inverse_numeric``, damped least squares for any robot).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
    and JSON records), ``plotting`` (and a calibration report's ``calibration_plots``),
+   ``scheme_drawing`` (a robot file's kinematic scheme, drawn),
    ``widgets`` (the explorer) and ``explorer_settings``.
 7. ``classroom``, three subpackages: ``kernel``, what runs in a student's kernel (the notebooks'
    ``check``, answer comparison in ``answers``, ``symbolic_answers``, ``function_answers``, each

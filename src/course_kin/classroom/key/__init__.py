@@ -5,8 +5,9 @@ metadata (``{"course_kin": {"exercise": "<id>"}}``), so that
 :mod:`course_kin.classroom.grader.grading` can put the course's own check cell back. Every expected
 value is computed by the package, never typed in a notebook: one module per topic (``frames``
 00-02, ``scheme`` 03-04, ``errors`` 05-06, ``sensitivity`` 07-09, ``calibration`` 10,
-``compensation`` 11, ``own_robot`` 12, their shared FANUC computations in ``fanuc``), and this
-registry, :data:`EXERCISES`, naming each exercise's words, kind, hint and expected value.
+``compensation`` 11, ``own_robot`` 12, ``inverse`` 13, their shared FANUC computations in
+``fanuc``), and this registry, :data:`EXERCISES`, naming each exercise's words, kind, hint and
+expected value.
 
 Per-student numbers: :func:`parameters` gives the pose and errors of the numeric exercises for a
 seed. The seed comes from the environment variable ``COURSE_KIN_SEED`` (first) or from a file
@@ -38,6 +39,8 @@ from course_kin.classroom.key import (
     compensation,
     errors,
     frames,
+    inverse,
+    mistakes,
     own_robot,
     scheme,
     sensitivity,
@@ -60,6 +63,8 @@ class Exercise:
     tol: float = 1e-9
     per_student: bool = False
     by_hand: bool = False     # derived on paper, then entered (not one package call)
+    digits: int | None = None  # significant digits the statement asks of a hand computation
+    mistakes: Any = None      # the student's numbers -> [(value, words)] of typical mistakes
 
 
 EXERCISES: dict[str, Exercise] = {
@@ -71,7 +76,8 @@ EXERCISES: dict[str, Exercise] = {
     "00-delta-sign": Exercise("00", "nominal minus real", "close",
                               lambda _: 0.0 - (0.0 + 3.0), "Delta T is nominal minus real"),
     "01-roty30": Exercise("01", "roty(30 deg), exactly", "symbolic", frames.e01_roty30,
-                          "deg() is exact only for a sympy number, e.g. sp.Integer(30)"),
+                          "deg() is exact only for a sympy number, e.g. sp.Integer(30)",
+                          mistakes=mistakes.roty30),
     "01-angle-z-xprime": Exercise("01", "angle between z and x' for a rotation about y",
                                   "symbolic", frames.e01_angle,
                                   "x' turns from x towards -z when q > 0; compare cos of it with "
@@ -92,7 +98,8 @@ EXERCISES: dict[str, Exercise] = {
     "03-same-origin": Exercise("03", "the frames that share their origin", "equal", scheme.e03_same,
                                "which link of the scheme has the origin (0, 0, 0)?"),
     "04-wrist": Exercise("04", "the wrist point at your pose", "close", scheme.e04_wrist,
-                         "take the position column T[:3, 3] of frame 4", 1e-6, True),
+                         "take the position column T[:3, 3] of frame 4", 1e-6, True,
+                         mistakes=mistakes.wrist),
     "04-p6-at-zero": Exercise("04", "the tool point with all joints at zero", "symbolic",
                               scheme.e04_p6,
                               "the offsets along y are l1, l3, l4; along z, l0 and l2"),
@@ -107,20 +114,21 @@ EXERCISES: dict[str, Exercise] = {
     "06-joints-only": Exercise("06", "the position error with joint errors only (mm)", "close",
                                errors.e06_joints,
                                "pass dl = np.zeros(5) and take .position_error_mm",
-                               1e-6, True),
+                               1e-6, True, mistakes=mistakes.joints_only),
     "06-dq5-alone": Exercise("06", "position and orientation error for dq5 alone", "close",
                              errors.e06_dq5,
                              "the tool point lies on the axis of joint 5", 1e-9, True),
     "06-angle-from-file": Exercise("06", "the orientation error read from the file", "close",
                                    errors.e06_file,
                                    "the key is 'orientation_error_deg', then 'angle'",
-                                   1e-9),
+                                   1e-9, digits=4, mistakes=mistakes.angle_from_file),
     "07-y6": Exercise("07", "the y axis of frame 6 at the pose of the exercise", "close",
                       sensitivity.e07_y6,
                       "the rotation part of T_0_6 holds the axes of frame 6 as columns"),
     "07-dq2-equivalent": Exercise("07", "the height change of that dq2 is 1 mm", "close",
                                   sensitivity.e07_dq2,
-                                  "the z row of the dq2 column is mm per degree"),
+                                  "the z row of the dq2 column is mm per degree", digits=3,
+                                  mistakes=mistakes.sensitivity_dq2),
     "07-residual-c": Exercise("07", "c, the residual at t = 0.1 divided by 0.1**2", "close",
                               sensitivity.e07_c, "the norm of exact minus linear at 0.1 * e_paper, "
                               "divided by 0.01", 1e-7),
@@ -130,7 +138,8 @@ EXERCISES: dict[str, Exercise] = {
                                "times pi / 180 for mm per degree", 1e-3),
     "08-rms-lengths": Exercise("08", "the linear rms for length tolerances alone", "close",
                                sensitivity.e08_rms,
-                               "sigma = t / sqrt(3) for a uniform band, and |J_p,k| = 1"),
+                               "sigma = t / sqrt(3) for a uniform band, and |J_p,k| = 1",
+                               digits=4, mistakes=mistakes.rms_lengths),
     "08-joint-tolerance": Exercise("08", "the linear rms position error with that joint "
                                    "tolerance", "close", sensitivity.e08_tq,
                                    "0.2**2 = (length part) + t_q**2 / 3 * sum of |J_p,k|**2 over "
@@ -155,11 +164,12 @@ EXERCISES: dict[str, Exercise] = {
                            "such q2 exist)", per_student=True),
     "10-fewest-poses": Exercise("10", "the fewest poses from positions", "equal",
                                 calibration.fewest_poses,
-                                "3 N must be larger than the number of unknowns, 10"),
+                                "3 N must be larger than the number of unknowns: the 9 errors "
+                                "positions can identify (dq5 is held at zero)"),
     "10-dl2-half": Exercise("10", "the estimate of dl2 from 20 poses", "close",
                             calibration.dl2_half,
                             "cal.identify(SCHEME, measurements).estimate lists the ten errors in "
-                            "the order dq1..dq5, dl0..dl4", 1e-6),
+                            "the order dq1..dq5, dl0..dl4", 1e-6, mistakes=mistakes.dl2_half),
     "10-null-direction": Exercise("10", "a unit vector of the null space of J", "function",
                                   calibration.null_direction,
                                   "np.linalg.svd(J) returns U, s, Vt; the right singular vector "
@@ -189,6 +199,12 @@ EXERCISES: dict[str, Exercise] = {
                                 own_robot.flange_shift,
                                 "r = hypot(x, y) of the flange point; 0.01 deg is "
                                 "np.deg2rad(0.01) rad; an arc is radius times angle"),
+    "13-wrist-point": Exercise("13", "your wrist point, w = p - l4 R[:, 1]", "verify",
+                               inverse.wrist_point, per_student=True),
+    "13-elbows": Exercise("13", "your two elbow angles q3", "verify", inverse.elbows,
+                          per_student=True),
+    "13-closed-compensation": Exercise("13", "the closed-form compensated command", "verify",
+                                       inverse.closed_compensation),
 }
 
 
@@ -196,7 +212,7 @@ EXERCISES: dict[str, Exercise] = {
 BY_HAND = frozenset({"00-frame-of-T03", "00-delta-sign", "01-angle-z-xprime", "02-fanuc-O2",
                      "03-O6-at-zero", "04-p6-at-zero", "05-dl2-height", "06-dq5-alone",
                      "07-dq3-at-zero", "08-rms-lengths", "09-dq1-chord", "10-fewest-poses",
-                     "11-q1-corrected", "12-fanuc-dh"})
+                     "11-q1-corrected", "12-fanuc-dh", "13-wrist-point"})
 EXERCISES = {k: replace(v, by_hand=k in BY_HAND) for k, v in EXERCISES.items()}
 
 
@@ -232,10 +248,13 @@ def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
         print(f"Cannot check: {ex.what}: {exc}")
         return False
     value = expected(exercise, seed)
+    wrong = ex.mistakes(parameters(exercise, seed)) if ex.mistakes else ()
     if ex.kind == "close":
-        return checks.check_close(ex.what, answer, value, tol=ex.tol, hint=ex.hint)
+        return checks.check_close(ex.what, answer, value, tol=ex.tol, hint=ex.hint,
+                                  digits=ex.digits, mistakes=wrong)
     if ex.kind == "symbolic":
-        return symbolic_answers.check_symbolic(ex.what, answer, value, hint=ex.hint)
+        return symbolic_answers.check_symbolic(ex.what, answer, value, hint=ex.hint,
+                                               mistakes=wrong)
     if ex.kind == "equal":
         return checks.check_equal(ex.what, answer, value, hint=ex.hint)
     if ex.kind == "function":
