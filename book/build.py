@@ -10,12 +10,15 @@ Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into 
   live widget;
 - the launch buttons (Binder, a JupyterHub through nbgitpuller) and the repository and issue
   links, where ``--repository``, ``--branch``, ``--binderhub`` and ``--jupyterhub`` say, or the
-  ``COURSE_KIN_...`` variables of the environment (``book/links.py``);
+  ``COURSE_KIN_...`` variables of the environment (``book/links.py``); in the student edition
+  the launch buttons open the student edition (``--student-repository``, ``--student-branch``,
+  ``--student-path``), and there are none when those are not given;
 - MathJax 3 copied from the ``django-static-mathjax`` wheel into the site, so that it works
   offline and without a CDN.
 
 Usage: ``python book/build.py [--student] [--out build/book] [--repository URL] [--branch B]
-[--binderhub URL] [--jupyterhub URL]``.
+[--binderhub URL] [--jupyterhub URL] [--student-repository URL] [--student-branch B]
+[--student-path DIR]``.
 """
 
 import argparse
@@ -90,12 +93,17 @@ def main(argv: list[str] | None = None) -> int:
     for name, what in (("repository", "the course's git repository, https://github.com/O/R"),
                        ("branch", "the branch the launch buttons open (main)"),
                        ("binderhub", "a BinderHub (https://mybinder.org; '' for none)"),
-                       ("jupyterhub", "a JupyterHub with nbgitpuller (none)")):
-        parser.add_argument(f"--{name}", metavar="URL" if name != "branch" else "NAME",
+                       ("jupyterhub", "a JupyterHub with nbgitpuller (none)"),
+                       ("student_repository", "the repository of the student edition"),
+                       ("student_branch", "the student edition's branch"),
+                       ("student_path", "the student edition's folder (notebooks)")):
+        parser.add_argument(f"--{name.replace('_', '-')}", dest=name,
+                            metavar="URL" if name.endswith(("repository", "hub")) else "NAME",
                             help=f"{what}; default: $COURSE_KIN_{name.upper()}")
     args = parser.parse_args(argv)
     try:
         where = links.resolve(vars(args))
+        launch = links.student_launch(where) if args.student else where
     except ValueError as error:
         print(f"book: {error}", file=sys.stderr)
         return 2
@@ -115,8 +123,11 @@ def main(argv: list[str] | None = None) -> int:
         return done.returncode
     print(f"book: {len(notebooks)} notebooks -> {out}/index.html"
           + (" (student edition)" if args.student else "")
-          + (f"; links to {where['repository']}" if where["repository"] else
-             "; no repository given, so no launch buttons (see book/links.py)"))
+          + (f"; links to {where['repository'] or where['student_repository']}"
+             if where["repository"] or where["student_repository"] else
+             "; no repository given, so no launch buttons (see book/links.py)")
+          + ("; no launch buttons: no --student-repository, --student-branch or --student-path"
+             if args.student and not launch else ""))
     return 0
 
 

@@ -51,7 +51,7 @@ html_theme_options = {
     # page, hidden copies of the menu and contents toggles, which the theme's script binds
     # (querySelector) instead of the visible ones in the article header: the menu did nothing.
     "navbar_persistent": [],
-    **theme_options(os.environ),
+    **theme_options(os.environ, student=os.environ.get("COURSE_KIN_BOOK_STUDENT") == "1"),
 }
 html_last_updated_fmt = None
 # The download button offers each page's notebook (the staged copy, as the site shows it).

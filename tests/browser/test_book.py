@@ -495,14 +495,26 @@ def test_search_snippets_are_clean_and_each_page_has_one_search_box(site, crawl)
     assert set(counted.values()) == {1}, {k: v for k, v in counted.items() if v != 1}
 
 
-def _launch_config() -> dict | None:
-    """What the book was built with (the variables make book reads); None: no repository."""
-    repository = os.environ.get("COURSE_KIN_REPOSITORY", "").rstrip("/")
-    if not repository:
+def _launch_config(student: bool) -> dict | None:
+    """What the book was built with (the variables make book reads); None: no repository.
+    In a student edition the launch buttons open the student edition (``COURSE_KIN_STUDENT_...``);
+    ``launch`` is None when none of those is set (then there must be no launch button)."""
+    env = {name: os.environ.get(f"COURSE_KIN_{name.upper()}", "").strip().rstrip("/")
+           for name in ("repository", "branch", "binderhub", "jupyterhub", "student_repository",
+                        "student_branch", "student_path")}
+    if not env["repository"]:
         return None
-    return {"repository": repository, "branch": os.environ.get("COURSE_KIN_BRANCH") or "main",
-            "binder": os.environ.get("COURSE_KIN_BINDERHUB", "https://mybinder.org").rstrip("/"),
-            "hub": os.environ.get("COURSE_KIN_JUPYTERHUB", "").rstrip("/")}
+    config = {"repository": env["repository"], "branch": env["branch"] or "main",
+              "path": "notebooks",
+              "binder": os.environ.get("COURSE_KIN_BINDERHUB", "https://mybinder.org").rstrip("/"),
+              "hub": env["jupyterhub"], "launch": True}
+    if student:
+        own = [env["student_repository"], env["student_branch"], env["student_path"]]
+        config["launch"] = any(own)
+        config["repository"] = env["student_repository"] or config["repository"]
+        config["branch"] = env["student_branch"] or config["branch"]
+        config["path"] = env["student_path"].strip("/") or "notebooks"
+    return config
 
 
 def _is_launch(link: str) -> bool:
@@ -517,7 +529,7 @@ def _one_link(links: list[str], prefix: str, name: str) -> urllib.parse.SplitRes
 
 def test_launch_buttons_and_repository_links(site, crawl):
     pages, _ = crawl
-    config = _launch_config()
+    config = _launch_config(_student(pages, site))
     external = {u.removeprefix(site): [link for link in f["links"] if not link.startswith(site)]
                 for u, f in pages.items()}
     if config is None:  # no repository given: no launch button, no link to a guessed repository
@@ -530,19 +542,19 @@ def test_launch_buttons_and_repository_links(site, crawl):
         assert any(link.startswith(config["repository"] + "/issues") for link in links), \
             f"{name}: no link to the issues"
         stem = name.removesuffix(".html")
-        if stem not in NOTEBOOKS or not (NOTEBOOK_DIR / f"{stem}.ipynb").is_file():
+        if stem not in NOTEBOOKS or not config["launch"]:
             assert not any(_is_launch(link) for link in links), f"{name}: a launch button"
             continue
         if config["binder"]:  # mybinder.org/v2/gh/OWNER/REPO/BRANCH?urlpath=lab/tree/notebooks/..
             binder = _one_link(links, config["binder"] + "/v2/", name)
             assert binder.path == f"/v2/gh/{owner}/{repo}/{config['branch']}", binder.geturl()
             assert urllib.parse.parse_qs(binder.query) == \
-                {"urlpath": [f"lab/tree/notebooks/{stem}.ipynb"]}, binder.geturl()
+                {"urlpath": [f"lab/tree/{config['path']}/{stem}.ipynb"]}, binder.geturl()
         if config["hub"]:  # nbgitpuller clones REPO into the home folder, then opens the notebook
             hub = _one_link(links, config["hub"] + "/", name)
             assert hub.path.endswith("/hub/user-redirect/git-pull"), hub.geturl()
             assert urllib.parse.parse_qs(hub.query) == {
                 "repo": [config["repository"]], "branch": [config["branch"]],
-                "urlpath": [f"lab/tree/{repo}/notebooks/{stem}.ipynb"]}, hub.geturl()
+                "urlpath": [f"lab/tree/{repo}/{config['path']}/{stem}.ipynb"]}, hub.geturl()
         expected = bool(config["binder"]) + bool(config["hub"])
         assert sum(_is_launch(link) for link in links) == expected, f"{name}: launch buttons"
