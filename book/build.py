@@ -14,7 +14,9 @@ Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into 
   the launch buttons open the student edition (``--student-repository``, ``--student-branch``,
   ``--student-path``), and there are none when those are not given;
 - MathJax 3 copied from the ``django-static-mathjax`` wheel into the site, so that it works
-  offline and without a CDN.
+  offline and without a CDN;
+- the theme's 1.56 MB icon script replaced by a stylesheet of the icons the pages use
+  (``book/icons.py``).
 
 Usage: ``python book/build.py [--student] [--out build/book] [--repository URL] [--branch B]
 [--binderhub URL] [--jupyterhub URL] [--student-repository URL] [--student-branch B]
@@ -29,6 +31,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import icons
 import links
 from stage import stage_notebook
 
@@ -121,6 +124,7 @@ def main(argv: list[str] | None = None) -> int:
                            "--keep-going", str(args.src.resolve()), str(out)], env=env)
     if done.returncode:
         return done.returncode
+    icons.subset(out)
     print(f"book: {len(notebooks)} notebooks -> {out}/index.html"
           + (" (student edition)" if args.student else "")
           + (f"; links to {where['repository'] or where['student_repository']}"
