@@ -41,6 +41,10 @@ html_js_files = ["course.js"]
 templates_path = ["_templates"]
 # build.py copies MathJax into the staged _static/mathjax/ (a path relative to _static/).
 mathjax_path = "mathjax/tex-mml-chtml.js"
+# A formula is not a Tab stop (MathJax puts every one in the Tab order for its explorer: 66 of
+# the 135 stops of notebook 04); its menu stays on a right click. course.js makes a formula too
+# wide for its column one stop, the box that scrolls it.
+mathjax3_config = {"options": {"menuOptions": {"settings": {"inTabOrder": False}}}}
 html_theme_options = {
     "home_page_in_toc": True,
     "show_navbar_depth": 1,

@@ -7,7 +7,12 @@
       are taken out and each formula is written as plain text ("± 0.01°").
    2. Keyboard access to wide content. A formula or table wider than its column scrolls in its
       own box (course.css); such a box gets tabindex=0 so that it can be reached and scrolled
-      with the keyboard (the theme does this for code and outputs only). */
+      with the keyboard (the theme does this for code and outputs only): one Tab stop per box,
+      and no other formula is one (conf.py keeps MathJax's own formulas out of the Tab order).
+      An inline formula wider than its line is marked .course-wide, which makes it such a box.
+   3. The drawers (the menu and the page's contents, dialogs on a narrow screen) close when a
+      link in them is followed: a link to a section of the same page left the drawer open
+      over the section it had just scrolled to. */
 (() => {
   "use strict";
 
@@ -70,15 +75,35 @@
   // --- 2. keyboard access to wide content --------------------------------------------------
   const SCROLLERS = [".bd-article mjx-container[display='true']", ".bd-article span.math",
                      ".bd-article .pst-scrollable-table-container"].join(", ");
+  const markWideInline = () => {
+    document.querySelectorAll(".bd-article span.math").forEach((el) => {
+      const formula = el.querySelector("mjx-container");
+      const line = el.parentElement && el.parentElement.closest("p, li, td, th, dd, div");
+      if (!formula || !line) { return; }
+      el.classList.remove("course-wide");
+      const right = line.getBoundingClientRect().left + line.clientLeft + line.clientWidth;
+      if (formula.getBoundingClientRect().right > right + 1) { el.classList.add("course-wide"); }
+    });
+  };
   const tabStops = () => {
+    markWideInline();
     document.querySelectorAll(SCROLLERS).forEach((el) => {
-      if (el.scrollWidth > el.clientWidth + 1) {
+      // An inline formula (not .course-wide) has no box: its clientWidth is 0, never a stop.
+      const box = !el.matches("span.math") || el.classList.contains("course-wide");
+      if (box && el.scrollWidth > el.clientWidth + 1) {
         if (!el.hasAttribute("tabindex")) { el.setAttribute("tabindex", "0"); }
       } else if (el.getAttribute("tabindex") === "0" && el.matches("span.math, div")) {
         el.removeAttribute("tabindex");
       }
     });
   };
+
+  // --- 3. the drawers close when a link in them is followed ----------------------------------
+  document.addEventListener("click", (event) => {
+    const link = event.target.closest && event.target.closest("dialog a[href]");
+    const drawer = link && link.closest("dialog[open]");
+    if (drawer && drawer.id !== "pst-search-dialog") { drawer.close(); }
+  });
 
   wrapSearch();
   document.addEventListener("DOMContentLoaded", wrapSearch);
