@@ -12,14 +12,18 @@
       An inline formula wider than its line is marked .course-wide, which makes it such a box.
    3. The drawers (the menu and the page's contents, dialogs on a narrow screen) close when a
       link in them is followed: a link to a section of the same page left the drawer open
-      over the section it had just scrolled to. */
+      over the section it had just scrolled to.
+   4. A table header that is only a formula is named by the formula in words (see below). */
 (() => {
   "use strict";
 
   // --- 1. search snippets --------------------------------------------------------------------
+  // Not prose: the page's buttons and navigation, and the notebooks' code and its outputs (a
+  // snippet cut from them was a dump of code).
   const NOT_TEXT = [".bd-header-article", "#jb-print-docs-body", ".bd-sidebar-secondary",
                     ".prev-next-footer", ".prev-next-area", ".bd-footer-article", ".headerlink",
-                    "script", "style"].join(", ");
+                    "div.cell_input", "div.cell_output", "div.highlight", "pre", "script",
+                    "style"].join(", ");
   const SYMBOLS = {
     alpha: "α", beta: "β", gamma: "γ", delta: "δ", epsilon: "ε", varepsilon: "ε", zeta: "ζ",
     eta: "η", theta: "θ", kappa: "κ", lambda: "λ", mu: "μ", nu: "ν", xi: "ξ", pi: "π", rho: "ρ",
@@ -29,7 +33,25 @@
     dots: "…", circ: "°", le: "≤", leq: "≤", ge: "≥", geq: "≥", ne: "≠", neq: "≠",
     approx: "≈", sim: "~", to: "→", rightarrow: "→", mapsto: "↦", infty: "∞", partial: "∂",
     nabla: "∇", sum: "Σ", prod: "Π", int: "∫", in: "∈", sqrt: "√", top: "ᵀ", perp: "⊥",
+    lVert: "‖", rVert: "‖", Vert: "‖", lvert: "|", rvert: "|", vert: "|", mid: "|",
+    langle: "⟨", rangle: "⟩", ell: "ℓ", ast: "*", star: "*", prime: "′", equiv: "≡",
+    propto: "∝", forall: "∀", exists: "∃", cup: "∪", cap: "∩", subset: "⊂", leftarrow: "←",
+    Rightarrow: "⇒", iff: "⇔", lfloor: "⌊", rfloor: "⌋", lceil: "⌈", rceil: "⌉",
   };
+  const SUPER = {"0": "⁰", "1": "¹", "2": "²", "3": "³", "4": "⁴", "5": "⁵", "6": "⁶", "7": "⁷",
+                 "8": "⁸", "9": "⁹", "+": "⁺", "-": "⁻", "T": "ᵀ", "n": "ⁿ", "i": "ⁱ", "*": "*",
+                 "′": "′", "ᵀ": "ᵀ", "°": "°"};
+  const SUB = {"0": "₀", "1": "₁", "2": "₂", "3": "₃", "4": "₄", "5": "₅", "6": "₆", "7": "₇",
+               "8": "₈", "9": "₉", "+": "₊", "-": "₋", "i": "ᵢ", "j": "ⱼ", "k": "ₖ", "n": "ₙ",
+               "x": "ₓ"};
+  // "x^{-1}" -> "x⁻¹", "q_i" -> "qᵢ"; what has no such character keeps its letters ("p_{nom}"
+  // -> "p nom").
+  const scripts = (s) => s.replace(/([\^_])\s*(\{([^{}]*)\}|\S)/g, (_, mark, all, inner) => {
+    const body = inner !== undefined ? inner.trim() : all;
+    const table = mark === "^" ? SUPER : SUB;
+    const chars = Array.from(body);
+    return chars.every((c) => table[c]) ? chars.map((c) => table[c]).join("") : ` ${body}`;
+  });
 
   /* A formula's TeX as plain text: "\Delta q_{1} \pm 0.01^\circ" -> "Δq_1 ± 0.01°"; a matrix
      (or any environment with rows) becomes "[matrix]". */
@@ -46,12 +68,13 @@
     s = s.replace(/\\\\/g, "; ").replace(/&/g, " ");
     s = s.replace(/\\[,;:!> ]|\\q?quad(?![a-zA-Z])|~/g, " ");
     s = s.replace(/\\(?:vec|hat|bar|tilde|dot|ddot)(?![a-zA-Z])\s*(?=[^{\s])/g, "");
-    s = s.replace(/\\(?:text|mathrm|mathbf|mathit|mathsf|mathtt|mathcal|operatorname|boldsymbol|bm|vec|hat|bar|overline|tilde|dot|ddot|underline)\s*\{([^{}]*)\}/g, "$1");
+    s = s.replace(/\\(?:text|mathrm|mathbf|mathbb|mathfrak|mathit|mathsf|mathtt|mathcal|operatorname|boldsymbol|bm|vec|hat|bar|overline|tilde|dot|ddot|underline)\s*\{([^{}]*)\}/g, "$1");
     s = s.replace(/\^\s*\{?\\circ\}?/g, "°");
     s = s.replace(/\\(?:left|right|big|Big|bigg|Bigg)(?=[^a-zA-Z])/g, "");
     s = s.replace(/\\(?:displaystyle|textstyle|limits|nolimits)(?![a-zA-Z])/g, "");
     s = s.replace(/\\([%$#_|])/g, "$1");
     s = s.replace(/\\([a-zA-Z]+)/g, (_, name) => SYMBOLS[name] !== undefined ? SYMBOLS[name] : name);
+    s = scripts(s);
     s = s.replace(/[{}]/g, "").replace(/\\/g, "");
     s = s.replace(/\u0001/g, "{").replace(/\u0002/g, "}");
     return s.replace(/\s+/g, " ").trim();
@@ -66,7 +89,7 @@
       const doc = new DOMParser().parseFromString(htmlString, "text/html");
       doc.querySelectorAll(NOT_TEXT).forEach((el) => el.remove());
       doc.querySelectorAll(".math").forEach((el) => { el.textContent = ` ${texToText(el.textContent)} `; });
-      return original(doc.documentElement.outerHTML, anchor);
+      return original(doc.documentElement.outerHTML, anchor).replace(/\s+/g, " ").trim();
     };
     cleaned.courseKin = true;
     Search.htmlToText = cleaned;
@@ -98,6 +121,24 @@
     });
   };
 
+  // --- 4. a table header that is only a formula ("$d$") gets the formula as words -----------
+  // MathJax draws its glyphs with CSS, so such a header had no text for screen readers (axe:
+  // empty-table-header); a visually hidden copy of the formula as plain text names it.
+  const nameMathHeaders = () => {
+    const doc = window.MathJax && MathJax.startup && MathJax.startup.document;
+    if (!doc || !doc.getMathItemsWithin) { return; }
+    document.querySelectorAll(".bd-article th").forEach((th) => {
+      const words = th.cloneNode(true);
+      words.querySelectorAll("mjx-container, .math").forEach((el) => el.remove());
+      if (words.textContent.trim() || !th.querySelector("mjx-container")) { return; }
+      const said = doc.getMathItemsWithin(th).map((item) => texToText(item.math)).join(" ");
+      if (!said) { return; }
+      const span = th.appendChild(document.createElement("span"));
+      span.className = "visually-hidden";
+      span.textContent = said;
+    });
+  };
+
   // --- 3. the drawers close when a link in them is followed ----------------------------------
   document.addEventListener("click", (event) => {
     const link = event.target.closest && event.target.closest("dialog a[href]");
@@ -111,7 +152,7 @@
   // once it has typeset the page.
   window.addEventListener("load", () => {
     const typeset = window.MathJax && MathJax.startup && MathJax.startup.promise;
-    (typeset || Promise.resolve()).then(tabStops);
+    (typeset || Promise.resolve()).then(() => { nameMathHeaders(); tabStops(); });
     window.addEventListener("resize", tabStops);
   });
 })();
