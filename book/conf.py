@@ -6,7 +6,9 @@ The launch buttons and repository links come from the ``COURSE_KIN_...`` variabl
 ``build.py`` sets (``links.py``, staged beside this file).
 """
 
+import html
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -35,6 +37,7 @@ suppress_warnings = ["mystnb.unknown_mime_type", "myst.header"]
 html_theme = "sphinx_book_theme"
 html_title = "course_kin"
 html_static_path = ["_static"]
+html_favicon = "_static/favicon.svg"
 html_css_files = ["course.css"]
 # The website's small fixes to the theme: clean search snippets, keyboard access to wide content.
 html_js_files = ["course.js"]
@@ -73,8 +76,60 @@ def _summary_named_by_its_text(app, pagename, templatename, context, doctree):
                                                   "<summary>")
 
 
+DESCRIPTION_CHARS = 300  # search engines show about 160; the first sentences, cut at a word
+# TeX commands a first paragraph uses, as characters (course.js does the same for the search).
+_TEX_WORDS = {"times": "×", "dots": "…", "ldots": "…", "cdots": "…", "pm": "±", "Delta": "Δ",
+              "theta": "θ", "alpha": "α", "pi": "π", "circ": "°", "cdot": "·", "le": "≤",
+              "ge": "≥", "approx": "≈", "to": "→"}
+
+
+def _plain_math(tex: str) -> str:
+    """A formula of a description as plain text.
+
+    >>> _plain_math(r"4\\times 4"), _plain_math(r"\\Delta q_1 \\dots \\Delta q_5")
+    ('4×4', 'Δq1…Δq5')
+    """
+    words = re.sub(r"\\([A-Za-z]+)\s*", lambda m: _TEX_WORDS.get(m.group(1), m.group(1)), tex)
+    return re.sub(r"\s+", "", re.sub(r"[\\{}^_$]", "", words)) if len(words) < 40 else \
+        re.sub(r"\s+", " ", re.sub(r"[\\{}^_$]", "", words)).strip()
+
+
+def _words(node) -> str:
+    from docutils import nodes
+
+    if isinstance(node, nodes.math):
+        return _plain_math(node.astext())
+    if isinstance(node, nodes.Text):
+        return str(node)
+    return "".join(_words(child) for child in node.children)
+
+
+def page_description(doctree) -> str:
+    """The first paragraph of a page (its notebook's first paragraph) as plain text."""
+    from docutils import nodes
+
+    for paragraph in doctree.findall(nodes.paragraph):
+        text = re.sub(r"\s+", " ", _words(paragraph)).strip()
+        if text:
+            if len(text) > DESCRIPTION_CHARS:
+                text = text[:DESCRIPTION_CHARS].rsplit(" ", 1)[0] + "..."
+            return text
+    return ""
+
+
+def _meta_description(app, pagename, templatename, context, doctree):
+    # Each page's <meta name="description">: what a search engine or a shared link shows.
+    if doctree is None:
+        return
+    text = page_description(doctree)
+    if text:
+        context["metatags"] = context.get("metatags", "") + \
+            f'\n<meta name="description" content="{html.escape(text, quote=True)}" />'
+
+
 def setup(app):
     # MathJax on every page, not only those with equations: the sidebar's titles have math
     # ("Rotation matrices about $x$, $y$ and $z$") on the search page too.
     app.set_html_assets_policy("always")
     app.connect("html-page-context", _summary_named_by_its_text)
+    app.connect("html-page-context", _meta_description)
