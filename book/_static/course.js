@@ -13,7 +13,9 @@
    3. The drawers (the menu and the page's contents, dialogs on a narrow screen) close when a
       link in them is followed: a link to a section of the same page left the drawer open
       over the section it had just scrolled to.
-   4. A table header that is only a formula is named by the formula in words (see below). */
+   4. A table header that is only a formula is named by the formula in words (see below).
+   5. On printing, a formula or table wider than the page is shrunk to fit it (course.css
+      wraps the code and drops the scroll boxes' shadows). */
 (() => {
   "use strict";
 
@@ -145,6 +147,23 @@
     const drawer = link && link.closest("dialog[open]");
     if (drawer && drawer.id !== "pst-search-dialog") { drawer.close(); }
   });
+
+  // --- 5. printing: what is wider than the page is shrunk to fit it -------------------------
+  const PRINT_FIT = [".bd-article mjx-container[display='true']", ".bd-article span.math.course-wide",
+                     ".bd-article .pst-scrollable-table-container"].join(", ");
+  const fitToPage = () => {
+    document.querySelectorAll(PRINT_FIT).forEach((el) => {
+      el.style.zoom = "";
+      const inner = el.matches("span.math") ? el.firstElementChild : el;
+      const room = (el.parentElement || el).clientWidth;
+      const wide = Math.max(inner.scrollWidth, inner.getBoundingClientRect().width);
+      if (room > 0 && wide > room + 1) { el.style.zoom = String(Math.floor(1000 * room / wide) / 1000); }
+    });
+  };
+  const unfit = () => document.querySelectorAll(PRINT_FIT).forEach((el) => { el.style.zoom = ""; });
+  window.addEventListener("beforeprint", fitToPage);
+  window.addEventListener("afterprint", unfit);
+  window.matchMedia("print").addEventListener("change", (m) => (m.matches ? fitToPage() : unfit()));
 
   wrapSearch();
   document.addEventListener("DOMContentLoaded", wrapSearch);
