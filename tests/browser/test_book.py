@@ -63,6 +63,12 @@ NOTEBOOKS = sorted(p.stem for p in NOTEBOOK_DIR.glob("[0-9][0-9]_*.ipynb"))
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 MATHJAX_TIMEOUT_MS = 30_000
 WIDE, NARROW = (1400, 1000), (375, 667)
+# COURSE_KIN_BOOK_PAGES=04_nominal_dgm,12_your_own_robot checks those pages only (no crawl; the
+# checks of the whole site are skipped): for working on a page without the CPU of every page.
+SELECTED = [name.strip().removesuffix(".html") for name in
+            os.environ.get("COURSE_KIN_BOOK_PAGES", "").split(",") if name.strip()]
+MAX_PAGE_BYTES = 1_000_000  # a page and its assets, uncompressed, MathJax excepted
+MAX_TAB_STOPS = 400
 # Raw TeX a reader must never see (outside code): delimiters, environments, common commands.
 RAW_TEX = re.compile(r"\\\(|\\\)|\\\[|\\\]|\$\$|\\begin\{|\\end\{|\\frac|\\mathrm|\\left|"
                      r"\\right|\\Delta|\\theta|(?<![\w$])\$[^$\s][^$\n]{0,200}?\$(?![\w$])")
@@ -138,7 +144,9 @@ _WIDE_CONTENT = """() => {
       continue;
     }
     let box = kind === "code" ? el : el.parentElement;
-    while (box !== document.documentElement && getComputedStyle(box).overflowX === "visible") {
+    // An inline box does not scroll whatever its overflow says: the box is further out.
+    while (box !== document.documentElement && (getComputedStyle(box).overflowX === "visible"
+                                               || getComputedStyle(box).display === "inline")) {
       box = box.parentElement;
     }
     const r = el.getBoundingClientRect(), b = box.getBoundingClientRect();
@@ -190,9 +198,25 @@ _PAGE_FACTS = """async () => {
   };
 }"""
 
+# What a page weighs: it and every file it loaded, uncompressed (decodedBodySize), MathJax's
+# files excepted (the issue's budget leaves them out: they are the same on every page).
+_WEIGHT = """() => {
+  const files = [performance.getEntriesByType("navigation")[0],
+                 ...performance.getEntriesByType("resource")];
+  const counted = files.filter(f => !/\\/_static\\/mathjax\\//.test(f.name));
+  return {bytes: counted.reduce((sum, f) => sum + (f.decodedBodySize || 0), 0),
+          requests: counted.length,
+          largest: counted.sort((a, b) => b.decodedBodySize - a.decodedBodySize).slice(0, 3)
+                          .map(f => `${f.name.split("/").pop()} ${f.decodedBodySize}`),
+          description: (document.querySelector('meta[name="description"]') || {}).content || "",
+          icon: (document.querySelector('link[rel~="icon"]') || {}).href || "",
+          formulaStops: Array.from(document.querySelectorAll("mjx-container, span.math"))
+            .filter(e => e.tabIndex >= 0 && !(e.scrollWidth > e.clientWidth + 1)).length};
+}"""
+
 _AXE_RUN = """async () => {
   const result = await axe.run(document, {resultTypes: ["violations"]});
-  return result.violations.filter(v => ["serious", "critical"].includes(v.impact)).map(v => ({
+  return result.violations.map(v => ({
     id: v.id, impact: v.impact, help: v.help,
     nodes: v.nodes.slice(0, 3).map(n => n.target.join(" ") + ": " + n.failureSummary),
   }));
@@ -247,13 +271,16 @@ def crawl(site):
     its axe violations and what of it is too wide; and the problems found on the way."""
     base = site
     pages: dict[str, dict] = {}
-    queue = deque([base + "index.html", base + "search.html"])
+    queue = deque([base + f"{name}.html" for name in SELECTED] or
+                  [base + "index.html", base + "search.html"])
     problems: list[str] = []
     foreign: list[str] = []
     errors: list[str] = []
     axe = axe_source()
     with chromium(*WIDE) as context:
         page = context.new_page()
+        # Every page weighed as a first visit: nothing comes from the browser's cache.
+        context.new_cdp_session(page).send("Network.setCacheDisabled", {"cacheDisabled": True})
         page.on("request", lambda r: foreign.append(r.url)
                 if not r.url.startswith((base, "data:", "blob:", "about:")) else None)
         page.on("pageerror", lambda e: errors.append(str(e)))
@@ -268,6 +295,7 @@ def crawl(site):
             page.goto(url, wait_until="load")
             facts = page.evaluate(_PAGE_FACTS)
             facts["wide"] = page.evaluate(_WIDE_CONTENT)
+            facts["weight"] = page.evaluate(_WEIGHT)
             page.add_script_tag(content=axe)
             facts["axe"] = page.evaluate(_AXE_RUN)
             pages[url] = facts
@@ -287,12 +315,15 @@ def crawl(site):
                 elif fragment and kind == "text/html" \
                         and urllib.parse.unquote(fragment) not in anchors:
                     problems.append(f"{name}: link to {link.removeprefix(base)}: no such anchor")
-                elif kind == "text/html" and _is_page(target) and target not in pages:
+                elif kind == "text/html" and _is_page(target) and target not in pages \
+                        and not SELECTED:
                     queue.append(target)
             _log(f"{name}: {facts['math']} formulas, {len(facts['images'])} images, "
-                 f"{len(facts['links'])} links, {len(facts['axe'])} serious axe violations")
+                 f"{len(facts['links'])} links, {len(facts['axe'])} axe violations, "
+                 f"{facts['weight']['bytes'] / 1e3:.0f} kB in {facts['weight']['requests']} "
+                 "requests")
         shots = screenshot_dir()
-        for name in ("index", NOTEBOOKS[-1]):
+        for name in SELECTED[:1] or ("index", NOTEBOOKS[-1]):
             page.goto(f"{base}{name}.html", wait_until="load")
             page.evaluate(_MATHJAX_DONE)
             page.screenshot(path=str(shots / f"book_{name}.png"), full_page=True)
@@ -316,9 +347,10 @@ def narrow(site, crawl):
               const h1 = Array.from(document.querySelectorAll("h1")).find(h => h.checkVisibility());
               return h1 ? h1.getBoundingClientRect().height : 0;
             }""")
+            facts["phone"] = page.evaluate(_PHONE_FACTS)
             found[url] = facts
         shots = screenshot_dir()
-        for name in ("index", "04_nominal_dgm"):
+        for name in ("index", "04_nominal_dgm", "09_explorer"):
             if f"{site}{name}.html" in pages:
                 page.goto(f"{site}{name}.html", wait_until="load")
                 page.evaluate(_MATHJAX_DONE)
@@ -342,12 +374,21 @@ def _stored_verdicts(stem: str) -> list[str]:
 
 
 def _student(pages: dict, site: str) -> bool:
-    return "student edition" in pages[site + "index.html"]["text"]
+    index = pages.get(site + "index.html")
+    if index is None:  # a selection without the start page: the start page says it
+        return "student edition" in urllib.request.urlopen(site + "index.html").read().decode()
+    return "student edition" in index["text"]
+
+
+def _whole_site() -> None:
+    if SELECTED:
+        pytest.skip("COURSE_KIN_BOOK_PAGES selects pages: the checks of the whole site wait")
 
 
 def test_every_page_typesets_its_math_loads_its_images_and_links_resolve(site, crawl):
     pages, problems = crawl
     assert not problems, "the book has broken pages:\n" + "\n".join(problems)
+    _whole_site()
     with chromium(*WIDE) as context:
         # The search (Sphinx's, in JavaScript over searchindex.js) finds a word of the course.
         page = context.new_page()
@@ -386,7 +427,7 @@ def test_no_page_shows_a_verdict_for_an_unanswered_exercise(site, crawl):
     shown = {u.removeprefix(site): VERDICT.findall(f["shown"]) for u, f in pages.items()}
     shown = {name: found for name, found in shown.items() if found}
     assert not shown, f"verdicts shown on the pages: {shown}"
-    for stem in NOTEBOOKS:
+    for stem in [s for s in NOTEBOOKS if f"{site}{s}.html" in pages]:
         folded = [line.strip() for d in pages[f"{site}{stem}.html"]["folded"]
                   for line in d["text"].splitlines() if VERDICT.match(line)]
         # Beside the folded reference solution, the verdict it earned; none without solutions.
@@ -396,8 +437,7 @@ def test_no_page_shows_a_verdict_for_an_unanswered_exercise(site, crawl):
 def test_every_page_passes_the_accessibility_audit(site, crawl):
     pages, _ = crawl
     violations = {u.removeprefix(site): f["axe"] for u, f in pages.items() if f["axe"]}
-    assert not violations, "serious or critical axe violations:\n" + json.dumps(violations,
-                                                                                indent=1)
+    assert not violations, "axe violations:\n" + json.dumps(violations, indent=1)
     no_alt = {u.removeprefix(site): [(i["src"].rsplit("/", 1)[-1], i["alt"]) for i in f["images"]
                                      if _bad_alt(i)] for u, f in pages.items()}
     assert not any(no_alt.values()), f"images without a text alternative: {no_alt}"
@@ -459,6 +499,10 @@ def test_the_menu_and_the_contents_open_by_a_click_and_navigate(site, size):
             section.wait_for(state="visible", timeout=5_000)
         section.click()
         page.wait_for_url(f"{site}{start}.html#exercises", timeout=10_000)
+        # The drawer (a dialog on a narrow screen) closed behind the link it followed.
+        page.wait_for_function("() => !document.querySelector('dialog[open]')", timeout=5_000)
+        heading = page.locator("#exercises h2, h2#exercises, section#exercises > h2").first
+        assert heading.is_visible()
 
 
 def test_search_snippets_are_clean_and_each_page_has_one_search_box(site, crawl):
@@ -558,3 +602,231 @@ def test_launch_buttons_and_repository_links(site, crawl):
                 "urlpath": [f"lab/tree/{repo}/{config['path']}/{stem}.ipynb"]}, hub.geturl()
         expected = bool(config["binder"]) + bool(config["hub"])
         assert sum(_is_launch(link) for link in links) == expected, f"{name}: launch buttons"
+
+
+def _first_words(markdown: str, count: int = 5) -> list[str]:
+    """The first words of the first paragraph after a notebook's title, as plain words.
+
+    >>> _first_words("# 04 · Title\\n\\nThe *direct* model $q_1$ (DGM) answers")
+    ['The', 'direct', 'model', '(DGM)', 'answers']
+    """
+    lines = markdown.split("\n\n", 1)[1] if markdown.lstrip().startswith("#") else markdown
+    text = re.sub(r"\$[^$]*\$", " ", lines.strip().split("\n\n")[0])
+    return re.sub(r"[*_`]", "", text).split()[:count]
+
+
+def test_every_page_is_light_and_has_a_description_and_an_icon(site, crawl):
+    """Each page with all it loads at most 1 MB uncompressed, MathJax aside (the icon script
+    of 1.56 MB is gone); a meta description, the first words of the notebook's first
+    paragraph, in plain text; a favicon that loads."""
+    pages, _ = crawl
+    heavy, described, icons = {}, {}, {}
+    for url, facts in pages.items():
+        name, weight = url.removeprefix(site), facts["weight"]
+        if weight["bytes"] > MAX_PAGE_BYTES:
+            heavy[name] = f"{weight['bytes']} bytes in {weight['requests']}: {weight['largest']}"
+        icon = weight["icon"]
+        if not icon or _fetch(icon)[0] != 200:
+            icons[name] = icon or "none"
+        stem = name.removesuffix(".html")
+        text = weight["description"]
+        if stem in NOTEBOOKS:
+            cell = next(c for c in _notebook(stem)["cells"] if c["cell_type"] == "markdown")
+            first = _first_words("".join(cell["source"]))
+            if text.split()[:len(first)] != first or _raw_tex(text) or "\\" in text:
+                described[name] = (text[:80], first)
+        elif stem == "index" and len(text) < 50:
+            described[name] = text
+    assert not heavy, f"pages over {MAX_PAGE_BYTES} bytes: {heavy}"
+    assert not described, f"meta descriptions missing or not the first paragraph: {described}"
+    assert not icons, f"no favicon: {icons}"
+    stops = {u.removeprefix(site): f["weight"]["formulaStops"] for u, f in pages.items()
+             if f["weight"]["formulaStops"]}
+    assert not stops, f"formulas that are Tab stops without scrolling: {stops}"
+
+
+_FOCUSED = """() => {
+  const el = document.activeElement;
+  if (!el || el === document.body || el === document.documentElement) { return null; }
+  const style = getComputedStyle(el);
+  const page = getComputedStyle(document.body).backgroundColor;
+  const formula = el.closest("mjx-container, span.math");
+  return {
+    name: el.tagName.toLowerCase() + (el.id ? "#" + el.id : "") + " '" +
+          (el.innerText || el.getAttribute("aria-label") || el.title || "").trim().slice(0, 30)
+          + "'",
+    key: el.outerHTML.slice(0, 300),
+    formula: !!formula,
+    scrolls: !!formula && el === formula && el.scrollWidth > el.clientWidth + 1
+             && (el.matches("mjx-container") || el.matches("span.math.course-wide")),
+    box: formula ? formula.outerHTML.slice(0, 120) : "",
+    outline: [style.outlineStyle, parseFloat(style.outlineWidth), style.outlineColor],
+    shadow: style.boxShadow,
+    page,
+  };
+}"""
+
+
+def _rgb(css: str) -> tuple[float, float, float]:
+    """An rgb()/rgba() colour as three 0-255 numbers."""
+    return tuple(float(x) for x in re.findall(r"[\d.]+", css)[:3])
+
+
+def _contrast(a: str, b: str) -> float:
+    """WCAG contrast ratio of two CSS colours (rgb/rgba), from their relative luminances.
+
+    >>> round(_contrast("rgb(0, 0, 0)", "rgb(255, 255, 255)"), 1)
+    21.0
+    >>> _contrast("rgb(11, 87, 208)", "rgb(255, 255, 255)") > 3
+    True
+    """
+    def luminance(rgb):
+        c = [v / 255 for v in rgb]
+        c = [v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4 for v in c]
+        return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
+    la, lb = sorted((luminance(_rgb(a)), luminance(_rgb(b))), reverse=True)
+    return (la + 0.05) / (lb + 0.05)
+
+
+@pytest.mark.parametrize("theme", ["light", "dark"])
+def test_the_keyboard_tabs_through_a_page_past_no_formula_with_a_visible_ring(site, theme):
+    """Tab from the top of a page until the focus comes back round: no formula is a stop
+    unless it is a box that scrolls (one stop per box), and every stop shows a focus ring of
+    2 px or more in a colour of at least 3:1 against the page, in the light and dark themes."""
+    name = SELECTED[0] if SELECTED else "04_nominal_dgm"
+    with chromium(1280, 900) as context:
+        page = context.new_page()
+        page.add_init_script(f"localStorage.setItem('theme', '{theme}');"
+                             f"localStorage.setItem('mode', '{theme}');")
+        page.goto(f"{site}{name}.html", wait_until="load")
+        page.evaluate(_MATHJAX_DONE)
+        page.wait_for_timeout(200)  # course.js marks the wide boxes after MathJax
+        assert page.evaluate("document.documentElement.dataset.theme") == theme
+        stops, seen = [], set()
+        for _ in range(MAX_TAB_STOPS):
+            page.keyboard.press("Tab")
+            focused = page.evaluate(_FOCUSED)
+            if focused is None or focused["key"] in seen:
+                break
+            seen.add(focused["key"])
+            stops.append(focused)
+        page.screenshot(path=str(screenshot_dir() / f"book_tab_{name}_{theme}.png"))
+    assert len(stops) > 10, f"only {len(stops)} Tab stops on {name}"
+    formulas = [f for f in stops if f["formula"]]
+    still = [f["name"] for f in formulas if not f["scrolls"]]
+    assert not still, f"formulas that are Tab stops without scrolling: {still[:5]}"
+    boxes = [f["box"] for f in formulas]
+    assert len(boxes) == len(set(boxes)), "a formula box is more than one Tab stop"
+    ringless = [f["name"] for f in stops
+                if not ((f["outline"][0] != "none" and f["outline"][1] >= 2
+                         and _contrast(f["outline"][2], f["page"]) >= 3)
+                        or f["shadow"] != "none")]
+    assert not ringless, f"{theme}: Tab stops without a visible focus ring: {ringless}"
+
+
+# At 375 px: words of table cells split across lines, pictures shown smaller than their size,
+# solution toggles that a fixed element (Back to top, a header) covers.
+_PHONE_FACTS = """async () => {
+  const split = [];
+  for (const cell of document.querySelectorAll(".bd-article td, .bd-article th")) {
+    if (!cell.checkVisibility()) { continue; }
+    const walker = document.createTreeWalker(cell, NodeFilter.SHOW_TEXT);
+    for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+      if (node.parentElement.closest("mjx-container, .visually-hidden")) { continue; }
+      for (const m of node.textContent.matchAll(/\\S+/g)) {
+        const range = document.createRange();
+        range.setStart(node, m.index);
+        range.setEnd(node, m.index + m[0].length);
+        const tops = new Set(Array.from(range.getClientRects()).map(r => Math.round(r.top)));
+        if (tops.size > 1) { split.push(m[0]); }
+      }
+    }
+  }
+  const small = Array.from(document.querySelectorAll(".bd-article img"))
+    .filter(img => img.checkVisibility() && img.naturalWidth > 0
+            && img.getBoundingClientRect().width < 0.95 * Math.min(img.naturalWidth, 1000))
+    .map(img => `${img.alt.slice(0, 50)}: ${Math.round(img.getBoundingClientRect().width)} `
+                + `of ${img.naturalWidth} px`);
+  const covered = [];
+  const top = document.getElementById("pst-back-to-top");
+  for (const summary of document.querySelectorAll(".bd-article details > summary")) {
+    if (!summary.checkVisibility()) { continue; }
+    // The toggle's words at several heights of the screen, down to its bottom edge.
+    for (const at of [0.5, 0.75, 0.85, 0.9, 0.95]) {
+      const y0 = summary.getBoundingClientRect().top + scrollY;
+      window.scrollTo(0, y0 - at * innerHeight + 40);
+      await new Promise(r => setTimeout(r, 50));
+      window.scrollTo(0, y0 - at * innerHeight);  // scrolling up is what shows "Back to top"
+      await new Promise(r => setTimeout(r, 150));
+      if (top) { top.style.display = "block"; }  // and in any case as if it were shown
+      const words = document.createTreeWalker(summary, NodeFilter.SHOW_TEXT);
+      for (let node = words.nextNode(); node; node = words.nextNode()) {
+        const text = document.createRange();
+        text.selectNodeContents(node);
+        for (const r of Array.from(text.getClientRects()).filter(r => r.width > 0)) {
+          const y = r.top + r.height / 2;
+          for (const x of [r.left + 2, r.right - 2, (r.left + r.right) / 2]) {
+            const hit = document.elementFromPoint(x, y);
+            if (y > 0 && y < innerHeight && hit && !summary.contains(hit)) {
+              covered.push(`'${summary.innerText.trim().slice(0, 30)}' (at ${at}) under ` +
+                           `${hit.tagName.toLowerCase()}#${hit.id}.` +
+                           String(hit.className).slice(0, 30));
+            }
+          }
+        }
+      }
+      if (top) { top.style.display = ""; }
+    }
+  }
+  return {split, small, covered};
+}"""
+
+
+def test_on_a_phone_cells_keep_their_words_pictures_their_size_and_toggles_stay_clear(site, narrow):
+    problems = []
+    for url, facts in narrow.items():
+        name = url.removeprefix(site)
+        phone = facts["phone"]
+        problems += [f"{name}: a word split in a table cell: '{w}'" for w in phone["split"][:3]]
+        problems += [f"{name}: a picture shrunk: {p}" for p in phone["small"][:3]]
+        problems += [f"{name}: a solution toggle covered: {c}" for c in phone["covered"][:3]]
+    assert not problems, "at 375 px:\n" + "\n".join(problems)
+
+
+def test_a_page_prints_within_the_page(site):
+    """Printed (A4, 15 mm margins: 180 mm, 680 px at 96 dpi), no element of the page is wider
+    than the paper and nothing is left to scroll; no box prints a shadow; the PDF is made."""
+    name = SELECTED[0] if SELECTED else "04_nominal_dgm"
+    with chromium(680, 1000) as context:
+        page = context.new_page()
+        page.goto(f"{site}{name}.html", wait_until="load")
+        page.evaluate(_MATHJAX_DONE)
+        page.emulate_media(media="print")
+        page.wait_for_timeout(200)
+        found = page.evaluate("""() => {
+          const width = document.documentElement.clientWidth, wide = [], shadows = [];
+          for (const el of document.querySelectorAll("body *")) {
+            if (!el.checkVisibility() || el.closest("mjx-assistive-mml, .visually-hidden")) {
+              continue;
+            }
+            const r = el.getBoundingClientRect(), style = getComputedStyle(el);
+            if (r.width === 0) { continue; }
+            const what = el.tagName.toLowerCase() + "." + String(el.className).slice(0, 40);
+            if (r.right > width + 1) { wide.push(`${what} ends at ${Math.round(r.right)} px`); }
+            else if (style.overflowX !== "visible" && el.scrollWidth > el.clientWidth + 1) {
+              wide.push(`${what} hides ${el.scrollWidth - el.clientWidth} px`);
+            }
+            if (el.closest(".bd-article") && (/gradient/.test(style.backgroundImage)
+                                              || style.boxShadow !== "none")) {
+              shadows.push(what);
+            }
+          }
+          return {width, wide, shadows};
+        }""")
+        pdf = page.pdf(format="A4", margin={side: "15mm" for side in
+                                            ("top", "bottom", "left", "right")})
+    assert found["width"] == 680
+    assert not found["wide"], f"{name} printed: wider than the page: {found['wide'][:5]}"
+    assert not found["shadows"], f"{name} printed: shadows: {found['shadows'][:5]}"
+    assert pdf.startswith(b"%PDF") and len(pdf) > 10_000
