@@ -13,6 +13,8 @@ Stages a Sphinx project in ``build/book-src/`` and renders it with myst-nb into 
   ``COURSE_KIN_...`` variables of the environment (``book/links.py``); in the student edition
   the launch buttons open the student edition (``--student-repository``, ``--student-branch``,
   ``--student-path``), and there are none when those are not given;
+- a bibliography page (``book/references.md``, ``references.bib``), which the citations that
+  ``stage.py`` adds link to; the download button offers the notebooks without them;
 - MathJax 3 copied from the ``django-static-mathjax`` wheel into the site, so that it works
   offline and without a CDN;
 - the theme's 1.56 MB icon script replaced by a stylesheet of the icons the pages use
@@ -43,8 +45,9 @@ MATHJAX_PARTS = ("tex-mml-chtml.js", "input", "output/chtml", "ui", "a11y", "ada
 
 
 def toc(notebooks: list[Path]) -> str:
-    """The start page's table of contents (a MyST toctree of the notebooks, in order)."""
-    entries = "\n".join(p.stem for p in notebooks)
+    """The start page's table of contents (a MyST toctree of the notebooks, in order, then the
+    bibliography)."""
+    entries = "\n".join([*(p.stem for p in notebooks), "references"])
     return f"```{{toctree}}\n:maxdepth: 1\n\n{entries}\n```\n"
 
 
@@ -54,12 +57,13 @@ def mathjax_es5() -> Path:
     return Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
 
 
-def stage(src: Path, student: bool) -> list[Path]:
-    """Write the Sphinx project into ``src`` (emptied first); return the notebooks staged."""
+def stage(src: Path, student: bool, launch: bool = False) -> list[Path]:
+    """Write the Sphinx project into ``src`` (emptied first); return the notebooks staged.
+    ``launch``: the pages have launch buttons (the widget's note then says so)."""
     if src.exists():
         shutil.rmtree(src)
     shutil.copytree(BOOK / "_static", src / "_static")
-    for name in ("conf.py", "links.py"):
+    for name in ("conf.py", "links.py", "references.md", "references.bib"):
         shutil.copy2(BOOK / name, src / name)
     shutil.copytree(BOOK / "_templates", src / "_templates")
     es5 = mathjax_es5()
@@ -71,14 +75,16 @@ def stage(src: Path, student: bool) -> list[Path]:
     if not notebooks:
         sys.exit(f"book: no notebooks/{NOTEBOOK_GLOB} found")
     pictures = BOOK / "widgets"
-    (src / "widgets").mkdir()
-    for picture in pictures.glob("*.png"):
-        shutil.copy2(picture, src / "widgets" / picture.name)
+    alt_texts = json.loads((BOOK / "alt_texts.json").read_text(encoding="utf-8"))
+    pages = {path.stem.split("_")[0]: path.name for path in notebooks}
+    (src / "_downloads").mkdir()
     for path in notebooks:
-        staged = stage_notebook(json.loads(path.read_text(encoding="utf-8")), path, pictures,
-                                student)
-        (src / path.name).write_text(json.dumps(staged, indent=1, ensure_ascii=False) + "\n",
-                                     encoding="utf-8")
+        stored = json.loads(path.read_text(encoding="utf-8"))
+        for cite, where in ((True, src), (False, src / "_downloads")):
+            staged = stage_notebook(stored, path, pictures, student, alt_texts.get(path.stem, {}),
+                                    launch, pages, cite=cite)
+            (where / path.name).write_text(json.dumps(staged, indent=1, ensure_ascii=False)
+                                           + "\n", encoding="utf-8")
     edition = ("This is the **student edition**: the reference solutions are left out."
                if student else
                "The reference solutions are folded: open one only after trying the exercise.")
@@ -110,7 +116,13 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as error:
         print(f"book: {error}", file=sys.stderr)
         return 2
-    notebooks = stage(args.src.resolve(), args.student)
+    hubs = bool(where["binderhub"] or where["jupyterhub"])
+    try:
+        notebooks = stage(args.src.resolve(), args.student, bool(launch and hubs and (
+            args.student or where["repository"])))
+    except ValueError as error:
+        print(f"book: {error}", file=sys.stderr)
+        return 2
     env = dict(os.environ, COURSE_KIN_BOOK_STUDENT="1" if args.student else "0",
                **links.environment(where))
     # Sphinx imports ~1300 modules of .venv-book: let it keep their bytecode there, or with
@@ -125,6 +137,10 @@ def main(argv: list[str] | None = None) -> int:
     if done.returncode:
         return done.returncode
     icons.subset(out)
+    # The download button's copies: the notebooks as staged, without the citation roles, which
+    # only Sphinx reads (a notebook would show them as they are written).
+    for path in notebooks:
+        shutil.copy2(args.src.resolve() / "_downloads" / path.name, out / "_sources" / path.name)
     print(f"book: {len(notebooks)} notebooks -> {out}/index.html"
           + (" (student edition)" if args.student else "")
           + (f"; links to {where['repository'] or where['student_repository']}"

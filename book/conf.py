@@ -25,12 +25,20 @@ author = "course_kin developers"
 copyright = "course_kin developers; course text CC BY 4.0, code MIT"
 
 # githubpages writes .nojekyll, so a Pages branch publishes _static/ too.
-extensions = ["myst_nb", "sphinx.ext.githubpages"]
+# sphinx-copybutton: a copy button on each block of code; sphinxcontrib-bibtex: the citations
+# and the bibliography page (references.md, from references.bib).
+extensions = ["myst_nb", "sphinx.ext.githubpages", "sphinx_copybutton", "sphinxcontrib.bibtex"]
+bibtex_bibfiles = ["references.bib"]
+# Copy the code, not IPython's prompts or the outputs.
+copybutton_exclude = ".linenos, .gp, .go"
+# Every display equation is numbered, "(3)", and can be referenced by its label ({eq}`label`).
+math_number_all = True
+math_eqref_format = "({number})"
 nb_execution_mode = "off"  # the stored outputs are the course's; never re-run here
 nb_merge_streams = True
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
-exclude_patterns = ["_build", "**.ipynb_checkpoints"]
+exclude_patterns = ["_build", "_downloads", "**.ipynb_checkpoints"]
 # The notebooks go from their title (H1) to H3 sub-headings on purpose (objectives, time).
 suppress_warnings = ["mystnb.unknown_mime_type", "myst.header"]
 
@@ -127,9 +135,57 @@ def _meta_description(app, pagename, templatename, context, doctree):
             f'\n<meta name="description" content="{html.escape(text, quote=True)}" />'
 
 
+def _in_output(node) -> bool:
+    """A formula that a cell printed (its output), not one of the text."""
+    while node is not None:
+        if "cell_output" in node.get("classes", []):
+            return True
+        node = node.parent
+    return False
+
+
+def _number_equations(app, doctree):
+    # MyST's $$...$$ equations are numbered only when labelled ("$$ ... $$ (label)"); Sphinx's
+    # own math directive numbers the others when math_number_all is set, as this does for the
+    # text's equations (not a cell's printed formulas): each gets a number, "(3)", and a target,
+    # "#equation-04_nominal_dgm-3" (Sphinx's way).
+    from docutils import nodes
+
+    if not app.config.math_number_all:
+        return
+    env = app.env
+    docname = env.current_document.docname
+    domain = env.domains.math_domain
+    for node in list(doctree.findall(nodes.math_block)):
+        if node.get("label") or _in_output(node):
+            continue
+        node["label"] = f"{docname}:{env.new_serialno('sphinx.ext.math#equations')}"
+        domain.note_equation(docname, node["label"], location=node)
+        node["number"] = domain.get_equation_number_for(node["label"])
+        target = nodes.target("", "", ids=[nodes.make_id(f"equation-{node['label']}")])
+        doctree.note_explicit_target(target)
+        node.parent.insert(node.parent.index(node), target)
+
+
+def _edit_the_real_source(app, pagename, templatename, context, doctree):
+    # The theme's "Suggest edit" link goes to PATH_TO_DOCS/PAGE.SUFFIX of the repository: right
+    # for the notebooks (notebooks/NN_x.ipynb), but the start page and the bibliography are
+    # book/index.md and book/references.md there.
+    suffix = context.get("page_source_suffix") or ""
+    if suffix == ".ipynb":
+        return
+    for group in context.get("header_buttons", []):
+        for button in group.get("buttons", [group]):
+            if button.get("label") == "source-edit-button":
+                button["url"] = re.sub(r"/[^/]+/" + re.escape(pagename + suffix) + "$",
+                                       f"/book/{pagename}{suffix}", button["url"])
+
+
 def setup(app):
     # MathJax on every page, not only those with equations: the sidebar's titles have math
     # ("Rotation matrices about $x$, $y$ and $z$") on the search page too.
     app.set_html_assets_policy("always")
     app.connect("html-page-context", _summary_named_by_its_text)
     app.connect("html-page-context", _meta_description)
+    app.connect("doctree-read", _number_equations)
+    app.connect("html-page-context", _edit_the_real_source, priority=900)

@@ -45,10 +45,15 @@ def outline(pack: str, name: str) -> tuple[int, int, str]:
     (448, 512, 'M0 96L1 2')
     >>> outline('var b={"a-b":[1,2,[],"x","M3"]}', "a-b")
     (1, 2, 'M3')
+    >>> outline('var b={pencil:[5,6,[9999,"pencil-alt"],"f303","M4"]}', "pencil-alt")
+    (5, 6, 'M4')
     """
     key = name if re.fullmatch(r"[a-z_$][\w$]*", name) else f'"{name}"'
     found = re.search(r"[{,]" + re.escape(key) + r':\[(\d+),(\d+),\[[^\]]*\],"[^"]*","([^"]+)"\]',
                       pack)
+    if not found:  # an older name, listed among an icon's aliases ("pencil-alt" of "pencil")
+        found = re.search(r'[{,]"?[\w-]+"?:\[(\d+),(\d+),\[[^\]]*"' + re.escape(name)
+                          + r'"[^\]]*\],"[^"]*","([^"]+)"\]', pack)
     if not found:
         raise KeyError(name)
     return int(found.group(1)), int(found.group(2)), found.group(3)

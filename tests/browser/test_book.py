@@ -195,6 +195,20 @@ _PAGE_FACTS = """async () => {
     next: (document.querySelector(".prev-next-area a.right-next") || {}).href || null,
     folded: folded.map(d => ({open: d.open, summary: d.querySelector("summary").textContent.trim(),
                               text: d.textContent})),
+    // A paragraph that is only bold words: a section that is not a heading ("**Objectives**").
+    boldLines: Array.from(document.querySelectorAll(".bd-article p")).filter(p =>
+      p.children.length === 1 && p.firstElementChild.tagName === "STRONG"
+      && p.textContent.trim() === p.firstElementChild.textContent.trim())
+      .map(p => p.textContent.trim()),
+    // "notebook NN" in the prose that is not a link.
+    unlinked: Array.from(document.querySelectorAll(".bd-article p, .bd-article li")).flatMap(p => {
+      const copy = p.cloneNode(true);
+      copy.querySelectorAll("a, code, .math, mjx-container, ul, ol").forEach(e => e.remove());
+      return Array.from(copy.textContent.matchAll(/\\bnotebook\\s+(\\d\\d)\\b/gi), m => m[0]);
+    }),
+    code: document.querySelectorAll(".bd-article div.highlight pre").length,
+    copyButtons: document.querySelectorAll(".bd-article div.highlight button.copybtn").length,
+    editLinks: Array.from(document.querySelectorAll("a[href*='/edit/']")).map(a => a.href),
   };
 }"""
 
@@ -404,8 +418,8 @@ def test_every_page_typesets_its_math_loads_its_images_and_links_resolve(site, c
     assert list(dict.fromkeys(listed)) == NOTEBOOKS, "the start page lists every notebook in order"
 
     student = _student(pages, site)
-    order = ["index", *NOTEBOOKS]
-    for before, stem, after in zip(order[:-1], order[1:], [*order[2:], None], strict=True):
+    order = ["index", *NOTEBOOKS, "references"]
+    for before, stem, after in zip(order[:-2], order[1:-1], order[2:], strict=True):
         facts = pages.get(f"{site}{stem}.html")
         assert facts, f"{stem}.html is not reachable from the start page"
         assert facts["prev"] == f"{site}{before}.html", f"{stem}: previous is not {before}"
@@ -830,3 +844,37 @@ def test_a_page_prints_within_the_page(site):
     assert not found["wide"], f"{name} printed: wider than the page: {found['wide'][:5]}"
     assert not found["shadows"], f"{name} printed: shadows: {found['shadows'][:5]}"
     assert pdf.startswith(b"%PDF") and len(pdf) > 10_000
+
+
+def test_sections_are_headings_notebooks_linked_code_copyable_works_cited(site, crawl):
+    """No section is bold text instead of a heading; "notebook NN" in the text is a link (not
+    to the page itself); every block of code has a copy button; the bibliography page lists the
+    paper and the works the notebooks cite, and the pages link to it; with a repository, each
+    page has an "edit" link to its own source."""
+    pages, _ = crawl
+    problems = []
+    for url, facts in pages.items():
+        name = url.removeprefix(site)
+        stem = name.removesuffix(".html")
+        problems += [f"{name}: bold text as a heading: {b!r}" for b in facts["boldLines"][:3]]
+        own = stem.split("_")[0]
+        problems += [f"{name}: not a link: {u!r}" for u in facts["unlinked"]
+                     if not u.endswith(own)][:3]
+        if facts["copyButtons"] != facts["code"]:
+            problems.append(f"{name}: {facts['copyButtons']} copy buttons, {facts['code']} code")
+        config = _launch_config(_student(pages, site))
+        if config and not _student(pages, site) and stem in [*NOTEBOOKS, "index"]:
+            source = f"notebooks/{stem}.ipynb" if stem in NOTEBOOKS else f"book/{stem}.md"
+            edit = f"{config['repository']}/edit/{config['branch']}/{source}"
+            if facts["editLinks"] != [edit]:
+                problems.append(f"{name}: edit links {facts['editLinks']}, not [{edit}]")
+    assert not problems, "\n".join(problems)
+    _whole_site()
+    references = pages.get(f"{site}references.html")
+    assert references, "no bibliography page (references.html) in the site"
+    for author in ("Detesan", "Mooring", "Craig", "Spong", "Corke", "Lynch", "Hayati",
+                   "Denavit"):
+        assert author in references["text"], f"the bibliography lacks {author}"
+    citing = [u for u, f in pages.items()
+              if any(link.startswith(f"{site}references.html#") for link in f["links"])]
+    assert len(citing) >= len(NOTEBOOKS) // 2, f"pages citing the bibliography: {citing}"

@@ -11,7 +11,9 @@ nbgitpuller (``/hub/user-redirect/git-pull?repo=...&branch=...&urlpath=...``) do
 Needs the website's venv (``.venv-book``, made by ``make book``); run by ``tests/browser/run.sh``.
 """
 
+import json
 import os
+import re
 import subprocess
 import urllib.parse
 from html.parser import HTMLParser
@@ -27,6 +29,7 @@ if not BOOK_PYTHON.is_file():
 NOTEBOOKS = sorted(p.stem for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 REPOSITORY, HUB, BINDER = ("https://github.com/example/course_kin", "https://hub.example.org",
                            "https://mybinder.org")
+WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 SETTINGS = ("REPOSITORY", "BRANCH", "BINDERHUB", "JUPYTERHUB", "STUDENT_REPOSITORY",
             "STUDENT_BRANCH", "STUDENT_PATH")
 
@@ -73,7 +76,7 @@ def _expected(stem: str, repository: str, branch: str, path: str) -> set[str]:
 
 def _launch_urls(links: dict[str, list[str]]) -> dict[str, set[str]]:
     return {page: {urllib.parse.unquote(x) for x in found if _is_launch(x)}
-            for page, found in links.items()}
+            for page, found in links.items() if not page.startswith("_")}
 
 
 def _canonical(urls: set[str]) -> set[str]:
@@ -91,6 +94,7 @@ def editions(tmp_path_factory):
         done = _build(tmp, *options)
         assert done.returncode == 0, f"{name}: {done.stderr[-2000:]}"
         built[name] = _site_links(tmp / "site")
+        built[name]["_site"] = tmp / "site"  # type: ignore[assignment]
     return built
 
 
@@ -107,7 +111,8 @@ def test_the_student_edition_without_its_settings_has_no_launch_button(editions)
     links = editions["student"]
     # The repository and issue links stay; no "Suggest edit" (it opens a notebook with solutions).
     assert all(REPOSITORY in links[stem] for stem in NOTEBOOKS)
-    assert not [x for found in links.values() for x in found if "/edit/" in x]
+    assert not [x for page, found in links.items() if not page.startswith("_") for x in found
+                if "/edit/" in x]
 
 
 def test_the_student_edition_launches_the_student_edition(editions):
@@ -125,3 +130,39 @@ def test_student_settings_that_name_the_full_edition_are_refused(tmp_path):
     assert done.stderr.count("\n") == 1 and "hold the solutions" in done.stderr, done.stderr
     assert "Traceback" not in done.stderr
     assert not (tmp_path / "site").exists()
+
+
+_PICTURE_REF = re.compile(r"!\[[^\]]*\]\((?!attachment:|data:|https?:)([^)\s]+)|"
+                          r"<img[^>]*src=[\"'](?!data:|https?:)([^\"']+)|"
+                          r"\{figure\}\s+(?!https?:)(\S+)")
+
+
+@pytest.mark.parametrize("edition", ["full", "student"])
+def test_downloaded_notebooks_are_complete_and_plain(editions, edition):
+    """The notebook each page offers for download shows every picture from inside itself (no
+    file beside it that the download would miss: the widget's picture is an output of its
+    cell), has no Sphinx citation role in its text, and its "notebook NN" links name notebooks
+    that are downloaded beside it."""
+    site = editions[edition]["_site"]
+    widget_pictures = 0
+    for stem in NOTEBOOKS:
+        nb = json.loads((site / "_sources" / f"{stem}.ipynb").read_text(encoding="utf-8"))
+        for cell in nb["cells"]:
+            text = "".join(cell["source"])
+            if cell["cell_type"] == "markdown":
+                refs = [r for m in _PICTURE_REF.finditer(text) for r in m.groups() if r]
+                assert not refs, f"{stem}: pictures outside the notebook: {refs}"
+                assert "{cite" not in text, f"{stem}: a citation role in the text"
+                for target in re.findall(r"\]\((\d\d_[\w]+\.ipynb)\)", text):
+                    assert (site / "_sources" / target).is_file(), f"{stem}: {target}"
+            outputs = cell.get("outputs", [])
+            assert not any(WIDGET_MIME in o.get("data", {}) for o in outputs)
+            widget_pictures += any("widget" in "".join(o.get("data", {}).get("text/plain", ""))
+                                   and "image/png" in o.get("data", {}) for o in outputs)
+    stored = sum(WIDGET_MIME in o.get("data", {}) for stem in NOTEBOOKS
+                 for c in _stored(stem)["cells"] for o in c.get("outputs", []))
+    assert widget_pictures == stored > 0
+
+
+def _stored(stem: str) -> dict:
+    return json.loads((ROOT / "notebooks" / f"{stem}.ipynb").read_text(encoding="utf-8"))
