@@ -79,9 +79,13 @@ def _summary_named_by_its_text(app, pagename, templatename, context, doctree):
     # myst-nb names every fold's <summary> "Toggle hidden content" (aria-label), which hides its
     # visible text ("Show the reference solution") from screen readers; axe counts that as a
     # serious violation (label-content-name-mismatch). The summary's own text names it.
+    # Docutils writes each bibliography entry as role="doc-biblioentry", a role that ARIA has
+    # deprecated and axe refuses in a role="list" (aria-required-children, critical): the
+    # entries are the list's items.
     if "body" in context:
-        context["body"] = context["body"].replace('<summary aria-label="Toggle hidden content">',
-                                                  "<summary>")
+        context["body"] = context["body"].replace(
+            '<summary aria-label="Toggle hidden content">', "<summary>").replace(
+            'role="doc-biblioentry"', 'role="listitem"')
 
 
 DESCRIPTION_CHARS = 300  # search engines show about 160; the first sentences, cut at a word
