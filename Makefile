@@ -60,7 +60,7 @@ notebooks: install
 test-browser: export COURSE_KIN_REPOSITORY ?= https://github.com/example/course_kin
 test-browser: export COURSE_KIN_JUPYTERHUB ?= https://hub.example.org
 test-browser: install book
-	$(BOOK_VENV)/bin/python -m doctest book/stage.py book/links.py
+	$(BOOK_VENV)/bin/python -m doctest book/stage.py book/links.py book/icons.py
 	COURSE_KIN_BOOK_DIR=$(BOOK_DIR) bash tests/browser/run.sh
 
 # Speed, as ratios measured in one run (minutes: the paper's way alone takes over a minute).

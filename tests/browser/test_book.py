@@ -14,7 +14,18 @@ On every HTML page, at 1400 px:
 - no verdict of an exercise check (``Correct: ...``, ``Not yet: ...``) is visible: the page shows
   no stub of an exercise as answered;
 - the accessibility audit of axe-core (from the npm registry, installed by ``run.sh``) finds no
-  serious or critical violation.
+  violation of any impact;
+- it weighs at most 1 MB with all it loads (uncached, MathJax aside), has a meta description
+  (its notebook's first paragraph) and a favicon; no formula is a Tab stop unless it scrolls;
+- no section is bold text instead of a heading, "notebook NN" is a link, every block of code
+  has a copy button, and (with a repository) a "Suggest edit" link goes to its own source.
+
+A page is tabbed through in light and dark (every stop with a visible focus ring, no formula a
+stop unless it scrolls); at 375 px no word of a table cell is split, plots are shown at their
+size, no solution toggle is covered (by "Back to top"), and the page-contents drawer closes
+after a link in it; a page printed to PDF has nothing wider than the page and no shadow. The
+bibliography page lists the paper and the works cited. ``COURSE_KIN_BOOK_PAGES=04_nominal_dgm``
+checks only the pages named (the checks of the whole site are skipped).
 
 On every page at 375 px (a phone) and at 1400 px: the page itself is never wider than the screen,
 and a formula, table or block of code wider than its column is not cut: the box that holds it
