@@ -248,6 +248,26 @@ _AXE_RUN = """async () => {
 }"""
 
 
+# axe cannot measure text on a gradient (it reports it "incomplete", not passed): the scroll
+# boxes' shadows hid the contrast of every code block and formula from the audit. Measured
+# again with the gradients taken off (each box keeps its own background colour), then put back.
+_AXE_CONTRAST_UNDER_SHADOWS = """async () => {
+  const style = document.createElement("style");
+  style.textContent = ".bd-article * { background-image: none !important; }";
+  document.head.appendChild(style);
+  try {
+    const result = await axe.run(document, {runOnly: ["color-contrast"],
+                                            resultTypes: ["violations"]});
+    return result.violations.map(v => ({
+      id: v.id + " (scroll shadows off)", impact: v.impact, help: v.help,
+      nodes: v.nodes.slice(0, 3).map(n => n.target.join(" ") + ": " + n.failureSummary),
+    }));
+  } finally {
+    style.remove();
+  }
+}"""
+
+
 def _raw_tex(text: str) -> list[str]:
     """The raw TeX left in a page's text (the text outside code and typeset math).
 
@@ -323,6 +343,7 @@ def crawl(site):
             facts["weight"] = page.evaluate(_WEIGHT)
             page.add_script_tag(content=axe)
             facts["axe"] = page.evaluate(_AXE_RUN)
+            facts["axe"] += page.evaluate(_AXE_CONTRAST_UNDER_SHADOWS)
             pages[url] = facts
             name = url.removeprefix(base)
             problems += _page_problems(name, facts)
