@@ -73,6 +73,8 @@ def widget_picture(notebook: Path, pictures: Path) -> dict | None:
 
 _NOT_PROSE = re.compile(r"(`[^`\n]*`|\$\$.*?\$\$|\$[^$\n]*\$|\[[^\]\n]*\]\([^)\n]*\)|<[^>\n]*>)",
                         re.DOTALL)
+# "Notebook **09 · The error explorer**": the bold title is the link's text.
+_NOTEBOOK_TITLE = re.compile(r"\b([Nn]otebook)(\s+)\*\*(\d\d)([^*\n]*)\*\*")
 _NOTEBOOK_REF = re.compile(r"\b([Nn]otebooks?)(\s+)(\d\d(?:(?:\s*(?:,|and|or|to|-|–)\s*)\d\d)*)\b")
 
 
@@ -123,6 +125,8 @@ def link_notebooks(markdown: str, pages: dict[str, str], here: str) -> str:
     'as in [notebook 03](03_robot.ipynb), `notebook 04` and notebooks [03](03_robot.ipynb) and 04'
     >>> link_notebooks("## From notebook 03", pages, "04")
     '## From notebook 03'
+    >>> link_notebooks("Notebook\\n**03 · The robot**: next", pages, "04")
+    '[Notebook\\n**03 · The robot**](03_robot.ipynb): next'
     """
     def numbers(match: re.Match) -> str:
         one = match.group(3)
@@ -133,14 +137,19 @@ def link_notebooks(markdown: str, pages: dict[str, str], here: str) -> str:
                         match.group(3))
         return match.group(1) + match.group(2) + linked
 
-    lines = []
-    for line in markdown.split("\n"):
-        if not line.lstrip().startswith("#"):
-            parts = _NOT_PROSE.split(line)
-            line = "".join(part if i % 2 else _NOTEBOOK_REF.sub(numbers, part)
-                           for i, part in enumerate(parts))
-        lines.append(line)
-    return "\n".join(lines)
+    def titled(match: re.Match) -> str:
+        word, space, number, title = match.groups()
+        if number not in pages or number == here:
+            return match.group(0)
+        return f"[{word}{space}**{number}{title}**]({pages[number]})"
+
+    blocks = re.split(r"(^#.*$)", markdown, flags=re.MULTILINE)  # headings stay as they are
+    for i in range(0, len(blocks), 2):
+        block = _NOTEBOOK_TITLE.sub(titled, blocks[i])
+        parts = _NOT_PROSE.split(block)
+        blocks[i] = "".join(part if j % 2 else _NOTEBOOK_REF.sub(numbers, part)
+                            for j, part in enumerate(parts))
+    return "".join(blocks)
 
 
 def _source(cell: dict) -> str:

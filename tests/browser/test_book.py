@@ -207,9 +207,11 @@ _PAGE_FACTS = """async () => {
     folded: folded.map(d => ({open: d.open, summary: d.querySelector("summary").textContent.trim(),
                               text: d.textContent})),
     // A paragraph that is only bold words: a section that is not a heading ("**Objectives**").
+    // (A short one, without a full stop: a bold sentence of its own is emphasis, not a title.)
     boldLines: Array.from(document.querySelectorAll(".bd-article p")).filter(p =>
       p.children.length === 1 && p.firstElementChild.tagName === "STRONG"
-      && p.textContent.trim() === p.firstElementChild.textContent.trim())
+      && p.textContent.trim() === p.firstElementChild.textContent.trim()
+      && p.textContent.trim().length <= 60 && !/[.!?]$/.test(p.textContent.trim()))
       .map(p => p.textContent.trim()),
     // "notebook NN" in the prose that is not a link.
     unlinked: Array.from(document.querySelectorAll(".bd-article p, .bd-article li")).flatMap(p => {
@@ -661,6 +663,11 @@ def _first_words(markdown: str, count: int = 5) -> list[str]:
     return re.sub(r"[*_`]", "", text).split()[:count]
 
 
+def _quotes(text: str) -> str:
+    """Typographic quotes as plain ones (Sphinx writes "x" as “x”)."""
+    return re.sub(r"[“”]", '"', re.sub(r"[‘’]", "'", text))
+
+
 def test_every_page_is_light_and_has_a_description_and_an_icon(site, crawl):
     """Each page with all it loads at most 1 MB uncompressed, MathJax aside (the icon script
     of 1.56 MB is gone); a meta description, the first words of the notebook's first
@@ -679,7 +686,8 @@ def test_every_page_is_light_and_has_a_description_and_an_icon(site, crawl):
         if stem in NOTEBOOKS:
             cell = next(c for c in _notebook(stem)["cells"] if c["cell_type"] == "markdown")
             first = _first_words("".join(cell["source"]))
-            if text.split()[:len(first)] != first or _raw_tex(text) or "\\" in text:
+            if _quotes(text).split()[:len(first)] != [_quotes(w) for w in first] \
+                    or _raw_tex(text) or "\\" in text:
                 described[name] = (text[:80], first)
         elif stem == "index" and len(text) < 50:
             described[name] = text
@@ -780,7 +788,8 @@ _PHONE_FACTS = """async () => {
     const walker = document.createTreeWalker(cell, NodeFilter.SHOW_TEXT);
     for (let node = walker.nextNode(); node; node = walker.nextNode()) {
       if (node.parentElement.closest("mjx-container, .visually-hidden")) { continue; }
-      for (const m of node.textContent.matchAll(/\\S+/g)) {
+      // A word, between spaces, hyphens or slashes (a line may break after "course-").
+      for (const m of node.textContent.matchAll(/[^\\s\\-\u2010/]+/g)) {
         const range = document.createRange();
         range.setStart(node, m.index);
         range.setEnd(node, m.index + m[0].length);
