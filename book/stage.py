@@ -74,7 +74,7 @@ def widget_picture(notebook: Path, pictures: Path) -> dict | None:
 _NOT_PROSE = re.compile(r"(`[^`\n]*`|\$\$.*?\$\$|\$[^$\n]*\$|\[[^\]\n]*\]\([^)\n]*\)|<[^>\n]*>)",
                         re.DOTALL)
 # "Notebook **09 · The error explorer**": the bold title is the link's text.
-_NOTEBOOK_TITLE = re.compile(r"\b([Nn]otebook)(\s+)\*\*(\d\d)([^*\n]*)\*\*")
+_NOTEBOOK_TITLE = re.compile(r"\b([Nn]otebook)(\s+)\*\*(\d\d)([^*]*)\*\*")
 _NOTEBOOK_REF = re.compile(r"\b([Nn]otebooks?)(\s+)(\d\d(?:(?:\s*(?:,|and|or|to|-|–)\s*)\d\d)*)\b")
 
 
@@ -125,8 +125,8 @@ def link_notebooks(markdown: str, pages: dict[str, str], here: str) -> str:
     'as in [notebook 03](03_robot.ipynb), `notebook 04` and notebooks [03](03_robot.ipynb) and 04'
     >>> link_notebooks("## From notebook 03", pages, "04")
     '## From notebook 03'
-    >>> link_notebooks("Notebook\\n**03 · The robot**: next", pages, "04")
-    '[Notebook\\n**03 · The robot**](03_robot.ipynb): next'
+    >>> link_notebooks("Notebook\\n**03 · The\\nrobot**: next", pages, "04")
+    '[Notebook\\n**03 · The\\nrobot**](03_robot.ipynb): next'
     """
     def numbers(match: re.Match) -> str:
         one = match.group(3)
