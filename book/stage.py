@@ -80,8 +80,8 @@ _NOTEBOOK_REF = re.compile(r"\b([Nn]otebooks?)(\s+)(\d\d(?:(?:\s*(?:,|and|or|to|
 
 # The works the notebooks name, as their text names them, and their keys in references.bib.
 CITATIONS = (
-    (r"Geometric model of FANUC LR Mate 100iB considering the dimensional and generalized"
-     r"\s+coordinates\s+errors[”\"]?\*?", "detesan2019"),
+    (r"\s+".join("Geometric model of FANUC LR Mate 100iB considering the dimensional and "
+                 "generalized coordinates errors".split()) + r"[”\"]?\*?", "detesan2019"),
     (r"Mooring,\s+Roth\s+and\s+Driels", "mooring1991"),
     (r"\bLynch\s+(?:and|&)\s+Park\b", "lynch2017"),
     (r"\bCraig\b", "craig2005"),
