@@ -14,6 +14,7 @@ from course_kin.cli.common import (
     _joints,
     _lengths,
     _robot,
+    with_legend,
 )
 from course_kin.cli.parsing import (
     UsageError,
@@ -63,7 +64,8 @@ def cmd_sensitivity(args) -> str:
     if args.json:
         return json.dumps(sensitivity_record(names, units, Jp, Jw, ranked,
                                              {**_joint_inputs(scheme, q=q), "l_mm": lengths}))
-    return sensitivity_table(q, names, Jp, Jw, ranked, joint_units=scheme.joint_units)
+    return with_legend(sensitivity_table(q, names, Jp, Jw, ranked,
+                                         joint_units=scheme.joint_units), scheme)
 
 
 def _tolerance_options(p):
@@ -76,8 +78,9 @@ def _tolerance_options(p):
     p.add_argument("--tol-dl", nargs="+", type=finite_float, metavar="MM", required=True,
                    action=_Once,
                    help="tolerance on the lengths, mm: 1 value for all or one per length of the "
-                        "robot; each at least 0 and below its nominal length (the band must "
-                        "leave every length positive)")
+                        "robot; each 0, or positive and below the size |l| of its nominal "
+                        "length (an offset may be negative: the band must leave it on its "
+                        "side of zero)")
     p.add_argument("--samples", type=_integer_in(1, 100_000_000, "an integer in 1..1e8"),
                    default=100_000, metavar="N", action=_Once,
                    help="number of Monte Carlo samples, at most 1e8 (default 100000)")
@@ -112,13 +115,15 @@ def _joint_tolerances(values: list[float], scheme) -> list[float]:
 
 
 def _length_tolerances(values: list[float], scheme, lengths) -> list[float]:
-    """--tol-dl: each below its nominal length."""
+    """--tol-dl: each 0 (always valid) or below the size of its nominal length, whose sign it
+    keeps (a URDF's offsets are signed: l4y = -119.7 mm takes a band up to 119.7 mm)."""
     full = _tolerance_counts("--tol-dl", values, len(scheme.lengths))
     bad = [f"{t:g} for {name}={m:g}"
-           for name, t, m in zip(scheme.lengths, full, lengths, strict=True) if t >= m]
+           for name, t, m in zip(scheme.lengths, full, lengths, strict=True)
+           if t != 0 and not t < abs(m)]
     if bad:
-        raise UsageError("--tol-dl: expected tolerances below the nominal lengths, got "
-                         + ", ".join(bad))
+        raise UsageError("--tol-dl: expected each tolerance 0 or below the size |l| of its "
+                         "length (the band keeps the length's sign), got " + ", ".join(bad))
     return full
 
 
@@ -136,7 +141,8 @@ def cmd_tolerance(args) -> str:
               _joint_key(scheme, "tol_dq"): args.tol_dq, "tol_dl_mm": args.tol_dl}
     if args.json:
         return json.dumps(tolerance_record(result, inputs))
-    return tolerance_table(result, q, args.seed, joint_units=scheme.joint_units)
+    return with_legend(tolerance_table(result, q, args.seed, joint_units=scheme.joint_units),
+                       scheme)
 
 
 # --- calibration: identify, simulate a campaign, compensate -------------------------------------

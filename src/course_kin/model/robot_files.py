@@ -82,8 +82,8 @@ from course_kin.model.file_limits import describe as _describe
 from course_kin.model.robot_places import PlaceReader
 from course_kin.model.scheme import JOINT_UNITS, KinematicScheme, Link, Preset
 
-__all__ = ["RobotFileError", "load_robot", "read_robot", "robot_file", "shipped_robots",
-           "shipped_urdfs"]
+__all__ = ["RobotFileError", "load_robot", "published_urdf", "read_robot", "robot_file",
+           "shipped_robots", "shipped_urdfs"]
 
 _TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets", "base", "tool"}
 _PRESET = {"name": True, "q": True, "dq": False, "dl": False}
@@ -355,6 +355,9 @@ def load_robot(path, tip: str | None = None, root: str | None = None) -> Kinemat
     ``tip`` (required for a URDF).
 
     At most :data:`course_kin.model.file_limits.MAX_FILE_BYTES` bytes are read.
+
+    >>> load_robot(robot_file("puma560")).n_joints
+    6
     """
     if not isinstance(path, str | os.PathLike):
         raise TypeError(f"path: expected a file path, got {_describe(path)}")
@@ -378,7 +381,10 @@ def load_robot(path, tip: str | None = None, root: str | None = None) -> Kinemat
 
 
 def shipped_robots() -> tuple[str, ...]:
-    """The names of the robot files shipped with the package (``robots/*.toml``)."""
+    """The names of the robot files shipped with the package (``robots/*.toml``):
+    >>> "fanuc_lr_mate_100ib" in shipped_robots()
+    True
+    """
     folder = resources.files("course_kin.robots")
     return tuple(sorted(p.name.removesuffix(".toml") for p in folder.iterdir()
                         if p.name.endswith(".toml")))
@@ -397,7 +403,11 @@ def shipped_urdfs() -> tuple[str, ...]:
 
 def robot_file(name: str) -> Path:
     """The path of a shipped robot file, e.g. ``robot_file("puma560")``, or of a shipped URDF
-    by its file name, e.g. ``robot_file("course_arm6.urdf")``."""
+    by its file name, e.g. ``robot_file("course_arm6.urdf")``.
+
+    >>> robot_file("fanuc_lr_mate_100ib").name
+    'fanuc_lr_mate_100ib.toml'
+    """
     folder = resources.files("course_kin.robots")
     if isinstance(name, str) and name.endswith(".urdf") and "/" not in name and "\\" not in name:
         urdfs = shipped_urdfs()
@@ -407,3 +417,34 @@ def robot_file(name: str) -> Path:
     if name not in shipped_robots():
         raise ValueError(f"robot: expected one of {', '.join(shipped_robots())}, got {name!r}")
     return Path(str(resources.files("course_kin.robots") / f"{name}.toml"))
+
+
+def published_urdf(relative: str) -> Path:
+    """The path of a URDF published in the ``example-robot-data`` package, e.g.
+    ``published_urdf("ur_description/urdf/ur5_robot.urdf")``, relative to the package's
+    ``share/example-robot-data/robots``. Nothing is copied. The package (installed with the
+    course's locked packages) says BSD 2-Clause in its LICENSE file and BSD-3-Clause in its
+    metadata; each robot keeps its maker's licence, named in its folder's README or LICENSE.
+
+    >>> published_urdf("ur_description/urdf/ur5_robot.urdf").name
+    'ur5_robot.urdf'
+    """
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    try:
+        dist = distribution("example-robot-data")
+    except PackageNotFoundError:
+        raise ValueError("published_urdf: expected the example-robot-data package installed "
+                         "(pip install example-robot-data), got none") from None
+    for file in dist.files or ():
+        parts = Path(str(file)).parts
+        if "robots" in parts and parts[parts.index("robots") - 1] == "example-robot-data":
+            folder = Path(str(dist.locate_file(file)))
+            while folder.name != "robots":
+                folder = folder.parent
+            path = folder / relative
+            if ".." in Path(relative).parts or not path.is_file():
+                raise ValueError(f"published_urdf: expected a file under {folder}, got "
+                                 f"{relative!r}")
+            return path
+    raise ValueError("published_urdf: expected example-robot-data's robots folder, got none")

@@ -6,10 +6,9 @@ Part of the reader of :mod:`course_kin.model.robot_files` (a mixin of its reader
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
-from course_kin.model.file_limits import MAX_ANGLE_DEG
+from course_kin.model.file_limits import MAX_RPY_RAD
 from course_kin.model.file_limits import describe as _describe
 from course_kin.model.scheme import Link
 from course_kin.model.steps import check_step
@@ -20,7 +19,20 @@ _AXES = ("x", "y", "z")
 
 
 class PlaceReader:
-    """Reads ``[base]``, ``[tool]`` and rotation tables into steps (see ``robot_files``)."""
+    """Reads ``[base]``, ``[tool]`` and rotation tables into steps (see ``robot_files``).
+
+    >>> from course_kin.model.robot_files import read_robot
+    >>> arm = read_robot('''name = "turned base"
+    ... lengths = { h = 100.0 }
+    ... base = { offset = [0, 0, 50], rotation = { axis = "z", deg = 90 } }
+    ... [[links]]
+    ... joint = "revolute"
+    ... axis = "z"
+    ... offset = [0, 0, "h"]
+    ... ''')
+    >>> arm.links[0].before                          # the [base] table, read by this mixin
+    (('trans', (0, 0, 50)), ('rot', 'z', 90))
+    """
 
     def rotation_steps(self, value, where, key="rotation"):
         """A rotation: ``{rpy = [r, p, y]}`` (degrees), ``{rpy_rad = [...]}`` (radians, as a
@@ -33,9 +45,9 @@ class PlaceReader:
                                      + ", ".join(sorted(rot)))
         if "rpy_rad" in rot:
             rpy = self.values(rot, "rpy_rad", 3, "radians: roll, pitch, yaw", where)
-            if any(abs(v) > math.radians(MAX_ANGLE_DEG) for v in rpy):
-                self.fail(where, "rpy_rad", f"expected |angle| <= "
-                                            f"{math.radians(MAX_ANGLE_DEG):.4g} rad, got {rpy}")
+            if any(abs(v) > MAX_RPY_RAD for v in rpy):
+                self.fail(where, "rpy_rad", f"expected |angle| <= {MAX_RPY_RAD:g} rad, got "
+                                            f"{rpy}")
             return (("rpy", rpy),) if any(rpy) else ()
         if "rpy" in rot:
             r, p, y = self.values(rot, "rpy", 3, "degrees: roll, pitch, yaw", where)

@@ -51,7 +51,17 @@ def _axis(axis) -> str:
 
 def urdf_to_toml(data: bytes, path="<string>", tip: str | None = None,
                  root: str | None = None) -> str:
-    """The robot file (TOML text) of the chain from ``root`` to ``tip`` of the URDF ``data``."""
+    """The robot file (TOML text) of the chain from ``root`` to ``tip`` of the URDF ``data``.
+
+    >>> data = b'''<robot name="r2"><link name="base"/><link name="arm"/><link name="hand"/>
+    ... <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+    ... <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
+    ... <joint name="j2" type="continuous"><parent link="arm"/><child link="hand"/>
+    ... <origin xyz="0.25 0 0"/><axis xyz="0 1 0"/></joint></robot>'''
+    >>> text = urdf_to_toml(data, "r2.urdf", tip="hand")
+    >>> [line for line in text.splitlines() if line.startswith("offset")]
+    ['offset = [0, 0, "l1z"]', 'offset = ["l2x", 0, 0]']
+    """
     tree = parse_urdf(data, path)
     joints, top = chain(tree, tip, root, path)
     links, lengths, _ = urdf_links(joints)   # the same checks as loading the URDF
@@ -70,6 +80,11 @@ def urdf_to_toml(data: bytes, path="<string>", tip: str | None = None,
     for index, (joint, link) in enumerate(zip(joints, links, strict=True), start=1):
         out.append(f"[[links]]   # joint {joint.name!r} ({joint.type}): {joint.parent} -> "
                    f"{joint.child}".replace("\n", " "))
+        if joint.locked is not None or joint.note is not None:
+            from course_kin.model.urdf_scheme import locked_note
+
+            note = locked_note(joint) if joint.locked is not None else joint.note
+            out.append(f"# {note}".replace("\n", " "))
         out.append(f"frame = {_text(joint.child)}")
         out.append(f"joint = {_text(link.kind)}")
         if link.axis is not None:   # the file's own vector: read back, it is made unit alike
@@ -79,7 +94,8 @@ def urdf_to_toml(data: bytes, path="<string>", tip: str | None = None,
         if any(joint.rpy):
             out.append("origin_rotation = { rpy_rad = ["
                        + ", ".join(_number(v) for v in joint.rpy) + "] }")
-        if link.kind != "fixed" and joint.limits is not None:
+        if (link.kind != "fixed" and joint.limits is not None
+                and all(math.isfinite(v) for v in joint.limits)):   # TOML: both sides or none
             low, high = joint.limits
             if link.kind == "revolute":
                 low, high = math.degrees(low), math.degrees(high)

@@ -23,13 +23,15 @@ from functools import lru_cache
 
 import numpy as np
 
+from course_kin.numeric.blocks import fill_in_blocks
+
 
 def jacobian_source(scheme) -> str:
     """The generated source writing J_p and J_w into a (2, 3, k, ...) buffer: the frames and the
     twists of :func:`course_kin.numeric.chain_code.jacobian_steps`, no simplification.
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-    >>> jacobian_source(SCHEME).splitlines()[2]
+    >>> jacobian_source(SCHEME).splitlines()[3]
     'def fill(out, v_q1, v_q2, v_q3, v_q4, v_q5, v_l0, v_l1, v_l2, v_l3, v_l4):'
     """
     import sympy
@@ -77,6 +79,6 @@ def trusted_error_jacobians(scheme, q: np.ndarray, l: np.ndarray):  # noqa: E741
                for p in (q, l) for c in np.moveaxis(p, -1, 0)]
     k = scheme.n_errors
     out = np.empty((2, 3, k) + batch)
-    jacobian_filler(scheme)(out, *columns)
+    fill_in_blocks(jacobian_filler(scheme), out, columns)
     out = np.moveaxis(out, (1, 2), (-2, -1))
     return out[0], out[1]

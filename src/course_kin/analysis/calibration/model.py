@@ -15,7 +15,7 @@ units a person reads: the kinematic errors (deg for a revolute joint, mm otherwi
 ``base`` a translation ``base_x..base_z`` (mm, along the axes of {0}) and a turn
 ``base_rx..base_rz`` (deg, about the axes of {0}) applied on the right of the current base, then
 with ``tool`` ``tool_x..tool_z`` (mm). Each step composes the base with its increment (a right
-perturbation), so the Jacobian is exact at every linearisation point.
+perturbation). What is exact in the Jacobian is said at :meth:`Model.jacobian`.
 
 Layout. A campaign of a million poses is worked in blocks of :data:`BLOCK_POSES`, and inside a
 block every quantity is held coordinate-major, the poses last (*planes*): a position is
@@ -28,7 +28,9 @@ needs the Jacobian again.
 
 from __future__ import annotations
 
+import copy
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -39,24 +41,21 @@ DEG = math.pi / 180.0
 
 def rotvec_planes(A, B):
     """The rotation vectors (rad, (3, N)) of ``A_i B_i^T`` for rotations held as planes
-    (3, 3, N): ``vee(C - C^T) = 2 sin(t) axis`` and ``trace C = 1 + 2 cos t``, no 3 x 3 product.
+    (3, 3, N): the entries of the products are sums over planes (no 3 x 3 product per pose),
+    their logarithm the package's one (:func:`course_kin.numeric.pose_error.rotation_log`,
+    right at 180 degrees too).
 
     >>> from scipy.spatial.transform import Rotation
-    >>> R = Rotation.from_rotvec([[0.1, -0.2, 0.3]]).as_matrix()
+    >>> R = Rotation.from_rotvec([[0.1, -0.2, 0.3], [np.pi, 0, 0]]).as_matrix()
     >>> planes = np.moveaxis(R, 0, -1)
-    >>> rotvec_planes(planes, np.moveaxis(np.eye(3)[None], 0, -1)).ravel().round(12).tolist()
-    [0.1, -0.2, 0.3]
+    >>> eye = np.moveaxis(np.eye(3)[None].repeat(2, axis=0), 0, -1)
+    >>> rotvec_planes(planes, eye).T.round(12).tolist()
+    [[0.1, -0.2, 0.3], [3.14159265359, 0.0, 0.0]]
     """
-    def c(i, j):                                             # (A B^T)[i, j], per pose
-        return A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
+    from course_kin.numeric.pose_error import rotation_log
 
-    skew_part = np.stack([c(2, 1) - c(1, 2), c(0, 2) - c(2, 0), c(1, 0) - c(0, 1)])
-    cos_t = 0.5 * (c(0, 0) + c(1, 1) + c(2, 2) - 1.0)
-    sin_t = 0.5 * np.sqrt(np.einsum("in,in->n", skew_part, skew_part))
-    theta = np.arctan2(sin_t, cos_t)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(sin_t > 1e-12, theta / (2.0 * sin_t), 0.5 + theta**2 / 12.0)
-    return skew_part * factor
+    C = np.einsum("ikn,jkn->ijn", A, B)                      # (A B^T)[i, j], per pose
+    return np.ascontiguousarray(rotation_log(np.moveaxis(C, -1, 0)).T)
 
 
 def rotvec_matrix(w):
@@ -71,9 +70,29 @@ def _times(R, u):
     return R[:, 0] * u[0] + R[:, 1] * u[1] + R[:, 2] * u[2]
 
 
+class State(NamedTuple):
+    """An estimate: the kinematic errors ``e`` (edge units: deg or mm), the base ``R_B``,
+    ``t_B`` (frame {0} in {M}, mm) and the tool offset ``u`` (mm, in the tool frame)."""
+
+    e: np.ndarray
+    R_B: np.ndarray
+    t_B: np.ndarray
+    u: np.ndarray
+
+    @classmethod
+    def zero(cls, k: int, R_B=None, t_B=None) -> State:
+        """No error, no tool offset, the base ``R_B``, ``t_B`` (default: the identity)."""
+        return cls(np.zeros(k), np.eye(3) if R_B is None else np.asarray(R_B, dtype=float),
+                   np.zeros(3) if t_B is None else np.asarray(t_B, dtype=float), np.zeros(3))
+
+
 class Model:
-    """Residuals and Jacobian blocks of one campaign; ``state`` is the current estimate
-    ``(errors in edge units, R_B, t_B, u)``."""
+    """Residuals and Jacobian blocks of one campaign at a given :class:`State`.
+
+    Everything is set here and never changed: a model is the campaign, the scheme, what is
+    fitted (``orient``, ``base``, ``tool``) and the noise the residuals are whitened by;
+    another noise is another model (:meth:`with_noise`), the estimate is passed in and out
+    (a :class:`State`), never kept."""
 
     def __init__(self, scheme, m, l, orientation, base, tool, noise_mm, noise_deg):  # noqa: E741
         from course_kin.analysis.calibration.rank import edge_columns
@@ -81,46 +100,38 @@ class Model:
 
         self.scheme, self.m, self.l = scheme, m, np.asarray(l, dtype=float)
         self.fk = pose_function(scheme)
-        self._fk = trusted_pose_function(scheme)
+        self.trusted_fk = trusted_pose_function(scheme)
         self.orient, self.base, self.tool = bool(orientation), bool(base), bool(tool)
         self.k = scheme.n_errors
         self.scale = edge_columns(scheme)
         self.p = self.k + 6 * self.base + 3 * self.tool
         self.rows = 6 if self.orient else 3
-        self.set_noise(noise_mm, noise_deg)
-        self.e = np.zeros(self.k)               # kinematic errors, edge units
-        self.R_B, self.t_B = np.eye(3), np.zeros(3)
-        self.u = np.zeros(3)
-        self.version = 0                         # counts accepted states
-        # the campaign as planes, once: joints (n, N), positions (3, N), rotations (3, 3, N)
-        self._q = np.ascontiguousarray(m.q.T)
-        self._p = np.ascontiguousarray(m.position.T)
-        self._R = (np.ascontiguousarray(np.moveaxis(m.rotation, 0, -1)) if self.orient
-                   else None)
-
-    def set_noise(self, noise_mm, noise_deg):
+        #: The unknowns that are a revolute joint's angle error (deg).
+        self.turns = np.zeros(self.p, dtype=bool)
+        self.turns[: scheme.n_joints] = ~np.array(scheme.prismatic, dtype=bool)
         self.noise_mm, self.noise_deg = float(noise_mm), float(noise_deg)
+        # the campaign as planes, once: joints (n, N), positions (3, N), rotations (3, 3, N)
+        self.q_planes = np.ascontiguousarray(m.q.T)
+        self.p_planes = np.ascontiguousarray(m.position.T)
+        self.R_planes = (np.ascontiguousarray(np.moveaxis(m.rotation, 0, -1)) if self.orient
+                         else None)
 
-    def sample(self, index):
-        """The same model on the poses ``index`` only, at the current state."""
-        other = Model(self.scheme, self.m.subset(index), self.l, self.orient, self.base,
-                      self.tool, self.noise_mm, self.noise_deg)
-        other.accept(self.state)
+    def with_noise(self, noise_mm, noise_deg) -> Model:
+        """The same model whitened by another noise (the campaign's arrays shared)."""
+        other = copy.copy(self)
+        other.noise_mm, other.noise_deg = float(noise_mm), float(noise_deg)
         return other
 
-    @property
-    def state(self):
-        return self.e, self.R_B, self.t_B, self.u
+    def sample(self, index) -> Model:
+        """The same model on the poses ``index`` only."""
+        return Model(self.scheme, self.m.subset(index), self.l, self.orient, self.base,
+                     self.tool, self.noise_mm, self.noise_deg)
 
-    def accept(self, state):
-        self.e, self.R_B, self.t_B, self.u = state
-        self.version += 1
-
-    def step(self, delta):
+    def step(self, state: State, delta) -> State:
         """The state after the step ``delta`` (p,): errors and tool added, base composed."""
         k = self.k
-        e = self.e + delta[:k]
-        R_B, t_B, u = self.R_B, self.t_B, self.u
+        e = state.e + delta[:k]
+        R_B, t_B, u = state.R_B, state.t_B, state.u
         at = k
         if self.base:
             t_B = t_B + R_B @ delta[at:at + 3]
@@ -128,23 +139,21 @@ class Model:
             at += 6
         if self.tool:
             u = u + delta[at:at + 3]
-        return e, R_B, t_B, u
+        return State(e, R_B, t_B, u)
 
-    def _errors(self, e=None):
-        e = self.e if e is None else e
+    def errors(self, e):
+        """The joint errors ``dq`` (rad or mm) and length errors ``dl`` (mm) of the errors ``e``
+        in edge units."""
         x = e * self.scale
         n = self.scheme.n_joints
         return x[:n], x[n:]
 
-    def predict(self, q, e=None, R_B=None, t_B=None, u=None):
+    def predict(self, q, state: State):
         """Predicted positions (N, 3) and rotations (N, 3, 3) in {M} at joint values q."""
-        R_B = self.R_B if R_B is None else R_B
-        t_B = self.t_B if t_B is None else t_B
-        u = self.u if u is None else u
-        dq, dl = self._errors(e)
+        dq, dl = self.errors(state.e)
         T = self.fk(q, self.l, dq, dl)
-        p0 = T[:, :3, 3] + T[:, :3, :3] @ u
-        return p0 @ R_B.T + t_B, R_B @ T[:, :3, :3]
+        p0 = T[:, :3, 3] + T[:, :3, :3] @ state.u
+        return p0 @ state.R_B.T + state.t_B, state.R_B @ T[:, :3, :3]
 
     # --- one block of poses, as planes ---------------------------------------------------------
     def blocks(self):
@@ -154,9 +163,9 @@ class Model:
 
     def frames(self, index, state):
         """The tool frames T (4, 4, N) of the poses ``index`` (a slice) at ``state``."""
-        dq, dl = self._errors(state[0])
-        q = self._q[:, index].T                           # (N, n), each joint contiguous
-        T = self._fk(q, self.l, dq, dl)                   # a view of a (4, 4, N) buffer
+        dq, dl = self.errors(state.e)
+        q = self.q_planes[:, index].T                     # (N, n), each joint contiguous
+        T = self.trusted_fk(q, self.l, dq, dl)            # a view of a (4, 4, N) buffer
         return np.moveaxis(T, (-2, -1), (0, 1))
 
     def residuals(self, index, state, T=None):
@@ -166,12 +175,12 @@ class Model:
         T = self.frames(index, state) if T is None else T
         R6 = T[:3, :3]
         p0 = T[:3, 3] + _times(R6, u) if self.tool else T[:3, 3]
-        p_meas = self._p[:, index]
+        p_meas = self.p_planes[:, index]
         if self.base:
             p_meas = R_B.T @ (p_meas - t_B[:, None])
         rw = None
         if self.orient:
-            R_meas = self._R[:, :, index]
+            R_meas = self.R_planes[:, :, index]
             if self.base:                                  # R_B^T R, one product for all poses
                 R_meas = np.tensordot(R_B.T, R_meas, axes=(1, 0))
             rw = rotvec_planes(R6, R_meas) / DEG
@@ -181,13 +190,25 @@ class Model:
         """The Jacobian of the residuals of the poses ``index`` w.r.t. the unknowns (edge units):
         position rows (p, 3, N) in mm per unit and orientation rows (p, 3, N) in deg per unit
         (None without orientations). ``u``: the tool offset the kinematic columns see (default
-        the state's; the identifiability scan passes a generic one)."""
-        from course_kin.analysis.sensitivity import trusted_error_jacobians
+        the state's; the identifiability scan passes a generic one).
 
-        e, _, _, u_state = state
-        u = u_state if u is None else u
-        dq, dl = self._errors(e)
-        Jp, Jw = trusted_error_jacobians(self.scheme, self._q[:, index].T + dq, self.l + dl)
+        What is exact. The position columns of the errors, the tool and the base translation
+        are the derivatives of the residuals (analytic, no finite differences). The base turn's
+        position columns turn the model's point ``p0``, not the measured one, and every
+        orientation column is the derivative of the rotation error where it is zero (the
+        derivative of the logarithm is the identity there): these columns are exact at zero
+        residual only. Their difference from the exact ones is, pose by pose, orthogonal to the
+        pose's residual (``w x r`` for a turn; the logarithm's derivative leaves its own vector
+        unchanged), so ``J^T W r``, the gradient, is exact at every state and the fit stops at
+        the least-squares point; only the curvature ``J^T W J`` is approximate away from a fit
+        (each step still goes downhill, as the gradient is right). Tested against finite
+        differences."""
+        from course_kin.numeric.error_jacobians import trusted_error_jacobians
+
+        u = state.u if u is None else u
+        dq, dl = self.errors(state.e)
+        Jp, Jw = trusted_error_jacobians(self.scheme, self.q_planes[:, index].T + dq,
+                                         self.l + dl)
         Jp, Jw = np.moveaxis(Jp, 0, -1), np.moveaxis(Jw, 0, -1)       # (3, k, N) planes
         k, N = self.k, Jp.shape[-1]
         s = self.scale[:, None]

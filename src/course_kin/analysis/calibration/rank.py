@@ -93,6 +93,10 @@ class Identifiability:
     #: ones, every kept parameter that takes part in a named combination (its value there is
     #: the combination's, not its own).
     fitted: np.ndarray | None = None
+    #: One per entry of ``null_space``: (the held parameter's index, the indices of the fitted
+    #: parameters that carry the combination's value), so a report can say what was held at 0
+    #: and which fitted values stand for the combination.
+    combinations: tuple = ()
 
 
 def name_combination(v, names) -> str:
@@ -115,6 +119,40 @@ def name_combination(v, names) -> str:
         sign = "-" if c < 0 else "+"
         text += (f"{'-' if c < 0 else ''}" if not text else f" {sign} ") + f"{abs(c):.2f} {n}"
     return text
+
+
+def combination_records(ident: Identifiability, estimate) -> list[dict]:
+    """Each entry of ``ident.null_space`` as a record: its text, the parameter held (at 0), the
+    fitted parameters that carry the combination's value and, for the kinematic ones (the first
+    ``len(estimate)``), the value the fit used (``estimate``: edge units)."""
+    out = []
+    for text, (held, carriers) in zip(ident.null_space, ident.combinations, strict=False):
+        out.append({"combination": text, "held": ident.parameters[held], "held_at": 0.0,
+                    "carried_by": [ident.parameters[i] for i in carriers],
+                    "carried_values": {ident.parameters[i]: float(estimate[i])
+                                       for i in carriers if i < len(estimate)}})
+    return out
+
+
+def combination_lines(records, units: dict) -> list[str]:
+    """One report line per combination whose value a fitted kinematic error carries (one
+    carried by the measuring frame or the tool offset shows in their own lines, its held
+    parameter in its "held at 0" line).
+
+    >>> combination_lines([{"combination": "0.71 dl3y - 0.71 dl4y", "held": "dl4y",
+    ...                     "held_at": 0.0, "carried_by": ["dl3y"],
+    ...                     "carried_values": {"dl3y": 0.15}}], {"dl3y": "mm"})
+    ['  combination 0.71 dl3y - 0.71 dl4y: dl4y held at 0, its value carried by dl3y = 0.15000 mm']
+    """
+    lines = []
+    for c in records:
+        if not c["carried_values"]:
+            continue
+        values = [f"{n} = {v:.5f} {units[n]}" for n, v in c["carried_values"].items()]
+        values += [n for n in c["carried_by"] if n not in c["carried_values"]]
+        lines.append(f"  combination {c['combination']}: {c['held']} held at 0, its value "
+                     f"carried by {', '.join(values)}")
+    return lines
 
 
 def reduce_rows(J):
@@ -155,7 +193,7 @@ def analyse(J, names, poses, order=None) -> Identifiability:
     R = reduce_rows(J)
     order = list(range(p)) if order is None else list(order)
     ok, dependent, kept = select_columns(R, order)
-    described = []
+    described, members = [], []
     alone = ok.copy()
     for j in order:
         if j in dependent:
@@ -164,7 +202,9 @@ def analyse(J, names, poses, order=None) -> Identifiability:
             if dependent[j].size:
                 v[kept[:dependent[j].size]] -= dependent[j]
             described.append(name_combination(v, names))
-            alone &= ~(np.abs(v / np.abs(v).max()) > NULL_SHARE)
+            share = np.abs(v / np.abs(v).max()) > NULL_SHARE
+            alone &= ~share
+            members.append((j, tuple(int(i) for i in np.flatnonzero(share) if i != j)))
     s = np.zeros(p)
     sv = np.linalg.svd(R, compute_uv=False)
     s[: sv.size] = sv
@@ -175,7 +215,8 @@ def analyse(J, names, poses, order=None) -> Identifiability:
         cond = float(sk[0] / sk[-1])
         o1 = float(np.exp(np.mean(np.log(sk))) / math.sqrt(poses))
         smin = float(sk[-1])
-    return Identifiability(tuple(names), s, int(ok.sum()), alone, described, cond, o1, smin, ok)
+    return Identifiability(tuple(names), s, int(ok.sum()), alone, described, cond, o1, smin, ok,
+                           tuple(members))
 
 
 def campaign_rows(scheme, q, l, orientation, mm_per_deg):  # noqa: E741

@@ -1,0 +1,390 @@
+"""The result of a calibration: the identified errors, how well they are known, how the fit
+ended, and what is doubtful; as a table, as JSON, and as the model's predictions.
+
+>>> report = FitReport(True, 1, "converged", passes=5, iterations=3, solves=2, cost=7.9,
+...                    step=1e-5, chi2_per_dof=1.02)
+>>> report.as_dict()["success"], report.as_dict()["passes"]
+(True, 5)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from course_kin.analysis.calibration.rank import (
+    BASE_NAMES,
+    Identifiability,
+    combination_lines,
+    combination_records,
+)
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+@dataclass(frozen=True)
+class FitReport:
+    """How a fit ended, as scipy's ``OptimizeResult`` says it: ``success``, ``status`` and
+    ``message`` of its final solve (see :data:`~course_kin.analysis.calibration.solver.ENDINGS`);
+    ``passes`` over the campaign (its ``nfev``) and ``iterations``, over all its ``solves``; the
+    final ``cost`` and ``step`` (the last step's length in the metric of the normal equations,
+    in standard deviations of the estimate when the noise is right); ``chi2_per_dof`` (1 by
+    construction when the noise is estimated from the residuals, so only a given noise makes it
+    a test of the model)."""
+
+    success: bool
+    status: int
+    message: str
+    passes: int
+    iterations: int
+    solves: int
+    cost: float
+    step: float
+    chi2_per_dof: float
+
+    def as_dict(self) -> dict:
+        return {"success": bool(self.success), "status": int(self.status),
+                "message": self.message, "passes": int(self.passes),
+                "iterations": int(self.iterations), "solves": int(self.solves),
+                "cost": _finite(self.cost), "step": _finite(self.step),
+                "chi2_per_dof": _finite(self.chi2_per_dof)}
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """The identified errors, how well they are known, and what is doubtful.
+
+    ``parameters`` and ``units`` (the kinematic errors); ``estimate_deg`` and ``std_error_deg``
+    in those units (deg for a revolute joint's error, mm otherwise); where a parameter is not
+    identifiable on its own the standard error is NaN and the estimate 0 (held at 0: not
+    ``fitted``) or the value the fit gave it within its combination (``fitted``: the model
+    needs it, and ``as_dict`` and ``table`` show it, marked); ``dq`` (rad) and ``dl`` (mm) for
+    the model. With ``base``:
+    ``base_rotation`` (3 x 3) and ``base_translation`` (mm), frame {0} in the measuring frame;
+    with ``tool``: ``tool_offset`` (mm, in the tool frame). ``base_std`` (mm, deg) and
+    ``tool_std`` (mm): standard errors along the axes of {0} and of the tool frame.
+    ``rms_before``/``rms_after``: RMS position residual (mm), with the nominal model at its
+    best base and tool (``registered_*``: fitted to the same poses with the errors held at 0)
+    and with the estimate, over the inliers; the same in deg for orientations.
+    ``residuals_mm``: the position residual of every pose; ``outliers``: 0-based indices;
+    ``warnings``: one sentence each; ``noise_mm``/``noise_deg``: the noise used (given or
+    estimated); ``solver``: how the fit ended (:class:`FitReport`; ``success`` and ``message``
+    read it).
+    """
+
+    parameters: tuple[str, ...]
+    units: tuple[str, ...]
+    identifiability: Identifiability
+    estimate_deg: np.ndarray
+    std_error_deg: np.ndarray
+    dq: np.ndarray
+    dl: np.ndarray
+    rms_before: float
+    rms_after: float
+    rms_deg_before: float | None
+    rms_deg_after: float | None
+    poses: int
+    used_orientation: bool
+    base_rotation: np.ndarray | None = None
+    base_translation: np.ndarray | None = None
+    base_std: np.ndarray | None = None
+    tool_offset: np.ndarray | None = None
+    tool_std: np.ndarray | None = None
+    residuals_mm: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    outliers: tuple[int, ...] = ()
+    warnings: list[str] = field(default_factory=list)
+    noise_mm: float = math.nan
+    noise_deg: float | None = None
+    noise_given: bool = False
+    rotation_deviation: float = 0.0
+    solver: FitReport | None = None
+    registered_base_rotation: np.ndarray | None = None
+    registered_base_translation: np.ndarray | None = None
+    registered_tool_offset: np.ndarray | None = None
+    #: Per pose, the position residual before (the nominal model, registered).
+    residuals_before_mm: np.ndarray | None = field(default=None, repr=False)
+    #: The covariance of all unknowns (edge units; NaN outside the identifiable ones).
+    covariance: np.ndarray | None = field(default=None, repr=False)
+    #: The whitened R factor of the campaign's Jacobian (what its conditioning is read from).
+    jacobian_r: np.ndarray | None = field(default=None, repr=False)
+    #: The noise (mm, deg) the rows of ``jacobian_r`` are whitened by.
+    jacobian_noise: tuple = (1.0, 1.0)
+
+    @property
+    def correlation(self) -> np.ndarray | None:
+        """The correlation matrix of all unknowns (NaN outside the identifiable ones)."""
+        if self.covariance is None:
+            return None
+        s = np.sqrt(np.diag(self.covariance))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.covariance / np.outer(s, s)
+
+    @property
+    def success(self) -> bool:
+        """The fit converged (see :class:`FitReport`)."""
+        return self.solver is not None and self.solver.success
+
+    @property
+    def status(self) -> int | None:
+        return None if self.solver is None else self.solver.status
+
+    @property
+    def message(self) -> str:
+        return "" if self.solver is None else self.solver.message
+
+    @property
+    def rms_all_mm(self) -> float:
+        """The RMS position residual after the fit over every pose, outliers included."""
+        r = np.asarray(self.residuals_mm, dtype=float)
+        return float(np.sqrt(np.mean(r**2))) if r.size else math.nan
+
+    @property
+    def identifiable(self) -> np.ndarray:
+        """Per kinematic error: identified on its own (True)."""
+        return self.identifiability.identifiable[: len(self.parameters)]
+
+    @property
+    def fitted(self) -> np.ndarray:
+        """Per kinematic error: moved by the fit (identified, or within a combination); the
+        others are held at 0."""
+        fitted = self.identifiability.fitted
+        return self.identifiable if fitted is None else fitted[: len(self.parameters)]
+
+    @property
+    def null_space(self) -> list[str]:
+        return self.identifiability.null_space
+
+    @property
+    def estimate(self) -> np.ndarray:
+        """The old name of :attr:`estimate_deg` (deg or mm per ``units``)."""
+        return self.estimate_deg
+
+    @property
+    def std_error(self) -> np.ndarray:
+        """The old name of :attr:`std_error_deg` (deg or mm per ``units``)."""
+        return self.std_error_deg
+
+    def predict(self, scheme, q, nominal: bool = False) -> np.ndarray:
+        """The positions (N, 3, mm, in the measuring frame) the calibrated model predicts at
+        joint values ``q`` (N, n, radians); with ``nominal``, those of the nominal model at its
+        registered base and tool (what "before" is measured with)."""
+        from course_kin.numeric.pose import pose_function
+
+        if nominal:
+            dq, dl = np.zeros_like(self.dq), np.zeros_like(self.dl)
+            R, t, u = (self.registered_base_rotation, self.registered_base_translation,
+                       self.registered_tool_offset)
+        else:
+            dq, dl = self.dq, self.dl
+            R, t, u = self.base_rotation, self.base_translation, self.tool_offset
+        T = pose_function(scheme)(np.atleast_2d(q), None, dq, dl)
+        p = T[:, :3, 3] + (0.0 if u is None else T[:, :3, :3] @ u)
+        if R is not None:
+            p = p @ R.T + t
+        return p
+
+    def as_dict(self) -> dict:
+        """JSON-ready record (the ``calibrate --json`` output): numbers in deg and mm, ``None``
+        where a parameter is unidentifiable."""
+        ok = self.identifiable
+        ident = self.identifiability
+
+        def values(a, where):
+            return [float(v) if good else None for v, good in zip(a, where, strict=True)]
+
+        out = {
+            "parameters": list(self.parameters),
+            "units": list(self.units),
+            "identifiable": [bool(v) for v in ok],
+            "fitted": [bool(v) for v in self.fitted],
+            "estimate": values(self.estimate_deg, self.fitted),
+            "std_error": values(self.std_error_deg, ok),
+            "value_used": [float(v) for v in self.estimate_deg],
+            "null_space": list(ident.null_space),
+            "combinations": combination_records(ident, self.estimate_deg),
+            "singular_values": [float(v) for v in ident.singular_values],
+            "rank": ident.rank,
+            "condition_number": _finite(ident.condition_number),
+            "observability_index": _finite(ident.observability_index),
+            "rms_residual_mm": {"before": self.rms_before, "after": self.rms_after,
+                                "after_all_poses": _finite(self.rms_all_mm)},
+            "poses": self.poses,
+            "orientation_used": self.used_orientation,
+            "noise": {"mm": self.noise_mm, "deg": self.noise_deg,
+                      "given": self.noise_given},
+            "rotation_deviation": self.rotation_deviation,
+            "outliers": [int(i) for i in self.outliers],
+            "residuals_mm": np.asarray(self.residuals_mm, dtype=float).tolist(),
+            "warnings": list(self.warnings),
+            "success": self.success,
+            "message": self.message,
+            "solver": None if self.solver is None else self.solver.as_dict(),
+        }
+        if self.rms_deg_before is not None:
+            out["rms_residual_deg"] = {"before": self.rms_deg_before, "after": self.rms_deg_after}
+        out.update(self._frames())
+        return out
+
+    def _frames(self) -> dict:
+        """The base, the tool and the nominal model's registration, as JSON."""
+        from course_kin.numeric.pose_error import rotation_vector
+
+        def base(R, t):
+            return {"translation_mm": [float(v) for v in t],
+                    "rotation_vector_deg": [float(v) for v in np.rad2deg(rotation_vector(R))]}
+
+        out = {}
+        if self.base_rotation is not None:
+            out["base"] = {**base(self.base_rotation, self.base_translation),
+                           "std_error": dict(zip(BASE_NAMES, (_finite(v) for v in self.base_std),
+                                                 strict=True))}
+        if self.tool_offset is not None:
+            out["tool"] = {"offset_mm": [float(v) for v in self.tool_offset],
+                           "std_error_mm": [_finite(v) for v in self.tool_std]}
+        registration = {}
+        if self.registered_base_rotation is not None:
+            registration["base"] = base(self.registered_base_rotation,
+                                        self.registered_base_translation)
+        if self.registered_tool_offset is not None:
+            registration["tool_offset_mm"] = [float(v) for v in self.registered_tool_offset]
+        if registration:
+            out["registration"] = registration
+        return out
+
+    def table(self) -> str:
+        """A plain-text report: one line per parameter, the frame and tool, the residuals."""
+        from course_kin.numeric.pose_error import rotation_vector as rotation_vector_of
+
+        what = "positions and orientations" if self.used_orientation else "positions"
+        lines = [f"identified from {self.poses} poses ({what})"
+                 + (f", {len(self.outliers)} outliers set aside" if self.outliers else ""),
+                 f"{'parameter':<10} {'estimate':>12} {'std error':>12}  unit"]
+        for name, unit, ok, moved, v, s in zip(self.parameters, self.units, self.identifiable,
+                                               self.fitted, self.estimate_deg,
+                                               self.std_error_deg, strict=True):
+            if ok:
+                lines.append(f"{name:<10} {v:12.5f} {s:12.5f}  {unit}")
+            elif moved:
+                lines.append(f"{name:<10} {v:12.5f} {'--':>12}  {unit}"
+                             "  (within a combination of the null space: only it is known)")
+            else:
+                lines.append(f"{name:<10} {'--':>12} {'--':>12}  {unit}"
+                             "  (unidentifiable, held at 0)")
+        if self.base_rotation is not None:
+            t = self.base_translation
+            w = np.rad2deg(rotation_vector_of(self.base_rotation))
+            lines.append(f"base: translation {t[0]:.4f} {t[1]:.4f} {t[2]:.4f} mm, rotation "
+                         f"vector {w[0]:.5f} {w[1]:.5f} {w[2]:.5f} deg")
+        if self.tool_offset is not None:
+            u = self.tool_offset
+            lines.append(f"tool offset: {u[0]:.4f} {u[1]:.4f} {u[2]:.4f} mm")
+        ident = self.identifiability
+        lines.append(f"rank {ident.rank} of {len(ident.parameters)}"
+                     + (f"; null space: {', '.join(ident.null_space)}" if ident.null_space else ""))
+        lines += combination_lines(combination_records(ident, self.estimate_deg),
+                                   dict(zip(self.parameters, self.units, strict=True)))
+        lines.append(f"condition number {ident.condition_number:.4g}, "
+                     f"observability index O1 {ident.observability_index:.4g}")
+        before = ("before (nominal model, best base and tool)"
+                  if self.registered_base_rotation is not None
+                  or self.registered_tool_offset is not None else "before (nominal model)")
+        lines.append(f"RMS position residual: {self.rms_before:.4f} mm {before}, "
+                     f"{self.rms_after:.4f} mm after")
+        if self.rms_deg_before is not None:
+            lines.append(f"RMS orientation residual: {self.rms_deg_before:.4f} deg before, "
+                         f"{self.rms_deg_after:.4f} deg after")
+        if self.outliers:
+            lines.append("outliers (0-based poses): " + ", ".join(map(str, self.outliers)))
+            lines.append(f"RMS position residual over all {self.poses} poses, outliers "
+                         f"included: {self.rms_all_mm:.4f} mm after")
+        if self.solver is not None:
+            lines.append(f"solver: {self.solver.message} ({self.solver.passes} passes over the "
+                         "campaign)")
+        return "\n".join(lines)
+
+
+#: A calibration result file larger than this (bytes) is refused (its residuals list grows
+#: with the campaign: about 20 bytes a pose).
+MAX_RESULT_BYTES = 256 * 2**20
+
+
+def read_calibration(path, scheme) -> dict:
+    """``calibrate --json``'s record read back for ``scheme``: ``dq`` (rad, or mm for a
+    prismatic joint) and ``dl`` (mm), the errors it moved (a parameter held at 0, ``null``,
+    is 0), ``validation_rms_mm`` (its RMS on fresh poses, or None when it was not validated)
+    and ``residual_mm`` (its RMS on its own poses). ValueError, one line, for a file that is
+    not such a record for this robot.
+
+    >>> import json, pathlib, tempfile
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "r.json"
+    >>> record = {"parameters": list(SCHEME.error_names), "units": ["deg"] * 5 + ["mm"] * 5,
+    ...           "estimate": [0.5, None, 0, 0, 0, 1.5, 0, 0, 0, 0],
+    ...           "rms_residual_mm": {"after": 0.02}}
+    >>> _ = path.write_text(json.dumps(record))
+    >>> got = read_calibration(path, SCHEME)
+    >>> round(float(np.rad2deg(got["dq"][0])), 12), float(got["dl"][0]), got["validation_rms_mm"]
+    (0.5, 1.5, None)
+    """
+    import json
+    from pathlib import Path
+
+    from course_kin.model.scheme import joints_from_edge
+
+    path = Path(path)
+    try:
+        if path.stat().st_size > MAX_RESULT_BYTES:
+            raise ValueError(f"{path}: expected a calibration result of at most "
+                             f"{MAX_RESULT_BYTES // 2**20} MB, got {path.stat().st_size} bytes")
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: cannot read the file ({exc})") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: expected calibrate --json's output, got text that is not "
+                         f"JSON (line {exc.lineno}: {exc.msg})") from None
+    values = _estimates(record, scheme, path)
+    x = np.array([0.0 if v is None else v for v in values], dtype=float)
+    n = scheme.n_joints
+    validation = record.get("validation") if isinstance(record.get("validation"), dict) else {}
+    return {"dq": joints_from_edge(scheme, x[:n]), "dl": x[n:],
+            "validation_rms_mm": _number_or_none(validation.get("rms_mm")),
+            "validation_poses": validation.get("poses"),
+            "residual_mm": _number_or_none((record.get("rms_residual_mm") or {}).get("after"))}
+
+
+def _number_or_none(value):
+    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    return float(value) if ok else None
+
+
+def _estimates(record, scheme, path):
+    """The ``estimate`` list of a calibration record, checked against ``scheme``."""
+    names = list(scheme.error_names)
+    if not isinstance(record, dict) or not isinstance(record.get("estimate"), list):
+        raise ValueError(f"{path}: expected calibrate --json's output (with 'parameters' and "
+                         "'estimate'), got another JSON document")
+    if record.get("parameters") != names:
+        got = record.get("parameters")
+        raise ValueError(f"{path}: expected a calibration of {scheme.name} (parameters "
+                         f"{', '.join(names)}), got parameters {got!r:.80}")
+    units = list(scheme.joint_units) + ["mm"] * len(scheme.lengths)
+    if record.get("units") != units:
+        raise ValueError(f"{path}: expected the units {', '.join(units)}, got "
+                         f"{record.get('units')!r:.80}")
+    values = record["estimate"]
+    for name, v in zip(names, values, strict=False):
+        if v is not None and _number_or_none(v) is None:
+            raise ValueError(f"{path}: estimate of {name}: expected a finite number or null, "
+                             f"got {v!r:.40}")
+    if len(values) != len(names):
+        raise ValueError(f"{path}: expected {len(names)} estimates, got {len(values)}")
+    return values
+
+
+__all__ = ["CalibrationResult", "FitReport", "read_calibration"]
