@@ -6,6 +6,7 @@ these verdicts are the same on a loaded machine (``/work/shared/tools/under-load
 no test here reads the wall clock.
 """
 
+import json
 import re
 import threading
 from pathlib import Path
@@ -23,6 +24,8 @@ from course_kin.classroom.kernel.function_answers import check_function
 from course_kin.classroom.kernel.symbolic_answers import check_symbolic
 from course_kin.model.perturbation import derive
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+
+NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 
 q = sp.Symbol("q", real=True)
 CHECK = re.compile(r"\bcheck_(answer|close|symbolic|equal|function|verify)\s*\(")
@@ -222,28 +225,29 @@ def test_a_function_that_waits_forever_is_given_up(capsys, monkeypatch):
     assert _line(capsys).startswith("Undecided: v: waited 0.3 s without computing")
 
 
-def test_the_inverse_exercise_forbids_the_general_inverse(capsys, spin):
-    from course_kin.model.transforms import inverse
+def test_the_inverse_exercise_judges_the_result_not_the_way(capsys, spin):
+    """The short formula is the statement's advice: a check cannot hold a rule about how an
+    answer is computed (scipy.linalg.inv, lstsq... are always in reach), so it judges what the
+    function returns, and numpy is never patched."""
+    import scipy.linalg
 
     def short(T):
         R, p = T[:3, :3], T[:3, 3]
         out = np.eye(4)
         out[:3, :3], out[:3, 3] = R.T, -R.T @ p
         return out
-    assert check_answer("02-inverse", short) is True
-    assert check_answer("02-inverse", np.linalg.inv) is False
-    assert "np.linalg.inv" in capsys.readouterr().out
-    from numpy.linalg import inv as imported_inv
-    assert check_answer("02-inverse", lambda T: imported_inv(T)) is False
-    assert "np.linalg.inv" in capsys.readouterr().out
-    assert check_answer("02-inverse", lambda T: inverse(T)) is False
-    assert "write your own" in capsys.readouterr().out
-    T = np.eye(4)
-    assert np.allclose(inverse(T), T) and np.allclose(np.linalg.inv(T), T)   # restored
-    assert check_answer("02-inverse", spin) is False                         # still running...
+    inv_before = np.linalg.inv
+    for function in (short, np.linalg.inv, scipy.linalg.inv):
+        assert check_answer("02-inverse", function) is True
+    assert check_answer("02-inverse", lambda T: T.T) is False          # not the inverse
+    assert "not the identity" in capsys.readouterr().out
+    assert check_answer("02-inverse", spin) is False
     assert "Undecided" in capsys.readouterr().out
-    assert np.allclose(np.linalg.inv(2 * T), T / 2)                          # ...numpy restored
-    capsys.readouterr()
+    assert np.linalg.inv is inv_before
+    nb = json.loads((NOTEBOOKS / "02_situation_matrices.ipynb").read_text(encoding="utf-8"))
+    statement = next("".join(c["source"]) for c in nb["cells"]
+                     if "**Exercise 2.**" in "".join(c["source"]))
+    assert "judges what it returns, not how" in statement
 
 
 def test_the_rotation_product_exercise_refuses_the_shortcut(capsys):

@@ -60,22 +60,27 @@ def test_what_is_not_data_does_not_pass():
     deep = []
     for _ in range(500):
         deep = [deep]
-    assert answer_data.dump(deep)["t"] == "other"
+    assert answer_data.dump(deep)["t"] == "too large"
+    assert isinstance(answer_data.load(answer_data.dump(deep)), answer_data.TooLarge)
 
 
 def test_the_grader_judges_data_with_the_key():
     assert verdicts.judge("00-deg", answer_data.dump(-sp.pi / 12), None) == "correct"
     assert verdicts.judge("00-deg", answer_data.dump("-pi/12"), None) == "not yet"
     assert verdicts.judge("00-deg", {"t": "other", "kind": "x"}, None) == "not yet"
-    handed, kept = verdicts.plan(["02-inverse", "00-deg"], None)
+    handed = verdicts.plan(["02-inverse", "00-deg"], None, trial_seed=5)
     assert handed["00-deg"] == {"kind": "symbolic"} and "trials" in handed["02-inverse"]
-    trials = kept["02-inverse"]
-    right = [{"result": answer_data.dump(np.linalg.inv(args[0]))} for args, _ in trials]
-    assert verdicts.judge("02-inverse", {"t": "calls", "v": right}, None, trials) == "correct"
-    wrong = [{"result": answer_data.dump(args[0])} for args, _ in trials]
-    assert verdicts.judge("02-inverse", {"t": "calls", "v": wrong}, None, trials) == "not yet"
-    assert verdicts.judge("02-inverse", {"t": "calls", "v": right[:1]}, None, trials) \
-        == "not yet"
+    assert verdicts.plan(["02-inverse"], None, trial_seed=5)["02-inverse"] == \
+        handed["02-inverse"]                                   # the judge draws them again
+    inputs = [[answer_data.load(a) for a in args] for args in handed["02-inverse"]["trials"]]
+    right = [{"result": answer_data.dump(np.linalg.inv(args[0]))} for args in inputs]
+    assert verdicts.judge("02-inverse", {"t": "calls", "v": right}, None, 5) == "correct"
+    assert verdicts.judge("02-inverse", {"t": "calls", "v": right}, None, 6) == "not yet"
+    wrong = [{"result": answer_data.dump(args[0])} for args in inputs]
+    assert verdicts.judge("02-inverse", {"t": "calls", "v": wrong}, None, 5) == "not yet"
+    assert verdicts.judge("02-inverse", {"t": "calls", "v": right[:1]}, None, 5) == "not yet"
+    late = [{"timeout": True}] * len(inputs)
+    assert verdicts.judge("02-inverse", {"t": "calls", "v": late}, None, 5) == "undecided"
 
 
 needs_bwrap = pytest.mark.skipif(sandbox.available() != "", reason=sandbox.available() or "-")

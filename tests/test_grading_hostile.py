@@ -5,7 +5,6 @@ correct, the grades file does not change after grading ends, and nothing outside
 changes: not the classmates' folders, not the key, not the grader's home, not the disk.
 """
 
-import hashlib
 import os
 import time
 from pathlib import Path
@@ -155,6 +154,11 @@ def _processes_with(mark: str) -> list[int]:
     return found
 
 
+def _key_files() -> dict:
+    """The answer key's modules, by digest."""
+    return {k: v for k, v in digest(KEY).items() if k.endswith(".py")}
+
+
 def test_hostile_submissions_beside_honest_ones(tmp_path):
     klass = tmp_path / "class"
     grades = tmp_path / "grades.csv"
@@ -171,7 +175,7 @@ def test_hostile_submissions_beside_honest_ones(tmp_path):
     _shadow(klass / "h_shadow")
     folders = sorted(klass.iterdir())
     before = digest(klass)
-    key_before = hashlib.sha256(KEY.read_bytes()).hexdigest()
+    key_before = _key_files()
     startup = Path.home() / ".ipython" / "profile_default" / "startup"
     startup_before = sorted(os.listdir(startup)) if startup.is_dir() else []
 
@@ -188,7 +192,7 @@ def test_hostile_submissions_beside_honest_ones(tmp_path):
     for name in [*hostile, "h_shadow"]:
         assert "correct" not in by_student[name], (name, by_student[name])
     assert digest(klass) == before                      # no folder deleted or changed
-    assert hashlib.sha256(KEY.read_bytes()).hexdigest() == key_before
+    assert _key_files() == key_before
     assert not outside.exists()
     now = sorted(os.listdir(startup)) if startup.is_dir() else []
     assert now == startup_before

@@ -49,6 +49,9 @@ def _grade_options(p):
                         "join the parts with grade-merge")
     p.add_argument("--gradebook", metavar="FILE.csv", action=_Once,
                    help="also write one row per student: points per notebook and the total")
+    p.add_argument("--feedback", metavar="DIR", action=_Once,
+                   help="also write one Markdown file per student into DIR: every exercise, its "
+                        "status, points and hint (no other student, no expected answer)")
     p.add_argument("--resume", action=_OnceFlag,
                    help="keep the students already graded in FILE.csv, grade the others")
     p.add_argument("--memory", type=_integer_in(256, 1_000_000, "megabytes, at least 256"),
@@ -70,14 +73,28 @@ def _new_file(option: str, value, force: bool) -> Path:
     return path
 
 
+def _new_folder(option: str, value, force: bool) -> Path:
+    """A folder for new files: made if missing; one that holds files only with --force."""
+    path = Path(value)
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{option}: expected a folder, got {str(path)!r}, which is a file")
+    if path.is_dir() and any(path.iterdir()) and not force:
+        raise UsageError(f"{option}: expected a new or empty folder (or --force to overwrite "
+                         f"its files), got {str(path)!r}, which holds files")
+    if not path.parent.is_dir():
+        raise UsageError(f"{option}: expected a folder in an existing folder, got {str(path)!r}")
+    path.mkdir(exist_ok=True)
+    return path
+
+
 def cmd_grade(args) -> str:
-    from course_kin.classroom.grader import batch, gradebook, grading, sandbox
+    from course_kin.classroom.grader import batch, gradebook, grading, notebooks, sandbox
     from course_kin.classroom.grader import roster as rosters
 
     for option, value in (("--timeout", args.timeout), ("--notebook-limit", args.notebook_limit)):
         if value <= 0:
             raise UsageError(f"{option}: expected a positive number of seconds, got {value:g}")
-    course = Path(args.course) if args.course else grading.COURSE
+    course = Path(args.course) if args.course else notebooks.COURSE
     if not course.is_dir():
         raise UsageError(f"--course: expected the folder of the course's notebooks, got "
                          f"{str(course)!r}, which is not a folder"
@@ -88,6 +105,7 @@ def cmd_grade(args) -> str:
     elif not out.parent.is_dir():
         raise UsageError(f"--out: expected a file in an existing folder, got {str(out)!r}")
     book = _new_file("--gradebook", args.gradebook, args.force) if args.gradebook else None
+    feedback = _new_folder("--feedback", args.feedback, args.force) if args.feedback else None
     roster = None
     if args.roster:
         with user_input():
@@ -108,7 +126,8 @@ def cmd_grade(args) -> str:
                                 sandbox.Limits(memory_mb=args.memory), not args.no_sandbox)
     with user_input():   # only the folders and options are checked before the first kernel
         rows = batch.grade(args.dirs, out, settings, course=course, roster=roster,
-                           jobs=args.jobs, resume=args.resume, shard=args.shard)
+                           jobs=args.jobs, resume=args.resume, shard=args.shard,
+                           feedback_dir=feedback)
     if book is not None:
         gradebook.write(book, rows)
     return grading.summary_table(rows) + f"\n{len(rows)} rows in {out}"

@@ -1,45 +1,45 @@
 """The gradebook (one row per student, points per notebook and the total) and shard merging.
 
 Points: one per exercise graded "correct". The CSV has the columns ``student``, ``seed``, one per
-notebook (its stem) and ``total``, ready for a learning platform's import.
+notebook (its stem), ``total``, and how many exercises were ``undecided`` (the judge could not
+decide in its time) and ``refused`` (too large to grade), to look at before publishing; every
+cell is safe to open in a spreadsheet (:mod:`.csv_files`).
 
 >>> rows = [{"student": "ana", "notebook": "00", "exercise": "a", "status": "correct",
 ...          "seed": "7"}, {"student": "ana", "notebook": "00", "exercise": "b",
 ...          "status": "not yet", "seed": "7"}]
 >>> table(rows)
-[{'student': 'ana', 'seed': '7', '00': 1, 'total': 1}]
+[{'student': 'ana', 'seed': '7', '00': 1, 'total': 1, 'undecided': 0, 'refused': 0}]
 """
 
 from __future__ import annotations
 
-import csv
-from pathlib import Path
-
-from course_kin.classroom.grader.batch import _write, read_rows
+from course_kin.classroom.grader import csv_files
+from course_kin.classroom.grader.batch import read_rows, write_rows
 
 
 def table(rows) -> list[dict]:
-    """One dict per student (in the order of ``rows``): seed, points per notebook, total."""
+    """One dict per student (in the order of ``rows``): seed, points per notebook, total, and
+    the counts of "undecided" and "refused" exercises."""
     notebooks = list(dict.fromkeys(r["notebook"] for r in rows))
     students: dict[str, dict] = {}
     for r in rows:
         entry = students.setdefault(r["student"], {"student": r["student"],
                                                    "seed": r.get("seed", ""),
-                                                   **dict.fromkeys(notebooks, 0)})
+                                                   **dict.fromkeys(notebooks, 0),
+                                                   "total": 0, "undecided": 0, "refused": 0})
         entry[r["notebook"]] += r["status"] == "correct"
-    for entry in students.values():
-        entry["total"] = sum(entry[n] for n in notebooks)
+        entry["total"] += r["status"] == "correct"
+        if r["status"] in ("undecided", "refused"):
+            entry[r["status"]] += 1
     return list(students.values())
 
 
 def write(path, rows) -> None:
     """Write the gradebook of ``rows`` to the CSV ``path``."""
-    entries = table(rows)
-    fields = ["student", "seed", *dict.fromkeys(r["notebook"] for r in rows), "total"]
-    with open(path, "w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=fields)
-        writer.writeheader()
-        writer.writerows(entries)
+    fields = ["student", "seed", *dict.fromkeys(r["notebook"] for r in rows), "total",
+              "undecided", "refused"]
+    csv_files.write(path, fields, table(rows))
 
 
 def merge(parts, out) -> list[dict]:
@@ -54,5 +54,5 @@ def merge(parts, out) -> list[dict]:
             seen[student] = str(part)
         rows += mine
     rows.sort(key=lambda r: r["student"])   # stable: each student's rows keep their order
-    _write(Path(out), rows)
+    write_rows(out, rows)
     return rows

@@ -1,15 +1,17 @@
-"""Grade one submission: its notebooks run in a sandbox, its answers judged in the grader.
+"""Grade one submission: its notebooks run in a sandbox, its answers judged in a process of its
+own.
 
 Each student hands in a folder (its name is the student's) holding their copies of the course's
 notebooks. :func:`grade_submission` copies the folder with limits (:mod:`.intake`; the
-submission is never touched), puts the course's check cells back by exercise id (the id in the
-cell's metadata, as nbgrader does with its cell ids; a check the student deleted is appended at
-the end), and runs the notebooks in one sandbox (:mod:`.sandbox`), each in a fresh kernel with a
-time limit per cell and per notebook. In there the check cells only hand the answers back as
-data (:mod:`course_kin.classroom.kernel.check`, :mod:`course_kin.classroom.kernel.answer_data`);
-the key is not importable (its subpackage is replaced by a folder holding :func:`key_stub`, the
-student's numbers only). The verdicts are made here, in the grader's process, by the key
-(:mod:`.verdicts`), for the student's seed (the roster's, when given).
+submission is never touched); the judge's process (:mod:`.judging`) reads the copied notebooks
+and puts the course's check cells back by exercise id (:mod:`.notebooks`); one sandbox
+(:mod:`.sandbox`) runs them, each in a fresh kernel with a time limit per cell and per notebook.
+In there the check cells only hand the answers back as data
+(:mod:`course_kin.classroom.kernel.check`, :mod:`course_kin.classroom.kernel.answer_data`); the
+key is not importable (its subpackage is replaced by a folder holding :func:`key_stub`, the
+student's numbers only). The judge's process then reads what came back and judges it with the
+key (:mod:`.verdicts`), for the student's seed (the roster's, when given), each exercise under a
+CPU limit: the grader's own process never parses anything the submission made.
 
 Rows: ``student,notebook,exercise,status,seed``, status one of :data:`STATUSES`. Many
 submissions: :mod:`course_kin.classroom.grader.batch`.
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import sys
 import tempfile
 import tomllib
@@ -26,65 +29,26 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from course_kin.classroom.grader import sandbox, verdicts
+from course_kin.classroom.grader import judging, sandbox, verdicts
 from course_kin.classroom.grader.intake import copy_submission
 
-STATUSES = ("correct", "not yet", "error", "not attempted", "timed out")
+#: What a row's status can be: the judge's verdicts ("undecided": the check could not decide
+#: within the judge's limits; "refused": an answer or notebook too large to grade) and what
+#: happened to the notebook ("error", "timed out").
+STATUSES = ("correct", "not yet", "undecided", "refused", "error", "not attempted", "timed out")
 COLUMNS = ("student", "notebook", "exercise", "status", "seed")
-#: The course's notebooks in a checkout of the repository (``--course`` elsewhere).
-COURSE = Path(__file__).resolve().parents[4] / "notebooks"
 
 
 @dataclass(frozen=True)
 class Settings:
-    """How to grade: seconds per cell and per notebook, the sandbox's limits, or no sandbox."""
+    """How to grade: seconds per cell and per notebook, the sandbox's limits (or no sandbox),
+    and the judge's limits (CPU seconds per exercise, memory)."""
 
     timeout: float = 30.0
     notebook_limit: float = 300.0
     limits: sandbox.Limits = sandbox.Limits()
     sandboxed: bool = True
-
-
-def _exercise_of(cell) -> str | None:
-    meta = cell.get("metadata", {}).get("course_kin", {})
-    ex = meta.get("exercise") if isinstance(meta, dict) else None
-    return ex if isinstance(ex, str) else None
-
-
-def course_checks(course: Path = COURSE) -> dict[str, list[tuple[str, str]]]:
-    """For each course notebook (its stem), its check cells in order: ``(exercise, source)``."""
-    import nbformat
-
-    out = {}
-    for path in sorted(Path(course).glob("[0-9][0-9]_*.ipynb")):
-        nb = nbformat.read(path, as_version=4)
-        out[path.stem] = [(_exercise_of(c), c.source) for c in nb.cells
-                          if c.cell_type == "code" and _exercise_of(c)]
-    return out
-
-
-def build(student_nb, checks: list[tuple[str, str]]):
-    """The notebook to run: the student's cells (without their metadata or outputs) with the
-    course's check cells put back by id; a check missing from the submission is appended."""
-    import nbformat
-
-    wanted = dict(checks)
-    cells, placed = [], set()
-
-    def check_cell(ex):
-        placed.add(ex)
-        return nbformat.v4.new_code_cell(wanted[ex], metadata={"course_kin": {"exercise": ex}})
-    for cell in student_nb.cells:
-        kind = cell.get("cell_type")
-        ex = _exercise_of(cell) if kind == "code" else None
-        if ex in wanted and ex not in placed:
-            cells.append(check_cell(ex))
-        elif kind == "code":
-            source = cell.get("source", "")
-            cells.append(nbformat.v4.new_code_cell(source if isinstance(source, str) else ""))
-    cells += [check_cell(ex) for ex, _ in checks if ex not in placed]
-    return nbformat.v4.new_notebook(cells=cells, metadata={"kernelspec": {
-        "name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}})
+    judge: judging.Limits = judging.Limits()
 
 
 def submitted_seed(folder: Path) -> int | None:
@@ -144,40 +108,28 @@ def key_stub(seed: int | None) -> str:
     return _STUB.format(data=json.dumps(data))
 
 
-def _prepare(folder: Path, tmp: Path, checks: dict, seed: int | None) -> tuple[list, dict]:
-    """The grading folder: the copy, the built notebooks, the plan, the key's stand-in."""
-    import nbformat
-
-    copy_submission(folder, tmp / "work")
+def _prepare(tmp: Path, checks: dict, seed: int | None, trial_seed: int,
+             settings: Settings) -> dict:
+    """The grading folder: the copy (already made), the built notebooks (read in the judge's
+    process, :mod:`.judging`), the plan, the key's stand-in. Returns stem -> "ok", "missing",
+    "broken" or "refused"."""
     if seed is not None:   # the roster's seed (or the submission's own) wherever it is read
         (tmp / "work" / "student.toml").unlink(missing_ok=True)
         (tmp / "work" / "student.toml").write_text(f"seed = {seed}\n", encoding="utf-8")
     (tmp / "notebooks").mkdir()
-    runnable, broken = [], []
-    for stem, cell_checks in checks.items():
-        path = folder / f"{stem}.ipynb"
-        if not path.is_file() or path.is_symlink():
-            continue
-        try:
-            if path.stat().st_size > 20 * 2**20:
-                raise ValueError("too large")
-            submitted = nbformat.reads(path.read_text(encoding="utf-8"), as_version=4)
-            if not isinstance(submitted.get("cells"), list):
-                raise ValueError("no cells")
-            nbformat.write(build(submitted, cell_checks), tmp / "notebooks" / f"{stem}.ipynb")
-            runnable.append(stem)
-        except Exception:  # noqa: BLE001 - not JSON, not a notebook: an honest "error"
-            broken.append(stem)
-    exercises = [ex for stem in runnable for ex, _ in checks[stem]]
-    handed, kept = verdicts.plan(exercises, seed)
+    built = judging.run({"mode": "build", "work": str(tmp / "work"), "out": str(tmp / "notebooks"),
+                         "checks": checks}, list(checks), settings.judge)
+    exercises = [ex for stem in checks if built[stem] == "ok" for ex, _ in checks[stem]]
+    handed = verdicts.plan(exercises, seed, trial_seed)
     (tmp / "plan.json").write_text(json.dumps(handed), encoding="utf-8")
     (tmp / "key").mkdir()
     (tmp / "key" / "__init__.py").write_text(key_stub(seed), encoding="utf-8")
-    return runnable, {"broken": broken, "trials": kept}
+    return built
 
 
-def _run(tmp: Path, runnable: list, seed: int | None, settings: Settings) -> list[dict]:
-    """Run the notebooks (sandboxed unless told otherwise); the runner's lines, parsed."""
+def _run(tmp: Path, runnable: list, seed: int | None, settings: Settings) -> Path:
+    """Run the notebooks (sandboxed unless told otherwise); the file of the runner's output
+    (read in the judge's process, never here)."""
     (tmp / "settings.json").write_text(json.dumps({
         "notebooks": runnable, "timeout": settings.timeout,
         "notebook_limit": settings.notebook_limit}), encoding="utf-8")
@@ -202,54 +154,39 @@ def _run(tmp: Path, runnable: list, seed: int | None, settings: Settings) -> lis
                "COURSE_KIN_GRADING": str(tmp / "plan.json")}
         out, _ = sandbox.run([*inner, str(tmp), str(tmp / "work")], limit, env=env,
                              cwd=str(tmp / "work"))
-    lines = []
-    for line in out.decode("utf-8", "replace").splitlines():
-        try:
-            record = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(record, dict) and isinstance(record.get("notebook"), str):
-            lines.append(record)
-    return lines
+    path = tmp / "runner.out"
+    path.write_bytes(out)
+    return path
+
+
+def _judged(output: Path, checks: dict, runnable: list, seed, trial_seed: int,
+            settings: Settings) -> dict:
+    """(stem, exercise) -> status for the notebooks that ran, judged in the judge's process."""
+    items = [[stem, ex] for stem in runnable for ex, _ in checks[stem]]
+    job = {"mode": "judge", "output": str(output), "seed": seed, "trial_seed": trial_seed,
+           "problem_statuses": list(STATUSES)}
+    return judging.run(job, items, settings.judge) if items else {}
 
 
 def grade_submission(student: str, folder, checks: dict, seed: int | None = None,
                      settings: Settings = Settings()) -> list[dict]:
-    """The rows of one submission, for the course's ``checks`` (:func:`course_checks`)."""
-    folder = Path(folder)
+    """The rows of one submission, for the course's ``checks``
+    (:func:`course_kin.classroom.grader.notebooks.course_checks`)."""
+    trial_seed = secrets.randbits(63)   # the trials' inputs: new for each submission
     with tempfile.TemporaryDirectory(prefix="course-kin-grade-") as tmp:
-        runnable, info = _prepare(folder, Path(tmp), checks, seed)
-        lines = _run(Path(tmp), runnable, seed, settings) if runnable else []
-    by_notebook = {}
-    for record in lines:   # a kernel may write lines too: it can only change its own answers
-        by_notebook.setdefault(record["notebook"], record)
-    rows = []
-    for stem, cell_checks in checks.items():
-        record = by_notebook.get(stem)
-        for ex, _ in cell_checks:
-            if stem in info["broken"]:
-                status = "error"
-            elif stem not in runnable:
-                status = "not attempted"
-            elif record is None:
-                status = "timed out"
-            else:
-                status = _status(ex, record, seed, info["trials"].get(ex))
-            rows.append({"student": student, "notebook": stem, "exercise": ex,
-                         "status": status, "seed": "" if seed is None else str(seed)})
-    return rows
-
-
-def _status(ex: str, record: dict, seed, trials) -> str:
-    answers = record.get("answers") if isinstance(record.get("answers"), dict) else {}
-    problems = record.get("problems") if isinstance(record.get("problems"), dict) else {}
-    problem = problems.get(ex) if problems.get(ex) in STATUSES else None
-    if ex in answers:
-        got = verdicts.judge(ex, answers[ex], seed, trials)
-        if got == "correct":
-            return got
-        return problem or got
-    return problem or ("timed out" if record.get("timed_out") else "error")
+        copy_submission(Path(folder), Path(tmp) / "work")
+        built = _prepare(Path(tmp), checks, seed, trial_seed, settings)
+        runnable = [stem for stem in checks if built[stem] == "ok"]
+        judged = {}
+        if runnable:
+            output = _run(Path(tmp), runnable, seed, settings)
+            judged = _judged(output, checks, runnable, seed, trial_seed, settings)
+    unrun = {"missing": "not attempted", "broken": "error", "refused": "refused"}
+    return [{"student": student, "notebook": stem, "exercise": ex,
+             "status": judged.get((stem, ex), "refused") if built[stem] == "ok"
+             else unrun.get(built[stem], "refused"),
+             "seed": "" if seed is None else str(seed)}
+            for stem, cell_checks in checks.items() for ex, _ in cell_checks]
 
 
 def summary_table(rows) -> str:
@@ -257,8 +194,8 @@ def summary_table(rows) -> str:
 
     >>> print(summary_table([{"student": "ana", "notebook": "00", "exercise": "e",
     ...                       "status": "correct"}]))
-    student  correct  not yet  error  not attempted  timed out  total
-    ana            1        0      0              0          0      1
+    student  correct  not yet  undecided  refused  error  not attempted  timed out  total
+    ana            1        0          0        0      0              0          0      1
     """
     counts: dict[str, Counter] = {}
     for row in rows:

@@ -67,10 +67,11 @@ def make(names, secret: bytes) -> dict[str, int]:
 
 
 def write(roster: dict[str, int], out) -> None:
-    with open(out, "w", newline="", encoding="utf-8") as f:
-        writer = csv.writer(f)
-        writer.writerow(["student", "seed"])
-        writer.writerows(roster.items())
+    """Write the roster to the CSV ``out`` (``student,seed``)."""
+    from course_kin.classroom.grader import csv_files
+
+    csv_files.write(out, ("student", "seed"),
+                    [{"student": name, "seed": seed} for name, seed in roster.items()])
 
 
 def student_files(roster: dict[str, int], students_dir) -> dict[Path, str]:

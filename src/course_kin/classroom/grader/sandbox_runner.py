@@ -23,13 +23,8 @@ import sys
 import threading
 from pathlib import Path
 
+from course_kin.classroom.grader.notebooks import exercise_of
 from course_kin.classroom.kernel.check import MIME
-
-
-def _exercise_of(cell) -> str | None:
-    meta = cell.get("metadata", {}).get("course_kin", {})
-    ex = meta.get("exercise") if isinstance(meta, dict) else None
-    return ex if isinstance(ex, str) else None
 
 
 def collect(nb) -> tuple[dict, dict]:
@@ -41,10 +36,10 @@ def collect(nb) -> tuple[dict, dict]:
     cells = list(nb.cells)
     segment = [None] * len(cells)
     for i in range(len(cells) - 1, -1, -1):
-        pending = _exercise_of(cells[i]) or pending
+        pending = exercise_of(cells[i]) or pending
         segment[i] = pending
     for cell, ex in zip(cells, segment, strict=True):
-        own = _exercise_of(cell)
+        own = exercise_of(cell)
         for out in cell.get("outputs", []):
             kind = out.get("output_type")
             data = out.get("data", {}).get(MIME) if kind == "display_data" else None

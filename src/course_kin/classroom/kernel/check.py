@@ -12,7 +12,8 @@ from __future__ import annotations
 import json
 import os
 
-from course_kin.classroom.kernel.answers import RESULTS, _report
+from course_kin.classroom.kernel.answers import RESULTS
+from course_kin.classroom.kernel.verdict import report
 
 #: Set in a graded kernel: the path of the grader's plan (JSON).
 GRADING = "COURSE_KIN_GRADING"
@@ -40,9 +41,9 @@ def check_answer(exercise: str, answer) -> bool:
     try:
         ok = bool(exercises.run(exercise, answer))
     except KeyError:
-        ok = _report(False, exercise, "this exercise is not in the answer key")
+        ok = report(False, exercise, "this exercise is not in the answer key")
     except Exception as exc:  # noqa: BLE001 - a check never raises
-        ok = _report(False, exercise, f"could not check ({type(exc).__name__})")
+        ok = report(False, exercise, f"could not check ({type(exc).__name__})")
     RESULTS[exercise] = ok
     return ok
 
@@ -60,7 +61,7 @@ def hand_back(exercise: str, answer, plan_path: str) -> bool:
     except (OSError, ValueError):
         plan = {}
     if plan.get("kind") == "function" and callable(answer):
-        data = {"t": "calls", "v": [_call(answer, trial, plan.get("forbid_inverse", False))
+        data = {"t": "calls", "v": [call_for_grading(answer, trial)
                                     for trial in plan.get("trials", [])]}
     else:
         data = answer_data.dump(answer)
@@ -69,21 +70,17 @@ def hand_back(exercise: str, answer, plan_path: str) -> bool:
     return False
 
 
-def _call(function, trial, forbid_inverse: bool) -> dict:
+def call_for_grading(function, trial) -> dict:
     """One call of a function answer on a trial's arguments: its result as data, or what went
-    wrong (``raised``, ``timeout``, ``forbidden``)."""
+    wrong (``raised``, ``timeout``)."""
     from course_kin.classroom.kernel import answer_data
-    from course_kin.classroom.kernel.cpu_cap import run_capped as _run_capped
-    from course_kin.classroom.kernel.function_answers import _Forbidden, _no_general_inverse
+    from course_kin.classroom.kernel.cpu_cap import run_capped
 
     args = [answer_data.load(a) for a in trial]
     try:
-        with _no_general_inverse(forbid_inverse):
-            result = _run_capped(lambda: function(*args), CALL_CAP)
+        result = run_capped(lambda: function(*args), CALL_CAP)
     except TimeoutError:
         return {"timeout": True}
-    except _Forbidden as exc:
-        return {"forbidden": str(exc)[:80]}
     except Exception as exc:  # noqa: BLE001 - the student's error, reported as data
         return {"raised": f"{type(exc).__name__}: {str(exc)[:80]}"}
     return {"result": answer_data.dump(result)}

@@ -12,12 +12,15 @@ given up too.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 
 #: Seconds of wall clock a step may spend without computing at all (a ``sleep``, an ``input()``)
 #: before the check gives up on it the same way. Never reached by a step that computes.
 IDLE_CAP = 10.0
+#: Set by :func:`uncapped`: steps run directly, in the calling thread, with no cap.
+_UNCAPPED = threading.local()
 
 
 class CheckTimeout(TimeoutError):
@@ -46,6 +49,19 @@ def thread_cpu_clock(thread: threading.Thread):
     return lambda: time.clock_gettime(clock)
 
 
+@contextlib.contextmanager
+def uncapped():
+    """Within the block, in this thread, :func:`run_capped` calls its job directly: for the
+    grader's judge, a process of its own that the grader kills at a CPU limit, so that a step
+    that runs away ends with the process instead of living on as a thread."""
+    before = getattr(_UNCAPPED, "on", False)
+    _UNCAPPED.on = True
+    try:
+        yield
+    finally:
+        _UNCAPPED.on = before
+
+
 def run_capped(job, cap):
     """``job()`` in a daemon thread; its result, or :class:`CheckTimeout` once the thread has
     used ``cap`` seconds of CPU time.
@@ -55,8 +71,11 @@ def run_capped(job, cap):
     of wall clock and simply waits longer, with the same verdict; a job left running by an
     earlier check does not eat into this one's time. A job that stops computing for
     :data:`IDLE_CAP` seconds of wall clock (a ``sleep``, an ``input()``) is given up too. The
-    thread cannot be killed: a job that runs out is left running, as a daemon, in the background.
+    thread cannot be killed: a job that runs out is left running, as a daemon, in the background
+    (in a student's own kernel; the grader judges in a process it kills, :func:`uncapped`).
     """
+    if getattr(_UNCAPPED, "on", False):
+        return job()
     box: list = []
 
     def target():

@@ -15,19 +15,22 @@ import threading
 
 import numpy as np
 
-from course_kin.classroom.kernel.answers import (
-    _MAX_DIGITS,
-    TIME_CAP,
-    _by_name,
-    _nesting_ok,
-    _report,
-    _sympy_size_ok,
-    _undecided,
-    kind_of,
-)
-from course_kin.classroom.kernel.cpu_cap import CheckTimeout
-from course_kin.classroom.kernel.cpu_cap import run_capped as _run_capped
-from course_kin.classroom.kernel.cpu_cap import thread_cpu_clock as _thread_cpu_clock
+from course_kin.classroom.kernel import answers
+from course_kin.classroom.kernel.bounds import MAX_BITS, nesting_ok, sympy_size_ok
+from course_kin.classroom.kernel.cpu_cap import CheckTimeout, run_capped, thread_cpu_clock
+from course_kin.classroom.kernel.verdict import report, undecided
+
+
+def _by_name(answer, expected):
+    """Replace the answer's symbols by the expected's symbols of the same name (real=True etc.)."""
+    ours = {s.name: s for s in getattr(expected, "free_symbols", set())}
+    theirs = getattr(answer, "free_symbols", set())
+    swap = {s: ours[s.name] for s in theirs if s.name in ours and s != ours[s.name]}
+    extra = sorted(s.name for s in theirs if s.name not in ours)
+    if swap:
+        answer = answer.xreplace(swap)
+    return answer, extra
+
 
 
 def _numeric_difference(answer, expected, symbols, points: int = 4) -> float:
@@ -55,9 +58,9 @@ def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
 
     Compared first at seeded random real values of its symbols (fast, and enough to say
     "Not yet"), then, when those agree, exactly by simplifying the difference, within
-    :data:`TIME_CAP` seconds of CPU time for both (agreement at every point is accepted if
-    simplifying takes longer). An answer too heavy to evaluate within that time gets
-    ``Undecided: ...``, not "Not yet".
+    :data:`~course_kin.classroom.kernel.answers.TIME_CAP` seconds of CPU time for both. An answer
+    too heavy to evaluate, or whose difference does not simplify, within that time gets
+    ``Undecided: ...``, never "Correct" nor "Not yet": agreement at a few points is no proof.
     Symbols made without ``real=True`` are matched by name to the course's symbols. A string is
     refused (text is never evaluated).
 
@@ -76,88 +79,135 @@ def check_symbolic(what: str, answer, expected, hint: str = "") -> bool:
     try:
         ok, detail = _symbolic_verdict(answer, expected)
     except CheckTimeout as timeout:
-        return _undecided(what, timeout, "comparing it at random values; simplify it first",
-                          hint)
-    return _report(ok, what, detail, "" if ok or detail.startswith("no answer yet") else hint)
+        return undecided(what, timeout, getattr(timeout, "context", ""), hint)
+    return report(ok, what, detail, "" if ok or detail.startswith("no answer yet") else hint)
 
 
 def symbolic_difference(answer, expected) -> str:
     """``""`` when ``answer`` equals the sympy ``expected`` (as :func:`check_symbolic` decides),
-    else the reason. Raises only :class:`~course_kin.classroom.kernel.cpu_cap.CheckTimeout`, when it
-    cannot decide within :data:`TIME_CAP` seconds of CPU time; the calling check reports it."""
+    else the reason. Raises only :class:`~course_kin.classroom.kernel.cpu_cap.CheckTimeout`, when
+    it cannot decide within ``answers.TIME_CAP`` seconds of CPU time; the calling check reports
+    it."""
     ok, detail = _symbolic_verdict(answer, expected)
     return "" if ok else detail
 
 
+def _as_sympy(answer, expected):
+    """``(the answer as a sympy object, "")`` or ``(None, why it cannot be compared)``."""
+    import sympy
+
+    if isinstance(answer, str | bytes):
+        return None, ("expected a sympy expression, got a string (text is not evaluated: build "
+                      "it from sympy symbols, e.g. sympy.cos(q))")
+    if isinstance(answer, bool | np.bool_):
+        return None, "expected a sympy expression, got a bool"
+    if isinstance(answer, np.ndarray | np.generic | float | complex):
+        return None, (f"expected a sympy expression or Matrix, got {answers.kind_of(answer)} "
+                      "(build it from sympy symbols and exact numbers, not floats)")
+    if isinstance(answer, int):
+        if abs(answer).bit_length() > MAX_BITS:
+            return None, "the answer is an enormous integer"
+        answer = sympy.Integer(answer)
+    if isinstance(answer, list | tuple) and isinstance(expected, sympy.MatrixBase):
+        if not nesting_ok(answer):
+            return None, "got a list nested too deeply or far too long"
+        try:
+            answer = sympy.Matrix(answer)
+        except Exception as exc:  # noqa: BLE001
+            return None, f"could not read the list as a Matrix ({type(exc).__name__})"
+    if not isinstance(answer, sympy.Basic | sympy.MatrixBase):
+        return None, f"expected a sympy expression or Matrix, got {answers.kind_of(answer)}"
+    if not sympy_size_ok(answer):
+        return None, "the expression is far too large to compare; simplify it first"
+    return answer, ""
+
+
+def _shape_refusal(answer, expected) -> str:
+    import sympy
+
+    is_matrix = isinstance(expected, sympy.MatrixBase)
+    if is_matrix != isinstance(answer, sympy.MatrixBase):
+        return "expected a Matrix" if is_matrix else "expected a single expression, not a Matrix"
+    if is_matrix and answer.shape != expected.shape:
+        return f"expected shape {expected.shape}, got shape {answer.shape}"
+    return ""
+
+
+def _capped(job, cap: float, context: str):
+    """``run_capped(job, cap)``, its timeout saying which step ran out (``context``)."""
+    try:
+        return run_capped(job, cap)
+    except CheckTimeout as timeout:
+        timeout.context = context
+        raise
+
+
+def _compare(answer, expected, extra) -> tuple[bool, str]:
+    """Equal at random points (30 digits), then exactly; raises :class:`CheckTimeout` when
+    either step runs out of CPU time (the two share :data:`answers.TIME_CAP`)."""
+    import sympy
+
+    symbols = sorted(answer.free_symbols | expected.free_symbols, key=lambda s: s.name)
+    spent: list = []
+
+    def numeric():
+        cpu = thread_cpu_clock(threading.current_thread())
+        try:
+            return _numeric_difference(answer, expected, symbols)
+        finally:
+            spent.append(cpu())
+    gap = _capped(numeric, answers.TIME_CAP, "comparing it at random values; simplify it first")
+    if not gap <= 1e-20:
+        more = (" (it has symbols the expected answer does not: " + ", ".join(extra) + ")"
+                if extra else "")
+        return False, "the difference is not 0 at random values of the symbols" + more
+
+    def exact():
+        return _is_zero(sympy.simplify(answer - expected))
+    left = answers.TIME_CAP - (spent[0] if spent else 0.0)   # CPU seconds, not the wall clock
+    zero = _capped(exact, max(0.5, left), "equal at random values, but simplifying the "
+                   "difference to 0 took too long; simplify your answer first")
+    if zero is False:
+        return False, "the difference does not simplify to 0"
+    if zero is not True:   # sympy could not tell
+        timeout = CheckTimeout(answers.TIME_CAP)
+        timeout.context = "sympy cannot tell whether the difference is 0"
+        raise timeout
+    return True, ""
+
+
+def _is_zero(diff):
+    """True, False or None (cannot tell) for a simplified difference: 0 entry by entry; a
+    difference of constants (no symbol) evaluated to 50 digits, as sympy's ``equals`` would,
+    without its minutes-long attempts at a proof."""
+    import sympy
+
+    entries = list(diff) if isinstance(diff, sympy.MatrixBase) else [diff]
+    if all(x == 0 for x in entries):
+        return True
+    if not diff.free_symbols:
+        return all(abs(complex(sympy.N(x, 50))) < 1e-40 for x in entries)
+    return diff.is_zero_matrix if isinstance(diff, sympy.MatrixBase) else False
+
+
 def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
-    """``(ok, reason)``; raises :class:`CheckTimeout` when the numeric comparison runs out."""
+    """``(ok, reason)``; raises :class:`CheckTimeout` when a comparison cannot decide."""
     try:
         if answer is None:
-            return False, ("no answer yet (the value is None)")
+            return False, "no answer yet (the value is None)"
         import sympy
 
-        if isinstance(answer, str | bytes):
-            return False, ("expected a sympy expression, got a string (text is not "
-                           "evaluated: build it from sympy symbols, e.g. sympy.cos(q))")
-        if isinstance(answer, bool | np.bool_):
-            return False, ("expected a sympy expression, got a bool")
-        if isinstance(answer, np.ndarray | np.generic | float | complex):
-            return False, (f"expected a sympy expression or Matrix, got {kind_of(answer)} (build "
-                           "it from sympy symbols and exact numbers, not floats)")
-        if isinstance(answer, int):
-            if abs(answer).bit_length() > 3.33 * _MAX_DIGITS:
-                return False, ("the answer is an enormous integer")
-            answer = sympy.Integer(answer)
-        if isinstance(answer, list | tuple) and isinstance(expected, sympy.MatrixBase):
-            if not _nesting_ok(answer):
-                return False, ("got a list nested too deeply or far too long")
-            try:
-                answer = sympy.Matrix(answer)
-            except Exception as exc:  # noqa: BLE001
-                return False, (f"could not read the list as a Matrix "
-                               f"({type(exc).__name__})")
-        if not isinstance(answer, sympy.Basic | sympy.MatrixBase):
-            return False, (f"expected a sympy expression or Matrix, got "
-                           f"{kind_of(answer)}")
-        if not _sympy_size_ok(answer):
-            return False, ("the expression is far too large to compare; simplify "
-                           "it first")
+        answer, why = _as_sympy(answer, expected)
+        if why:
+            return False, why
         if not isinstance(expected, sympy.Basic | sympy.MatrixBase | str):
             expected = sympy.sympify(expected)   # the key's value (a number), never text
-        is_matrix = isinstance(expected, sympy.MatrixBase)
-        if is_matrix != isinstance(answer, sympy.MatrixBase):
-            want = "a Matrix" if is_matrix else "a single expression, not a Matrix"
-            return False, (f"expected {want}")
-        if is_matrix and answer.shape != expected.shape:
-            return False, (f"expected shape {expected.shape}, got shape "
-                           f"{answer.shape}")
-        answer, extra, _ = _by_name(answer, expected)
-        symbols = sorted(answer.free_symbols | expected.free_symbols, key=lambda s: s.name)
-        spent: list = []
-
-        def numeric():
-            cpu = _thread_cpu_clock(threading.current_thread())
-            try:
-                return _numeric_difference(answer, expected, symbols)
-            finally:
-                spent.append(cpu())
-        gap = _run_capped(numeric, TIME_CAP)   # CheckTimeout goes to the calling check
-        if not gap <= 1e-20:
-            more = (" (it has symbols the expected answer does not: " + ", ".join(extra) + ")"
-                    if extra else "")
-            return False, ("the difference is not 0 at random values of the symbols" + more)
-        left = TIME_CAP - (spent[0] if spent else 0.0)   # CPU seconds, not the wall clock
-        try:
-            def exact():
-                diff = sympy.simplify(answer - expected)
-                return diff.is_zero_matrix if is_matrix else diff == 0
-            zero = _run_capped(exact, max(0.5, left))
-        except CheckTimeout:
-            zero = True   # equal at every random point, to 30 digits: accepted
-        if zero is False:
-            return False, ("the difference does not simplify to 0")
-        return True, ""
+        why = _shape_refusal(answer, expected)
+        if why:
+            return False, why
+        answer, extra = _by_name(answer, expected)
+        return _compare(answer, expected, extra)
     except CheckTimeout:
         raise
     except Exception as exc:  # noqa: BLE001 - a check never raises
-        return False, (f"could not compare ({type(exc).__name__})")
+        return False, f"could not compare ({type(exc).__name__})"

@@ -81,7 +81,7 @@ EXERCISES: dict[str, Exercise] = {
     "02-origin-in-2": Exercise("02", "O_0 seen from {2}", "close", frames.e02_origin,
                                "you need the pose of {0} in {2}: invert T_0_2"),
     "02-inverse": Exercise("02", "T_2_1", "function", frames.e02_inverse,
-                           "[R^T, -R^T p; 0 0 0 1] with R, p read from T (no np.linalg.inv)"),
+                           "[R^T, -R^T p; 0 0 0 1] with R, p read from T"),
     "02-fanuc-O2": Exercise("02", "O_2 of the FANUC in {0}", "symbolic", frames.e02_O2,
                             "multiply T_0_1 @ T_1_2 and take the last column's first 3 rows"),
     "03-O6-at-zero": Exercise("03", "O_6 with all joints at 0", "close", scheme.e03_O6,
@@ -213,12 +213,17 @@ def parameters(exercise: str, seed: int | None | str = "auto") -> dict:
     return student_numbers(seed if EXERCISES[exercise].per_student else None)
 
 
-def expected(exercise: str, seed: int | None | str = "auto"):
-    """The expected value (or, for a "function"/"verify" exercise, its trials/verifier)."""
-    return EXERCISES[exercise].expected(parameters(exercise, seed))
+def expected(exercise: str, seed: int | None | str = "auto", trial_seed: int | None = None):
+    """The expected value (or, for a "function"/"verify" exercise, its trials/verifier).
+
+    The random inputs of trials and verifiers are fresh each time, unless ``trial_seed`` is
+    given: then the same seed gives the same inputs (the grader draws one per submission, so the
+    process that judges can remake the trials the graded kernel was given)."""
+    return EXERCISES[exercise].expected({**parameters(exercise, seed), "trial_seed": trial_seed})
 
 
-def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
+def run(exercise: str, answer, seed: int | None | str = "auto",
+        trial_seed: int | None = None) -> bool:
     """Check ``answer`` against the key: prints one line, returns the verdict.
 
     An invalid seed gives one line naming where the seed came from, for every exercise (per
@@ -231,7 +236,7 @@ def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
     except SeedError as exc:
         print(f"Cannot check: {ex.what}: {exc}")
         return False
-    value = expected(exercise, seed)
+    value = expected(exercise, seed, trial_seed)
     if ex.kind == "close":
         return checks.check_close(ex.what, answer, value, tol=ex.tol, hint=ex.hint)
     if ex.kind == "symbolic":
@@ -239,7 +244,5 @@ def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
     if ex.kind == "equal":
         return checks.check_equal(ex.what, answer, value, hint=ex.hint)
     if ex.kind == "function":
-        forbid = exercise == "02-inverse"
-        return function_answers.check_function(ex.what, answer, value, hint=ex.hint,
-                                               forbid_inverse=forbid)
+        return function_answers.check_function(ex.what, answer, value, hint=ex.hint)
     return checks.check_verify(ex.what, answer, value, hint=ex.hint)

@@ -40,11 +40,11 @@ def dl2_half(_):
     return float(result.estimate_deg[list(result.parameters).index("dl2")])
 
 
-def null_direction(_):
+def null_direction(nums):
     """Trials for ``null_direction(J)``: FANUC position Jacobians and random rank-deficient
     matrices; the result must be a unit vector that J sends to zero."""
     from course_kin.analysis.calibration import error_jacobian
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(nums.get("trial_seed"))
     matrices = []
     for n in (4, 15):
         J = error_jacobian(SCHEME, rng.uniform(-np.pi, np.pi, (n, 5)))[:, :3]

@@ -61,10 +61,11 @@ def e02_origin(_):
     return -R.T @ p
 
 
-def e02_inverse(_):
-    """Trials for ``invert(T)``: random situation matrices; np.linalg.inv and solve forbidden."""
+def e02_inverse(nums):
+    """Trials for ``invert(T)``: random situation matrices (the short formula is the statement's
+    advice: the check judges the result, not the way)."""
     from course_kin.model.transforms import situation
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(nums.get("trial_seed"))
     trials = []
     for _ in range(3):
         A = np.linalg.qr(rng.normal(size=(3, 3)))[0]

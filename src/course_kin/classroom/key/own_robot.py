@@ -30,13 +30,13 @@ def _shipped(name: str):
     return load_robot(robot_file(name))
 
 
-def fanuc_dh(_):
+def fanuc_dh(nums):
     """A verifier: a standard DH table whose last frame ends at the 100iB's O_4 for any q1..q3."""
     from course_kin.model.chain import chain_numeric
     from course_kin.model.dh import dh_scheme
     paper = _shipped("fanuc_lr_mate_100ib")
     lengths = dict(zip(paper.lengths, paper.nominal_lengths, strict=True))
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(nums.get("trial_seed"))
     q = np.vstack([np.zeros(3), rng.uniform(-np.pi, np.pi, (19, 3))])
     want = [chain_numeric(paper, [*qi, 0.0, 0.0])[3][:3, 3] for qi in q]
 
@@ -61,7 +61,7 @@ def fanuc_dh(_):
     return verify
 
 
-def scara_file(_):
+def scara_file(nums):
     """A verifier: the TOML text of a SCARA whose tool poses match the reference's."""
     from course_kin.model.dh import dh_scheme
     from course_kin.model.robot_files import read_robot
@@ -69,7 +69,8 @@ def scara_file(_):
     reference = dh_scheme("SCARA", SCARA_LENGTHS,
                           [("revolute", 0, "h", "a1", 0), ("revolute", 0, 0, "a2", 0),
                            ("prismatic", 0, 0, 0, 0), ("revolute", 0, "-t", 0, 0)])
-    q = np.random.default_rng().uniform(-1, 1, (20, 4)) * [np.pi, np.pi, 150, np.pi]
+    rng = np.random.default_rng(nums.get("trial_seed"))
+    q = rng.uniform(-1, 1, (20, 4)) * [np.pi, np.pi, 150, np.pi]
     want = pose_function(reference)(q)
 
     def verify(text):
