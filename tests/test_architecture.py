@@ -206,3 +206,37 @@ def test_the_sandbox_shows_no_part_of_the_key_by_construction(stand_in):
     else:
         cover = binds.index(("--ro-bind", stand_in, str(key_dir)))
         assert cover > max(shown)
+
+
+def _private_uses(name: str, path: Path) -> list[str]:
+    """The private names (``_x``) of other course_kin modules that ``name`` uses."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    modules, found = set(), []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("course_kin"):
+            for alias in node.names:
+                target = f"{node.module}.{alias.name}"
+                if target in MODULES:
+                    modules.add(alias.asname or alias.name)
+                elif alias.name.startswith("_") and not alias.name.startswith("__"):
+                    found.append(f"{node.module}.{alias.name}")
+        elif isinstance(node, ast.Import):
+            modules |= {a.asname for a in node.names if a.asname and a.name in MODULES}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
+                and node.value.id in modules and node.attr.startswith("_") \
+                and not node.attr.startswith("__"):
+            found.append(f"{node.value.id}.{node.attr}")
+    return found
+
+
+@pytest.mark.parametrize("name", sorted(n for n in MODULES if _classroom_part(n)))
+def test_no_private_name_crosses_a_classroom_module(name):
+    assert _private_uses(name, MODULES[name]) == []
+
+
+def test_the_private_name_finder_finds_one(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text("from course_kin.classroom.kernel.answers import _key\n"
+                    "from course_kin.classroom.grader import batch\nbatch._x\n")
+    assert _private_uses("m", path) == ["course_kin.classroom.kernel.answers._key", "batch._x"]

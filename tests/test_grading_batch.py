@@ -139,14 +139,16 @@ def test_the_gradebook_has_points_per_notebook_and_the_total(tmp_path):
             for i, st in enumerate("correct" if m == "c" else "not yet" for m in part)]
     path = tmp_path / "book.csv"
     gradebook.write(path, rows)
-    assert _read(path) == [{"student": "ana", "seed": "5", "00": "2", "01": "1", "total": "3"},
-                           {"student": "bob", "seed": "5", "00": "0", "01": "2", "total": "2"}]
+    assert _read(path) == [{"student": "ana", "seed": "5", "00": "2", "01": "1", "total": "3",
+                            "undecided": "0", "refused": "0"},
+                           {"student": "bob", "seed": "5", "00": "0", "01": "2", "total": "2",
+                            "undecided": "0", "refused": "0"}]
 
 
 def test_merging_refuses_a_student_in_two_shards(tmp_path):
     row = {"student": "ana", "notebook": "00", "exercise": "e", "status": "correct", "seed": ""}
     for name in ("a.csv", "b.csv"):
-        batch._write(tmp_path / name, [row])
+        batch.write_rows(tmp_path / name, [row])
     with pytest.raises(ValueError, match="expected each student in one shard"):
         gradebook.merge([tmp_path / "a.csv", tmp_path / "b.csv"], tmp_path / "m.csv")
 
@@ -172,6 +174,12 @@ def test_cli_grade_refuses_bad_arguments_in_one_line(tmp_path, capsys):
          "expected the header student,seed"),
         ([str(tmp_path / "ana"), "--out", str(out), "--roster", str(tmp_path / "none.csv")],
          "--roster: cannot read"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--judge-cpu", "-1"],
+         "--judge-cpu: expected a positive number of seconds"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--feedback", str(bad_roster)],
+         "--feedback: expected a folder"),
+        ([str(tmp_path / "ana"), "--out", str(out), "--feedback", str(tmp_path)],
+         "--feedback: expected a new or empty folder"),
     ]
     for argv, message in cases:
         assert main(["grade", *argv]) == 2, argv

@@ -57,6 +57,13 @@ def _grade_options(p):
     p.add_argument("--memory", type=_integer_in(256, 1_000_000, "megabytes, at least 256"),
                    default=4096, metavar="MB", action=_Once,
                    help="address space a process of the sandbox may use (default 4096)")
+    p.add_argument("--judge-cpu", type=finite_float, default=60.0, metavar="S", action=_Once,
+                   help="CPU seconds the judge may spend on one exercise (default 60; past it the "
+                        "exercise is 'undecided')")
+    p.add_argument("--judge-memory", type=_integer_in(512, 1_000_000, "megabytes, at least 512"),
+                   default=3072, metavar="MB", action=_Once,
+                   help="address space of the judge's process (default 3072; past it the "
+                        "exercise is 'refused')")
     p.add_argument("--no-sandbox", action=_OnceFlag,
                    help="run the notebooks without bubblewrap (unsafe: the students' code runs "
                         "with your rights; a warning is printed)")
@@ -88,10 +95,18 @@ def _new_folder(option: str, value, force: bool) -> Path:
 
 
 def cmd_grade(args) -> str:
-    from course_kin.classroom.grader import batch, gradebook, grading, notebooks, sandbox
+    from course_kin.classroom.grader import (
+        batch,
+        gradebook,
+        grading,
+        judging,
+        notebooks,
+        sandbox,
+    )
     from course_kin.classroom.grader import roster as rosters
 
-    for option, value in (("--timeout", args.timeout), ("--notebook-limit", args.notebook_limit)):
+    for option, value in (("--timeout", args.timeout), ("--notebook-limit", args.notebook_limit),
+                          ("--judge-cpu", args.judge_cpu)):
         if value <= 0:
             raise UsageError(f"{option}: expected a positive number of seconds, got {value:g}")
     course = Path(args.course) if args.course else notebooks.COURSE
@@ -123,7 +138,9 @@ def cmd_grade(args) -> str:
             raise UsageError(f"sandbox: {reason}; or --no-sandbox to grade without one "
                              "(unsafe)")
     settings = grading.Settings(args.timeout, args.notebook_limit,
-                                sandbox.Limits(memory_mb=args.memory), not args.no_sandbox)
+                                sandbox.Limits(memory_mb=args.memory), not args.no_sandbox,
+                                judging.Limits(cpu_s=args.judge_cpu,
+                                               memory_mb=args.judge_memory))
     with user_input():   # only the folders and options are checked before the first kernel
         rows = batch.grade(args.dirs, out, settings, course=course, roster=roster,
                            jobs=args.jobs, resume=args.resume, shard=args.shard,

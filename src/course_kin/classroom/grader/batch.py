@@ -46,7 +46,7 @@ def write_rows(path, rows) -> None:
     csv_files.write(path, COLUMNS, rows)
 
 
-def _check_folders(dirs) -> list[tuple[str, Path]]:
+def student_folders(dirs) -> list[tuple[str, Path]]:
     """(name, folder) for each student folder; every folder checked before a kernel starts."""
     folders = [Path(folder) for folder in dirs]
     for folder in folders:
@@ -61,7 +61,7 @@ def _check_folders(dirs) -> list[tuple[str, Path]]:
 
 
 def _check_inputs(dirs, roster, shard):
-    named = _check_folders(dirs)
+    named = student_folders(dirs)
     if roster is not None:
         missing = [n for n, _ in named if n not in roster]
         if missing:

@@ -104,6 +104,11 @@ def judge(exercise: str, data, seed: int | None, trial_seed: int | None = None) 
     with contextlib.redirect_stdout(printed), uncapped():
         try:
             answer_key.run(exercise, answer, seed=seed, trial_seed=trial_seed)
+        except MemoryError:
+            return "refused"
         except Exception:  # noqa: BLE001 - a check never raises; if it does, not credited
             return "not yet"
-    return status_of(printed.getvalue()) or "not yet"
+    status = status_of(printed.getvalue()) or "not yet"
+    if status != "correct" and "(MemoryError)" in printed.getvalue():
+        return "refused"   # the check ran out of the judge's memory: too large to grade
+    return status
