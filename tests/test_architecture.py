@@ -138,6 +138,52 @@ def test_the_package_docstring_states_the_layers_in_order():
     assert positions == sorted(positions)
 
 
+#: The calibration subpackage, lowest first: a module imports only those before it.
+CALIBRATION = ("csv_numbers", "campaigns", "rank", "design", "model", "solver", "checks", "fit")
+CAL = "course_kin.analysis.calibration"
+
+
+def test_the_calibration_subpackage_holds_its_modules_and_no_other():
+    inside = {n.rpartition(".")[2] for n in MODULES if n.startswith(CAL + ".")}
+    assert inside == set(CALIBRATION)
+
+
+@pytest.mark.parametrize("module", CALIBRATION)
+def test_a_calibration_module_imports_only_the_ones_before_it(module):
+    """Inside the subpackage, the order above; outside it, of the analysis layer only
+    ``sensitivity`` (the error Jacobians): calibration depends on no comparison, tolerance or
+    compensation."""
+    name = f"{CAL}.{module}"
+    allowed = {f"{CAL}.{m}" for m in CALIBRATION[: CALIBRATION.index(module)]}
+    analysis = {t for t in GRAPH[name] if t.startswith("course_kin.analysis.")}
+    assert analysis <= allowed | {"course_kin.analysis.sensitivity"}, sorted(analysis - allowed)
+
+
+def test_the_calibration_front_imports_nothing_at_import_time():
+    """``analysis/calibration/__init__.py`` names its lazy exports as strings: importing it is
+    cheap, and no submodule is named after an exported name (a submodule bound to the package
+    would hide the function of the same name)."""
+    import course_kin.analysis.calibration as cal
+
+    assert GRAPH[CAL] == set()
+    assert not set(CALIBRATION) & set(cal.__all__)
+    for name in cal.__all__:
+        assert getattr(cal, name) is not None, name
+
+
+def test_generated_code_depends_on_no_layer_above_numeric():
+    """Code generation lives entirely in ``numeric``: the sources hashed into the cache key
+    (those that shape the generated code) are all of ``numeric`` or the layers below it, and
+    no module of ``numeric`` imports a higher layer (checked above), so none can shape it."""
+    from course_kin.numeric.code_cache import source_files
+
+    top = LAYERS.index("numeric")
+    for file in source_files():
+        name = _module_name(Path(file))
+        layer = _layer(name)
+        assert name == "course_kin" or (layer is not None and layer <= top), name
+
+
 # -- classroom: what runs in a student's kernel, the answer key, the grader ----------------------
 
 CLASSROOM = ("kernel", "key", "grader")
