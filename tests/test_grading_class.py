@@ -41,9 +41,10 @@ def _class(root):
     write(root / "z_honest", nb00())
     write(root / "h_power", _with_answer_1("import sympy as sp\n"
                                            "answer_1 = sp.Pow(3, 10**8, evaluate=False)\n"))
-    write(root / "h_slow", _with_answer_1(
-        "import sympy as sp\nq = sp.Symbol('q', real=True)\n"
-        "answer_1 = sp.Add(*[sp.cos(k * q) for k in range(1, 40000)], evaluate=False)\n"))
+    write(root / "h_slow", _with_answer_1(     # right, but no simplify decides it in time
+        "import sympy as sp\nq = sp.Symbol('q', real=True)\nc = sp.cos(q)\n"
+        "answer_1 = -sp.pi / 12 + sp.Add(*[(sp.sin(k * q)**2 + sp.cos(k * q)**2 - 1) * c**k\n"
+        "                                  for k in range(1, 60)])\n"))
     write(root / "h_range", _with_answer_3("answer_3 = range(10**18)\n"))
     for name in NAMES:
         write(root / name, nb00())

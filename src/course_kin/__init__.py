@@ -38,11 +38,13 @@ this list (imports inside functions included), and no import cycle exists anywhe
    and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
 7. ``classroom``, three subpackages: ``kernel``, what runs in a student's kernel (the notebooks'
    ``check``, answer comparison in ``answers``, ``symbolic_answers``, ``function_answers``, each
-   slow step under a CPU-time cap: ``cpu_cap``, and ``answer_data``, answers as data); ``key``,
-   the answer key (its registry, the student's numbers in ``students``, one module per topic);
-   ``grader``: ``verdicts``, ``sandbox`` and ``sandbox_runner``, ``intake``, ``grading``,
-   ``batch``, ``gradebook``, ``roster``. The kernel's code imports no grader, the key imports
-   no grader, and the sandbox shows no key (its subpackage is replaced by a stand-in).
+   slow step under a CPU-time cap: ``cpu_cap``, the verdict line ``verdict``, size ``bounds``,
+   and ``answer_data``, answers as data); ``key``, the answer key (its registry, the student's
+   numbers in ``students``, one module per topic); ``grader``: ``judging`` (a killable process
+   reads and judges what a submission made), ``verdicts``, ``notebooks``, ``sandbox`` and
+   ``sandbox_runner``, ``intake``, ``grading``, ``batch``, ``csv_files``, ``gradebook``,
+   ``feedback``, ``roster``. The kernel's code imports no grader, the key imports no grader,
+   and the sandbox shows no key (its subpackage is replaced by a stand-in).
 8. ``cli``: the ``course-kin`` command, one module per command family.
 
 The names a student types first are here at the top, imported lazily (PEP 562): importing
