@@ -14,13 +14,13 @@ import unicodedata
 
 import pytest
 
-from course_kin.classroom.grader import sandbox
+from course_kin.classroom.grader import csv_files, sandbox
 from grading_helpers import nb00, set_source, solutions, write
 
 pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(sandbox.available() != "", reason=sandbox.available() or "-")]
 
-NAMES = ['=HYPERLINK("http://evil.example","ana")', "+SUM(1,1)", "@cmd", "-2+3",
+NAMES = ['=HYPERLINK("evil.example","ana")', "+SUM(1,1)", "@cmd", "-2+3",
          "line\nbreak", "\uff1d1+1", "tab\there"]
 
 
@@ -82,7 +82,7 @@ def test_a_class_with_hostile_answers_and_names(tmp_path):
         rows = list(csv.DictReader(f))
     by = {}
     for r in rows:
-        by.setdefault(r["student"], {})[r["exercise"]] = r["status"]
+        by.setdefault(csv_files.read_cell(r["student"]), {})[r["exercise"]] = r["status"]
     assert by["a_honest"] == by["z_honest"] == {"00-deg": "correct", "00-frame-of-T03": "correct",
                                                 "00-delta-sign": "correct"}
     assert by["h_power"]["00-deg"] == "refused"
@@ -91,14 +91,15 @@ def test_a_class_with_hostile_answers_and_names(tmp_path):
     for name in ("h_power", "h_slow"):
         assert by[name]["00-delta-sign"] == "correct"
     assert len(by) == 5 + len(NAMES)
-    assert all(set(statuses.values()) == {"correct"} for name, statuses in by.items()
-               if not name.startswith(("h_", "a_", "z_")))
+    named = {name: statuses for name, statuses in by.items()
+             if not name.startswith(("h_", "a_", "z_"))}
+    assert all(set(s.values()) == {"correct"} for s in named.values()), named
     assert _formula_free(out) == [] and _formula_free(book) == []
-    assert "'=HYPERLINK(\"http://evil.example\",\"ana\")" in out.read_text(encoding="utf-8")
+    assert "'=HYPERLINK(\"\"evil.example\"\",\"\"ana\"\")" in out.read_text(encoding="utf-8")
     assert "line\\u000abreak" in out.read_text(encoding="utf-8")
 
     with open(book, newline="", encoding="utf-8") as f:
-        gradebook = {r["student"]: r for r in csv.DictReader(f)}
+        gradebook = {csv_files.read_cell(r["student"]): r for r in csv.DictReader(f)}
     assert gradebook["h_slow"]["undecided"] == "1" and gradebook["h_power"]["refused"] == "1"
     assert gradebook["a_honest"]["total"] == "3"
 
