@@ -85,6 +85,8 @@ def test_poses_the_real_arm_cannot_reach_are_flagged(fanuc_reference, rotation_a
     assert not exact[~reach].any()
     assert exact[reach].mean() >= 0.99
     assert np.all(result.position_error_after[~reach] < 1e-6)     # the position still exact
+    # (five joints cannot hold the orientation too: the position is made exact at its cost)
+    assert np.all(result.position_error_after <= result.position_error_before + 1e-9)
 
 
 def test_joint_limits_are_respected_or_flagged(fanuc_reference):

@@ -26,16 +26,18 @@ this list (imports inside functions included), and no import cycle exists anywhe
    ``file_limits``), URDF (``urdf_parse``, ``urdf_scheme``, ``urdf_convert``) and the symbolic
    model with errors (``perturbation``).
 3. ``robots``: the shipped robot files, and the FANUC with the paper's case as loaded data.
-4. ``numeric``: generated code (``chain_code`` from the raw link product, ``codegen``, and its
-   guarded disk cache ``code_cache``), pose functions (``pose``) and the measures of a pose error
-   (``pose_error``).
+4. ``numeric``: generated code (``chain_code`` from the raw link product, parallel axes folded,
+   ``codegen``, and its guarded disk cache ``code_cache``) for pose functions (``pose``) and the
+   error Jacobians (``error_jacobians``), run on ``blocks`` that stay in cache with ``sincos``,
+   and the measures of a pose error (``pose_error``).
 5. ``analysis``: nominal against real (``comparison``), ``sensitivity``, ``tolerance`` (Monte
    Carlo) and ``linear_tolerance``, the ``calibration`` subpackage (measurement ``campaigns``,
    CSV read by ``csv_numbers``, identifiability ``rank``, campaign ``design``, the measurement
    ``model``, its ``solver``, the ``fit`` and its ``checks``), ``compensation`` and whole programs
    (``program``).
 6. ``teaching``: the paper's ``notation`` (printing), the ``paper_listing``, ``tables`` (reports
-   and JSON records), ``plotting``, ``widgets`` (the explorer) and ``explorer_settings``.
+   and JSON records), ``plotting`` (and a calibration report's ``calibration_plots``),
+   ``widgets`` (the explorer) and ``explorer_settings``.
 7. ``classroom``, three subpackages: ``kernel``, what runs in a student's kernel (the notebooks'
    ``check``, answer comparison in ``answers``, ``symbolic_answers``, ``function_answers``, each
    slow step under a CPU-time cap: ``cpu_cap``, the verdict line ``verdict``, size ``bounds``,

@@ -57,6 +57,13 @@ def _calibrate_options(p):
     p.add_argument("--validate", metavar="FILE.csv", action=_Once,
                    help="fresh poses (same columns) to predict with the identified model: "
                         "RMS and largest distance, mm")
+    p.add_argument("--report", metavar="DIR", action=_Once,
+                   help="write a report to DIR (a new or empty directory): residuals.png (each "
+                        "pose before and after), histogram.png, correlation.png and report.json "
+                        "(correlations, condition number, the poses that would improve it most)")
+    p.add_argument("--session", action=_OnceFlag,
+                   help="with --validate: the fresh poses come from a new measuring session "
+                        "(the tracker moved): register its frame on them before comparing")
     p.add_argument("--noise-mm", type=_positive("--noise-mm"), metavar="MM", action=_Once,
                    help="position noise per coordinate, mm (default: estimated from the "
                         "residuals); weights the residuals and fixes the standard errors")
@@ -88,23 +95,68 @@ def cmd_calibrate(args) -> str:
             check_campaign(scheme, measured, orientation, args.base, args.tool)
         except ValueError as exc:
             raise UsageError(f"{args.file}: {exc}") from None
-        fresh = (read_measurements(args.validate, scheme, min_poses=1)
+        fresh = (read_measurements(args.validate, scheme, min_poses=3 if args.session else 1)
                  if args.validate else None)
+        if args.session and not args.validate:
+            raise UsageError("--session: expected --validate FILE.csv with it (the session's "
+                             "poses), got none")
     result = identify(scheme, measured, orientation=orientation, base=args.base,
                       tool=args.tool, robust=args.robust, noise_mm=args.noise_mm,
                       noise_deg=args.noise_deg)
     record = result.as_dict()
     text = result.table()
     if fresh is not None:
-        record["validation"] = validate(scheme, result, fresh)
+        record["validation"] = validate(scheme, result, fresh, session=args.session)
         v = record["validation"]
-        text += (f"\nvalidation on {v['poses']} fresh poses: RMS {v['rms_mm']:.4f} mm, "
-                 f"largest {v['max_mm']:.4f} mm")
+        record["warnings"] += v["warnings"]
+        result.warnings.extend(v["warnings"])
+        text += (f"\nvalidation on {v['poses']} fresh poses: RMS {v['before']['rms_mm']:.4f} mm "
+                 f"before, {v['rms_mm']:.4f} mm after (largest {v['before']['max_mm']:.4f} mm "
+                 f"before, {v['max_mm']:.4f} mm after)")
+        if "session" in v:
+            moved = v["session"]
+            text += ("\n(the new session's frame, registered on them: moved "
+                     f"{sum(c * c for c in moved['translation_mm']) ** 0.5:.4f} mm, turned "
+                     f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
+    if args.report:
+        text += "\n" + _write_report(Path(args.report), scheme, result)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
         return json.dumps(record, allow_nan=False)
     return text
+
+
+def _write_report(folder, scheme, result) -> str:
+    """The report's figures and numbers into ``folder`` (new, or empty: nothing is
+    overwritten)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from course_kin.analysis.calibration.report import report_record
+    from course_kin.teaching.calibration_plots import correlation_figure, residual_figures
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if any(folder.iterdir()):
+            raise UsageError(f"--report: expected a new or empty directory, got {str(folder)!r}, "
+                             "which holds files")
+        poses, hist = residual_figures(result)
+        for name, fig in (("residuals.png", poses), ("histogram.png", hist),
+                          ("correlation.png", correlation_figure(result))):
+            fig.savefig(folder / name, dpi=110)
+            plt.close(fig)
+        record = report_record(scheme, result)
+        (folder / "report.json").write_text(json.dumps(record, allow_nan=False) + "\n")
+    except OSError as exc:
+        raise UsageError(f"--report: expected a writable directory, got {str(folder)!r} "
+                         f"({exc.strerror or exc})") from None
+    best = record["improving_poses"][:1]
+    return (f"report written to {folder}" + (f" (the pose that would lower the condition "
+            f"number most, to {best[0]['condition_number']:.4g}: "
+            + " ".join(f"{v:.1f}" for v in best[0]["q"]) + ")" if best else ""))
 
 
 def _simulate_options(p):
@@ -159,6 +211,12 @@ def cmd_simulate(args) -> str:
     return f"wrote {len(campaign)} poses ({kind}) to {path}"
 
 
+#: What compensation's "errors left" are, said with them.
+ERRORS_LEFT = ("the identified model against itself: how exactly the commands solve it, not "
+               "the accuracy to expect on the robot, which is the calibration's RMS on fresh "
+               "poses (calibrate --validate)")
+
+
 def _compensate_options(p):
     _robot_option(p)
     _numbers(p, "--q", "Q", f"the program pose q1..qn, {_JOINTS} (or --program)")
@@ -170,14 +228,47 @@ def _compensate_options(p):
                         "orientation_error_deg, exact, within_limits), refused if it exists "
                         "unless --force")
     p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
-    _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS}", required=True)
-    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS}", required=True)
+    p.add_argument("--calibration", metavar="RESULT.json", action=_Once,
+                   help="the errors from calibrate --json's output (instead of --dq and --dl), "
+                        "and the accuracy to expect: its validation RMS (calibrate --validate)")
+    _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS} (or --calibration)")
+    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS} (or --calibration)")
 
 
-def _compensate_program(args, scheme, dq, dl) -> str:
-    from course_kin.analysis.compensation import compensate
-    from course_kin.analysis.program import read_program, write_program
+def _compensation_errors(args, scheme):
+    """The errors to compensate (internal units) and what accuracy to expect on the robot, as
+    ``(dq, dl, expect)``; ``expect`` is ``{"mm": RMS or None, "says": sentence}`` or None."""
+    from course_kin.analysis.calibration.result import read_calibration
     from course_kin.model.scheme import joints_from_edge
+
+    if args.calibration is None:
+        if args.dq is None or args.dl is None:
+            raise UsageError("--dq, --dl: expected the robot's errors (or --calibration "
+                             "RESULT.json), got " + ("neither" if args.dq is None and
+                                                     args.dl is None else "only one"))
+        dq = joints_from_edge(scheme, _joints("--dq", args.dq, scheme))
+        return dq, _count("--dl", args.dl, scheme, "lengths"), None
+    if args.dq is not None or args.dl is not None:
+        raise UsageError("--calibration: expected it or --dq/--dl, not both")
+    with user_input():
+        read = read_calibration(args.calibration, scheme)
+    rms = read["validation_rms_mm"]
+    if rms is not None:
+        says = (f"accuracy to expect on the robot: {rms:.4g} mm RMS (the calibration's "
+                f"validation on {read['validation_poses']} fresh poses)")
+    else:
+        own = read["residual_mm"]
+        says = ("accuracy to expect on the robot: unknown, the calibration was not validated "
+                "(calibrate --validate)" + ("" if own is None else
+                                              f"; at best its {own:.4g} mm RMS on its own poses"))
+    return read["dq"], read["dl"], {"mm": rms, "says": says}
+
+
+def _compensate_program(args, scheme, dq, dl, expect) -> str:
+    import numpy as np
+
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
+    from course_kin.analysis.program import read_program, write_program
 
     if not args.output:
         raise UsageError("-o: expected the file to write the corrected program to, got none")
@@ -187,45 +278,64 @@ def _compensate_program(args, scheme, dq, dl) -> str:
                          "which exists")
     with user_input():
         q = read_program(args.program, scheme)
-    result = compensate(scheme, q, joints_from_edge(scheme, dq), dl)
+    result = compensate(scheme, q, dq, dl)
     try:
         write_program(path, scheme, result)
     except OSError as exc:
         raise UsageError(f"-o: expected a writable file, got {str(path)!r} "
                          f"({exc.strerror or exc})") from None
+    moved = np.flatnonzero(result.large_move)
+    if moved.size:
+        worst = int(moved[np.argmax(result.largest_move[moved])])
+        print(f"warning: {moved.size} of {len(q)} corrected poses move a joint by more than "
+              f"{LARGE_MOVE_DEG:g} deg (largest: row {worst + 1}, "
+              f"{np.rad2deg(result.largest_move[worst]):.4g}), far beyond a calibration's "
+              "errors: a change of branch or a pose near a singularity; check them",
+              file=sys.stderr)
     exact, inside = int(result.exact.sum()), int(result.within_limits.sum())
     summary = {"poses": len(q), "exact": exact, "within_limits": inside,
                "position_error_mm_max": float(result.position_error_after.max()),
                "orientation_error_deg_max": float(result.orientation_error_after_deg.max()),
-               "output": str(path)}
+               "output": str(path), "errors_left_are": ERRORS_LEFT}
+    if expect is not None:
+        summary["accuracy_to_expect_mm"] = expect["mm"]
     if args.json:
         return json.dumps(summary, allow_nan=False)
     return (f"wrote {len(q)} poses to {path}: {exact} exact, {len(q) - exact} without an exact "
             f"solution, {len(q) - inside} outside the joint limits; largest errors left "
             f"{summary['position_error_mm_max']:.3g} mm, "
-            f"{summary['orientation_error_deg_max']:.3g} deg")
+            f"{summary['orientation_error_deg_max']:.3g} deg\n({ERRORS_LEFT})"
+            + ("" if expect is None else "\n" + expect["says"]))
 
 
 def cmd_compensate(args) -> str:
-    from course_kin.analysis.compensation import compensate
+    import numpy as np
+
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
     from course_kin.model.scheme import joints_from_edge
 
     scheme = _robot(args)
-    dq = _joints("--dq", args.dq, scheme)
-    dl = _count("--dl", args.dl, scheme, "lengths")
+    dq, dl, expect = _compensation_errors(args, scheme)
     if args.q is not None and args.program:
         raise UsageError("--q, --program: expected --q or --program, not both")
     if args.program:
-        return _compensate_program(args, scheme, dq, dl)
+        return _compensate_program(args, scheme, dq, dl, expect)
     if args.q is None:
         raise UsageError("--q: expected a pose (or --program FILE.csv), got none")
     if args.output:
         raise UsageError("-o: expected --program with it, got a single pose (--q)")
     q = _joints("--q", args.q, scheme)
-    result = compensate(scheme, joints_from_edge(scheme, q), joints_from_edge(scheme, dq), dl)
+    result = compensate(scheme, joints_from_edge(scheme, q), dq, dl)
+    if result.large_move:
+        print(f"warning: the correction moves a joint by {np.rad2deg(result.largest_move):.4g} "
+              f"deg, more than {LARGE_MOVE_DEG:g} deg and far beyond a calibration's errors: a "
+              "change of branch or a pose near a singularity; check it", file=sys.stderr)
     if args.json:
-        return json.dumps(result.as_dict(), allow_nan=False)
-    return result.table()
+        extra = {} if expect is None else {"accuracy_to_expect_mm": expect["mm"]}
+        return json.dumps({**result.as_dict(), "errors_left_are": ERRORS_LEFT, **extra},
+                          allow_nan=False)
+    return (result.table() + f"\n(pos after, ori after: {ERRORS_LEFT})"
+            + ("" if expect is None else "\n" + expect["says"]))
 
 
 # --- grading --------------------------------------------------------------------------------------

@@ -10,9 +10,12 @@
 - :mod:`~course_kin.analysis.calibration.model`: the measurement model (errors, measuring frame,
   reflector offset), its residuals and Jacobian, block by block;
 - :mod:`~course_kin.analysis.calibration.solver`: passes over a campaign and the damped
-  Gauss-Newton iteration on them;
-- :mod:`~course_kin.analysis.calibration.fit`: :func:`identify`, the whole fit and its result;
-- :mod:`~course_kin.analysis.calibration.checks`: the warnings, and validation on fresh poses.
+  Gauss-Newton iteration on them, each solve ending in a result that says how it ended;
+- :mod:`~course_kin.analysis.calibration.result`: what a fit found and how it ended;
+- :mod:`~course_kin.analysis.calibration.fit`: :func:`identify`, the whole fit;
+- :mod:`~course_kin.analysis.calibration.checks`: the warnings, and validation on fresh poses;
+- :mod:`~course_kin.analysis.calibration.report`: a report's numbers (correlations, the poses
+  that would improve the conditioning most).
 
 The names callers use are here, imported from their module on first use (PEP 562), so importing
 this package costs nothing. No module is named after a name exported here (``identify`` lives in
@@ -25,8 +28,10 @@ this package costs nothing. No module is named after a name exported here (``ide
 
 #: name -> the module that holds it.
 _EXPORTS = {
-    **dict.fromkeys(("CalibrationResult", "check_campaign", "identify", "minimum_poses"),
+    **dict.fromkeys(("check_campaign", "identify", "minimum_poses"),
                     "course_kin.analysis.calibration.fit"),
+    **dict.fromkeys(("CalibrationResult", "FitReport", "read_calibration"),
+                    "course_kin.analysis.calibration.result"),
     **dict.fromkeys(("validate", "warnings_for"), "course_kin.analysis.calibration.checks"),
     **dict.fromkeys(("BASE_NAMES", "BASE_UNITS", "RANK_RTOL", "TOOL_NAMES", "Identifiability",
                      "analyse", "error_jacobian", "identifiability"),
@@ -34,6 +39,8 @@ _EXPORTS = {
     **dict.fromkeys(("DEG", "Model"), "course_kin.analysis.calibration.model"),
     **dict.fromkeys(("MeasurementFileError", "Measurements", "read_measurements",
                      "write_measurements"), "course_kin.analysis.calibration.campaigns"),
+    **dict.fromkeys(("improving_poses", "report_record"),
+                    "course_kin.analysis.calibration.report"),
     **dict.fromkeys(("random_poses", "select_poses", "simulate"),
                     "course_kin.analysis.calibration.design"),
 }
