@@ -225,7 +225,7 @@ def test_cli_grade_writes_grades_and_gradebook_with_the_roster(tmp_path, capsys)
     # --no-sandbox works too, with a warning line
     out2 = tmp_path / "grades2.csv"
     assert main(["grade", str(folder), "--out", str(out2), "--roster", str(ros),
-                 "--no-sandbox"]) == 0
+                 "--no-sandbox", "--timeout", "60"]) == 0
     assert "warning: --no-sandbox" in capsys.readouterr().err
     assert [r["status"] for r in _read(out2)] == [r["status"] for r in rows]
     merged = tmp_path / "merged.csv"
