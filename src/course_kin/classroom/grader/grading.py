@@ -151,7 +151,8 @@ def _run(tmp: Path, runnable: list, seed: int | None, settings: Settings) -> Pat
         out, _ = sandbox.run(cmd, limit)
     else:
         env = {**{k: v for k, v in os.environ.items() if k != "COURSE_KIN_SEED"}, **env,
-               "COURSE_KIN_GRADING": str(tmp / "plan.json")}
+               "COURSE_KIN_GRADING": str(tmp / "plan.json"),
+               "PYTHONPATH": str(sandbox.package_dir().parent)}   # the package graded with
         out, _ = sandbox.run([*inner, str(tmp), str(tmp / "work")], limit, env=env,
                              cwd=str(tmp / "work"))
     path = tmp / "runner.out"
