@@ -352,6 +352,7 @@ REFERENCE = {   # the reference answer of each exercise, in a form a student wou
     "01-rx-product": lambda: (lambda A, B: sp.simplify(A @ B)),
     "02-inverse": lambda: (lambda T: np.block([[T[:3, :3].T, -T[:3, :3].T @ T[:3, 3:]],
                                               [np.zeros((1, 3)), np.ones((1, 1))]])),
+    "09-most-sensitive": lambda: _ranking_09(),
     "09-on-axis": lambda: 65.07,
     "10-null-direction": lambda: (lambda J: np.linalg.svd(J)[2][-1]),
     "11-own-command": lambda: _compensated_command((20.0, 40.0, 30.0, -50.0, 60.0)),
@@ -362,6 +363,15 @@ REFERENCE = {   # the reference answer of each exercise, in a form a student wou
     "13-elbows": lambda: _elbows_13(),
     "13-closed-compensation": lambda: _compensated_command((20.0, 40.0, 30.0, -50.0, 60.0)),
 }
+
+
+def _ranking_09():
+    """The joints ranked by their lever arms (the Jacobian's columns, per degree) at the paper's
+    pose, the most sensitive first."""
+    from course_kin.analysis.sensitivity import error_jacobians_per_deg
+    from paper_numbers import PAPER_POSE_DEG
+    J = error_jacobians_per_deg(SCHEME, np.deg2rad(PAPER_POSE_DEG))[0][:, :5]
+    return [f"dq{k + 1}" for k in np.argsort(-np.linalg.norm(J, axis=0))]
 
 
 def _target_13():

@@ -106,3 +106,113 @@ def test_10_orientations_kept(capsys):
     value = float(kept.estimate_deg[list(kept.parameters).index("dl2")])
     ok, out = _says(capsys, "10-dl2-half", value)
     assert not ok and "kept the orientations" in out
+
+
+# -- 01-rx-product: right and simplified, right but not simplified, wrong -----------------------
+
+U, V = sp.symbols("u v", real=True)
+
+
+def _typed(c, s):
+    """A rotation about x typed by hand from its cosine and sine."""
+    return sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+#: What a student types for each trial of the check (Rx(u) Rx(v), Rx(pi/7) Rx(pi/11),
+#: Rx(u) Rx(-2u)), from the addition formulas: one cosine or sine of the summed angle.
+BY_HAND = [_typed(sp.cos(V + U), sp.sin(U + V)),
+           _typed(sp.cos(18 * sp.pi / 77), sp.sin(18 * sp.pi / 77)),
+           _typed(sp.cos(-U), sp.sin(-U))]
+
+
+def _product_verdict(capsys, function):
+    return _says(capsys, "01-rx-product", function)
+
+
+def test_01_product_by_hand_is_correct(capsys):
+    trials = key.expected("01-rx-product")
+    assert [verify(typed) for (_, verify), typed in zip(trials, BY_HAND, strict=True)] == [""] * 3
+    answers = iter(BY_HAND)
+    ok, out = _product_verdict(capsys, lambda A, B: next(answers))
+    assert ok, out
+    ok, out = _product_verdict(capsys, lambda A, B: sp.simplify(A @ B))    # the reference
+    assert ok, out
+    ok, out = _product_verdict(capsys, lambda A, B: sp.trigsimp(B @ A))
+    assert ok, out
+
+
+def test_01_product_right_but_not_simplified(capsys):
+    for unsimplified in (lambda A, B: A @ B,
+                         lambda A, B: _typed(A[1, 1] * B[1, 1] - A[2, 1] * B[2, 1],
+                                             A[2, 1] * B[1, 1] + A[1, 1] * B[2, 1])):
+        ok, out = _product_verdict(capsys, unsimplified)
+        assert not ok and "right, but not simplified" in out and "sp.simplify" in out, out
+    half = lambda A, B: _typed(sp.cos(sp.atan2(A[2, 1], A[1, 1]) + sp.atan2(B[2, 1], B[1, 1])),  # noqa: E731
+                               (A @ B)[2, 1].simplify())
+    ok, out = _product_verdict(capsys, half)
+    assert not ok and "right, but not simplified: entry [1, 1]" in out, out
+
+
+def test_01_product_wrong(capsys):
+    ok, out = _product_verdict(capsys, lambda A, B: sp.simplify(A @ B.T))    # Rx(a - b)
+    assert not ok and "transposed" in out, out
+    ok, out = _product_verdict(capsys, lambda A, B: sp.simplify(A @ B).T)    # Rx(-(a + b))
+    assert not ok and "not 0 at random values" in out, out
+
+
+@pytest.mark.parametrize("answer", [None, "A @ B", [1, 2], lambda A, B: None,
+                                    lambda A, B: "A @ B", lambda A, B: [1, 0, 0],
+                                    lambda A, B: [[1, 0], [0, 1]], lambda A, B: np.eye(3),
+                                    lambda A: A])
+def test_01_product_odd_input_is_not_yet(capsys, answer):
+    ok, out = _product_verdict(capsys, answer)
+    assert not ok and out.startswith("Not yet: ") and out.count("\n") == 1, out
+
+
+# -- 09-most-sensitive: each student's own ranking -----------------------------------------------
+
+def _lever_ranking(seed, h=1e-7):
+    """The joints ranked by mm per degree at the seed's pose, from finite differences of the
+    nominal pose function (a joint error dq_k moves the tool as q_k + dq_k would)."""
+    q = np.deg2rad(key.student_numbers(seed)["q_deg"])
+    p0 = FK(q)[:3, 3]
+    per_degree = [np.linalg.norm(FK(q + h * np.eye(5)[k])[:3, 3] - p0) / h * np.pi / 180
+                  for k in range(5)]
+    return [f"dq{k + 1}" for k in np.argsort(per_degree)[::-1]], per_degree
+
+
+def test_09_ranking_is_each_students_own():
+    rankings = set()
+    for seed in range(30):
+        ranking, _ = _lever_ranking(seed)
+        assert key.run("09-most-sensitive", ranking, seed=seed) is True, seed
+        rankings.add(tuple(ranking))
+    assert len(rankings) >= 3, rankings
+
+
+def test_09_ranking_mistakes(capsys):
+    seed = 4                                     # its order of |dp| differs from its ranking
+    ranking, per_degree = _lever_ranking(seed)
+    ok, out = _says(capsys, "09-most-sensitive", ranking, seed)
+    assert ok, out
+    ok, out = _says(capsys, "09-most-sensitive", ranking[::-1], seed)
+    assert not ok and "least to most" in out, out
+    dq = np.abs(key.student_numbers(seed)["dq_deg"])
+    by_dp = [f"dq{k + 1}" for k in np.argsort(np.array(per_degree) * dq)[::-1]]
+    assert by_dp != ranking
+    ok, out = _says(capsys, "09-most-sensitive", by_dp, seed)
+    assert not ok and "divide each |dp| by |dq_k|" in out, out
+    paper, _ = _lever_ranking(None)
+    assert paper != ranking
+    ok, out = _says(capsys, "09-most-sensitive", paper, seed)
+    assert not ok and "paper's pose" in out, out
+    ok, out = _says(capsys, "09-most-sensitive", paper[0], seed)           # the old answer
+    assert not ok and "got one string" in out, out
+
+
+@pytest.mark.parametrize("answer", [None, "dq2", ["dq1", "dq2"], ["dq1"] * 5, [1, 2, 3, 4, 5],
+                                    np.zeros((2, 7)), {"dq1": 1}, ("dq1", None, 3, "x", 2.0),
+                                    10**400, 1 + 5j, True, lambda: "dq1"])
+def test_09_odd_input_is_not_yet(capsys, answer):
+    ok, out = _says(capsys, "09-most-sensitive", answer, 3)
+    assert not ok and out.startswith("Not yet: ") and out.count("\n") == 1, out

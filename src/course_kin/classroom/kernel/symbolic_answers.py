@@ -109,48 +109,108 @@ def symbolic_difference(answer, expected) -> str:
     return "" if ok else detail
 
 
-def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
-    """``(ok, reason)``; raises :class:`CheckTimeout` when the numeric comparison runs out."""
+#: Operations (``sympy.count_ops``) an entry of a simplified answer may have beyond the key's.
+SIMPLE_MARGIN = 2
+
+
+def simplified_difference(answer, expected, margin: int = SIMPLE_MARGIN) -> str:
+    """``""`` when ``answer`` equals ``expected`` *and* is simplified, else the reason.
+
+    Simplified means: no entry has more than ``margin`` operations (``sympy.count_ops``) beyond
+    the same entry of ``expected``, which is written in its simplest form. So ``cos(u + v)``,
+    ``cos(v + u)`` or ``2*cos(u)**2 - 1`` for ``cos(2*u)`` pass, while the unexpanded product
+    ``cos(u)*cos(v) - sin(u)*sin(v)`` (7 operations against 2) is "right, but not simplified".
+    Equality is decided at random points first, then the operations are counted, so an
+    unsimplified answer is never simplified here (that is slow); only a small enough one is
+    compared exactly.
+
+    >>> import sympy
+    >>> u, v = sympy.symbols("u v", real=True)
+    >>> simplified_difference(sympy.Matrix([sympy.cos(v + u)]), sympy.Matrix([sympy.cos(u + v)]))
+    ''
+    >>> simplified_difference(sympy.Matrix([sympy.cos(u) * sympy.cos(v) - sympy.sin(u) *
+    ...     sympy.sin(v)]), sympy.Matrix([sympy.cos(u + v)]))  # doctest: +ELLIPSIS
+    'right, but not simplified: entry [0, 0] is -sin(u)*sin(v) + cos(u)*cos(v) (7 operations...'
+    >>> simplified_difference(sympy.Matrix([sympy.sin(u + v)]), sympy.Matrix([sympy.cos(u + v)]))
+    'the difference is not 0 at random values of the symbols'
+    """
+    ok, detail = _symbolic_verdict(answer, expected, margin)
+    return "" if ok else detail
+
+
+def _not_simple(answer, expected, margin: int) -> str:
+    """The first entry of ``answer`` with more than ``margin`` operations beyond ``expected``'s,
+    described; ``""`` when there is none. Counting is cheap: nothing is simplified."""
+    import sympy
+
+    a = answer if isinstance(answer, sympy.MatrixBase) else sympy.Matrix([answer])
+    e = expected if isinstance(expected, sympy.MatrixBase) else sympy.Matrix([expected])
+    for i in range(e.rows):
+        for j in range(e.cols):
+            got, want = sympy.count_ops(a[i, j]), sympy.count_ops(e[i, j])
+            if got > want + margin:
+                shown = str(a[i, j])
+                shown = shown if len(shown) <= 60 else shown[:57] + "..."
+                return (f"right, but not simplified: entry [{i}, {j}] is {shown} ({got} "
+                        f"operations; its simplest form has {want})")
+    return ""
+
+
+def _as_sympy(answer, expected):
+    """``(answer, expected, "")`` as sympy objects of the same kind and shape, or
+    ``(None, None, reason)`` for an answer that cannot be compared (text is never evaluated)."""
+    import sympy
+
+    def refuse(reason):
+        return None, None, reason
+    if answer is None:
+        return refuse("no answer yet (the value is None)")
+    if isinstance(answer, str | bytes):
+        return refuse("expected a sympy expression, got a string (text is not evaluated: "
+                      "build it from sympy symbols, e.g. sympy.cos(q))")
+    if isinstance(answer, bool | np.bool_):
+        return refuse("expected a sympy expression, got a bool")
+    if isinstance(answer, np.ndarray | np.generic | float | complex):
+        return refuse(f"expected a sympy expression or Matrix, got {kind_of(answer)} (build "
+                      "it from sympy symbols and exact numbers, not floats)")
+    if isinstance(answer, int):
+        if abs(answer).bit_length() > 3.33 * _MAX_DIGITS:
+            return refuse("the answer is an enormous integer")
+        answer = sympy.Integer(answer)
+    if isinstance(answer, list | tuple) and isinstance(expected, sympy.MatrixBase):
+        if not _nesting_ok(answer):
+            return refuse("got a list nested too deeply or far too long")
+        try:
+            answer = sympy.Matrix(answer)
+        except Exception as exc:  # noqa: BLE001
+            return refuse(f"could not read the list as a Matrix ({type(exc).__name__})")
+    if not isinstance(answer, sympy.Basic | sympy.MatrixBase):
+        return refuse(f"expected a sympy expression or Matrix, got {kind_of(answer)}")
+    if not _sympy_size_ok(answer):
+        return refuse("the expression is far too large to compare; simplify it first")
+    if not isinstance(expected, sympy.Basic | sympy.MatrixBase | str):
+        expected = sympy.sympify(expected)   # the key's value (a number), never text
+    is_matrix = isinstance(expected, sympy.MatrixBase)
+    if is_matrix != isinstance(answer, sympy.MatrixBase):
+        return refuse("expected " + ("a Matrix" if is_matrix
+                                     else "a single expression, not a Matrix"))
+    if is_matrix and answer.shape != expected.shape:
+        return refuse(f"expected shape {expected.shape}, got shape {answer.shape}")
+    return answer, expected, ""
+
+
+def _symbolic_verdict(answer, expected, margin: int | None = None) -> tuple[bool, str]:
+    """``(ok, reason)``; raises :class:`CheckTimeout` when the numeric comparison runs out.
+
+    With ``margin``, an answer equal at the random points must also be simplified
+    (:func:`simplified_difference`) before it is compared exactly."""
     try:
-        if answer is None:
-            return False, ("no answer yet (the value is None)")
         import sympy
 
-        if isinstance(answer, str | bytes):
-            return False, ("expected a sympy expression, got a string (text is not "
-                           "evaluated: build it from sympy symbols, e.g. sympy.cos(q))")
-        if isinstance(answer, bool | np.bool_):
-            return False, ("expected a sympy expression, got a bool")
-        if isinstance(answer, np.ndarray | np.generic | float | complex):
-            return False, (f"expected a sympy expression or Matrix, got {kind_of(answer)} (build "
-                           "it from sympy symbols and exact numbers, not floats)")
-        if isinstance(answer, int):
-            if abs(answer).bit_length() > 3.33 * _MAX_DIGITS:
-                return False, ("the answer is an enormous integer")
-            answer = sympy.Integer(answer)
-        if isinstance(answer, list | tuple) and isinstance(expected, sympy.MatrixBase):
-            if not _nesting_ok(answer):
-                return False, ("got a list nested too deeply or far too long")
-            try:
-                answer = sympy.Matrix(answer)
-            except Exception as exc:  # noqa: BLE001
-                return False, (f"could not read the list as a Matrix "
-                               f"({type(exc).__name__})")
-        if not isinstance(answer, sympy.Basic | sympy.MatrixBase):
-            return False, (f"expected a sympy expression or Matrix, got "
-                           f"{kind_of(answer)}")
-        if not _sympy_size_ok(answer):
-            return False, ("the expression is far too large to compare; simplify "
-                           "it first")
-        if not isinstance(expected, sympy.Basic | sympy.MatrixBase | str):
-            expected = sympy.sympify(expected)   # the key's value (a number), never text
+        answer, expected, why = _as_sympy(answer, expected)
+        if why:
+            return False, why
         is_matrix = isinstance(expected, sympy.MatrixBase)
-        if is_matrix != isinstance(answer, sympy.MatrixBase):
-            want = "a Matrix" if is_matrix else "a single expression, not a Matrix"
-            return False, (f"expected {want}")
-        if is_matrix and answer.shape != expected.shape:
-            return False, (f"expected shape {expected.shape}, got shape "
-                           f"{answer.shape}")
         answer, extra, _ = _by_name(answer, expected)
         symbols = sorted(answer.free_symbols | expected.free_symbols, key=lambda s: s.name)
         spent: list = []
@@ -166,6 +226,13 @@ def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
             more = (" (it has symbols the expected answer does not: " + ", ".join(extra) + ")"
                     if extra else "")
             return False, ("the difference is not 0 at random values of the symbols" + more)
+        if margin is not None:
+            bulky = _not_simple(answer, expected, margin)
+            if bulky:
+                return False, bulky
+            same = (answer - expected).is_zero_matrix if is_matrix else answer == expected
+            if same:
+                return True, ""   # the same expression: nothing to simplify
         left = TIME_CAP - (spent[0] if spent else 0.0)   # CPU seconds, not the wall clock
         try:
             def exact():

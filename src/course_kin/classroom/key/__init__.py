@@ -83,7 +83,8 @@ EXERCISES: dict[str, Exercise] = {
                                   "x' turns from x towards -z when q > 0; compare cos of it with "
                                   "-sin q"),
     "01-rx-product": Exercise("01", "Rx(a) Rx(b) = Rx(a + b)", "function", frames.e01_product,
-                              "return the simplified product A @ B"),
+                              "multiply A @ B, then simplify the result (sp.simplify or "
+                              "sp.trigsimp)"),
     "02-origin-in-2": Exercise("02", "O_0 seen from {2}", "close", frames.e02_origin,
                                "you need the pose of {0} in {2}: invert T_0_2"),
     "02-inverse": Exercise("02", "T_2_1", "function", frames.e02_inverse,
@@ -153,10 +154,10 @@ EXERCISES: dict[str, Exercise] = {
                              "r is the distance of the tool point from the z0 axis, hypot(x, y); "
                              "a displacement is a distance, >= 0: take |dq1| (yours may be "
                              "negative), in radians", 1e-6, True),
-    "09-most-sensitive": Exercise("09", "the most sensitive joint per degree", "equal",
+    "09-most-sensitive": Exercise("09", "your joints ranked by mm per degree", "verify",
                                   sensitivity.e09_most,
-                                  "compute |dp| / |dq_k| for each joint alone, at your pose "
-                                  "with your errors; the biggest lever arm wins",
+                                  "compute |dp| / |dq_k| for each joint error alone, at your "
+                                  "pose with your errors, and sort the names from the largest",
                                   per_student=True),
     "09-on-axis": Exercise("09", "dq1 alone moves the tool point by less than 0.01 mm", "verify",
                            sensitivity.e09_on_axis,

@@ -35,15 +35,30 @@ def e01_angle(_):
 
 
 def e01_product(_):
-    """Trials for a ``product(A, B)`` of two rotations about x: fresh symbols and exact angles."""
+    """Trials for a ``product(A, B)`` of two rotations about x: fresh symbols and exact angles.
+
+    Each result must equal ``rotx(a + b)`` and be simplified
+    (:func:`~course_kin.classroom.kernel.symbolic_answers.simplified_difference`). The exact
+    angles are pi/7 and pi/11, whose sines and cosines sympy keeps as they are (those of pi/5
+    become nested roots, which no simplification folds back into one cosine). A result equal to
+    ``rotx(a - b)`` or ``rotx(b - a)`` is told that one matrix was transposed.
+    """
     import sympy
 
     from course_kin.model.rotations import rotx
     u, v = sympy.symbols("u v", real=True)
-    pairs = [(u, v), (sympy.pi / 7, sympy.pi / 5), (u, -2 * u)]
+    pairs = [(u, v), (sympy.pi / 7, sympy.pi / 11), (u, -2 * u)]
 
     def verify(a, b):
-        return lambda result: symbolic_answers.symbolic_difference(result, rotx(a + b))
+        def reason(result):
+            why = symbolic_answers.simplified_difference(result, rotx(a + b))
+            if why.startswith("the difference is not 0") and any(
+                    not symbolic_answers.symbolic_difference(result, rotx(d))
+                    for d in (a - b, b - a)):
+                return ("that is Rx(a - b): one of the matrices was transposed (or inverted); "
+                        "multiply A @ B as they come")
+            return why
+        return reason
     return [((rotx(a), rotx(b)), verify(a, b)) for a, b in pairs]
 
 

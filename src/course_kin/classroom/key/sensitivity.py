@@ -64,10 +64,70 @@ def e09_chord(nums):
     return float(np.linalg.norm(fanuc.single_errors(fanuc.with_only(nums, 0))[2]))
 
 
+#: Two joints whose mm per degree differ by less than this fraction may be ranked either way
+#: (a Jacobian's lever arm and the exact displacement of a small error differ by about 1e-5).
+RANK_TIE = 0.005
+
+
+def e09_per_degree(nums) -> np.ndarray:
+    """mm of tool motion per degree of each joint error alone (|dp| / |dq_k|), at the pose."""
+    return np.array([np.linalg.norm(fanuc.single_errors(fanuc.with_only(nums, k))[2])
+                     / abs(nums["dq_deg"][k]) for k in range(SCHEME.n_joints)])
+
+
+def _ranking(values) -> tuple[str, ...]:
+    """The joint errors' names, largest value first."""
+    return tuple(str(SCHEME.dq[i]) for i in np.argsort(-np.asarray(values), kind="stable"))
+
+
+def _names_of(answer) -> tuple[tuple[str, ...] | None, str]:
+    """The answer as a permutation of dq1..dq5, or the reason it is not one; never raises."""
+    names = [str(s) for s in SCHEME.dq]
+    want = f"the {len(names)} names {', '.join(names)}, each once, most sensitive first"
+    if isinstance(answer, str | bytes):
+        return None, f"expected a list of {want}, got one string"
+    if isinstance(answer, np.ndarray):
+        answer = answer.reshape(-1).tolist() if answer.size <= 100 else None
+    if not isinstance(answer, list | tuple) or len(answer) > 100:
+        return None, f"expected a list of {want}, got {checks.kind_of(answer)}"
+    got = tuple(x.strip() if isinstance(x, str) else getattr(x, "name", None) for x in answer)
+    if not all(isinstance(x, str) for x in got):
+        return None, f"expected a list of {want}: every item a string like 'dq2'"
+    if sorted(got) != sorted(names):
+        shown = repr(list(got))
+        return None, f"expected {want}; got {shown if len(shown) <= 60 else shown[:57] + '...'}"
+    return got, ""
+
+
 def e09_most(nums):
-    per_degree = [np.linalg.norm(fanuc.single_errors(fanuc.with_only(nums, k))[2])
-                  / abs(nums["dq_deg"][k]) for k in range(SCHEME.n_joints)]
-    return str(SCHEME.dq[int(np.argmax(per_degree))])
+    """A verifier: the joints ranked by mm of tool motion per degree of error, at the student's
+    pose (it changes with the pose, so it is the student's own ranking), largest first.
+
+    Joints within :data:`RANK_TIE` of each other may come in either order. A wrong ranking that
+    is the order of |dp| itself (the sizes of the errors mixed in), the paper's pose's ranking,
+    or the right one reversed, is told so.
+    """
+    per_degree = e09_per_degree(nums)
+    value = dict(zip((str(s) for s in SCHEME.dq), per_degree, strict=True))
+    moved = per_degree * np.abs(nums["dq_deg"])
+    paper = e09_per_degree({**nums, "q_deg": tuple(PAPER_POSE_DEG)})
+
+    def verify(answer):
+        ranking, why = _names_of(answer)
+        if why:
+            return why
+        if all(value[a] >= value[b] * (1 - RANK_TIE)
+               for i, a in enumerate(ranking) for b in ranking[i + 1:]):
+            return ""
+        if ranking == _ranking(moved):
+            return ("that is the order of |dp| itself, which mixes in the sizes of your errors: "
+                    "divide each |dp| by |dq_k| in degrees first")
+        if ranking == _ranking(paper):
+            return "that is the ranking at the paper's pose; rank at your pose, q_mine"
+        if ranking[::-1] == _ranking(per_degree):
+            return "that is the order from least to most sensitive: put the most sensitive first"
+        return "not the order of mm per degree at your pose"
+    return verify
 
 
 def e09_on_axis(nums):
