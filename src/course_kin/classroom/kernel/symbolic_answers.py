@@ -112,6 +112,53 @@ def symbolic_difference(answer, expected) -> str:
     return "" if ok else detail
 
 
+#: Operations (``sympy.count_ops``) an entry of a simplified answer may have beyond the key's.
+SIMPLE_MARGIN = 2
+
+
+def simplified_difference(answer, expected, margin: int = SIMPLE_MARGIN) -> str:
+    """``""`` when ``answer`` equals ``expected`` *and* is simplified, else the reason.
+
+    Simplified means: no entry has more than ``margin`` operations (``sympy.count_ops``) beyond
+    the same entry of ``expected``, which is written in its simplest form. So ``cos(u + v)``,
+    ``cos(v + u)`` or ``2*cos(u)**2 - 1`` for ``cos(2*u)`` pass, while the unexpanded product
+    ``cos(u)*cos(v) - sin(u)*sin(v)`` (7 operations against 2) is "right, but not simplified".
+    Equality is decided at random points first, then the operations are counted, so an
+    unsimplified answer is never simplified here (that is slow); only a small enough one is
+    compared exactly.
+
+    >>> import sympy
+    >>> u, v = sympy.symbols("u v", real=True)
+    >>> simplified_difference(sympy.Matrix([sympy.cos(v + u)]), sympy.Matrix([sympy.cos(u + v)]))
+    ''
+    >>> simplified_difference(sympy.Matrix([sympy.cos(u) * sympy.cos(v) - sympy.sin(u) *
+    ...     sympy.sin(v)]), sympy.Matrix([sympy.cos(u + v)]))  # doctest: +ELLIPSIS
+    'right, but not simplified: entry [0, 0] is -sin(u)*sin(v) + cos(u)*cos(v) (7 operations...'
+    >>> simplified_difference(sympy.Matrix([sympy.sin(u + v)]), sympy.Matrix([sympy.cos(u + v)]))
+    'the difference is not 0 at random values of the symbols'
+    """
+    ok, detail = _symbolic_verdict(answer, expected, margin)
+    return "" if ok else detail
+
+
+def _not_simple(answer, expected, margin: int) -> str:
+    """The first entry of ``answer`` with more than ``margin`` operations beyond ``expected``'s,
+    described; ``""`` when there is none. Counting is cheap: nothing is simplified."""
+    import sympy
+
+    a = answer if isinstance(answer, sympy.MatrixBase) else sympy.Matrix([answer])
+    e = expected if isinstance(expected, sympy.MatrixBase) else sympy.Matrix([expected])
+    for i in range(e.rows):
+        for j in range(e.cols):
+            got, want = sympy.count_ops(a[i, j]), sympy.count_ops(e[i, j])
+            if got > want + margin:
+                shown = str(a[i, j])
+                shown = shown if len(shown) <= 60 else shown[:57] + "..."
+                return (f"right, but not simplified: entry [{i}, {j}] is {shown} ({got} "
+                        f"operations; its simplest form has {want})")
+    return ""
+
+
 def _as_sympy(answer, expected):
     """``(the answer as a sympy object, "")`` or ``(None, why it cannot be compared)``."""
     import sympy
@@ -162,8 +209,9 @@ def _capped(job, cap: float, context: str):
         raise
 
 
-def _compare(answer, expected, extra) -> tuple[bool, str]:
-    """Equal at random points (30 digits), then exactly; raises :class:`CheckTimeout` when
+def _compare(answer, expected, extra, margin: int | None = None) -> tuple[bool, str]:
+    """Equal at random points (30 digits), then (with ``margin``) simplified enough, then
+    exactly; raises :class:`CheckTimeout` when
     either step runs out of CPU time (the two share :data:`answers.TIME_CAP`)."""
     import sympy
 
@@ -181,6 +229,12 @@ def _compare(answer, expected, extra) -> tuple[bool, str]:
         more = (" (it has symbols the expected answer does not: " + ", ".join(extra) + ")"
                 if extra else "")
         return False, "the difference is not 0 at random values of the symbols" + more
+    if margin is not None:   # equal: is it also simplified? (counted, never simplified here)
+        bulky = _not_simple(answer, expected, margin)
+        if bulky:
+            return False, bulky
+        if answer == expected:
+            return True, ""   # the same expression: nothing to simplify
 
     def exact():
         return _is_zero(sympy.simplify(answer - expected))
@@ -210,8 +264,10 @@ def _is_zero(diff):
     return diff.is_zero_matrix if isinstance(diff, sympy.MatrixBase) else False
 
 
-def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
-    """``(ok, reason)``; raises :class:`CheckTimeout` when a comparison cannot decide."""
+def _symbolic_verdict(answer, expected, margin: int | None = None) -> tuple[bool, str]:
+    """``(ok, reason)``; raises :class:`CheckTimeout` when a comparison cannot decide. With
+    ``margin``, an answer equal at the random points must also be simplified
+    (:func:`simplified_difference`) before it is compared exactly."""
     try:
         if answer is None:
             return False, "no answer yet (the value is None)"
@@ -226,7 +282,7 @@ def _symbolic_verdict(answer, expected) -> tuple[bool, str]:
         if why:
             return False, why
         answer, extra = _by_name(answer, expected)
-        return _compare(answer, expected, extra)
+        return _compare(answer, expected, extra, margin)
     except CheckTimeout:
         raise
     except Exception as exc:  # noqa: BLE001 - a check never raises
