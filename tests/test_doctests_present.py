@@ -14,15 +14,6 @@ import pytest
 import course_kin
 
 LAYERS = ("model", "numeric")
-#: Left to the URDF work of issue 24, which rewrites these docstrings (examples written here
-#: would only conflict with it); a name leaves this set when its example lands. Nothing else
-#: may be added to it.
-AWAITING_URDF_WORK = {
-    "course_kin.model.urdf_parse.UrdfJoint", "course_kin.model.urdf_parse.UrdfTree",
-    "course_kin.model.urdf_parse.chain", "course_kin.model.urdf_parse.leaves",
-    "course_kin.model.urdf_parse.parse_urdf", "course_kin.model.urdf_scheme.length_names",
-    "course_kin.model.urdf_scheme.urdf_scheme",
-}
 
 
 def _modules():
@@ -58,8 +49,6 @@ def test_every_export_has_a_doctest(name):
 
 @pytest.mark.parametrize("qualified, obj", PUBLIC, ids=[q for q, _ in PUBLIC])
 def test_every_public_function_of_model_and_numeric_has_a_doctest(qualified, obj):
-    if qualified in AWAITING_URDF_WORK and not _has_doctest(obj):
-        pytest.skip("its example comes with the URDF work of issue 24")
     assert _has_doctest(obj), f"{qualified} has no doctest"
 
 

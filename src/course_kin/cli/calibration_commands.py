@@ -248,11 +248,13 @@ def _compensation_errors(args, scheme):
     from course_kin.model.scheme import joints_from_edge
 
     if args.calibration is None:
-        need_dl = bool(scheme.lengths)
-        if args.dq is None or (need_dl and args.dl is None):
+        if args.dq is None:
             raise UsageError("--dq, --dl: expected the robot's errors (or --calibration "
-                             "RESULT.json), got " + ("neither" if args.dq is None and
-                                                     args.dl is None else "only one"))
+                             "RESULT.json), got " + ("neither" if args.dl is None else
+                                                     "only --dl"))
+        if args.dl is None and scheme.lengths:
+            raise UsageError(f"--dl: expected {len(scheme.lengths)} values (the robot's length "
+                             "errors, or --calibration RESULT.json), got none")
         dq = joints_from_edge(scheme, _joints("--dq", args.dq, scheme))
         return dq, _count("--dl", args.dl, scheme, "lengths"), None
     if args.dq is not None or args.dl is not None:

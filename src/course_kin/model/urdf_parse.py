@@ -52,7 +52,17 @@ class UrdfJoint(NamedTuple):
     """One joint of a URDF in the package's units: xyz in mm, rpy in radians, limits in
     radians (revolute) or mm (prismatic), None where the file gives none. ``locked``: for a
     joint read as fixed because its limits are equal, the value it is locked at (radians or
-    mm) and its file type, else None."""
+    mm) and its file type, else None.
+
+    >>> arm = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
+    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
+    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf")
+    >>> j1, j2 = chain(arm, "c", None, "arm.urdf")[0]
+    >>> j1.name, j1.type, j1.limits, j2.type, j2.xyz_mm
+    ('j1', 'revolute', (-1.0, 1.0), 'fixed', (0.0, 0.0, 100.0))
+    """
 
     name: str
     type: str
@@ -70,7 +80,16 @@ class UrdfJoint(NamedTuple):
 
 class UrdfTree(NamedTuple):
     """The structure of a URDF: its links and, per child link, the joints naming it as child
-    (one in a tree), each ``(name, parent, element)``; numbers are read by :func:`chain`."""
+    (one in a tree), each ``(name, parent, element)``; numbers are read by :func:`chain`.
+
+    >>> arm = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
+    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
+    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf")
+    >>> arm.name, arm.links, sorted(arm.joints)
+    ('arm', ('a', 'b', 'c'), ['b', 'c'])
+    """
 
     name: str
     links: tuple[str, ...]
@@ -147,6 +166,29 @@ def _limits(path, element, kind, where):
     return (sides[0], sides[1]), note
 
 
+def _blank_limit(element) -> bool:
+    """A ``<limit>`` whose lower, upper, effort and velocity are all 0: what some CAD exporters
+    (SolidWorks' URDF exporter among them) write when no limit was filled in, not a joint locked
+    at 0; peers (pinocchio) read such a joint as moving. Read without limits, with one line.
+
+    >>> import xml.etree.ElementTree as ET
+    >>> _blank_limit(ET.fromstring('<joint><limit lower="0" upper="0" effort="0" velocity="0"/>'
+    ...                            '</joint>'))
+    True
+    >>> _blank_limit(ET.fromstring('<joint><limit lower="0" upper="0" effort="10" velocity="1"/>'
+    ...                            '</joint>'))
+    False
+    """
+    limit = element.find("limit")
+    if limit is None:
+        return False
+    try:
+        return all(float(limit.get(k, "nan")) == 0.0
+                   for k in ("lower", "upper", "effort", "velocity"))
+    except ValueError:
+        return False
+
+
 def _joint(path, name, parent, element, links) -> UrdfJoint:
     """A joint of the chain read and checked (its links, type, numbers, axis and limits)."""
     where = f"joint {name!r}"
@@ -169,6 +211,10 @@ def _joint(path, name, parent, element, links) -> UrdfJoint:
     mimic = element.find("mimic")
     mimic = None if mimic is None else (mimic.get("joint") or "?")
     child = element.find("child").get("link")
+    if limits is not None and limits[0] == limits[1] and _blank_limit(element):
+        note = (f"joint {name!r} has lower, upper, effort and velocity all 0 (an exporter's "
+                "blank, not a lock): read without limits")
+        limits = None
     if limits is not None and limits[0] == limits[1] and mimic is None:
         return _locked(UrdfJoint(name, kind, parent, child, xyz, rpy, axis, None, None),
                        limits[0])
@@ -239,7 +285,15 @@ def _structure(path, root):
 
 def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
     """The links and joints of a URDF (bytes): its structure, refused only when it is no URDF
-    (not XML, xacro content, no ``<robot>``, nameless or twice-named links and joints)."""
+    (not XML, xacro content, no ``<robot>``, nameless or twice-named links and joints).
+
+    >>> parse_urdf(b'<robot name="x"><link name="a"/><link name="b"/></robot>').links
+    ('a', 'b')
+    >>> parse_urdf(b'<robot name="x"><link name="a"/><link name="a"/></robot>', "x.urdf")
+    Traceback (most recent call last):
+    ...
+    course_kin.model.file_limits.RobotFileError: x.urdf, link 'a': two links have this name
+    """
     root = parse_xml(tidy_ends(data)[0], path)
     count = sum(1 for _ in root.iter())
     if count > MAX_URDF_ELEMENTS:
@@ -255,7 +309,16 @@ def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
 
 
 def leaves(tree: UrdfTree) -> list[str]:
-    """The links that are no joint's parent."""
+    """The links that are no joint's parent.
+
+    >>> arm = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
+    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
+    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf")
+    >>> leaves(arm)
+    ['c']
+    """
     parents = {parent for entries in tree.joints.values() for _, parent, _ in entries}
     return [name for name in tree.links if name not in parents]
 
@@ -265,7 +328,7 @@ def _moves(element) -> bool:
     equal limits nor mimicking another joint."""
     limit = element.find("limit")
     locked = (limit is not None and limit.get("lower") is not None
-              and limit.get("lower") == limit.get("upper"))
+              and limit.get("lower") == limit.get("upper") and not _blank_limit(element))
     return element.get("type") in MOVING and not locked and element.find("mimic") is None
 
 
@@ -322,7 +385,16 @@ def arm_tip(tree: UrdfTree):
 
 def walk(tree: UrdfTree, tip: str, root: str | None, path):
     """The ``(name, parent, element)`` of each joint from ``root`` (or the top) down to
-    ``tip``, tip first, and the top link reached."""
+    ``tip``, tip first, and the top link reached.
+
+    >>> tree = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
+    ... <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/></joint></robot>''',
+    ...                   "arm.urdf")
+    >>> entries, top = walk(tree, "c", None, "arm.urdf")
+    >>> [name for name, parent, element in entries], top
+    (['j2', 'j1'], 'a')
+    """
     entries, seen, link = [], {tip}, tip
     while link != root and link in tree.joints:
         named = tree.joints[link]
@@ -341,7 +413,17 @@ def chain(tree: UrdfTree, tip: str | None, root: str | None, path="<string>"):
     """The joints from ``root`` (default: the top of the tip's tree) down to ``tip``, in order,
     read and checked (:class:`UrdfJoint`), and the root's name. ``tip`` may be None when the
     tree has a single leaf. Only these joints are read: the rest of the file may hold anything
-    that keeps it a tree."""
+    that keeps it a tree.
+
+    >>> arm = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
+    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
+    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf")
+    >>> joints, root = chain(arm, None, None, "arm.urdf")
+    >>> [j.name for j in joints], root
+    (['j1', 'j2'], 'a')
+    """
     if tip is None:
         ends = leaves(tree)
         if len(ends) != 1:

@@ -48,7 +48,11 @@ NOISE_MM = 1e-3
 
 class UrdfWarning(UserWarning):
     """Something read from a URDF that the user should know (a locked joint, reversed limits):
-    one line."""
+    one line.
+
+    >>> issubclass(UrdfWarning, UserWarning)
+    True
+    """
 
 
 def length_names(index: int, xyz_mm) -> tuple:
@@ -97,7 +101,15 @@ def urdf_links(joints):
 
 
 def locked_note(joint) -> str:
-    """The warning line of a locked joint (equal limits, read as fixed)."""
+    """The warning line of a locked joint (equal limits, read as fixed).
+
+    >>> from course_kin.model.urdf_parse import UrdfJoint
+    >>> elbow = UrdfJoint("elbow", "fixed", "a", "b", (0, 0, 0), (0, 0, 0), (0, 0, 1), None,
+    ...                   None, locked=(math.pi / 2, "revolute"))
+    >>> print(locked_note(elbow).replace(": ", ":\\n"))
+    joint 'elbow' (revolute) has equal limits, lower = upper = 90 deg:
+    read as a fixed joint at that value
+    """
     value, kind = joint.locked
     shown = f"{math.degrees(value):.6g} deg" if kind != "prismatic" else f"{value:.6g} mm"
     return (f"joint {joint.name!r} ({kind}) has equal limits, lower = upper = {shown}: read as "
@@ -111,6 +123,14 @@ def urdf_scheme(data: bytes, path="<string>", tip: str | None = None,
     ``root`` defaults to the top of the tip's tree; ``tip`` may be left out when the tree has
     one leaf. Every refusal is one line (:class:`RobotFileError`); each locked joint on the
     chain is one :class:`UrdfWarning`.
+
+    >>> arm = urdf_scheme(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
+    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
+    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf", tip="c")
+    >>> arm.n_joints, arm.joint_labels, arm.joint_limits
+    (1, ('j1',), ((-1.0, 1.0),))
     """
     tree = parse_urdf(data, path)
     joints, top = chain(tree, tip, root, path)
@@ -142,7 +162,15 @@ def urdf_scheme(data: bytes, path="<string>", tip: str | None = None,
 def origin_errors(scheme: KinematicScheme) -> tuple:
     """For each frame of a scheme, its name (``frame_names``, else ``frame i``) and the length
     errors its origin carries, in order: what the error model holds, origin by origin (for a
-    URDF, frame i is the child link of the chain's i-th joint)."""
+    URDF, frame i is the child link of the chain's i-th joint).
+
+    >>> arm = urdf_scheme(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
+    ... <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
+    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf", tip="c")
+    >>> origin_errors(arm)
+    (('b', ()), ('c', ('dl2z',)))
+    """
     out = []
     for i, link in enumerate(scheme.links, start=1):
         entries = list(link.offset)

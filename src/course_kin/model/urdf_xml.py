@@ -35,7 +35,17 @@ def xacro_content(data: bytes) -> str | None:
     attribute in a xacro namespace, or ``${...}`` / ``$(...)`` in an attribute or a text. A
     namespace declared and never used (as every file xacro writes has) is not content.
 
-    Call it only on bytes that ``defusedxml`` has accepted (no DTD, no entity)."""
+    Call it only on bytes that ``defusedxml`` has accepted (no DTD, no entity).
+
+    >>> ns = b'xmlns:xacro="http://www.ros.org/wiki/xacro"'
+    >>> print(xacro_content(b'<robot name="r" ' + ns + b'><link name="a"/></robot>'))
+    None
+    >>> prop = b'<xacro:property name="l" value="1"/>'
+    >>> xacro_content(b'<robot name="r" ' + ns + b'>\\n' + prop + b'</robot>')
+    'line 2: an element <xacro:property>'
+    >>> xacro_content(b'<robot name="r"><link name="${n}"/></robot>')
+    "line 1: an attribute 'name' holding '${n}'"
+    """
     from xml.parsers import expat
 
     parser = expat.ParserCreate(namespace_separator="}")
@@ -84,7 +94,15 @@ def tidy_ends(data: bytes) -> tuple[bytes, int]:
 
 def parse_xml(data: bytes, path):
     """The root element of ``data``, or a one-line RobotFileError (not XML, a DTD or an
-    entity, xacro elements without their namespace)."""
+    entity, xacro elements without their namespace).
+
+    >>> parse_xml(b'<robot name="arm"><link name="base"/></robot>', "arm.urdf").get("name")
+    'arm'
+    >>> parse_xml(b"hello", "x.urdf")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    course_kin.model.file_limits.RobotFileError: x.urdf: not XML (a URDF starts with '<'), ...
+    """
     from xml.etree.ElementTree import ParseError
 
     import defusedxml
