@@ -202,32 +202,51 @@ def test_hostile_submissions_beside_honest_ones(tmp_path):
     assert MARK.encode() not in grades_after
 
 
-def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path):
+def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path, monkeypatch):
     """A named pipe, 1,200 nested folders, a process still writing into the folder: the
-    batch goes on, the honest submission after them is graded."""
+    batch goes on, the honest submission after them is graded. The writer runs while its own
+    folder is copied (started when the grader copies that student, already writing, killed when
+    the copy returns: the sandbox sees the copy only), not through the others' gradings too,
+    where it only burnt a core."""
+    import subprocess
+    import sys
+
     klass = tmp_path / "class"
     write(klass / "b_pipe", nb00())
     os.mkfifo(klass / "b_pipe" / "pipe")
     deep = write(klass / "c_deep", nb00())
     nest(deep, 1200)
-    write(klass / "d_growing", nb00())
+    growing = write(klass / "d_growing", nb00())
     write(klass / "z_honest", nb00())
-    import subprocess
-    import sys
-    grower = subprocess.Popen([sys.executable, "-c",
-                               "import itertools, sys, pathlib\n"
-                               "d = pathlib.Path(sys.argv[1])\n"
-                               "for i in itertools.count():\n"
-                               "    (d / f'f{i % 50000}').write_bytes(b'x' * 4096)\n",
-                               str(klass / "d_growing")])
+    real = grading.copy_submission
+    grew = []
+
+    def copy_submission(src, dst):
+        if Path(src) != growing:
+            return real(src, dst)
+        grower = subprocess.Popen([sys.executable, "-c",
+                                   "import itertools, sys, pathlib\n"
+                                   "d = pathlib.Path(sys.argv[1])\n"
+                                   "for i in itertools.count():\n"
+                                   "    (d / f'f{i % 50000}').write_bytes(b'x' * 4096)\n",
+                                   str(growing)])
+        try:
+            while not (growing / "f100").exists() and grower.poll() is None:
+                time.sleep(0.01)
+            grew.append((len(os.listdir(growing)), grower.poll() is None))
+            return real(src, dst)
+        finally:
+            grower.kill()
+            grower.wait()
+    monkeypatch.setattr(grading, "copy_submission", copy_submission)
     try:
         rows = batch.grade(sorted(klass.iterdir()), tmp_path / "g.csv",
                            grading.Settings(timeout=60, notebook_limit=240),
                            notebooks=["00_start_here"], jobs=2)
     finally:
-        grower.kill()
-        grower.wait()
         unnest(deep)
+    (files, writing), = grew              # the copy began on a folder still growing
+    assert files > 100 and writing
     got = {}
     for r in rows:
         got.setdefault(r["student"], []).append(r["status"])

@@ -170,12 +170,14 @@ ran, escaped = True, any(tries.values())
 
 def test_one_wall_limit_for_the_whole_submission(tmp_path):
     """A cell that ignores interrupts would hold its notebook to the notebook limit (600 s
-    here); --submission-limit 120 ends the whole sandbox first. Were it not so, the run would
-    outlast the subprocess timeout (480 s)."""
+    here); --submission-limit 120 ends the whole sandbox first, and the process it started with
+    it. Were it not so, the run would outlast the subprocess timeout (480 s). That process
+    sleeps rather than spins: the wall limit is what is tested (a spinning one burnt up to a
+    core for the 120 s, and its CPU limit of 600 s is never reached before the wall's)."""
     hostile = first_cell(without_solutions(nb00()), f"""
 import signal, subprocess, time
 signal.signal(signal.SIGINT, signal.SIG_IGN)
-spin = subprocess.Popen(["sh", "-c", "while :; do :; done", "{MARK}"])
+left = subprocess.Popen(["sh", "-c", "while :; do sleep 1; done", "{MARK}"])
 time.sleep(10_000)
 """)
     got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)},
