@@ -48,17 +48,20 @@ _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infin
                      re.IGNORECASE | re.ASCII)
 
 
+#: A two-joint arm, the examples' file: a revolute joint, then a fixed one 0.1 m up.
+EXAMPLE = b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint><joint name="j2" type="fixed">
+<parent link="b"/><child link="c"/><origin xyz="0 0 0.1"/></joint></robot>'''
+
+
 class UrdfJoint(NamedTuple):
     """One joint of a URDF in the package's units: xyz in mm, rpy in radians, limits in
     radians (revolute) or mm (prismatic), None where the file gives none. ``locked``: for a
     joint read as fixed because its limits are equal, the value it is locked at (radians or
     mm) and its file type, else None.
 
-    >>> arm = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
-    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
-    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf")
+    >>> arm = parse_urdf(EXAMPLE, "arm.urdf")
     >>> j1, j2 = chain(arm, "c", None, "arm.urdf")[0]
     >>> j1.name, j1.type, j1.limits, j2.type, j2.xyz_mm
     ('j1', 'revolute', (-1.0, 1.0), 'fixed', (0.0, 0.0, 100.0))
@@ -82,11 +85,7 @@ class UrdfTree(NamedTuple):
     """The structure of a URDF: its links and, per child link, the joints naming it as child
     (one in a tree), each ``(name, parent, element)``; numbers are read by :func:`chain`.
 
-    >>> arm = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
-    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
-    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf")
+    >>> arm = parse_urdf(EXAMPLE, "arm.urdf")
     >>> arm.name, arm.links, sorted(arm.joints)
     ('arm', ('a', 'b', 'c'), ['b', 'c'])
     """
@@ -311,11 +310,7 @@ def parse_urdf(data: bytes, path="<string>") -> UrdfTree:
 def leaves(tree: UrdfTree) -> list[str]:
     """The links that are no joint's parent.
 
-    >>> arm = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
-    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
-    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf")
+    >>> arm = parse_urdf(EXAMPLE, "arm.urdf")
     >>> leaves(arm)
     ['c']
     """
@@ -415,11 +410,7 @@ def chain(tree: UrdfTree, tip: str | None, root: str | None, path="<string>"):
     tree has a single leaf. Only these joints are read: the rest of the file may hold anything
     that keeps it a tree.
 
-    >>> arm = parse_urdf(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
-    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
-    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf")
+    >>> arm = parse_urdf(EXAMPLE, "arm.urdf")
     >>> joints, root = chain(arm, None, None, "arm.urdf")
     >>> [j.name for j in joints], root
     (['j1', 'j2'], 'a')

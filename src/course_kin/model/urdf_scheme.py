@@ -124,11 +124,8 @@ def urdf_scheme(data: bytes, path="<string>", tip: str | None = None,
     one leaf. Every refusal is one line (:class:`RobotFileError`); each locked joint on the
     chain is one :class:`UrdfWarning`.
 
-    >>> arm = urdf_scheme(b'''<robot name="arm"><link name="a"/><link name="b"/><link name="c"/>
-    ... <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-    ... <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-    ... <joint name="j2" type="fixed"><parent link="b"/><child link="c"/>
-    ... <origin xyz="0 0 0.1"/></joint></robot>''', "arm.urdf", tip="c")
+    >>> from course_kin.model.urdf_parse import EXAMPLE
+    >>> arm = urdf_scheme(EXAMPLE, "arm.urdf", tip="c")
     >>> arm.n_joints, arm.joint_labels, arm.joint_limits
     (1, ('j1',), ((-1.0, 1.0),))
     """
