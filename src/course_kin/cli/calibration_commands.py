@@ -11,6 +11,7 @@ from pathlib import Path
 from course_kin.cli.common import (
     _JOINTS,
     _LENGTHS,
+    DEFAULT_ROBOT,
     _count,
     _joints,
     _numbers,
@@ -62,6 +63,12 @@ def _calibrate_options(p):
                    help="write a report to DIR (a new or empty directory): residuals.png (each "
                         "pose before and after), histogram.png, correlation.png and report.json "
                         "(correlations, condition number, the poses that would improve it most)")
+    p.add_argument("--write-robot", metavar="FILE.toml", action=_Once,
+                   help="write the calibrated robot as a robot file (TOML, also for a URDF "
+                        "robot) that --robot reads: lengths, joint offsets and, with --base and "
+                        "--tool, the measuring frame and the measured point; refused if it "
+                        "exists, unless --force")
+    p.add_argument("--force", action=_OnceFlag, help="overwrite --write-robot's file")
     p.add_argument("--session", action=_OnceFlag,
                    help="with --validate: the fresh poses come from a new measuring session "
                         "(the tracker moved): register its frame on them before comparing")
@@ -84,6 +91,7 @@ def cmd_calibrate(args) -> str:
     from course_kin.analysis.calibration.campaigns import Measurements, read_measurements
 
     scheme = _robot(args)
+    written = _robot_target(args)
     with user_input():   # the fewest poses of all (with orientations); checked again below
         measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
         orientation = measured.rotation is not None and not args.positions_only
@@ -121,6 +129,8 @@ def cmd_calibrate(args) -> str:
                      f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
     if args.report:
         text += "\n" + _write_report(Path(args.report), scheme, result)
+    if written is not None:
+        text += "\n" + _write_robot(args, written, scheme, result)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
@@ -128,6 +138,42 @@ def cmd_calibrate(args) -> str:
             record["joints"] = list(scheme.joint_labels)
         return json.dumps(record, allow_nan=False)
     return with_legend(text, scheme)
+
+
+def _robot_target(args):
+    """The path ``--write-robot`` names (checked before the fit: new, or ``--force``)."""
+    if args.write_robot is None:
+        if args.force:
+            raise UsageError("--force: expected --write-robot FILE.toml with it, got none")
+        return None
+    path = Path(args.write_robot)
+    if path.suffix.lower() != ".toml":
+        raise UsageError(f"--write-robot: expected a .toml file name, got {str(path)!r}")
+    if path.exists() and not args.force:
+        raise UsageError(f"--write-robot: expected a new file (or --force to overwrite), got "
+                         f"{str(path)!r}, which exists")
+    return path
+
+
+def _write_robot(args, path, scheme, result) -> str:
+    """The calibrated robot written to ``path``; the line saying so."""
+    from course_kin.analysis.calibration.written import calibrated_robot_text
+    from course_kin.model.robot_files import robot_file, shipped_robots
+
+    value = getattr(args, "robot", None) or DEFAULT_ROBOT
+    source = Path(value)
+    if value in shipped_robots():
+        source = robot_file(value)
+    elif not source.exists() and source.suffix == ".urdf":
+        source = robot_file(value)
+    text = calibrated_robot_text(source, scheme, result, tip=getattr(args, "tip", None),
+                                 root=getattr(args, "root", None))
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise UsageError(f"--write-robot: expected a writable file, got {str(path)!r} "
+                         f"({exc.strerror or exc})") from None
+    return f"calibrated robot written to {path} (--robot {path} reads it)"
 
 
 def _write_report(folder, scheme, result) -> str:
