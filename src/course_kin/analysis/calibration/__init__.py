@@ -15,7 +15,8 @@
 - :mod:`~course_kin.analysis.calibration.fit`: :func:`identify`, the whole fit;
 - :mod:`~course_kin.analysis.calibration.checks`: the warnings, and validation on fresh poses;
 - :mod:`~course_kin.analysis.calibration.report`: a report's numbers (correlations, the poses
-  that would improve the conditioning most).
+  that would improve the conditioning most);
+- :mod:`~course_kin.analysis.calibration.written`: the calibrated robot as a robot file.
 
 The names callers use are here, imported from their module on first use (PEP 562), so importing
 this package costs nothing. No module is named after a name exported here (``identify`` lives in
@@ -41,6 +42,7 @@ _EXPORTS = {
                      "write_measurements"), "course_kin.analysis.calibration.campaigns"),
     **dict.fromkeys(("improving_poses", "report_record"),
                     "course_kin.analysis.calibration.report"),
+    **dict.fromkeys(("calibrated_robot_text",), "course_kin.analysis.calibration.written"),
     **dict.fromkeys(("random_poses", "select_poses", "simulate"),
                     "course_kin.analysis.calibration.design"),
 }
