@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from course_kin.analysis.calibration.csv_numbers import TableError, read_table
+from course_kin.model.coupling import joints_to_readings, readings_to_joints
 from course_kin.model.scheme import check_scheme, joints_from_edge, joints_to_edge
 
 #: The columns written after the joints.
@@ -36,15 +37,15 @@ def read_program(path, scheme) -> np.ndarray:
     names = scheme.joint_names
     header, values, _ = read_table(path, names, names, error=ProgramFileError, min_rows=1,
                                    what="poses")
-    return joints_from_edge(scheme, np.column_stack([values[:, header.index(c)]
-                                                     for c in names]))
+    return readings_to_joints(scheme, joints_from_edge(
+        scheme, np.column_stack([values[:, header.index(c)] for c in names])))
 
 
 def write_program(path, scheme, result) -> None:
     """Write the compensated program of ``result`` (a batch
     :class:`course_kin.analysis.compensation.CompensationResult`) as CSV."""
     check_scheme(scheme)
-    c = joints_to_edge(scheme, np.atleast_2d(result.command))
+    c = joints_to_edge(scheme, joints_to_readings(scheme, np.atleast_2d(result.command)))
     numbers = np.column_stack([c, np.atleast_1d(result.position_error_after),
                                np.atleast_1d(result.orientation_error_after_deg)])
     flags = np.column_stack([np.atleast_1d(result.exact), np.atleast_1d(result.within_limits)])

@@ -362,9 +362,12 @@ def _compensate_program(args, scheme, dq, dl, expect) -> str:
 
 
 def cmd_compensate(args) -> str:
+    from dataclasses import replace
+
     import numpy as np
 
     from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
+    from course_kin.model.coupling import joints_to_readings, readings_to_joints
     from course_kin.model.scheme import joints_from_edge
 
     scheme = _robot(args)
@@ -377,8 +380,11 @@ def cmd_compensate(args) -> str:
         raise UsageError("--q: expected a pose (or --program FILE.csv), got none")
     if args.output:
         raise UsageError("-o: expected --program with it, got a single pose (--q)")
-    q = _joints("--q", args.q, scheme)
-    result = compensate(scheme, joints_from_edge(scheme, q), dq, dl)
+    q = readings_to_joints(scheme, joints_from_edge(scheme, _joints("--q", args.q, scheme)))
+    result = compensate(scheme, q, dq, dl)
+    if scheme.coupling is not None:   # the command the controller takes, in its readings
+        result = replace(result, q=joints_to_readings(scheme, result.q),
+                         command=joints_to_readings(scheme, result.command))
     if result.large_move:
         print(f"warning: the correction moves a joint by {np.rad2deg(result.largest_move):.4g} "
               f"deg, more than {LARGE_MOVE_DEG:g} deg and far beyond a calibration's errors: a "

@@ -63,6 +63,13 @@ def cmd_ik(args) -> str:
     else:
         targets = _single(args)
     results = [every_solution(scheme, T, lengths, plane_tol_mm=PLANE_TOL_MM) for T in targets]
+    if scheme.coupling is not None:   # the commands in the controller's readings
+        from dataclasses import replace
+
+        from course_kin.model.coupling import joints_to_readings
+
+        results = [replace(r, solutions=joints_to_readings(scheme, r.solutions))
+                   if len(r.solutions) else r for r in results]
     if args.json:
         records = [solutions_record(r) for r in results]
         return json.dumps(records if args.program else records[0], allow_nan=False)

@@ -26,9 +26,11 @@ from course_kin.cli.parsing import (
 
 def _compare(scheme, q_edge, l_mm, dq_edge, dl_mm):
     from course_kin.analysis.comparison import compare
+    from course_kin.model.coupling import readings_to_joints
     from course_kin.model.scheme import joints_from_edge
 
-    return compare(scheme, joints_from_edge(scheme, q_edge), l_mm,
+    q = readings_to_joints(scheme, joints_from_edge(scheme, q_edge))   # coupled joints
+    return compare(scheme, q, l_mm,
                    joints_from_edge(scheme, dq_edge), dl_mm)
 
 

@@ -46,6 +46,14 @@ joint, mm for a prismatic one; ``dq`` and ``dl`` default to zeros)::
     dq = [0.1, 0, 0, 0, 0]                # optional, one per joint
     dl = [0.2, 0, 0, 0, 0]                # optional, mm, one per length
 
+Coupled joints: where the controller's reading of a joint is not the model's joint value, a
+``[coupling]`` table gives each coupled joint's value as a sum of readings ``J1``, ``J2``...
+(a FANUC's J3 is read relative to J2: ``q3 = J2 + J3``); joints not named are their readings.
+Readings go in and commands come out through it (:func:`~course_kin.model.scheme.
+readings_to_joints`); errors, limits and presets stay in the model's joints::
+
+    coupling = { q3 = { J2 = 1, J3 = 1 } }
+
 An optional ``source`` string may say where the numbers come from. Anything else is refused with
 one line naming the file, the link and the field (:class:`RobotFileError`), and so is a file
 past the bounds of :mod:`course_kin.model.file_limits` (size, frames, joints, values). A file
@@ -80,13 +88,13 @@ from course_kin.model.file_limits import (
 )
 from course_kin.model.file_limits import describe as _describe
 from course_kin.model.robot_places import PlaceReader
-from course_kin.model.scheme import JOINT_UNITS, KinematicScheme, Link, Preset
+from course_kin.model.scheme import KinematicScheme, Link
 
 __all__ = ["RobotFileError", "load_robot", "published_urdf", "read_robot", "robot_file",
            "shipped_robots", "shipped_urdfs"]
 
-_TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets", "base", "tool"}
-_PRESET = {"name": True, "q": True, "dq": False, "dl": False}
+_TOP = {"name", "source", "lengths", "links", "convention", "dh", "presets", "base", "tool",
+        "coupling"}
 _LINK = {"joint": True, "axis": False, "offset": True, "rotation": False, "limits": False,
          "origin_rotation": False, "frame": False}
 _DH = {"joint": True, "theta": True, "d": True, "a": True, "alpha": True, "limits": False}
@@ -244,36 +252,6 @@ class _Reader(PlaceReader):
             self.fail(where, key, f"expected {count} numbers ({units}), got {_describe(values)}")
         return tuple(float(self.number(v, where, key, units)) for v in values)
 
-    def presets(self, data, links, lengths):
-        rows = data.get("presets", [])
-        if not isinstance(rows, list):
-            self.fail("", "presets", f"expected [[presets]] tables, got {_describe(rows)}")
-        kinds = [link.kind for link in links if link.joint is not None]
-        units = "/".join(sorted({JOINT_UNITS[k] for k in kinds})) or "none"
-        out, names = [], set()
-        for i, row in enumerate(rows, start=1):
-            where = f"preset {i}"
-            if not isinstance(row, dict):
-                self.fail(where, "", f"expected a table, got {_describe(row)}")
-            if "name" not in row:
-                self.fail(where, "name", "missing field")
-            if not isinstance(row["name"], str) or not row["name"]:
-                self.fail(where, "name", f"expected a non-empty string, got "
-                                         f"{_describe(row['name'])}")
-            where = f"preset {row['name']!r}"
-            self.keys(row, _PRESET, where)
-            if row["name"] in names:
-                self.fail(where, "name", "another preset has this name")
-            names.add(row["name"])
-            joint_units = f"{units}, one per joint"
-            q = self.values(row, "q", len(kinds), joint_units, where)
-            dq = (self.values(row, "dq", len(kinds), joint_units, where) if "dq" in row
-                  else ())
-            dl = (self.values(row, "dl", len(lengths), "mm, one per length", where)
-                  if "dl" in row else ())
-            out.append(Preset(row["name"], q, dq, dl))
-        return tuple(out)
-
     def scheme(self, data) -> KinematicScheme:
         self.keys(data, _TOP, "")
         for key in ("name", "source"):
@@ -318,13 +296,14 @@ class _Reader(PlaceReader):
             frames += ("tool",)
         check_counts(self.path, len(links), len(limits))
         presets = self.presets(data, links, lengths)
-        known = None
+        known, coupling = None, self.coupling(data, links)
         if any(limit is not None for limit in limits):
             known = tuple((-math.inf, math.inf) if limit is None else limit for limit in limits)
         try:
             return KinematicScheme(name=data["name"], links=links, lengths=tuple(lengths),
                                    nominal_lengths=tuple(float(v) for v in lengths.values()),
-                                   presets=presets, joint_limits=known, frame_names=frames)
+                                   presets=presets, joint_limits=known, frame_names=frames,
+                                   coupling=coupling)
         except ValueError as exc:  # a length name clashing with q1 or shadowing numpy's sin
             self.fail("lengths", "", str(exc))
 

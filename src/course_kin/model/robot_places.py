@@ -1,4 +1,5 @@
-"""The base, the tool and the rotations of a robot file (TOML), as constant steps.
+"""The base, the tool and the rotations of a robot file (TOML), as constant steps; its presets
+and its coupled joints.
 
 Part of the reader of :mod:`course_kin.model.robot_files` (a mixin of its reader: ``fail``,
 ``table``, ``keys``, ``values``, ``number``, ``choice`` and ``length`` come from there).
@@ -8,13 +9,16 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from course_kin.model.file_limits import MAX_RPY_RAD
 from course_kin.model.file_limits import describe as _describe
-from course_kin.model.scheme import Link
+from course_kin.model.scheme import JOINT_UNITS, Link, Preset
 from course_kin.model.steps import check_step
 
 _ROTATION = {"axis": True, "deg": True}
 _PLACE = {"offset": False, "rotation": False}
+_PRESET = {"name": True, "q": True, "dq": False, "dl": False}
 _AXES = ("x", "y", "z")
 
 
@@ -97,3 +101,58 @@ class PlaceReader:
             links = (*links, Link(None, None, (0, 0, 0), "fixed",
                                   before=self.place(data, "tool", lengths)))
         return links
+
+    def coupling(self, data, links):
+        """The ``[coupling]`` table as the matrix C of ``q = C J`` (rows), or None."""
+        if "coupling" not in data:
+            return None
+        kinds = [link.kind for link in links if link.joint is not None]
+        n = len(kinds)
+        names = {f"q{i}": i - 1 for i in range(1, n + 1)}
+        C = [[float(i == j) for j in range(n)] for i in range(n)]
+        for key, row in self.table(data["coupling"], "", "coupling").items():
+            if key not in names:
+                self.fail("coupling", key, f"expected a joint q1..q{n}")
+            for reading, value in self.table(row, "coupling", key).items():
+                if reading.removeprefix("J") not in {str(i) for i in range(1, n + 1)}:
+                    self.fail("coupling", key, f"expected readings J1..J{n}, got {reading!r}")
+                self.number(value, "coupling", key, "a coefficient")
+                j = int(reading[1:]) - 1
+                if value != 0 and kinds[j] != kinds[names[key]]:
+                    self.fail("coupling", key, f"{reading} is {kinds[j]}, {key} "
+                                               f"{kinds[names[key]]}: kinds cannot mix")
+                C[names[key]][j] = float(value)
+        if abs(np.linalg.det(np.array(C))) < 1e-9:
+            self.fail("coupling", "", "expected each joint told by the readings (an invertible "
+                                      "combination), got a singular one")
+        return tuple(map(tuple, C))
+
+    def presets(self, data, links, lengths):
+        rows = data.get("presets", [])
+        if not isinstance(rows, list):
+            self.fail("", "presets", f"expected [[presets]] tables, got {_describe(rows)}")
+        kinds = [link.kind for link in links if link.joint is not None]
+        units = "/".join(sorted({JOINT_UNITS[k] for k in kinds})) or "none"
+        out, names = [], set()
+        for i, row in enumerate(rows, start=1):
+            where = f"preset {i}"
+            if not isinstance(row, dict):
+                self.fail(where, "", f"expected a table, got {_describe(row)}")
+            if "name" not in row:
+                self.fail(where, "name", "missing field")
+            if not isinstance(row["name"], str) or not row["name"]:
+                self.fail(where, "name", f"expected a non-empty string, got "
+                                         f"{_describe(row['name'])}")
+            where = f"preset {row['name']!r}"
+            self.keys(row, _PRESET, where)
+            if row["name"] in names:
+                self.fail(where, "name", "another preset has this name")
+            names.add(row["name"])
+            joint_units = f"{units}, one per joint"
+            q = self.values(row, "q", len(kinds), joint_units, where)
+            dq = (self.values(row, "dq", len(kinds), joint_units, where) if "dq" in row
+                  else ())
+            dl = (self.values(row, "dl", len(lengths), "mm, one per length", where)
+                  if "dl" in row else ())
+            out.append(Preset(row["name"], q, dq, dl))
+        return tuple(out)

@@ -46,6 +46,7 @@ import numpy
 import numpy as np
 
 from course_kin._validate import describe, is_finite_number, real_array
+from course_kin.model.coupling import checked_coupling
 from course_kin.model.steps import axis_vector, check_step
 
 #: The kinds of link: a joint turning, a joint sliding, or no joint.
@@ -149,7 +150,6 @@ class Preset:
     q:    one value per joint, degrees for a revolute joint, mm for a prismatic one.
     dq:   the joint errors, same units as ``q`` (default zeros).
     dl:   the length errors, mm, one per length (default zeros).
-
     :func:`preset_values` turns it into the package's internal units (radians and mm).
 
     >>> Preset("home", (0.0, 90.0)).dq
@@ -167,10 +167,8 @@ class Preset:
         for key in ("q", "dq", "dl"):
             values = getattr(self, key)
             if not isinstance(values, tuple) or not all(is_finite_number(v) for v in values):
-                raise ValueError(
-                    f"preset {self.name!r} {key}: expected a tuple of finite numbers, "
-                    f"got {values!r}"
-                )
+                raise ValueError(f"preset {self.name!r} {key}: expected a tuple of finite "
+                                 f"numbers, got {values!r}")
             object.__setattr__(self, key, tuple(float(v) for v in values))
 
 
@@ -181,12 +179,11 @@ class KinematicScheme:
     >>> KinematicScheme("1R", (Link("z", 1, (0, 0, 0)), Link("x", 2, (0, 0, 0))), (), ()).dq
     (dq1, dq2)
 
-    ``presets`` are named poses and errors (:class:`Preset`, edge units: degrees or mm) read
-    from its robot file. ``joint_limits``: None when unknown, else one ``(low, high)`` per joint
-    in internal units (radians, or mm for a prismatic joint), ``-inf``/``inf`` for a side
-    without limit (a continuous joint). ``frame_names``: None, or one name per frame (a URDF's
-    link names); ``joint_labels``: None, or one name per joint q1..qn (a URDF's joint names).
-    None of the four takes part in comparing or hashing schemes.
+    ``presets``: named poses and errors (:class:`Preset`, edge units). ``joint_limits``: None,
+    or a ``(low, high)`` per joint (radians or mm; ``-inf``/``inf``: no limit on that side).
+    ``frame_names``/``joint_labels``: None, or a name per frame/joint (a URDF's). ``coupling``:
+    None, or C of ``q = C J`` (:mod:`course_kin.model.coupling`). None of the five takes part
+    in comparing or hashing schemes.
     """
 
     name: str
@@ -197,9 +194,12 @@ class KinematicScheme:
     joint_limits: tuple | None = field(default=None, compare=False, repr=False)
     frame_names: tuple | None = field(default=None, compare=False, repr=False)
     joint_labels: tuple | None = field(default=None, compare=False, repr=False)
+    coupling: tuple | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         self._check_lengths()
+        object.__setattr__(self, "coupling", checked_coupling(self.name, self.prismatic,
+                                                              self.coupling))
         joints = [link.joint for link in self.links if link.joint is not None]
         if joints != list(range(1, len(joints) + 1)):
             raise ValueError(f"{self.name}: joints must be numbered 1, 2, ... in order, "

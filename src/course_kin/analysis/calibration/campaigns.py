@@ -6,7 +6,8 @@ columns, in any order: ``q1..qn`` (degrees for a revolute joint, mm for a prisma
 :attr:`course_kin.model.chain.KinematicScheme.joint_units`), ``x, y, z`` (mm) and optionally all
 nine
 ``r11 r12 r13 r21 ... r33`` (the rotation matrix, row-major). The joint column names are those of
-the scheme's joint symbols.
+the scheme's joint symbols; for a robot with coupled joints (a robot file's ``[coupling]``) they
+hold the controller's readings, and ``Measurements.q`` the model's joint values.
 
 Every malformed file is refused with one :class:`MeasurementFileError` (a ``ValueError``) whose
 message names the file and the line or column at fault.
@@ -31,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from course_kin.model.coupling import joints_to_readings, readings_to_joints
 from course_kin.model.scheme import check_scheme, joints_from_edge, joints_to_edge
 
 #: The position columns, mm.
@@ -211,11 +213,12 @@ def write_measurements(path, scheme, measurements: Measurements) -> None:
     header = list(joint_columns(scheme)) + list(POSITION_COLUMNS)
     if m.rotation is not None:
         header += list(ROTATION_COLUMNS)
+    readings = joints_to_readings(scheme, m.q)   # the controller's, for coupled joints
     with open(path, "w", newline="") as f:
         out = csv.writer(f)
         out.writerow(header)
         for i in range(len(m)):
-            row = list(joints_to_edge(scheme, m.q[i])) + list(m.position[i])
+            row = list(joints_to_edge(scheme, readings[i])) + list(m.position[i])
             if m.rotation is not None:
                 row += list(m.rotation[i].ravel())
             out.writerow([repr(float(v)) for v in row])
@@ -247,7 +250,8 @@ def read_measurements(path, scheme, min_poses: int = 1) -> Measurements:
         raise MeasurementFileError(
             f"{name}: expected at least {min_poses} poses, got {len(values)}")
     col = {c: values[:, header.index(c)] for c in header}
-    q = joints_from_edge(scheme, np.column_stack([col[c] for c in joints]))
+    q = readings_to_joints(scheme, joints_from_edge(scheme, np.column_stack([col[c]
+                                                                             for c in joints])))
     p = np.column_stack([col[c] for c in POSITION_COLUMNS])
     R = None
     if given_r:
