@@ -71,3 +71,75 @@ def test_a_large_move_is_one_warning_line(tmp_path, capsys):
     record = json.loads(out)
     assert code == 0
     assert (err.count("warning: the correction moves a joint") == 1) == record["large_move"]
+
+
+def _wrapped(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def test_the_command_is_the_nearest_exact_one_within_the_limits(tmp_path):
+    """q4 at 99.9 deg of a +-100 deg range, the robot's J4 reading 0.3 deg high: the natural
+    correction (q4 = 100.2) leaves the range; the wrist's other solution (the real angles
+    q4 - 180, -q5, q6 + 180: the same tool pose) is inside, and is what comes back."""
+    from scipy.optimize import least_squares
+
+    text = robot_file("puma560").read_text()
+    rows = text.split("[[dh]]")
+    rows[4] = rows[4].rstrip("\n") + "\nlimits = [-100, 100]\n\n"
+    path = tmp_path / "puma_limited.toml"
+    path.write_text("[[dh]]".join(rows))
+    limited = load_robot(path)
+    q = np.radians([20.0, 30.0, -40.0, 99.9, 35.0, 10.0])
+    dq = np.radians([0.1, -0.1, 0.05, -0.3, 0.1, 0.05])
+    dl = np.array([0.2, -0.1, 0.1, 0.05, -0.2])
+    result = compensate(limited, q, dq, dl)
+    c = result.command
+    assert result.exact and result.within_limits and np.radians(-100) <= c[3] <= np.radians(100)
+    before, after = _errors(q, q, dq, dl), _errors(q, c, dq, dl)
+    assert after[0] < 1e-6 and after[1] < 1e-9 < before[1]
+    # the natural solution, found here with scipy on the independent model, then flipped
+    def residual(x):
+        T, N = _puma(x, dq, dl), _puma(q)
+        return np.concatenate([T[:3, 3] - N[:3, 3], 500 * (T[:3, :3] - N[:3, :3]).ravel()])
+
+    natural = least_squares(residual, q - dq, xtol=1e-15, ftol=1e-15).x
+    assert natural[3] > np.radians(100)
+    flipped = natural + [0, 0, 0, -np.pi, 0, np.pi]
+    flipped[4] = -(natural[4] + dq[4]) - dq[4]              # the real joint's angle turns sign
+    assert np.abs(_wrapped(c - flipped)).max() < 1e-6
+
+
+def _independent_ratio(q, dq, dl):
+    """Smallest over largest singular value of the independent model's joint Jacobian (finite
+    differences; orientation as small rotations times 500 mm)."""
+    T0 = _puma(q, dq, dl)
+    cols = []
+    for j in range(6):
+        e = np.zeros(6)
+        e[j] = 1e-6
+        T = _puma(q + e, dq, dl)
+        W = (T[:3, :3] @ T0[:3, :3].T - (T[:3, :3] @ T0[:3, :3].T).T) / 2
+        cols.append(np.concatenate([T[:3, 3] - T0[:3, 3], 500 * W[[2, 0, 1], [1, 2, 0]]]) / 1e-6)
+    s = np.linalg.svd(np.array(cols).T, compute_uv=False)
+    return s[-1] / s[0]
+
+
+def test_near_singular_is_flagged_where_the_jacobian_says_so(capsys):
+    rng = np.random.default_rng(11)
+    dq = np.deg2rad(rng.normal(0, 0.1, 6))
+    dl = rng.normal(0, 0.2, 5)
+    q = rng.uniform(-2.5, 2.5, (12, 6))
+    q[:4, 4] = [1e-4, -3e-4, 2e-3, 5e-3]                     # the wrist straight
+    result = compensate(PUMA, q, dq, dl)
+    expected = np.array([_independent_ratio(c, dq, dl) < 1e-2 for c in result.command])
+    assert expected[:2].all() and not expected[6:].all()
+    np.testing.assert_array_equal(result.near_singular, expected)
+    code = main(["compensate", "--robot", "puma560", "--q", "10", "20", "30", "40", "0.0001",
+                 "60", "--dq", "0.3", "-0.2", "0.1", "0.4", "-0.3", "0.2",
+                 "--dl", "0.5", "-0.4", "0.3", "0.2", "0.1"])
+    err = capsys.readouterr().err
+    assert code == 0 and err.count("near a singularity (its joint Jacobian") == 1
+    assert main(["compensate", "--q", "45", "12", "22.5", "-15", "90", "--dq", "0.35", "0.151",
+                 "0.255", "0.009", "0.425", "--dl", "0.235", "0.12", "-0.07", "0.115",
+                 "-0.089"]) == 0
+    assert "singularity" not in capsys.readouterr().err

@@ -123,7 +123,9 @@ def test_compensate_program_cli(fanuc_reference, rotation_angle, tmp_path, capsy
             "--dq", *map(str, dq_deg), "--dl", *map(str, dl)]
     assert main(argv) == 0
     out, err = capsys.readouterr()
-    assert "500 poses" in out and err == ""
+    assert "500 poses" in out
+    # 300 of the rows stretch the elbow (q3 ~ -90): one line says they are near a singularity
+    assert err.startswith("warning: ") and err.count("\n") == 1 and "near a singularity" in err
     rows = list(csv.DictReader(out_path.open()))
     assert list(rows[0]) == ["q1", "q2", "q3", "q4", "q5", "position_error_mm",
                              "orientation_error_deg", "exact", "within_limits"]

@@ -27,6 +27,15 @@ Joint limits: ``scheme.joint_limits`` (one ``(low, high)`` per joint, radians or
 none). A revolute joint's command is moved by whole turns into its range when it can be;
 ``within_limits`` flags the poses whose command still leaves it.
 
+The solution nearest the program: where the first solve's command is not exact, leaves the
+limits or moves a joint far, the solve is started again from ``q`` and from ``q - dq`` with each
+revolute joint turned half a turn (where a wrist flip or an elbow's other branch lies); of the
+exact commands within the limits the one moving the joints least from ``q`` is kept (a pose
+without an exact solution on its branch changes branch only to come within the limits).
+``near_singular`` flags a command where the joint Jacobian (orientation weighted as the solve
+weighs it) has a smallest singular value below :data:`NEAR_SINGULAR` of its largest: there a
+small error needs a large joint move, and the correction is only as good as the errors.
+
 On the FANUC both errors can be removed at once away from the cases above (DESIGN.md): the
 orientation depends only on q1, q2 + q3 + q4 and q5, and the length errors act in the arm's plane.
 
@@ -63,6 +72,9 @@ EXACT_DEG = 1e-6
 ITERATIONS = 60
 #: A correction moving a revolute joint more than this (deg) is flagged (``large_move``).
 LARGE_MOVE_DEG = 15.0
+#: A command is near a singularity below this ratio of the smallest to the largest singular
+#: value of its weighted joint Jacobian (``near_singular``).
+NEAR_SINGULAR = 1e-2
 
 
 @dataclass(frozen=True)
@@ -72,7 +84,8 @@ class CompensationResult:
     ``q`` and ``command`` (radians, mm for a prismatic joint) are (n,) for one pose or (N, n) for
     a batch; the errors (position in mm, orientation in radians; ``_deg`` properties in degrees)
     are floats or (N,). ``exact``: both errors removed (below EXACT_MM and EXACT_DEG);
-    ``within_limits``: the command inside the scheme's joint limits.
+    ``within_limits``: the command inside the scheme's joint limits; ``near_singular``: the
+    command near a singularity (see the module).
     ``joint_units`` ('deg' or 'mm' per joint, the scheme's) says how the
     joints are shown; empty means every joint revolute.
     """
@@ -86,6 +99,7 @@ class CompensationResult:
     joint_units: tuple[str, ...] = ()
     exact: np.ndarray | bool = True
     within_limits: np.ndarray | bool = True
+    near_singular: np.ndarray | bool = False
 
     @property
     def largest_move(self):
@@ -144,6 +158,7 @@ class CompensationResult:
             "exact": np.asarray(self.exact).tolist(),
             "within_limits": np.asarray(self.within_limits).tolist(),
             "large_move": np.asarray(self.large_move).tolist(),
+            "near_singular": np.asarray(self.near_singular).tolist(),
         }
 
     def table(self) -> str:
@@ -263,11 +278,56 @@ def commands(fk, scheme, q, dq, dl, l):  # noqa: E741
         pos_b = position_error_norm(fk(q[bad], l), fk(cb, l, dq, dl))   # the position decides
         keep = (pos_b < pos[bad]) | ~np.isfinite(pos[bad])
         c[bad[keep]] = cb[keep]
+    c = _nearest(fk, scheme, q, c, dq, dl, l, (p_t, R_t))
     c = _never_worse(fk, scheme, q, c, dq, dl, l)
     c, inside = _into_limits(scheme, q, c)
     pos, ang = _errors(fk, q, c, dq, dl, l)
     exact = (pos < EXACT_MM) & (np.degrees(ang) < EXACT_DEG)
     return c, exact, inside
+
+
+def _good(fk, scheme, q, c, dq, dl, l):  # noqa: E741
+    """The command moved into the limits, and per pose: exact and inside, inside, the move."""
+    c, inside = _into_limits(scheme, q, c)
+    pos, ang = _errors(fk, q, c, dq, dl, l)
+    good = (pos < EXACT_MM) & (np.degrees(ang) < EXACT_DEG) & inside
+    return c, good, inside, np.max(np.abs(c - q), axis=1)
+
+
+def _nearest(fk, scheme, q, c, dq, dl, l, target):  # noqa: E741
+    """Per pose, of the exact commands within the limits found from several starts (see the
+    module), the one moving the joints least from ``q``; a command that was not exact becomes
+    exact by a change of branch only when it left the limits."""
+    c, good, inside, move = _good(fk, scheme, q, c, dq, dl, l)
+    turns = ~np.array(scheme.prismatic, dtype=bool)
+    far = np.any(np.abs(c - q)[:, turns] > math.radians(LARGE_MOVE_DEG), axis=1)
+    idx = np.flatnonzero(~good | far)
+    if idx.size == 0:
+        return c
+    starts = [q[idx]] + [q[idx] - dq + math.pi * np.eye(len(dq))[j]
+                         for j in np.flatnonzero(turns)]
+    for start in starts:
+        tried = _solve(fk, scheme, start.copy(), dq, dl, l, target[0][idx], target[1][idx],
+                       ORIENTATION_WEIGHT)
+        tried, ok, _, moved = _good(fk, scheme, q[idx], tried, dq, dl, l)
+        # nearer; or exact where there was none, without a change of branch (a large move)
+        # unless the first command left the limits
+        near = np.max(np.abs(tried - q[idx])[:, turns], axis=1, initial=0.0) <= math.radians(
+            LARGE_MOVE_DEG)
+        better = ok & np.where(good[idx], moved < move[idx] - 1e-12, ~inside[idx] | near)
+        pick = idx[better]
+        c[pick], good[pick], move[pick] = tried[better], True, moved[better]
+    return c
+
+
+def singularity_ratio(scheme, c, dq, dl, l=None):  # noqa: E741
+    """Per command (N, n), the smallest over the largest singular value of the real robot's
+    joint Jacobian, orientation rows times :data:`ORIENTATION_WEIGHT` (0: singular)."""
+    l = lengths_or_nominal(scheme, l)  # noqa: E741
+    J = error_jacobian(scheme, np.atleast_2d(c) + dq, l + dl)[:, :, :scheme.n_joints]
+    J[:, 3:] *= ORIENTATION_WEIGHT
+    s = np.linalg.svd(J, compute_uv=False)
+    return s[:, -1] / s[:, 0]
 
 
 def _never_worse(fk, scheme, q, c, dq, dl, l):  # noqa: E741
@@ -314,9 +374,10 @@ def compensate(scheme, q, dq, dl, l=None) -> CompensationResult:  # noqa: E741
     command, exact, inside = commands(fk, scheme, rows, dq, dl, l)
     before = _errors(fk, rows, rows, dq, dl, l)
     after = _errors(fk, rows, command, dq, dl, l)
+    singular = singularity_ratio(scheme, command, dq, dl, l) < NEAR_SINGULAR
     if q.ndim == 1:
         return CompensationResult(q, command[0], float(before[0][0]), float(after[0][0]),
                                   float(before[1][0]), float(after[1][0]), scheme.joint_units,
-                                  bool(exact[0]), bool(inside[0]))
+                                  bool(exact[0]), bool(inside[0]), bool(singular[0]))
     return CompensationResult(q, command, before[0], after[0], before[1], after[1],
-                              scheme.joint_units, exact, inside)
+                              scheme.joint_units, exact, inside, singular)

@@ -320,7 +320,7 @@ def _compensation_errors(args, scheme):
 def _compensate_program(args, scheme, dq, dl, expect) -> str:
     import numpy as np
 
-    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, NEAR_SINGULAR, compensate
     from course_kin.analysis.program import read_program, write_program
 
     if not args.output:
@@ -345,6 +345,11 @@ def _compensate_program(args, scheme, dq, dl, expect) -> str:
               f"{np.rad2deg(result.largest_move[worst]):.4g}), far beyond a calibration's "
               "errors: a change of branch or a pose near a singularity; check them",
               file=sys.stderr)
+    singular = np.flatnonzero(result.near_singular)
+    if singular.size:
+        print(f"warning: {singular.size} of {len(q)} corrected poses are near a singularity "
+              f"(first: row {singular[0] + 1}; the joint Jacobian's smallest singular value "
+              f"below {NEAR_SINGULAR:g} of its largest): check them", file=sys.stderr)
     exact, inside = int(result.exact.sum()), int(result.within_limits.sum())
     summary = {"poses": len(q), "exact": exact, "within_limits": inside,
                "position_error_mm_max": float(result.position_error_after.max()),
@@ -366,7 +371,7 @@ def cmd_compensate(args) -> str:
 
     import numpy as np
 
-    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, NEAR_SINGULAR, compensate
     from course_kin.model.coupling import joints_to_readings, readings_to_joints
     from course_kin.model.scheme import joints_from_edge
 
@@ -389,6 +394,10 @@ def cmd_compensate(args) -> str:
         print(f"warning: the correction moves a joint by {np.rad2deg(result.largest_move):.4g} "
               f"deg, more than {LARGE_MOVE_DEG:g} deg and far beyond a calibration's errors: a "
               "change of branch or a pose near a singularity; check it", file=sys.stderr)
+    if result.near_singular:
+        print(f"warning: the command is near a singularity (its joint Jacobian's smallest "
+              f"singular value below {NEAR_SINGULAR:g} of its largest): there the correction "
+              "needs large joint moves for small errors; check it", file=sys.stderr)
     if args.json:
         extra = {} if expect is None else {"accuracy_to_expect_mm": expect["mm"]}
         record = {**result.as_dict(), "errors_left_are": ERRORS_LEFT, **extra}
