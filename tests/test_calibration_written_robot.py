@@ -127,3 +127,18 @@ def test_an_existing_file_is_kept_without_force(tmp_path, capsys):
                  "--force"]) == 0
     assert load_robot(out).n_joints == 5
     assert main(["calibrate", str(tmp_path / "c.csv"), "--force"]) == 2
+
+
+def test_a_coupled_robot_keeps_its_coupling(tmp_path):
+    """The written file still reads the controller's J3 relative to J2 (q3 = J2 + J3)."""
+    text = robot_file("fanuc_lr_mate_100ib").read_text().replace(
+        "lengths = {", "coupling = { q3 = { J2 = 1, J3 = 1 } }\nlengths = {", 1)
+    path = tmp_path / "coupled.toml"
+    path.write_text(text)
+    scheme = load_robot(path)
+    dq, dl = _truth(scheme, 10)
+    q, p = _campaign(scheme, dq, dl, 40, 11, base=False, tool=False)
+    result = identify(scheme, Measurements(q, p))
+    written = read_robot(calibrated_robot_text(path, scheme, result))
+    assert written.coupling == scheme.coupling
+    assert np.abs(pose_function(written)(q)[:, :3, 3] - result.predict(scheme, q)).max() < 1e-9
