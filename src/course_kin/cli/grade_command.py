@@ -52,11 +52,21 @@ def _grade_options(p):
                         "join the parts with grade-merge")
     p.add_argument("--gradebook", metavar="FILE.csv", action=_Once,
                    help="also write one row per student: points per notebook and the total")
+    p.add_argument("--feedback", metavar="DIR", action=_Once,
+                   help="also write one Markdown file per student into DIR: every exercise, its "
+                        "status, points and hint (no other student, no expected answer)")
     p.add_argument("--resume", action=_OnceFlag,
                    help="keep the students already graded in FILE.csv, grade the others")
     p.add_argument("--memory", type=_integer_in(256, 1_000_000, "megabytes, at least 256"),
                    default=4096, metavar="MB", action=_Once,
                    help="address space a process of the sandbox may use (default 4096)")
+    p.add_argument("--judge-cpu", type=finite_float, default=60.0, metavar="S", action=_Once,
+                   help="CPU seconds the judge may spend on one exercise (default 60; past it the "
+                        "exercise is 'undecided')")
+    p.add_argument("--judge-memory", type=_integer_in(512, 1_000_000, "megabytes, at least 512"),
+                   default=3072, metavar="MB", action=_Once,
+                   help="address space of the judge's process (default 3072; past it the "
+                        "exercise is 'refused')")
     p.add_argument("--no-sandbox", action=_OnceFlag,
                    help="run the notebooks without bubblewrap (unsafe: the students' code runs "
                         "with your rights; a warning is printed)")
@@ -73,15 +83,37 @@ def _new_file(option: str, value, force: bool) -> Path:
     return path
 
 
+def _new_folder(option: str, value, force: bool) -> Path:
+    """A folder for new files: made if missing; one that holds files only with --force."""
+    path = Path(value)
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{option}: expected a folder, got {str(path)!r}, which is a file")
+    if path.is_dir() and any(path.iterdir()) and not force:
+        raise UsageError(f"{option}: expected a new or empty folder (or --force to overwrite "
+                         f"its files), got {str(path)!r}, which holds files")
+    if not path.parent.is_dir():
+        raise UsageError(f"{option}: expected a folder in an existing folder, got {str(path)!r}")
+    path.mkdir(exist_ok=True)
+    return path
+
+
 def cmd_grade(args) -> str:
-    from course_kin.classroom.grader import batch, gradebook, grading, sandbox
+    from course_kin.classroom.grader import (
+        batch,
+        gradebook,
+        grading,
+        judging,
+        notebooks,
+        sandbox,
+    )
     from course_kin.classroom.grader import roster as rosters
 
     for option, value in (("--timeout", args.timeout), ("--notebook-limit", args.notebook_limit),
-                          ("--submission-limit", args.submission_limit)):
+                          ("--submission-limit", args.submission_limit),
+                          ("--judge-cpu", args.judge_cpu)):
         if value <= 0:
             raise UsageError(f"{option}: expected a positive number of seconds, got {value:g}")
-    course = Path(args.course) if args.course else grading.COURSE
+    course = Path(args.course) if args.course else notebooks.COURSE
     if not course.is_dir():
         raise UsageError(f"--course: expected the folder of the course's notebooks, got "
                          f"{str(course)!r}, which is not a folder"
@@ -92,6 +124,7 @@ def cmd_grade(args) -> str:
     elif not out.parent.is_dir():
         raise UsageError(f"--out: expected a file in an existing folder, got {str(out)!r}")
     book = _new_file("--gradebook", args.gradebook, args.force) if args.gradebook else None
+    feedback = _new_folder("--feedback", args.feedback, args.force) if args.feedback else None
     roster = None
     if args.roster:
         with user_input():
@@ -113,10 +146,13 @@ def cmd_grade(args) -> str:
     limits = sandbox.Limits(memory_mb=args.memory, cpu_s=max(1, round(args.submission_limit)))
     settings = grading.Settings(timeout=args.timeout, notebook_limit=args.notebook_limit,
                                 submission_limit=args.submission_limit, limits=limits,
-                                sandboxed=not args.no_sandbox)
+                                sandboxed=not args.no_sandbox,
+                                judge=judging.Limits(cpu_s=args.judge_cpu,
+                                                     memory_mb=args.judge_memory))
     with user_input():   # only the folders and options are checked before the first kernel
         rows = batch.grade(args.dirs, out, settings, course=course, roster=roster,
-                           jobs=args.jobs, resume=args.resume, shard=args.shard)
+                           jobs=args.jobs, resume=args.resume, shard=args.shard,
+                           feedback_dir=feedback)
     if book is not None:
         gradebook.write(book, rows)
     return grading.summary_table(rows) + f"\n{len(rows)} rows in {out}"

@@ -83,11 +83,12 @@ EXERCISES: dict[str, Exercise] = {
                                   "x' turns from x towards -z when q > 0; compare cos of it with "
                                   "-sin q"),
     "01-rx-product": Exercise("01", "Rx(a) Rx(b) = Rx(a + b)", "function", frames.e01_product,
-                              "return the simplified product A @ B"),
+                              "multiply A @ B, then simplify the result (sp.simplify or "
+                              "sp.trigsimp)"),
     "02-origin-in-2": Exercise("02", "O_0 seen from {2}", "close", frames.e02_origin,
                                "you need the pose of {0} in {2}: invert T_0_2"),
     "02-inverse": Exercise("02", "T_2_1", "function", frames.e02_inverse,
-                           "[R^T, -R^T p; 0 0 0 1] with R, p read from T (no np.linalg.inv)"),
+                           "[R^T, -R^T p; 0 0 0 1] with R, p read from T"),
     "02-fanuc-O2": Exercise("02", "O_2 of the FANUC in {0}", "symbolic", frames.e02_O2,
                             "multiply T_0_1 @ T_1_2 and take the last column's first 3 rows"),
     "03-O6-at-zero": Exercise("03", "O_6 with all joints at 0", "close", scheme.e03_O6,
@@ -153,10 +154,10 @@ EXERCISES: dict[str, Exercise] = {
                              "r is the distance of the tool point from the z0 axis, hypot(x, y); "
                              "a displacement is a distance, >= 0: take |dq1| (yours may be "
                              "negative), in radians", 1e-6, True),
-    "09-most-sensitive": Exercise("09", "the most sensitive joint per degree", "equal",
+    "09-most-sensitive": Exercise("09", "your joints ranked by mm per degree", "verify",
                                   sensitivity.e09_most,
-                                  "compute |dp| / |dq_k| for each joint alone, at your pose "
-                                  "with your errors; the biggest lever arm wins",
+                                  "compute |dp| / |dq_k| for each joint error alone, at your "
+                                  "pose with your errors, and sort the names from the largest",
                                   per_student=True),
     "09-on-axis": Exercise("09", "dq1 alone moves the tool point by less than 0.01 mm", "verify",
                            sensitivity.e09_on_axis,
@@ -229,12 +230,17 @@ def parameters(exercise: str, seed: int | None | str = "auto") -> dict:
     return student_numbers(seed if EXERCISES[exercise].per_student else None)
 
 
-def expected(exercise: str, seed: int | None | str = "auto"):
-    """The expected value (or, for a "function"/"verify" exercise, its trials/verifier)."""
-    return EXERCISES[exercise].expected(parameters(exercise, seed))
+def expected(exercise: str, seed: int | None | str = "auto", trial_seed: int | None = None):
+    """The expected value (or, for a "function"/"verify" exercise, its trials/verifier).
+
+    The random inputs of trials and verifiers are fresh each time, unless ``trial_seed`` is
+    given: then the same seed gives the same inputs (the grader draws one per submission, so the
+    process that judges can remake the trials the graded kernel was given)."""
+    return EXERCISES[exercise].expected({**parameters(exercise, seed), "trial_seed": trial_seed})
 
 
-def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
+def run(exercise: str, answer, seed: int | None | str = "auto",
+        trial_seed: int | None = None) -> bool:
     """Check ``answer`` against the key: prints one line, returns the verdict.
 
     An invalid seed gives one line naming where the seed came from, for every exercise (per
@@ -247,7 +253,7 @@ def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
     except SeedError as exc:
         print(f"Cannot check: {ex.what}: {exc}")
         return False
-    value = expected(exercise, seed)
+    value = expected(exercise, seed, trial_seed)
     wrong = ex.mistakes(parameters(exercise, seed)) if ex.mistakes else ()
     if ex.kind == "close":
         return checks.check_close(ex.what, answer, value, tol=ex.tol, hint=ex.hint,
@@ -258,7 +264,5 @@ def run(exercise: str, answer, seed: int | None | str = "auto") -> bool:
     if ex.kind == "equal":
         return checks.check_equal(ex.what, answer, value, hint=ex.hint)
     if ex.kind == "function":
-        forbid = exercise == "02-inverse"
-        return function_answers.check_function(ex.what, answer, value, hint=ex.hint,
-                                               forbid_inverse=forbid)
+        return function_answers.check_function(ex.what, answer, value, hint=ex.hint)
     return checks.check_verify(ex.what, answer, value, hint=ex.hint)
