@@ -128,8 +128,9 @@ def calibrated_robot_text(path, scheme, result, tip=None, root=None) -> str:
     data["source"] = (f"course-kin calibrate from {name} ({result.poses} poses, RMS "
                       f"{result.rms_after:.4g} mm after)" + (f"; {data['source']}"
                                                               if "source" in data else ""))
-    text = toml_text(data, (f"The calibrated {scheme.name}, written by course-kin calibrate "
-                            "--write-robot from", f"{name}: lengths, joint offsets, base and "
-                            "tool as identified; units as in any robot file."))
+    text = toml_text(data, (f"The calibrated {scheme.name}, from {name}, written by "
+                            "course-kin calibrate --write-robot:",
+                            "lengths, joint offsets, base and tool as identified; units as in "
+                            "any robot file."))
     read_robot(text, "the written robot")   # what is written is a robot file
     return text
