@@ -281,7 +281,7 @@ def test_a_new_subcommand_is_one_function_and_one_entry(monkeypatch, capsys):
         return f"q = {args.q}, json = {args.json}"
 
     entry = cli.Subcommand("echo", "print the joint values back", cmd_echo,
-                           (cli_common._pose_options, cli_common._json_option),
+                           (cli_common.pose_options, cli_common.json_option),
                            "echo --q 1 2 3 4 5")
     before = ", ".join(s.name for s in cli.SUBCOMMANDS)
     monkeypatch.setattr(cli, "SUBCOMMANDS", (*cli.SUBCOMMANDS, entry))

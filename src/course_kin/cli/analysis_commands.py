@@ -9,18 +9,18 @@ import json
 from course_kin.cli.common import (
     MAX_TOL_DQ_DEG,
     MAX_TOL_DQ_MM,
-    _joint_inputs,
-    _joint_key,
-    _joints,
-    _lengths,
-    _robot,
+    chosen_robot,
+    joint_inputs,
+    joint_key,
+    joint_values,
+    length_values,
     with_legend,
 )
 from course_kin.cli.parsing import (
+    Once,
     UsageError,
-    _integer_in,
-    _Once,
     finite_float,
+    integer_in,
     non_negative_int,
     one_of,
 )
@@ -57,37 +57,37 @@ def _tolerance(scheme, q_edge, l_mm, tol_dq_edge, tol_dl_mm, samples, seed, dist
 def cmd_sensitivity(args) -> str:
     from course_kin.teaching.tables import sensitivity_record, sensitivity_table
 
-    scheme = _robot(args)
-    q = _joints("--q", args.q, scheme)
-    lengths = _lengths(args, scheme)
+    scheme = chosen_robot(args)
+    q = joint_values("--q", args.q, scheme)
+    lengths = length_values(args, scheme)
     names, units, Jp, Jw, ranked = _sensitivity(scheme, q, lengths)
     if args.json:
         return json.dumps(sensitivity_record(names, units, Jp, Jw, ranked,
-                                             {**_joint_inputs(scheme, q=q), "l_mm": lengths}))
+                                             {**joint_inputs(scheme, q=q), "l_mm": lengths}))
     return with_legend(sensitivity_table(q, names, Jp, Jw, ranked,
                                          joint_units=scheme.joint_units), scheme)
 
 
-def _tolerance_options(p):
+def tolerance_options(p):
     p.add_argument("--tol-dq", nargs="+", type=finite_float, metavar="DQ", required=True,
-                   action=_Once,
+                   action=Once,
                    help="tolerance on the joints dq1..dqn, degrees (revolute) or mm (prismatic): "
                         "1 value for all or one per joint; 0 to "
                         f"{MAX_TOL_DQ_DEG:g} deg or {MAX_TOL_DQ_MM:g} mm (beyond, the linear "
                         "columns, the first-order model, can be off by more than 15 %%)")
     p.add_argument("--tol-dl", nargs="+", type=finite_float, metavar="MM", required=True,
-                   action=_Once,
+                   action=Once,
                    help="tolerance on the lengths, mm: 1 value for all or one per length of the "
                         "robot; each 0, or positive and below the size |l| of its nominal "
                         "length (an offset may be negative: the band must leave it on its "
                         "side of zero)")
-    p.add_argument("--samples", type=_integer_in(1, 100_000_000, "an integer in 1..1e8"),
-                   default=100_000, metavar="N", action=_Once,
+    p.add_argument("--samples", type=integer_in(1, 100_000_000, "an integer in 1..1e8"),
+                   default=100_000, metavar="N", action=Once,
                    help="number of Monte Carlo samples, at most 1e8 (default 100000)")
-    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=_Once,
+    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=Once,
                    help="seed of the random generator (default 0)")
     p.add_argument("--distribution", type=one_of("uniform", "normal"), default="uniform",
-                   metavar="{uniform,normal}", action=_Once,
+                   metavar="{uniform,normal}", action=Once,
                    help="uniform: each error uniform in [-tol, +tol] (default); normal: centred "
                         "normal with sigma = tol/3 (the band is the 3-sigma band)")
 
@@ -130,15 +130,15 @@ def _length_tolerances(values: list[float], scheme, lengths) -> list[float]:
 def cmd_tolerance(args) -> str:
     from course_kin.teaching.tables import tolerance_record, tolerance_table
 
-    scheme = _robot(args)
-    q = _joints("--q", args.q, scheme)
-    lengths = _lengths(args, scheme)
+    scheme = chosen_robot(args)
+    q = joint_values("--q", args.q, scheme)
+    lengths = length_values(args, scheme)
     tol_dq = _joint_tolerances(args.tol_dq, scheme)
     tol_dl = _length_tolerances(args.tol_dl, scheme, lengths)
     result = _tolerance(scheme, q, lengths, tol_dq, tol_dl, args.samples, args.seed,
                         args.distribution)
-    inputs = {**_joint_inputs(scheme, q=q), "l_mm": lengths,
-              _joint_key(scheme, "tol_dq"): args.tol_dq, "tol_dl_mm": args.tol_dl}
+    inputs = {**joint_inputs(scheme, q=q), "l_mm": lengths,
+              joint_key(scheme, "tol_dq"): args.tol_dq, "tol_dl_mm": args.tol_dl}
     if args.json:
         return json.dumps(tolerance_record(result, inputs))
     return with_legend(tolerance_table(result, q, args.seed, joint_units=scheme.joint_units),

@@ -9,23 +9,23 @@ import sys
 from pathlib import Path
 
 from course_kin.cli.common import (
-    _JOINTS,
-    _LENGTHS,
     DEFAULT_ROBOT,
-    _count,
-    _joints,
-    _numbers,
-    _robot,
-    _robot_option,
+    JOINTS_HELP,
+    LENGTHS_HELP,
+    chosen_robot,
+    counted_values,
+    joint_values,
+    numbers_option,
+    robot_option,
     user_input,
     with_legend,
 )
 from course_kin.cli.parsing import (
+    Once,
+    OnceFlag,
     UsageError,
-    _integer_in,
-    _Once,
-    _OnceFlag,
     finite_float,
+    integer_in,
     non_negative_int,
 )
 
@@ -39,43 +39,43 @@ def _positive(flag):
     return parse
 
 
-def _calibrate_options(p):
-    _robot_option(p)
+def calibrate_options(p):
+    robot_option(p)
     p.add_argument("file", metavar="FILE.csv",
                    help="measurements: columns q1..qn (one per joint of the robot, deg for a "
                         "revolute joint, mm for a prismatic one), x, y, z (mm), optionally all "
                         "nine r11..r33 (the measured rotation, row-major), in any order")
-    p.add_argument("--positions-only", action=_OnceFlag,
+    p.add_argument("--positions-only", action=OnceFlag,
                    help="ignore measured orientations (identify from positions alone)")
-    p.add_argument("--base", action=_OnceFlag,
+    p.add_argument("--base", action=OnceFlag,
                    help="also identify the measuring frame (6 parameters: where the robot's "
                         "base is in the tracker's frame), started from a point-set registration")
-    p.add_argument("--tool", action=_OnceFlag,
+    p.add_argument("--tool", action=OnceFlag,
                    help="also identify the measured point's offset from the tool frame "
                         "(3 parameters, mm: a reflector that is not the tool point)")
-    p.add_argument("--robust", action=_OnceFlag,
+    p.add_argument("--robust", action=OnceFlag,
                    help="a robust (soft-L1) loss scaled by the noise: gross outliers are named "
                         "and left out of the final fit")
-    p.add_argument("--validate", metavar="FILE.csv", action=_Once,
+    p.add_argument("--validate", metavar="FILE.csv", action=Once,
                    help="fresh poses (same columns) to predict with the identified model: "
                         "RMS and largest distance, mm")
-    p.add_argument("--report", metavar="DIR", action=_Once,
+    p.add_argument("--report", metavar="DIR", action=Once,
                    help="write a report to DIR (a new or empty directory): residuals.png (each "
                         "pose before and after), histogram.png, correlation.png and report.json "
                         "(correlations, condition number, the poses that would improve it most)")
-    p.add_argument("--write-robot", metavar="FILE.toml", action=_Once,
+    p.add_argument("--write-robot", metavar="FILE.toml", action=Once,
                    help="write the calibrated robot as a robot file (TOML, also for a URDF "
                         "robot) that --robot reads: lengths, joint offsets and, with --base and "
                         "--tool, the measuring frame and the measured point; refused if it "
                         "exists, unless --force")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite --write-robot's file")
-    p.add_argument("--session", action=_OnceFlag,
+    p.add_argument("--force", action=OnceFlag, help="overwrite --write-robot's file")
+    p.add_argument("--session", action=OnceFlag,
                    help="with --validate: the fresh poses come from a new measuring session "
                         "(the tracker moved): register its frame on them before comparing")
-    p.add_argument("--noise-mm", type=_positive("--noise-mm"), metavar="MM", action=_Once,
+    p.add_argument("--noise-mm", type=_positive("--noise-mm"), metavar="MM", action=Once,
                    help="position noise per coordinate, mm (default: estimated from the "
                         "residuals); weights the residuals and fixes the standard errors")
-    p.add_argument("--noise-deg", type=_positive("--noise-deg"), metavar="DEG", action=_Once,
+    p.add_argument("--noise-deg", type=_positive("--noise-deg"), metavar="DEG", action=Once,
                    help="orientation noise per axis, deg (default: estimated from the "
                         "residuals)")
 
@@ -90,7 +90,7 @@ def cmd_calibrate(args) -> str:
     )
     from course_kin.analysis.calibration.campaigns import Measurements, read_measurements
 
-    scheme = _robot(args)
+    scheme = chosen_robot(args)
     written = _robot_target(args)
     with user_input():   # the fewest poses of all (with orientations); checked again below
         measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
@@ -208,28 +208,28 @@ def _write_report(folder, scheme, result) -> str:
             + " ".join(f"{v:.1f}" for v in best[0]["q"]) + ")" if best else ""))
 
 
-def _simulate_options(p):
-    _robot_option(p)
-    _numbers(p, "--dq", "DQ", f"the hidden joint errors dq1..dqn, {_JOINTS} (default 0)")
-    _numbers(p, "--dl", "MM", f"the hidden length errors, {_LENGTHS} (default 0)")
-    p.add_argument("--poses", type=_integer_in(1, 1_000_000, "an integer in 1..1000000"),
-                   default=40, metavar="N", action=_Once,
+def simulate_options(p):
+    robot_option(p)
+    numbers_option(p, "--dq", "DQ", f"the hidden joint errors dq1..dqn, {JOINTS_HELP} (default 0)")
+    numbers_option(p, "--dl", "MM", f"the hidden length errors, {LENGTHS_HELP} (default 0)")
+    p.add_argument("--poses", type=integer_in(1, 1_000_000, "an integer in 1..1000000"),
+                   default=40, metavar="N", action=Once,
                    help="number of random poses (default 40), each joint uniform inside its "
                         "limits where the robot file gives them, else in -180..180 deg "
                         "(revolute) or -100..100 mm (prismatic); a side without a limit keeps "
                         "that span")
-    p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=_Once,
+    p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=Once,
                    help="standard deviation of the position noise, mm (default 0)")
-    p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=_Once,
+    p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=Once,
                    help="standard deviation of the orientation noise per axis, deg (default 0; "
                         "with --orientation)")
-    p.add_argument("--orientation", action=_OnceFlag,
+    p.add_argument("--orientation", action=OnceFlag,
                    help="also write the measured rotations r11..r33")
-    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=_Once,
+    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=Once,
                    help="seed of the random generator (default 0)")
-    p.add_argument("-o", "--output", required=True, metavar="FILE.csv", action=_Once,
+    p.add_argument("-o", "--output", required=True, metavar="FILE.csv", action=Once,
                    help="the CSV file to write (refused if it exists, unless --force)")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
+    p.add_argument("--force", action=OnceFlag, help="overwrite FILE.csv if it exists")
 
 
 def cmd_simulate(args) -> str:
@@ -243,9 +243,9 @@ def cmd_simulate(args) -> str:
     if args.noise_deg and not args.orientation:
         raise UsageError("--noise-deg: expected --orientation as well (without it no "
                          "orientation is written), got --noise-deg alone")
-    scheme = _robot(args)
-    dq = _joints("--dq", args.dq, scheme)
-    dl = _count("--dl", args.dl, scheme, "lengths")
+    scheme = chosen_robot(args)
+    dq = joint_values("--dq", args.dq, scheme)
+    dl = counted_values("--dl", args.dl, scheme, "lengths")
     path = Path(args.output)
     if path.exists() and not args.force:
         raise UsageError(f"-o: expected a new file (or --force to overwrite), got {str(path)!r}, "
@@ -268,23 +268,24 @@ ERRORS_LEFT = ("the identified model against itself: how exactly the commands so
                "poses (calibrate --validate)")
 
 
-def _compensate_options(p):
-    _robot_option(p)
-    _numbers(p, "--q", "Q", f"the program pose q1..qn, {_JOINTS} (or --program)")
-    p.add_argument("--program", metavar="PROG.csv", action=_Once,
+def compensate_options(p):
+    robot_option(p)
+    numbers_option(p, "--q", "Q", f"the program pose q1..qn, {JOINTS_HELP} (or --program)")
+    p.add_argument("--program", metavar="PROG.csv", action=Once,
                    help="a whole program: columns q1..qn, one pose a row (deg for a revolute "
                         "joint, mm for a prismatic one); written corrected to -o")
-    p.add_argument("-o", "--output", metavar="FILE.csv", action=_Once,
+    p.add_argument("-o", "--output", metavar="FILE.csv", action=Once,
                    help="with --program: the corrected program (q1..qn, position_error_mm, "
                         "orientation_error_deg, exact, within_limits), refused if it exists "
                         "unless --force")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
-    p.add_argument("--calibration", metavar="RESULT.json", action=_Once,
+    p.add_argument("--force", action=OnceFlag, help="overwrite FILE.csv if it exists")
+    p.add_argument("--calibration", metavar="RESULT.json", action=Once,
                    help="the errors from calibrate --json's output (instead of --dq and --dl), "
                         "and the accuracy to expect: its validation RMS (calibrate --validate)")
-    _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS} (or --calibration)")
-    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS} (or --calibration; "
-                              "not needed when the robot has no length)")
+    numbers_option(p, "--dq", "DQ",
+                   f"the robot's joint errors dq1..dqn, {JOINTS_HELP} (or --calibration)")
+    numbers_option(p, "--dl", "MM", f"the robot's length errors, {LENGTHS_HELP} (or "
+                   "--calibration; not needed when the robot has no length)")
 
 
 def _compensation_errors(args, scheme):
@@ -301,8 +302,8 @@ def _compensation_errors(args, scheme):
         if args.dl is None and scheme.lengths:
             raise UsageError(f"--dl: expected {len(scheme.lengths)} values (the robot's length "
                              "errors, or --calibration RESULT.json), got none")
-        dq = joints_from_edge(scheme, _joints("--dq", args.dq, scheme))
-        return dq, _count("--dl", args.dl, scheme, "lengths"), None
+        dq = joints_from_edge(scheme, joint_values("--dq", args.dq, scheme))
+        return dq, counted_values("--dl", args.dl, scheme, "lengths"), None
     if args.dq is not None or args.dl is not None:
         raise UsageError("--calibration: expected it or --dq/--dl, not both")
     with user_input():
@@ -377,7 +378,7 @@ def cmd_compensate(args) -> str:
     from course_kin.model.coupling import joints_to_readings, readings_to_joints
     from course_kin.model.scheme import joints_from_edge
 
-    scheme = _robot(args)
+    scheme = chosen_robot(args)
     dq, dl, expect = _compensation_errors(args, scheme)
     if args.q is not None and args.program:
         raise UsageError("--q, --program: expected --q or --program, not both")
@@ -387,7 +388,7 @@ def cmd_compensate(args) -> str:
         raise UsageError("--q: expected a pose (or --program FILE.csv), got none")
     if args.output:
         raise UsageError("-o: expected --program with it, got a single pose (--q)")
-    q = readings_to_joints(scheme, joints_from_edge(scheme, _joints("--q", args.q, scheme)))
+    q = readings_to_joints(scheme, joints_from_edge(scheme, joint_values("--q", args.q, scheme)))
     result = compensate(scheme, q, dq, dl)
     if scheme.coupling is not None:   # the command the controller takes, in its readings
         result = replace(result, q=joints_to_readings(scheme, result.q),

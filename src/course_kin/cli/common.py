@@ -9,9 +9,9 @@ import sys
 from pathlib import Path
 
 from course_kin.cli.parsing import (
+    Once,
+    OnceFlag,
     UsageError,
-    _Once,
-    _OnceFlag,
     finite_float,
 )
 
@@ -50,7 +50,7 @@ MAX_TOL_DQ_MM = 10.0
 DEFAULT_ROBOT = "fanuc_lr_mate_100ib"
 
 
-def _robot(args=None):
+def chosen_robot(args=None):
     """The kinematic scheme of ``--robot`` (a file or a shipped name; default the FANUC): the one
     place choosing the robot. A URDF takes ``--tip LINK`` (and maybe ``--root LINK``). A bad
     file is one line (a UsageError)."""
@@ -73,7 +73,7 @@ def _robot(args=None):
         if (not path.exists() and path.suffix not in (".toml", ".urdf")
                 and len(path.parts) == 1):
             raise UsageError(f"--robot: expected a robot file (.toml or .urdf) or one of "
-                             f"{_shipped()}, got {value!r}")
+                             f"{shipped_names()}, got {value!r}")
         return load_telling(load_robot, path, tip, root)
 
 
@@ -92,47 +92,47 @@ def load_telling(load_robot, path, tip, root):
 
 # --- options, shared by the subcommands --------------------------------------------------------
 
-def _shipped() -> str:
+def shipped_names() -> str:
     from course_kin.model.robot_files import shipped_robots, shipped_urdfs
 
     return ", ".join(shipped_robots() + shipped_urdfs())
 
 
-def _robot_option(p):
-    p.add_argument("--robot", metavar="FILE", action=_Once,
+def robot_option(p):
+    p.add_argument("--robot", metavar="FILE", action=Once,
                    help=f"the robot: a robot file (TOML or URDF) or a shipped robot, one of "
-                        f"{_shipped()} (default {DEFAULT_ROBOT}, the paper's FANUC LR Mate "
+                        f"{shipped_names()} (default {DEFAULT_ROBOT}, the paper's FANUC LR Mate "
                         "100iB)")
-    p.add_argument("--tip", metavar="LINK", action=_Once,
+    p.add_argument("--tip", metavar="LINK", action=Once,
                    help="for a URDF: the chain's last link (may be left out when the tree has "
                         "one leaf)")
-    p.add_argument("--root", metavar="LINK", action=_Once,
+    p.add_argument("--root", metavar="LINK", action=Once,
                    help="for a URDF: the chain's first link (default: the top of the tree)")
 
 
-def _numbers(p, flag, metavar, help, required=False):  # noqa: A002
+def numbers_option(p, flag, metavar, help, required=False):  # noqa: A002
     p.add_argument(flag, nargs="+", type=finite_float, metavar=metavar, required=required,
-                   action=_Once, help=help)
+                   action=Once, help=help)
 
 
-def _json_option(p, help="print JSON (full precision)"):  # noqa: A002
-    p.add_argument("--json", action=_OnceFlag, help=help)
+def json_option(p, help="print JSON (full precision)"):  # noqa: A002
+    p.add_argument("--json", action=OnceFlag, help=help)
 
 
-_JOINTS = "one per joint of the robot, degrees (revolute) or mm (prismatic)"
-_LENGTHS = "one per length of the robot file, in its order, mm"
+JOINTS_HELP = "one per joint of the robot, degrees (revolute) or mm (prismatic)"
+LENGTHS_HELP = "one per length of the robot file, in its order, mm"
 
 
-def _pose_options(p, errors: bool = True):
-    _robot_option(p)
-    _numbers(p, "--q", "Q", f"joint values q1..qn, {_JOINTS}", required=True)
-    _numbers(p, "--l", "MM", f"nominal lengths, {_LENGTHS} (default: the file's)")
+def pose_options(p, errors: bool = True):
+    robot_option(p)
+    numbers_option(p, "--q", "Q", f"joint values q1..qn, {JOINTS_HELP}", required=True)
+    numbers_option(p, "--l", "MM", f"nominal lengths, {LENGTHS_HELP} (default: the file's)")
     if errors:
-        _numbers(p, "--dq", "DQ", f"joint errors dq1..dqn, {_JOINTS} (default 0)")
-        _numbers(p, "--dl", "MM", f"length errors, {_LENGTHS} (default 0)")
+        numbers_option(p, "--dq", "DQ", f"joint errors dq1..dqn, {JOINTS_HELP} (default 0)")
+        numbers_option(p, "--dl", "MM", f"length errors, {LENGTHS_HELP} (default 0)")
 
 
-def _count(option: str, values, scheme, what: str):
+def counted_values(option: str, values, scheme, what: str):
     """``values`` (a list, or None for zeros) checked to be one per joint or per length."""
     if what == "joints":
         n = scheme.n_joints
@@ -149,10 +149,10 @@ def _count(option: str, values, scheme, what: str):
     return list(values)
 
 
-def _joints(option: str, values, scheme):
+def joint_values(option: str, values, scheme):
     """Joint values (edge units) checked for their count; for ``--q``, a warning line on stderr
     for each value outside the robot's joint limits (``scheme.joint_limits``)."""
-    values = _count(option, values, scheme, "joints")
+    values = counted_values(option, values, scheme, "joints")
     if option == "--q":
         for line in limit_warnings(scheme, values):
             print(f"{PROG}: warning: {line}", file=sys.stderr)
@@ -177,12 +177,12 @@ def limit_warnings(scheme, values) -> list[str]:
     return out
 
 
-def _lengths(args, scheme) -> list[float]:
+def length_values(args, scheme) -> list[float]:
     if args.l is None:
         return list(scheme.nominal_lengths)
     from course_kin.model.file_limits import MAX_LENGTH_MM
 
-    lengths = _count("--l", args.l, scheme, "lengths")
+    lengths = counted_values("--l", args.l, scheme, "lengths")
     pairs = list(zip(scheme.lengths, scheme.nominal_lengths, lengths, strict=True))
     bad = [f"{name}={v:g}" for name, nominal, v in pairs if v * nominal <= 0]
     if bad:
@@ -198,14 +198,14 @@ def _lengths(args, scheme) -> list[float]:
     return lengths
 
 
-def _joint_key(scheme, name: str) -> str:
+def joint_key(scheme, name: str) -> str:
     """The JSON key of joint values: ``q_deg`` when every joint turns (as for the FANUC), else
     plain ``q`` beside a ``joint_units`` list."""
     return name + ("_deg" if all(u == "deg" for u in scheme.joint_units) else "")
 
 
-def _joint_inputs(scheme, **values) -> dict:
-    out = {_joint_key(scheme, k): v for k, v in values.items()}
+def joint_inputs(scheme, **values) -> dict:
+    out = {joint_key(scheme, k): v for k, v in values.items()}
     if not all(u == "deg" for u in scheme.joint_units):
         out["joint_units"] = list(scheme.joint_units)
     if scheme.joint_labels is not None:

@@ -9,11 +9,11 @@ from pathlib import Path
 
 from course_kin.cli.common import user_input
 from course_kin.cli.parsing import (
+    Once,
+    OnceFlag,
     UsageError,
-    _integer_in,
-    _Once,
-    _OnceFlag,
     finite_float,
+    integer_in,
 )
 
 
@@ -26,51 +26,51 @@ def _shard(text: str) -> tuple[int, int]:
     raise argparse.ArgumentTypeError(f"expected I/N with 0 <= I < N (e.g. 0/4), got {text!r}")
 
 
-def _grade_options(p):
+def grade_options(p):
     p.add_argument("dirs", nargs="+", metavar="DIR",
                    help="one folder per student, named after the student, holding their notebooks")
-    p.add_argument("--out", required=True, metavar="FILE.csv", action=_Once,
+    p.add_argument("--out", required=True, metavar="FILE.csv", action=Once,
                    help="the grades, one row per student, notebook and exercise, written as each "
                         "submission finishes (refused if it exists, unless --force or --resume)")
-    p.add_argument("--timeout", type=finite_float, default=30.0, metavar="S", action=_Once,
+    p.add_argument("--timeout", type=finite_float, default=30.0, metavar="S", action=Once,
                    help="seconds a cell may run (default 30; an endless loop is stopped)")
     p.add_argument("--notebook-limit", type=finite_float, default=300.0, metavar="S",
-                   action=_Once, help="seconds a notebook may run in all (default 300)")
+                   action=Once, help="seconds a notebook may run in all (default 300)")
     p.add_argument("--submission-limit", type=finite_float, default=600.0, metavar="S",
-                   action=_Once, help="seconds, of wall time and of CPU time of all its "
+                   action=Once, help="seconds, of wall time and of CPU time of all its "
                    "processes, one submission's whole grading may take (default 600)")
-    p.add_argument("--course", metavar="DIR", action=_Once,
+    p.add_argument("--course", metavar="DIR", action=Once,
                    help="the course's own notebooks, whose check cells are put back (default: "
                         "the notebooks/ folder of this repository; needed after a wheel install)")
-    p.add_argument("--roster", metavar="ROSTER.csv", action=_Once,
+    p.add_argument("--roster", metavar="ROSTER.csv", action=Once,
                    help="grade each student with the roster's seed (course-kin roster), "
                         "whatever the submission says")
-    p.add_argument("--jobs", type=_integer_in(1, 256, "a number of jobs from 1 to 256"),
-                   default=1, metavar="N", action=_Once, help="submissions graded at once")
-    p.add_argument("--shard", type=_shard, metavar="I/N", action=_Once,
+    p.add_argument("--jobs", type=integer_in(1, 256, "a number of jobs from 1 to 256"),
+                   default=1, metavar="N", action=Once, help="submissions graded at once")
+    p.add_argument("--shard", type=_shard, metavar="I/N", action=Once,
                    help="grade only part I of N (0 <= I < N) of the folders, sorted by name; "
                         "join the parts with grade-merge")
-    p.add_argument("--gradebook", metavar="FILE.csv", action=_Once,
+    p.add_argument("--gradebook", metavar="FILE.csv", action=Once,
                    help="also write one row per student: points per notebook and the total")
-    p.add_argument("--feedback", metavar="DIR", action=_Once,
+    p.add_argument("--feedback", metavar="DIR", action=Once,
                    help="also write one Markdown file per student into DIR: every exercise, its "
                         "status, points and hint (no other student, no expected answer)")
-    p.add_argument("--resume", action=_OnceFlag,
+    p.add_argument("--resume", action=OnceFlag,
                    help="keep the students already graded in FILE.csv, grade the others")
-    p.add_argument("--memory", type=_integer_in(256, 1_000_000, "megabytes, at least 256"),
-                   default=4096, metavar="MB", action=_Once,
+    p.add_argument("--memory", type=integer_in(256, 1_000_000, "megabytes, at least 256"),
+                   default=4096, metavar="MB", action=Once,
                    help="address space a process of the sandbox may use (default 4096)")
-    p.add_argument("--judge-cpu", type=finite_float, default=60.0, metavar="S", action=_Once,
+    p.add_argument("--judge-cpu", type=finite_float, default=60.0, metavar="S", action=Once,
                    help="CPU seconds the judge may spend on one exercise (default 60; past it the "
                         "exercise is 'undecided')")
-    p.add_argument("--judge-memory", type=_integer_in(512, 1_000_000, "megabytes, at least 512"),
-                   default=3072, metavar="MB", action=_Once,
+    p.add_argument("--judge-memory", type=integer_in(512, 1_000_000, "megabytes, at least 512"),
+                   default=3072, metavar="MB", action=Once,
                    help="address space of the judge's process (default 3072; past it the "
                         "exercise is 'refused')")
-    p.add_argument("--no-sandbox", action=_OnceFlag,
+    p.add_argument("--no-sandbox", action=OnceFlag,
                    help="run the notebooks without bubblewrap (unsafe: the students' code runs "
                         "with your rights; a warning is printed)")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite existing output files")
+    p.add_argument("--force", action=OnceFlag, help="overwrite existing output files")
 
 
 def _new_file(option: str, value, force: bool) -> Path:
@@ -158,14 +158,14 @@ def cmd_grade(args) -> str:
     return grading.summary_table(rows) + f"\n{len(rows)} rows in {out}"
 
 
-def _merge_options(p):
+def merge_options(p):
     p.add_argument("parts", nargs="+", metavar="SHARD.csv",
                    help="the grades files of the shards (grade --shard I/N)")
-    p.add_argument("--out", required=True, metavar="FILE.csv", action=_Once,
+    p.add_argument("--out", required=True, metavar="FILE.csv", action=Once,
                    help="the joined grades (refused if it exists, unless --force)")
-    p.add_argument("--gradebook", metavar="FILE.csv", action=_Once,
+    p.add_argument("--gradebook", metavar="FILE.csv", action=Once,
                    help="also write one row per student: points per notebook and the total")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite existing output files")
+    p.add_argument("--force", action=OnceFlag, help="overwrite existing output files")
 
 
 def cmd_grade_merge(args) -> str:

@@ -11,26 +11,32 @@ from __future__ import annotations
 
 import json
 
-from course_kin.cli.common import _lengths, _numbers, _robot, _robot_option, user_input
-from course_kin.cli.parsing import UsageError, _Once, finite_float
+from course_kin.cli.common import (
+    chosen_robot,
+    length_values,
+    numbers_option,
+    robot_option,
+    user_input,
+)
+from course_kin.cli.parsing import Once, UsageError, finite_float
 
 _POSE = ("x", "y", "z", "rz", "rx", "ry")
 #: How far off the arm's plane (mm) a typed pose's wrist may be: poses printed to 4 decimals.
 PLANE_TOL_MM = 1e-3
 
 
-def _ik_options(p):
-    _robot_option(p)
+def ik_options(p):
+    robot_option(p)
     for name, words in (("x", "mm"), ("y", "mm"), ("z", "mm")):
-        p.add_argument(f"--{name}", type=finite_float, metavar="MM", action=_Once,
+        p.add_argument(f"--{name}", type=finite_float, metavar="MM", action=Once,
                        help=f"the tool point's {name}, {words}")
     for name in ("rz", "rx", "ry"):
-        p.add_argument(f"--{name}", type=finite_float, metavar="DEG", action=_Once,
+        p.add_argument(f"--{name}", type=finite_float, metavar="DEG", action=Once,
                        help="the tool's orientation R = Rz(rz) Rx(rx) Ry(ry), degrees (the "
                             "FANUC's own angles: q1, q2 + q3 + q4, q5)")
-    p.add_argument("--program", metavar="POSES.csv", action=_Once,
+    p.add_argument("--program", metavar="POSES.csv", action=Once,
                    help="poses instead: columns x, y, z, rz, rx, ry (mm, deg), one a row")
-    _numbers(p, "--l", "MM", "nominal lengths, one per length of the robot file, mm "
+    numbers_option(p, "--l", "MM", "nominal lengths, one per length of the robot file, mm "
                              "(default: the file's)")
 
 
@@ -52,8 +58,8 @@ def cmd_ik(args) -> str:
         solutions_table,
     )
 
-    scheme = _robot(args)
-    lengths = _lengths(args, scheme)
+    scheme = chosen_robot(args)
+    lengths = length_values(args, scheme)
     given = [f"--{k}" for k in _POSE if getattr(args, k) is not None]
     if args.program and given:
         raise UsageError(f"--program, {given[0]}: expected a pose or --program, not both")

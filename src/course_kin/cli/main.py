@@ -35,36 +35,36 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 
-from course_kin.cli.analysis_commands import _tolerance_options, cmd_sensitivity, cmd_tolerance
+from course_kin.cli.analysis_commands import cmd_sensitivity, cmd_tolerance, tolerance_options
 from course_kin.cli.calibration_commands import (
-    _calibrate_options,
-    _compensate_options,
-    _simulate_options,
+    calibrate_options,
     cmd_calibrate,
     cmd_compensate,
     cmd_simulate,
+    compensate_options,
+    simulate_options,
 )
-from course_kin.cli.common import PROG, OutputError, _json_option, _pose_options, _shipped
+from course_kin.cli.common import PROG, OutputError, json_option, pose_options, shipped_names
 from course_kin.cli.grade_command import (
-    _grade_options,
-    _merge_options,
     cmd_grade,
     cmd_grade_merge,
+    grade_options,
+    merge_options,
 )
-from course_kin.cli.inverse_command import _ik_options, cmd_ik
-from course_kin.cli.model_commands import _derive_options, cmd_derive, cmd_paper, cmd_pose
+from course_kin.cli.inverse_command import cmd_ik, ik_options
+from course_kin.cli.model_commands import cmd_derive, cmd_paper, cmd_pose, derive_options
 from course_kin.cli.parsing import (
+    Parser,
     UsageError,
-    _Parser,
 )
-from course_kin.cli.robot_commands import _robot_options, cmd_robot
-from course_kin.cli.roster_command import _roster_options, cmd_roster
+from course_kin.cli.robot_commands import cmd_robot, robot_options
+from course_kin.cli.roster_command import cmd_roster, roster_options
 
 
 @dataclass(frozen=True)
 class Subcommand:
     """One subcommand: its name, one line of help, what runs it, the functions that add its
-    options (in order; shared ones such as :func:`_pose_options` and :func:`_json_option`), and
+    options (in order; shared ones such as :func:`pose_options` and :func:`json_option`), and
     an example for the main help."""
 
     name: str
@@ -74,80 +74,80 @@ class Subcommand:
     example: str = ""
 
 
-_NO_ERRORS = partial(_pose_options, errors=False)
+_NO_ERRORS = partial(pose_options, errors=False)
 
 #: Every subcommand, in the order of the help; the help and the error listing come from here.
 SUBCOMMANDS = (
     Subcommand("paper", "the paper's case: nominal, real and their difference", cmd_paper,
-               (_json_option,), "paper"),
+               (json_option,), "paper"),
     Subcommand("pose", "nominal vs real end-effector pose for any joint values", cmd_pose,
-               (_pose_options, _json_option),
+               (pose_options, json_option),
                "pose --q 45 12 22.5 -15 90 --dq 0.35 0 0 0 0 --json\n"
                f"  {PROG} pose --robot puma560 --q 0 90 -90 0 0 0"),
-    Subcommand("derive", "the symbolic situation matrix 0_NT", cmd_derive, (_derive_options,),
+    Subcommand("derive", "the symbolic situation matrix 0_NT", cmd_derive, (derive_options,),
                "derive --errors --frame 3 --format latex"),
     Subcommand("ik", "every joint solution for a tool pose (the inverse geometric model)", cmd_ik,
-               (_ik_options, partial(_json_option, help="print JSON: method, success, status, "
+               (ik_options, partial(json_option, help="print JSON: method, success, status, "
                 "message, solutions [{q_deg, residual_mm, residual_deg, within_limits, label, "
                 "iterations}] (with --program: one record per pose)")),
                "ik --x -347.4894 --y 347.4894 --z 794.2528 --rz 45 --rx 19.5 --ry 90"),
     Subcommand("sensitivity", "first-order effect of each error on the tool (Jacobians, ranked)",
                cmd_sensitivity,
-               (_NO_ERRORS, partial(_json_option, help="print JSON: parameters, 3 x k "
+               (_NO_ERRORS, partial(json_option, help="print JSON: parameters, 3 x k "
                                     "position_jacobian (mm/deg, mm/mm) and orientation_jacobian "
                                     "(deg/deg, deg/mm), k errors (10 for the FANUC)"))),
     Subcommand("tolerance", "Monte Carlo of the tool error for tolerance bands", cmd_tolerance,
-               (_NO_ERRORS, _tolerance_options,
-                partial(_json_option, help="print JSON: position_error_mm and "
+               (_NO_ERRORS, tolerance_options,
+                partial(json_option, help="print JSON: position_error_mm and "
                         "orientation_error_deg, each {mean, std, p95, max, rms} of the norms, "
                         "samples, and the linear prediction")),
                "tolerance --q 45 12 22.5 -15 90 --tol-dq 0.05 --tol-dl 0.1"),
     Subcommand("calibrate", "identify the errors dq, dl from measured tool poses (CSV)",
                cmd_calibrate,
-               (_calibrate_options, partial(_json_option, help="print JSON: parameters, units, "
+               (calibrate_options, partial(json_option, help="print JSON: parameters, units, "
                 "identifiable, estimate and std_error (null where unidentifiable), "
                 "null_space, singular_values, condition_number, rms_residual_mm {before, "
                 "after}, poses, base, tool, outliers, residuals_mm, validation, warnings"))),
     Subcommand("simulate", "a simulated measurement campaign with hidden errors, to CSV",
-               cmd_simulate, (_simulate_options,),
+               cmd_simulate, (simulate_options,),
                "simulate --dq 0.3 -0.2 0.1 0.2 0.4 --dl 0.5 -0.3 0.2 0.1 -0.4 --noise 0.005 "
                "-o campaign.csv"),
     Subcommand("compensate", "the corrected joint command that cancels known errors",
                cmd_compensate,
-               (_compensate_options, partial(_json_option, help="print JSON: command_deg, "
+               (compensate_options, partial(json_option, help="print JSON: command_deg, "
                 "position_error_mm and orientation_error_deg, each {before, after}, exact, "
                 "within_limits (with --program: a summary)")),
                "compensate --q 45 12 22.5 -15 90 --dq 0.35 0.151 0.255 0.009 0.425 "
                "--dl 0.5 0.3 0.4 0.2 0.1"),
     Subcommand("robot", "robot files: show a chain (joints, limits, frames, errors), or convert "
-               "a URDF's chain to a robot file (TOML)", cmd_robot, (_robot_options,),
+               "a URDF's chain to a robot file (TOML)", cmd_robot, (robot_options,),
                "robot show arm.urdf --tip tool0\n"
                f"  {PROG} robot convert arm.urdf --tip tool0 -o arm.toml"),
     Subcommand("grade", "grade students' notebook folders with the course's own checks (CSV)",
-               cmd_grade, (_grade_options,), "grade submissions/* --out grades.csv"),
+               cmd_grade, (grade_options,), "grade submissions/* --out grades.csv"),
     Subcommand("grade-merge", "join the grades files of grade --shard", cmd_grade_merge,
-               (_merge_options,)),
+               (merge_options,)),
     Subcommand("roster", "each student's seed from a list of names and a secret", cmd_roster,
-               (_roster_options,), "roster names.txt --secret-file secret.txt -o roster.csv"),
+               (roster_options,), "roster names.txt --secret-file secret.txt -o roster.csv"),
 )
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``course-kin`` and its subcommands (from :data:`SUBCOMMANDS`)."""
     examples = "".join(f"  {PROG} {s.example}\n" for s in SUBCOMMANDS if s.example)
-    parser = _Parser(
+    parser = Parser(
         prog=PROG,
         description="The geometric model of a serial robot and its errors: the paper's FANUC LR "
                     "Mate 100iB by default, any robot file with --robot.",
         epilog="Joint values are in degrees (revolute) or mm (prismatic), lengths in mm, one "
                "value per\njoint or length of the robot.\nShipped robots (--robot NAME): "
-               f"{_shipped()}.\nExamples:\n" + examples
+               f"{shipped_names()}.\nExamples:\n" + examples
         + f"Run '{PROG} SUBCOMMAND --help' for the options of each.\n"
         f"Bad input: '{PROG}: error: ...' and exit status 2. An internal error is a bug:\n"
         "exit status 1; set COURSE_KIN_TRACEBACK=1 to see its traceback.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=Parser)
     for s in SUBCOMMANDS:
         p = sub.add_parser(s.name, help=s.help, description=s.help)
         for add_options in s.options:

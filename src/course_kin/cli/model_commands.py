@@ -7,19 +7,19 @@ from __future__ import annotations
 import json
 
 from course_kin.cli.common import (
-    _count,
-    _joint_inputs,
-    _joint_key,
-    _joints,
-    _lengths,
-    _robot,
-    _robot_option,
+    chosen_robot,
+    counted_values,
+    joint_inputs,
+    joint_key,
+    joint_values,
+    length_values,
+    robot_option,
 )
 from course_kin.cli.parsing import (
+    Once,
+    OnceFlag,
     UsageError,
-    _integer_in,
-    _Once,
-    _OnceFlag,
+    integer_in,
     one_of,
 )
 
@@ -51,7 +51,7 @@ def cmd_paper(args) -> str:
     from course_kin.analysis.comparison import preset_case
     from course_kin.model.scheme import preset
 
-    scheme = _robot()
+    scheme = chosen_robot()
     paper = preset(scheme, "paper")
     inputs = {
         "q_deg": list(paper.q),
@@ -63,31 +63,31 @@ def cmd_paper(args) -> str:
 
 
 def cmd_pose(args) -> str:
-    scheme = _robot(args)
-    q = _joints("--q", args.q, scheme)
-    lengths = _lengths(args, scheme)
-    dq = _joints("--dq", args.dq, scheme)
-    dl = _count("--dl", args.dl, scheme, "lengths")
+    scheme = chosen_robot(args)
+    q = joint_values("--q", args.q, scheme)
+    lengths = length_values(args, scheme)
+    dq = joint_values("--dq", args.dq, scheme)
+    dl = counted_values("--dl", args.dl, scheme, "lengths")
     case = _compare(scheme, q, lengths, dq, dl)
-    inputs = {**_joint_inputs(scheme, q=q), "l_mm": lengths}
-    inputs.update({_joint_key(scheme, "dq"): dq, "dl_mm": dl})
+    inputs = {**joint_inputs(scheme, q=q), "l_mm": lengths}
+    inputs.update({joint_key(scheme, "dq"): dq, "dl_mm": dl})
     return _comparison_report(case, inputs, args.json)
 
 
-def _derive_options(p):
-    _robot_option(p)
-    p.add_argument("--errors", action=_OnceFlag, help="with the error symbols dq, dl")
-    p.add_argument("--frame", type=_integer_in(1, None, "a frame number 1..n"), default=None,
-                   action=_Once, metavar="N",
+def derive_options(p):
+    robot_option(p)
+    p.add_argument("--errors", action=OnceFlag, help="with the error symbols dq, dl")
+    p.add_argument("--frame", type=integer_in(1, None, "a frame number 1..n"), default=None,
+                   action=Once, metavar="N",
                    help="frame N, 1..n, n the robot's number of links (default n, the last; "
                         "6 for the FANUC)")
     p.add_argument("--format", type=one_of("paper", "latex", "sympy"), default="paper",
-                   action=_Once, metavar="{paper,latex,sympy}",
+                   action=Once, metavar="{paper,latex,sympy}",
                    help="paper: c()/s() notation; latex; sympy: one line sympify reads back")
 
 
 def cmd_derive(args) -> str:
-    scheme = _robot(args)
+    scheme = chosen_robot(args)
     n = scheme.n_frames
     frame = n if args.frame is None else args.frame
     if frame > n:

@@ -2,7 +2,7 @@
 
 - a usage error is one line in the style "what: expected X, got Y", raised as :class:`UsageError`
   (no usage block, no exit from inside argparse);
-- an option given twice is refused (``_Once``), never "the last one wins";
+- an option given twice is refused (``Once``), never "the last one wins";
 - negative numbers in every spelling ``float`` reads, ``-inf`` and ``-nan`` included, are values,
   so that :func:`finite_float` can refuse the non-finite ones by name.
 
@@ -49,7 +49,7 @@ _RESTYLE = (
 )
 
 
-class _Parser(argparse.ArgumentParser):
+class Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (no usage block) raised as :class:`UsageError`,
     in the style "what: expected X, got Y"; negative numbers (:data:`NEGATIVE_NUMBER`) are values.
     """
@@ -67,7 +67,7 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-class _Once(argparse.Action):
+class Once(argparse.Action):
     """Store the option's value(s); an option given twice is refused (not "last one wins")."""
 
     def __call__(self, parser, namespace, values, option_string=None):
@@ -78,7 +78,7 @@ class _Once(argparse.Action):
         setattr(namespace, self.dest, values)
 
 
-class _OnceFlag(_Once):
+class OnceFlag(Once):
     """A ``store_true`` flag that is refused when given twice."""
 
     def __init__(self, option_strings, dest, default=False, required=False, help=None):  # noqa: A002
@@ -116,7 +116,7 @@ def finite_float(text: str) -> float:
     return value
 
 
-def _integer_in(minimum: int, maximum: int | None, words: str):
+def integer_in(minimum: int, maximum: int | None, words: str):
     """An argparse type: an integer in ``[minimum, maximum]``, described as ``words``."""
 
     def parse(text: str) -> int:
@@ -131,7 +131,7 @@ def _integer_in(minimum: int, maximum: int | None, words: str):
     return parse
 
 
-non_negative_int = _integer_in(0, None, "a non-negative integer")
+non_negative_int = integer_in(0, None, "a non-negative integer")
 
 
 def one_of(*choices: str):

@@ -15,21 +15,21 @@ import os
 from pathlib import Path
 
 from course_kin.cli.common import user_input
-from course_kin.cli.parsing import UsageError, _Once, _OnceFlag, one_of
+from course_kin.cli.parsing import Once, OnceFlag, UsageError, one_of
 
 
-def _robot_options(p):
+def robot_options(p):
     p.add_argument("action", type=one_of("convert", "show"), metavar="{convert,show}",
                    help="convert: a URDF's chain to a robot file (TOML); show: list the chain "
                         "(joints, types, limits, frames, lengths and their errors)")
     p.add_argument("file", metavar="FILE", help="the URDF (or, for show, any robot file)")
-    p.add_argument("--tip", metavar="LINK", action=_Once,
+    p.add_argument("--tip", metavar="LINK", action=Once,
                    help="the chain's last link (may be left out when the tree has one leaf)")
-    p.add_argument("--root", metavar="LINK", action=_Once,
+    p.add_argument("--root", metavar="LINK", action=Once,
                    help="the chain's first link (default: the top of the tree)")
-    p.add_argument("-o", "--output", metavar="FILE.toml", action=_Once,
+    p.add_argument("-o", "--output", metavar="FILE.toml", action=Once,
                    help="convert: the robot file to write (refused if it exists, unless --force)")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.toml if it exists")
+    p.add_argument("--force", action=OnceFlag, help="overwrite FILE.toml if it exists")
 
 
 def cmd_robot(args) -> str:
@@ -108,10 +108,10 @@ def _show(args) -> str:
         if args.tip or args.root:
             raise UsageError("--tip, --root: only for a URDF robot (a .urdf file), got "
                              f"{args.file!r}")
-        from course_kin.cli.common import _robot
+        from course_kin.cli.common import chosen_robot
 
         args.robot = args.file
-        return _scheme_lines(_robot(args), None)
+        return _scheme_lines(chosen_robot(args), None)
     with user_input():
         from course_kin.model.file_limits import read_bounded
         from course_kin.model.urdf_parse import chain, leaves, parse_urdf

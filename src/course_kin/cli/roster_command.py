@@ -6,21 +6,21 @@ from __future__ import annotations
 from pathlib import Path
 
 from course_kin.cli.common import user_input
-from course_kin.cli.parsing import UsageError, _Once, _OnceFlag
+from course_kin.cli.parsing import Once, OnceFlag, UsageError
 
 
-def _roster_options(p):
+def roster_options(p):
     p.add_argument("names", metavar="NAMES.txt",
                    help="the students, one name a line: each is the name of their folder")
-    p.add_argument("--secret-file", required=True, metavar="FILE", action=_Once,
+    p.add_argument("--secret-file", required=True, metavar="FILE", action=Once,
                    help="the instructor's secret (made, mode 0600, if it does not exist); keep "
                         "it: it remakes the same seeds")
-    p.add_argument("-o", "--out", required=True, metavar="ROSTER.csv", action=_Once,
+    p.add_argument("-o", "--out", required=True, metavar="ROSTER.csv", action=Once,
                    help="the roster: student,seed (refused if it exists, unless --force)")
-    p.add_argument("--students-dir", metavar="DIR", action=_Once,
+    p.add_argument("--students-dir", metavar="DIR", action=Once,
                    help="also write DIR/<name>/student.toml for each student (DIR and the "
                         "students' folders made)")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite existing files")
+    p.add_argument("--force", action=OnceFlag, help="overwrite existing files")
 
 
 def cmd_roster(args) -> str:
