@@ -44,6 +44,10 @@ def _calibrate_options(p):
                    help="measurements: columns q1..qn (one per joint of the robot, deg for a "
                         "revolute joint, mm for a prismatic one), x, y, z (mm), optionally all "
                         "nine r11..r33 (the measured rotation, row-major), in any order")
+    p.add_argument("--model", choices=("paper", "complete"), default="paper", action=_Once,
+                   help="the error model: paper (default: a joint offset per joint and an "
+                        "error per nominal length) or complete (six errors per joint origin, "
+                        "base and tool included, reduced to what the poses identify)")
     p.add_argument("--positions-only", action=_OnceFlag,
                    help="ignore measured orientations (identify from positions alone)")
     p.add_argument("--base", action=_OnceFlag,
@@ -93,7 +97,7 @@ def cmd_calibrate(args) -> str:
             raise UsageError("--noise-deg: expected measured rotations (r11..r33) in "
                              f"{args.file}, got positions only")
         try:
-            check_campaign(scheme, measured, orientation, args.base, args.tool)
+            check_campaign(scheme, measured, orientation, args.base, args.tool, args.model)
         except ValueError as exc:
             raise UsageError(f"{args.file}: {exc}") from None
         fresh = (read_measurements(args.validate, scheme, min_poses=3 if args.session else 1)
@@ -103,7 +107,7 @@ def cmd_calibrate(args) -> str:
                              "poses), got none")
     result = identify(scheme, measured, orientation=orientation, base=args.base,
                       tool=args.tool, robust=args.robust, noise_mm=args.noise_mm,
-                      noise_deg=args.noise_deg)
+                      noise_deg=args.noise_deg, model=args.model)
     record = result.as_dict()
     text = result.table()
     if fresh is not None:

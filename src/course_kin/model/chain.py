@@ -102,6 +102,32 @@ def _framed(T, before, after):
     return T
 
 
+def link_constants(scheme: KinematicScheme, l=None) -> list[tuple]:  # noqa: E741
+    """Per link, the constant parts around its motion, floats: ``(A, B)`` (4 x 4 each) with
+    ``T_(i-1)_i = A . Motion(axis, q) . B``, ``A = before . Trans(offset)`` and
+    ``B = Rot(rotation_deg) . after``, at the lengths ``l`` (mm, default nominal). What a
+    numeric model that inserts its own transforms beside the motion builds on.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> A, B = link_constants(SCHEME)[0]
+    >>> A[:3, 3].tolist(), B.shape
+    ([0.0, 0.0, 350.0], (4, 4))
+    """
+    l = lengths_or_nominal(scheme, l)  # noqa: E741
+    lengths = dict(zip(scheme.lengths, (float(v) for v in l), strict=True))
+    out = []
+    for link in scheme.links:
+        p = numpy.array([float(_offset_entry(e, lengths)) for e in link.offset])
+        R = numpy.eye(3)
+        if link.rotation_deg is not None:
+            axis, angle = link.rotation_deg
+            R = rot(axis, math.radians(float(angle)))
+        A = _framed(situation(numpy.eye(3), p), _steps_float(link.before, lengths), None)
+        B = _framed(situation(R, numpy.zeros(3)), None, _steps_float(link.after, lengths))
+        out.append((numpy.asarray(A, dtype=float), numpy.asarray(B, dtype=float)))
+    return out
+
+
 def link_matrices(scheme: KinematicScheme, q=None, l=None) -> list:  # noqa: E741
     """The symbolic situation matrices T_(i-1)_i of every link, i = 1 .. n_frames.
 

@@ -51,8 +51,10 @@ def _candidates(model, orientation, far):
                    "mounting; not modelled: --tool is an offset)")
     elif not model.tool:
         out.append("a reflector offset from the tool frame (--tool)")
-    out += ["an axis misalignment (not in this error model: joint offsets and lengths)",
-            "coupled joints (a joint read relative to another, as a FANUC's J3 to J2)"]
+    if type(model).__name__ == "Model":
+        out.append("an axis misalignment (not in this error model: joint offsets and lengths;"
+                   " see --model complete)")
+    out += ["coupled joints (a joint read relative to another, as a FANUC's J3 to J2)"]
     return out
 
 
@@ -143,14 +145,13 @@ def structural_rank(scheme, model, names, R_B=None):
     the robot's own null space, as opposed to a campaign's."""
     from course_kin.analysis.calibration.campaigns import Measurements
     from course_kin.analysis.calibration.design import random_poses
-    from course_kin.analysis.calibration.model import Model, State, preference
+    from course_kin.analysis.calibration.model import State, preference
     from course_kin.analysis.calibration.rank import analyse
     from course_kin.analysis.calibration.solver import scan
 
     q = random_poses(scheme, 40, seed=0)
     R = np.broadcast_to(np.eye(3), (40, 3, 3)) if model.orient else None
-    probe = Model(scheme, Measurements(q, np.zeros((40, 3)), R), model.l, model.orient,
-                  model.base, model.tool, model.noise_mm, model.noise_deg)
+    probe = model.like(Measurements(q, np.zeros((40, 3)), R))
     u = np.array([1.0, 1.0, 1.0]) if model.tool else np.zeros(3)
     return analyse(scan(probe, State.zero(probe.k, R_B), u).R, names, 40, preference(probe))
 

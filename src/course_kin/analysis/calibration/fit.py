@@ -62,15 +62,53 @@ ROBUST_SCALE = 3.0
 OUTLIER_CHANCE = 0.01
 
 
-def minimum_poses(scheme, orientation: bool, base: bool = False, tool: bool = False) -> int:
-    """The fewest poses with more residuals than unknowns: ``ceil((p + 1) / (3 or 6))``.
+#: The error models ``identify`` knows, by the name ``calibrate --model`` takes.
+MODEL_NAMES = ("paper", "complete")
+
+
+def model_class(name: str):
+    """The model class of an error model's name: ``"paper"`` (joint offsets and lengths,
+    :class:`~course_kin.analysis.calibration.model.Model`) or ``"complete"`` (six errors per
+    joint origin, :class:`~course_kin.analysis.calibration.complete.CompleteModel`).
+
+    >>> model_class("complete").__name__
+    'CompleteModel'
+    """
+    if name == "paper":
+        return Model
+    if name == "complete":
+        from course_kin.analysis.calibration.complete import CompleteModel
+
+        return CompleteModel
+    raise ValueError(f"model: expected one of {', '.join(MODEL_NAMES)}, got {name!r}")
+
+
+def error_count(scheme, model: str = "paper") -> int:
+    """The number of kinematic unknowns of the error model ``model`` for ``scheme``.
+
+    >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+    >>> error_count(SCHEME), error_count(SCHEME, "complete")
+    (10, 36)
+    """
+    if model == "paper":
+        return scheme.n_errors
+    model_class(model)
+    from course_kin.analysis.calibration.complete import origin_layout
+
+    return len(origin_layout(scheme)[0])
+
+
+def minimum_poses(scheme, orientation: bool, base: bool = False, tool: bool = False,
+                  model: str = "paper") -> int:
+    """The fewest poses with more residuals than unknowns: ``ceil((p + 1) / (3 or 6))``
+    (``p``: the unknowns of the error model ``model``, all counted).
 
     >>> from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
     >>> minimum_poses(SCHEME, False), minimum_poses(SCHEME, True), minimum_poses(SCHEME, False,
     ...                                                                          True, True)
     (4, 2, 7)
     """
-    p = scheme.n_errors + 6 * bool(base) + 3 * bool(tool)
+    p = error_count(scheme, model) + 6 * bool(base) + 3 * bool(tool)
     return math.ceil((p + 1) / (6 if orientation else 3))
 
 
@@ -83,7 +121,8 @@ def _check_noise(name, value):
     return float(value)
 
 
-def check_campaign(scheme, measurements, orientation=None, base=False, tool=False):
+def check_campaign(scheme, measurements, orientation=None, base=False, tool=False,
+                   model="paper"):
     """Refuse, with one line, what cannot be a campaign to identify from: the wrong number of
     joints, too few poses, or poses that are all the same. Returns ``orientation`` resolved."""
     check_scheme(scheme)
@@ -96,8 +135,8 @@ def check_campaign(scheme, measurements, orientation=None, base=False, tool=Fals
         orientation = m.rotation is not None
     if orientation and m.rotation is None:
         raise ValueError("orientation: expected measured rotations, the campaign has none")
-    need = minimum_poses(scheme, orientation, base, tool)
-    p = scheme.n_errors + 6 * bool(base) + 3 * bool(tool)
+    need = minimum_poses(scheme, orientation, base, tool, model)
+    p = error_count(scheme, model) + 6 * bool(base) + 3 * bool(tool)
     if len(m) < need:
         raise ValueError(f"poses: expected at least {need} poses to identify {p} unknowns, "
                          f"got {len(m)}")
@@ -138,14 +177,16 @@ def _squares(last, noise_mm, noise_deg):
 
 
 def identify(scheme, measurements: Measurements, l=None, orientation=None,  # noqa: E741
-             base=False, tool=False, robust=False, noise_mm=None, noise_deg=None
-             ) -> CalibrationResult:
+             base=False, tool=False, robust=False, noise_mm=None, noise_deg=None,
+             model="paper") -> CalibrationResult:
     """Identify the errors (and with ``base`` the measuring frame, with ``tool`` the measured
     point's offset from the tool frame) from a campaign.
 
     ``orientation``: use the measured orientations (default: when the campaign has them).
     ``robust``: a soft-L1 loss finds gross outliers, which are then left out of the final fit.
-    ``noise_mm``/``noise_deg``: the measurement noise (see the module). Raises ValueError for
+    ``noise_mm``/``noise_deg``: the measurement noise (see the module). ``model``: the error
+    model, ``"paper"`` (joint offsets and lengths) or ``"complete"`` (six errors per joint
+    origin, :mod:`~course_kin.analysis.calibration.complete`). Raises ValueError for
     what :func:`check_campaign` refuses. The result says how the fit ended (``success``,
     ``message``, ``solver``); a fit that did not converge also says so in its warnings.
 
@@ -153,7 +194,8 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     that size (the noise, when not given, is estimated there), then on the whole set, which
     from there takes a pass or two.
     """
-    orientation = check_campaign(scheme, measurements, orientation, base, tool)
+    kind = model_class(model)
+    orientation = check_campaign(scheme, measurements, orientation, base, tool, model)
     noise_mm = _check_noise("noise_mm", noise_mm)
     noise_deg = _check_noise("noise_deg", noise_deg)
     m = measurements
@@ -162,7 +204,7 @@ def identify(scheme, measurements: Measurements, l=None, orientation=None,  # no
     with warnings.catch_warnings(record=True) as caught:     # said as sentences, not raised
         warnings.simplefilter("always")
         fit = _Fit(scheme, m, lengths_or_nominal(scheme, l), orientation, base, tool,
-                   robust, noise_mm, noise_deg)
+                   robust, noise_mm, noise_deg, kind)
         model, state, last = fit.converge()
         model, state, last, inliers = fit.set_aside_outliers(model, state, last)
         result = _result(fit, model, state, last, inliers)
@@ -194,12 +236,13 @@ class _Fit:
     so far (each a :class:`~course_kin.analysis.calibration.solver.SolveResult`). The model
     and the state travel through the stages as values."""
 
-    def __init__(self, scheme, m, l, orientation, base, tool, robust, noise_mm, noise_deg):  # noqa: E741
+    def __init__(self, scheme, m, l, orientation, base, tool, robust, noise_mm, noise_deg,  # noqa: E741
+                 kind=Model):
         self.scheme, self.m, self.robust = scheme, m, bool(robust)
         self.noise_mm, self.noise_deg = noise_mm, noise_deg
         self.given = noise_mm is not None and (noise_deg is not None or not orientation)
         w_mm = noise_mm or 1.0
-        self.start = Model(scheme, m, l, orientation, base, tool, w_mm,
+        self.start = kind(scheme, m, l, orientation, base, tool, w_mm,
                            noise_deg or (w_mm if noise_mm else 1.0))
         model = self.start
         state = State.zero(model.k)
@@ -216,7 +259,7 @@ class _Fit:
         self.initial = state
         # the kinematic columns at a generic tool offset, which shows the combinations
         self.first = scan(model, state, np.ones(3) if tool else None)
-        self.names = (tuple(scheme.error_names) + (BASE_NAMES if base else ())
+        self.names = (model.names + (BASE_NAMES if base else ())
                       + (TOOL_NAMES if tool else ()))
         self.ident = analyse(self.first.R, self.names, len(m), preference(model))
         self.active = self.ident.fitted
@@ -308,7 +351,7 @@ class _Fit:
 
             sq = _squares(last, model.noise_mm, model.noise_deg)
             inliers = sq <= chdtri(model.rows, OUTLIER_CHANCE / len(self.m))
-            if inliers.sum() < minimum_poses(self.scheme, model.orient, model.base, model.tool):
+            if inliers.sum() * model.rows <= model.p:
                 inliers[:] = True
             model = self.renoise(model, last, inliers, False)
             out = self.run(model, state, Fixed(inliers))
@@ -371,16 +414,17 @@ def _result(fit, model, state, last, inliers) -> CalibrationResult:
                      registered_base_translation=nominal.t_B)
     if model.tool:
         extra.update(registered_tool_offset=nominal.u)
-    units = tuple(scheme.joint_units) + ("mm",) * len(scheme.lengths)
     result = CalibrationResult(
-        tuple(scheme.error_names), units, fit.ident, state.e.copy(), std_all[:k], dq, dl,
+        model.names, model.units, fit.ident, state.e.copy(), std_all[:k], dq, dl,
         rms(fit.before.r_mm), rms(last.r_mm), *deg, len(m), model.orient,
         residuals_mm=np.sqrt(np.einsum("an,an->n", last.r_mm, last.r_mm)),
         residuals_before_mm=np.sqrt(np.einsum("an,an->n", fit.before.r_mm, fit.before.r_mm)),
         covariance=cov, jacobian_r=fit.first.R, jacobian_noise=fit.first.noise,
         outliers=tuple(int(i) for i in np.flatnonzero(~inliers)), noise_mm=model.noise_mm,
         noise_deg=model.noise_deg if model.orient else None, noise_given=fit.given,
-        rotation_deviation=m.rotation_deviation, solver=fit.report(chi2_dof), **extra)
+        rotation_deviation=m.rotation_deviation, solver=fit.report(chi2_dof),
+        error_model="paper" if type(model) is Model else "complete",
+        tool_frames=None if type(model) is Model else model.tool_frames(state), **extra)
     result.warnings.extend(fit.notes)
     if not result.success:
         reason = result.message.removeprefix("not converged: ")
@@ -392,4 +436,5 @@ def _result(fit, model, state, last, inliers) -> CalibrationResult:
     return result
 
 
-__all__ = ["CalibrationResult", "check_campaign", "identify", "minimum_poses"]
+__all__ = ["CalibrationResult", "MODEL_NAMES", "check_campaign", "error_count", "identify",
+           "minimum_poses", "model_class"]

@@ -124,8 +124,7 @@ class Model:
 
     def sample(self, index) -> Model:
         """The same model on the poses ``index`` only."""
-        return Model(self.scheme, self.m.subset(index), self.l, self.orient, self.base,
-                     self.tool, self.noise_mm, self.noise_deg)
+        return self.like(self.m.subset(index))
 
     def step(self, state: State, delta) -> State:
         """The state after the step ``delta`` (p,): errors and tool added, base composed."""
@@ -203,13 +202,8 @@ class Model:
         the least-squares point; only the curvature ``J^T W J`` is approximate away from a fit
         (each step still goes downhill, as the gradient is right). Tested against finite
         differences."""
-        from course_kin.numeric.error_jacobians import trusted_error_jacobians
-
         u = state.u if u is None else u
-        dq, dl = self.errors(state.e)
-        Jp, Jw = trusted_error_jacobians(self.scheme, self.q_planes[:, index].T + dq,
-                                         self.l + dl)
-        Jp, Jw = np.moveaxis(Jp, 0, -1), np.moveaxis(Jw, 0, -1)       # (3, k, N) planes
+        Jp, Jw = self.kinematic_planes(index, state, T)
         k, N = self.k, Jp.shape[-1]
         s = self.scale[:, None]
         pos = np.zeros((self.p, 3, N))
@@ -244,6 +238,40 @@ class Model:
             for b in range(3):
                 pos[at + b] = R6[:, b]
         return pos, rot
+
+
+    def kinematic_planes(self, index, state, T):
+        """The derivatives of the tool frame's origin (mm) and orientation (rad) w.r.t. the
+        kinematic errors in internal units (rad, mm), as planes (3, k, N), for the poses
+        ``index`` at ``state`` (``T``: their tool frames, unused here: the generated error
+        Jacobian is evaluated at ``q + dq``, ``l + dl``)."""
+        from course_kin.numeric.error_jacobians import trusted_error_jacobians
+
+        dq, dl = self.errors(state.e)
+        Jp, Jw = trusted_error_jacobians(self.scheme, self.q_planes[:, index].T + dq,
+                                         self.l + dl)
+        return np.moveaxis(Jp, 0, -1), np.moveaxis(Jw, 0, -1)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The kinematic errors' names (the scheme's ``dq1..``, ``dl0..``)."""
+        return tuple(self.scheme.error_names)
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """Their units at the edges (deg or mm per joint kind, mm for a length)."""
+        return tuple(self.scheme.joint_units) + ("mm",) * len(self.scheme.lengths)
+
+    def like(self, m) -> Model:
+        """The same kind of model (scheme, lengths, what is fitted, noise) on the campaign ``m``."""
+        return Model(self.scheme, m, self.l, self.orient, self.base, self.tool, self.noise_mm,
+                     self.noise_deg)
+
+    def tool_frames(self, state: State):
+        """A function of joint values (N, n) giving the tool frames (N, 4, 4) at ``state``'s
+        errors (no base, no tool offset): what a result predicts with."""
+        dq, dl = self.errors(state.e)
+        return lambda q: self.fk(np.atleast_2d(q), self.l, dq, dl)
 
 
 def preference(model):

@@ -30,7 +30,8 @@ def improving_poses(scheme, result, count: int = 5, candidates: int = CANDIDATES
     units), "condition_number": with it}``, best first."""
     from course_kin.analysis.calibration.campaigns import Measurements
     from course_kin.analysis.calibration.design import random_poses
-    from course_kin.analysis.calibration.model import Model, State
+    from course_kin.analysis.calibration.fit import model_class
+    from course_kin.analysis.calibration.model import State
     from course_kin.model.scheme import joints_to_edge
 
     ident = result.identifiability
@@ -41,8 +42,9 @@ def improving_poses(scheme, result, count: int = 5, candidates: int = CANDIDATES
     q = random_poses(scheme, candidates, seed=seed)
     R = np.broadcast_to(np.eye(3), (len(q), 3, 3)) if result.used_orientation else None
     noise_mm, noise_deg = result.jacobian_noise          # as the campaign's rows were
-    probe = Model(scheme, Measurements(q, np.zeros((len(q), 3)), R), scheme.nominal_lengths,
-                  result.used_orientation, base, tool, noise_mm, noise_deg)
+    probe = model_class(result.error_model)(
+        scheme, Measurements(q, np.zeros((len(q), 3)), R), scheme.nominal_lengths,
+        result.used_orientation, base, tool, noise_mm, noise_deg)
     state = State.zero(probe.k, *((result.registered_base_rotation,
                                    result.registered_base_translation) if base else ()))
     T = probe.frames(slice(None), state)

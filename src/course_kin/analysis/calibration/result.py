@@ -113,6 +113,13 @@ class CalibrationResult:
     jacobian_r: np.ndarray | None = field(default=None, repr=False)
     #: The noise (mm, deg) the rows of ``jacobian_r`` are whitened by.
     jacobian_noise: tuple = (1.0, 1.0)
+    #: The error model fitted: ``"paper"`` (``parameters`` are the scheme's ``dq``, ``dl``) or
+    #: ``"complete"`` (six errors per joint origin, :mod:`~course_kin.analysis.calibration.
+    #: complete`; ``dl`` is then zero and the origins' errors are in ``estimate_deg``).
+    error_model: str = "paper"
+    #: Joint values (N, n, internal units) -> the calibrated tool frames (N, 4, 4), no base,
+    #: no tool offset: what :meth:`predict` uses (None: the scheme's with ``dq``, ``dl``).
+    tool_frames: object = field(default=None, repr=False, compare=False)
 
     @property
     def correlation(self) -> np.ndarray | None:
@@ -178,10 +185,11 @@ class CalibrationResult:
             dq, dl = np.zeros_like(self.dq), np.zeros_like(self.dl)
             R, t, u = (self.registered_base_rotation, self.registered_base_translation,
                        self.registered_tool_offset)
+            T = pose_function(scheme)(np.atleast_2d(q), None, dq, dl)
         else:
-            dq, dl = self.dq, self.dl
             R, t, u = self.base_rotation, self.base_translation, self.tool_offset
-        T = pose_function(scheme)(np.atleast_2d(q), None, dq, dl)
+            T = (pose_function(scheme)(np.atleast_2d(q), None, self.dq, self.dl)
+                 if self.tool_frames is None else self.tool_frames(np.atleast_2d(q)))
         p = T[:, :3, 3] + (0.0 if u is None else T[:, :3, :3] @ u)
         if R is not None:
             p = p @ R.T + t
@@ -197,6 +205,7 @@ class CalibrationResult:
             return [float(v) if good else None for v, good in zip(a, where, strict=True)]
 
         out = {
+            "model": self.error_model,
             "parameters": list(self.parameters),
             "units": list(self.units),
             "identifiable": [bool(v) for v in ok],
