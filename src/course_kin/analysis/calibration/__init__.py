@@ -9,6 +9,8 @@
   rank, the unidentifiable combinations named, condition and observability);
 - :mod:`~course_kin.analysis.calibration.model`: the measurement model (errors, measuring frame,
   reflector offset), its residuals and Jacobian, block by block;
+- :mod:`~course_kin.analysis.calibration.complete`: the complete error model (six errors per
+  joint origin, base and tool included), the same interface (``identify(..., model="complete")``);
 - :mod:`~course_kin.analysis.calibration.solver`: passes over a campaign and the damped
   Gauss-Newton iteration on them, each solve ending in a result that says how it ended;
 - :mod:`~course_kin.analysis.calibration.result`: what a fit found and how it ended;
