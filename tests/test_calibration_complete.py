@@ -256,3 +256,25 @@ def test_the_cli_fits_the_complete_model(tmp_path, capsys):
     assert main(["calibrate", str(path), "--model", "full"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "paper, complete" in err[0]
+
+
+@pytest.mark.parametrize("name", ["puma560", "course_arm6"])
+def test_with_orientations_the_rank_is_everetts_count_and_the_truth_is_found(name):
+    """Full poses of a six-revolute arm: 4 R + 6 = 30 independent errors (Everett's count),
+    the identifiable ones within their standard errors of the planted truth."""
+    scheme = ROBOTS[name]
+    names = identify(scheme, campaign(scheme, {}, 40, 0), model="complete").parameters
+    truth = planted(scheme, names, seed=1)
+    q = random_poses(scheme, 60, seed=7)
+    T = tool_frames(scheme, q, truth)
+    rng = np.random.default_rng(8)
+    p = T[:, :3, 3] + rng.normal(0.0, NOISE_MM, (60, 3))
+    turn = Rotation.from_rotvec(rng.normal(0.0, np.deg2rad(0.002), (60, 3))).as_matrix()
+    result = identify(scheme, Measurements(q, p, turn @ T[:, :3, :3]), model="complete",
+                      noise_mm=NOISE_MM, noise_deg=0.002)
+    assert result.identifiability.rank == 30
+    ok = result.identifiability.identifiable
+    true = np.array([truth[n] for n, good in zip(names, ok, strict=True) if good])
+    z = (result.estimate_deg[ok] - true) / result.std_error_deg[ok]
+    assert ok.sum() >= 15 and np.all(np.abs(z) < 4.5)
+    assert result.rms_deg_after < 2 * np.sqrt(3) * 0.002
