@@ -278,3 +278,18 @@ def test_with_orientations_the_rank_is_everetts_count_and_the_truth_is_found(nam
     z = (result.estimate_deg[ok] - true) / result.std_error_deg[ok]
     assert ok.sum() >= 15 and np.all(np.abs(z) < 4.5)
     assert result.rms_deg_after < 2 * np.sqrt(3) * 0.002
+
+
+def test_compensate_refuses_a_complete_calibration_in_one_line(tmp_path, capsys):
+    scheme = FANUC
+    q = random_poses(scheme, 40, seed=6)
+    path = tmp_path / "c.csv"
+    write_measurements(path, scheme, Measurements(q, measured(scheme, q, {"r2y": 0.05},
+                                                             np.eye(3), np.zeros(3),
+                                                             np.zeros(3))))
+    assert main(["calibrate", str(path), "--model", "complete", "--json"]) == 0
+    (tmp_path / "r.json").write_text(capsys.readouterr().out)
+    assert main(["compensate", "--calibration", str(tmp_path / "r.json"),
+                 "--q", "0", "10", "20", "0", "30"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'complete' model" in err[0]

@@ -357,6 +357,10 @@ def read_calibration(path, scheme) -> dict:
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: expected calibrate --json's output, got text that is not "
                          f"JSON (line {exc.lineno}: {exc.msg})") from None
+    if isinstance(record, dict) and record.get("model", "paper") != "paper":
+        raise ValueError(f"{path}: expected a calibration of the paper's error model (joint "
+                         f"and length errors), got one of the {record.get('model')!r} model "
+                         "(errors at every joint origin), which this cannot apply")
     values = _estimates(record, scheme, path)
     x = np.array([0.0 if v is None else v for v in values], dtype=float)
     n = scheme.n_joints
