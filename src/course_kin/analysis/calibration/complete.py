@@ -207,8 +207,18 @@ class CompleteModel(Model):
         origins.append((-1, pre, T, r))
         return T, origins
 
+    def block_chain(self, index, e):
+        """:meth:`chain` at the poses ``index`` (a slice); the last block's is kept, so the
+        Jacobian of the block whose residuals were just taken reuses its frames."""
+        memo = getattr(self, "_memo", None)
+        if memo is not None and memo[0] == index and np.array_equal(memo[1], e):
+            return memo[2]
+        out = self.chain(self.q_planes[:, index].T, e)
+        self._memo = (index, e.copy(), out)
+        return out
+
     def frames(self, index, state):
-        T, _ = self.chain(self.q_planes[:, index].T, state.e)
+        T, _ = self.block_chain(index, state.e)
         return np.moveaxis(T, (-2, -1), (0, 1))
 
     def predict(self, q, state: State):
@@ -223,7 +233,7 @@ class CompleteModel(Model):
     def kinematic_planes(self, index, state, T=None):
         """The exact derivatives of the tool frame's origin (mm) and orientation (rad) w.r.t.
         the unknowns in internal units (rad, mm), planes (3, k, N); see the module."""
-        end, origins = self.chain(self.q_planes[:, index].T, state.e)
+        end, origins = self.block_chain(index, state.e)
         p = end[:, :3, 3]
         N = p.shape[0]
         Jp, Jw = np.zeros((3, self.k, N)), np.zeros((3, self.k, N))
