@@ -11,6 +11,7 @@ from pathlib import Path
 from course_kin.cli.common import (
     _JOINTS,
     _LENGTHS,
+    DEFAULT_ROBOT,
     _count,
     _joints,
     _numbers,
@@ -66,6 +67,12 @@ def _calibrate_options(p):
                    help="write a report to DIR (a new or empty directory): residuals.png (each "
                         "pose before and after), histogram.png, correlation.png and report.json "
                         "(correlations, condition number, the poses that would improve it most)")
+    p.add_argument("--write-robot", metavar="FILE.toml", action=_Once,
+                   help="write the calibrated robot as a robot file (TOML, also for a URDF "
+                        "robot) that --robot reads: lengths, joint offsets and, with --base and "
+                        "--tool, the measuring frame and the measured point; refused if it "
+                        "exists, unless --force")
+    p.add_argument("--force", action=_OnceFlag, help="overwrite --write-robot's file")
     p.add_argument("--session", action=_OnceFlag,
                    help="with --validate: the fresh poses come from a new measuring session "
                         "(the tracker moved): register its frame on them before comparing")
@@ -88,6 +95,7 @@ def cmd_calibrate(args) -> str:
     from course_kin.analysis.calibration.campaigns import Measurements, read_measurements
 
     scheme = _robot(args)
+    written = _robot_target(args)
     with user_input():   # the fewest poses of all (with orientations); checked again below
         measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
         orientation = measured.rotation is not None and not args.positions_only
@@ -125,6 +133,8 @@ def cmd_calibrate(args) -> str:
                      f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
     if args.report:
         text += "\n" + _write_report(Path(args.report), scheme, result)
+    if written is not None:
+        text += "\n" + _write_robot(args, written, scheme, result)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
@@ -132,6 +142,42 @@ def cmd_calibrate(args) -> str:
             record["joints"] = list(scheme.joint_labels)
         return json.dumps(record, allow_nan=False)
     return with_legend(text, scheme)
+
+
+def _robot_target(args):
+    """The path ``--write-robot`` names (checked before the fit: new, or ``--force``)."""
+    if args.write_robot is None:
+        if args.force:
+            raise UsageError("--force: expected --write-robot FILE.toml with it, got none")
+        return None
+    path = Path(args.write_robot)
+    if path.suffix.lower() != ".toml":
+        raise UsageError(f"--write-robot: expected a .toml file name, got {str(path)!r}")
+    if path.exists() and not args.force:
+        raise UsageError(f"--write-robot: expected a new file (or --force to overwrite), got "
+                         f"{str(path)!r}, which exists")
+    return path
+
+
+def _write_robot(args, path, scheme, result) -> str:
+    """The calibrated robot written to ``path``; the line saying so."""
+    from course_kin.analysis.calibration.written import calibrated_robot_text
+    from course_kin.model.robot_files import robot_file, shipped_robots
+
+    value = getattr(args, "robot", None) or DEFAULT_ROBOT
+    source = Path(value)
+    if value in shipped_robots():
+        source = robot_file(value)
+    elif not source.exists() and source.suffix == ".urdf":
+        source = robot_file(value)
+    text = calibrated_robot_text(source, scheme, result, tip=getattr(args, "tip", None),
+                                 root=getattr(args, "root", None))
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise UsageError(f"--write-robot: expected a writable file, got {str(path)!r} "
+                         f"({exc.strerror or exc})") from None
+    return f"calibrated robot written to {path} (--robot {path} reads it)"
 
 
 def _write_report(folder, scheme, result) -> str:
@@ -280,7 +326,7 @@ def _compensation_errors(args, scheme):
 def _compensate_program(args, scheme, dq, dl, expect) -> str:
     import numpy as np
 
-    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, NEAR_SINGULAR, compensate
     from course_kin.analysis.program import read_program, write_program
 
     if not args.output:
@@ -305,6 +351,11 @@ def _compensate_program(args, scheme, dq, dl, expect) -> str:
               f"{np.rad2deg(result.largest_move[worst]):.4g}), far beyond a calibration's "
               "errors: a change of branch or a pose near a singularity; check them",
               file=sys.stderr)
+    singular = np.flatnonzero(result.near_singular)
+    if singular.size:
+        print(f"warning: {singular.size} of {len(q)} corrected poses are near a singularity "
+              f"(first: row {singular[0] + 1}; the joint Jacobian's smallest singular value "
+              f"below {NEAR_SINGULAR:g} of its largest): check them", file=sys.stderr)
     exact, inside = int(result.exact.sum()), int(result.within_limits.sum())
     summary = {"poses": len(q), "exact": exact, "within_limits": inside,
                "position_error_mm_max": float(result.position_error_after.max()),
@@ -322,9 +373,12 @@ def _compensate_program(args, scheme, dq, dl, expect) -> str:
 
 
 def cmd_compensate(args) -> str:
+    from dataclasses import replace
+
     import numpy as np
 
-    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, NEAR_SINGULAR, compensate
+    from course_kin.model.coupling import joints_to_readings, readings_to_joints
     from course_kin.model.scheme import joints_from_edge
 
     scheme = _robot(args)
@@ -337,12 +391,19 @@ def cmd_compensate(args) -> str:
         raise UsageError("--q: expected a pose (or --program FILE.csv), got none")
     if args.output:
         raise UsageError("-o: expected --program with it, got a single pose (--q)")
-    q = _joints("--q", args.q, scheme)
-    result = compensate(scheme, joints_from_edge(scheme, q), dq, dl)
+    q = readings_to_joints(scheme, joints_from_edge(scheme, _joints("--q", args.q, scheme)))
+    result = compensate(scheme, q, dq, dl)
+    if scheme.coupling is not None:   # the command the controller takes, in its readings
+        result = replace(result, q=joints_to_readings(scheme, result.q),
+                         command=joints_to_readings(scheme, result.command))
     if result.large_move:
         print(f"warning: the correction moves a joint by {np.rad2deg(result.largest_move):.4g} "
               f"deg, more than {LARGE_MOVE_DEG:g} deg and far beyond a calibration's errors: a "
               "change of branch or a pose near a singularity; check it", file=sys.stderr)
+    if result.near_singular:
+        print(f"warning: the command is near a singularity (its joint Jacobian's smallest "
+              f"singular value below {NEAR_SINGULAR:g} of its largest): there the correction "
+              "needs large joint moves for small errors; check it", file=sys.stderr)
     if args.json:
         extra = {} if expect is None else {"accuracy_to_expect_mm": expect["mm"]}
         record = {**result.as_dict(), "errors_left_are": ERRORS_LEFT, **extra}
