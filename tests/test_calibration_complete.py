@@ -293,3 +293,15 @@ def test_compensate_refuses_a_complete_calibration_in_one_line(tmp_path, capsys)
                  "--q", "0", "10", "20", "0", "30"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "'complete' model" in err[0]
+
+
+def test_write_robot_refuses_the_complete_model_in_one_line(tmp_path, capsys):
+    scheme = FANUC
+    q = random_poses(scheme, 40, seed=6)
+    path = tmp_path / "c.csv"
+    write_measurements(path, scheme, Measurements(q, measured(scheme, q, {}, np.eye(3),
+                                                             np.zeros(3), np.zeros(3))))
+    out = tmp_path / "robot.toml"
+    assert main(["calibrate", str(path), "--model", "complete", "--write-robot", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--model paper" in err[0] and not out.exists()

@@ -96,6 +96,9 @@ def cmd_calibrate(args) -> str:
 
     scheme = _robot(args)
     written = _robot_target(args)
+    if written is not None and args.model != "paper":
+        raise UsageError(f"--write-robot: expected --model paper (a robot file takes joint and "
+                         f"length errors), got --model {args.model}")
     with user_input():   # the fewest poses of all (with orientations); checked again below
         measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
         orientation = measured.rotation is not None and not args.positions_only
