@@ -59,7 +59,16 @@ def _is_tables(value) -> bool:
 
 
 def toml_text(data: dict, comments: tuple[str, ...] = ()) -> str:
-    """``data`` as TOML, after ``comments`` (each a line, written with ``# ``)."""
+    """``data`` as TOML, after ``comments`` (each a line, written with ``# ``).
+
+    >>> print(toml_text({"name": "arm", "tool": {"offset": [0.0, 0.0, 12.5]}}, ("calibrated",)))
+    # calibrated
+    name = "arm"
+    <BLANKLINE>
+    [tool]
+    offset = [0.0, 0.0, 12.5]
+    <BLANKLINE>
+    """
     lines = [f"# {c}" for c in comments]
     lines += [f"{_key(k)} = {_value(v)}" for k, v in data.items()
               if not isinstance(v, dict) and not _is_tables(v)]
