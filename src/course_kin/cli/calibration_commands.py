@@ -86,19 +86,44 @@ def calibrate_options(p):
 
 def cmd_calibrate(args) -> str:
 
-    from course_kin.analysis.calibration import (
-        check_campaign,
-        identify,
-        minimum_poses,
-        validate,
-    )
-    from course_kin.analysis.calibration.campaigns import Measurements, read_measurements
+    from course_kin.analysis.calibration import identify, validate
 
     scheme = chosen_robot(args)
     written = _robot_target(args)
     if written is not None and args.model != "paper":
         raise UsageError(f"--write-robot: expected --model paper (a robot file takes joint and "
                          f"length errors), got --model {args.model}")
+    measured, orientation, fresh = _campaign(args, scheme)
+    result = identify(scheme, measured, orientation=orientation, base=args.base,
+                      tool=args.tool, robust=args.robust, noise_mm=args.noise_mm,
+                      noise_deg=args.noise_deg, model=args.model)
+    record = result.as_dict()
+    text = result.table()
+    if fresh is not None:
+        record["validation"] = validate(scheme, result, fresh, session=args.session)
+        v = record["validation"]
+        record["warnings"] += v["warnings"]
+        result.warnings.extend(v["warnings"])
+        text += _validation_text(v)
+    if args.report:
+        text += "\n" + _write_report(Path(args.report), scheme, result)
+    if written is not None:
+        text += "\n" + _write_robot(args, written, scheme, result)
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    if args.json:
+        if scheme.joint_labels is not None:
+            record["joints"] = list(scheme.joint_labels)
+        return json.dumps(record, allow_nan=False)
+    return with_legend(text, scheme)
+
+
+def _campaign(args, scheme):
+    """The checked campaign: ``(measured, orientation, fresh)``, ``fresh`` the ``--validate``
+    poses or None; every option that depends on the files is checked here."""
+    from course_kin.analysis.calibration import check_campaign, minimum_poses
+    from course_kin.analysis.calibration.campaigns import Measurements, read_measurements
+
     with user_input():   # the fewest poses of all (with orientations); checked again below
         measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
         orientation = measured.rotation is not None and not args.positions_only
@@ -116,35 +141,20 @@ def cmd_calibrate(args) -> str:
         if args.session and not args.validate:
             raise UsageError("--session: expected --validate FILE.csv with it (the session's "
                              "poses), got none")
-    result = identify(scheme, measured, orientation=orientation, base=args.base,
-                      tool=args.tool, robust=args.robust, noise_mm=args.noise_mm,
-                      noise_deg=args.noise_deg, model=args.model)
-    record = result.as_dict()
-    text = result.table()
-    if fresh is not None:
-        record["validation"] = validate(scheme, result, fresh, session=args.session)
-        v = record["validation"]
-        record["warnings"] += v["warnings"]
-        result.warnings.extend(v["warnings"])
-        text += (f"\nvalidation on {v['poses']} fresh poses: RMS {v['before']['rms_mm']:.4f} mm "
-                 f"before, {v['rms_mm']:.4f} mm after (largest {v['before']['max_mm']:.4f} mm "
-                 f"before, {v['max_mm']:.4f} mm after)")
-        if "session" in v:
-            moved = v["session"]
-            text += ("\n(the new session's frame, registered on them: moved "
-                     f"{sum(c * c for c in moved['translation_mm']) ** 0.5:.4f} mm, turned "
-                     f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
-    if args.report:
-        text += "\n" + _write_report(Path(args.report), scheme, result)
-    if written is not None:
-        text += "\n" + _write_robot(args, written, scheme, result)
-    for warning in result.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    if args.json:
-        if scheme.joint_labels is not None:
-            record["joints"] = list(scheme.joint_labels)
-        return json.dumps(record, allow_nan=False)
-    return with_legend(text, scheme)
+    return measured, orientation, fresh
+
+
+def _validation_text(v) -> str:
+    """The lines that report the validation record ``v`` (and the session's registration)."""
+    text = (f"\nvalidation on {v['poses']} fresh poses: RMS {v['before']['rms_mm']:.4f} mm "
+            f"before, {v['rms_mm']:.4f} mm after (largest {v['before']['max_mm']:.4f} mm "
+            f"before, {v['max_mm']:.4f} mm after)")
+    if "session" in v:
+        moved = v["session"]
+        text += ("\n(the new session's frame, registered on them: moved "
+                 f"{sum(c * c for c in moved['translation_mm']) ** 0.5:.4f} mm, turned "
+                 f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
+    return text
 
 
 def _robot_target(args):
