@@ -159,26 +159,19 @@ def _scheme_lines(scheme, urdf) -> str:
              "rpy (deg)", "errors")]
     small = []
     for i, link in enumerate(scheme.links, start=1):
-        unit = "mm" if link.kind == "prismatic" else "deg"
         frame, carried = errors[i - 1]
-        if urdf is not None:
-            joint = urdf[0][i - 1]
-            name, kind = joint.name, joint.type + (" (locked)" if joint.locked else "")
-            xyz, rpy = _fmt(joint.xyz_mm), _fmt(math.degrees(v) for v in joint.rpy)
+        joint = urdf[0][i - 1] if urdf is not None else None
+        name, kind, xyz, rpy = _origin_cells(link, joint)
+        if joint is not None:
             small += [f"{frame} {c} = {v:.3g} mm" for c, v in zip("xyz", joint.xyz_mm,
                                                                   strict=True)
                       if v != 0 and abs(v) < NOISE_MM]
-        else:
-            steps = link.before or link.after or link.rotation_deg
-            name, kind, rpy = "-", link.kind, "-"
-            xyz = "(with constant steps)" if steps else _fmt_entries(link.offset)
+        unit = "mm" if link.kind == "prismatic" else "deg"
         rows.append((str(i), f"q{link.joint}" if link.joint else "-", name, kind,
                      _axis_text(link.axis) if link.axis is not None else "-",
                      _limit_text(limits[link.joint - 1], unit) if link.joint else "-",
                      frame, xyz, rpy, ", ".join(carried) or "-"))
-    widths = [max(len(row[k]) for row in rows) for k in range(len(rows[0]))]
-    lines = [head] + ["  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True))
-                      .rstrip() for row in rows]
+    lines = [head] + _aligned(rows)
     lines.append("lengths (mm): " + (", ".join(f"{n} = {v:.6g}" for n, v in
                                               zip(scheme.lengths, scheme.nominal_lengths,
                                                   strict=True)) or "none"))
@@ -186,6 +179,25 @@ def _scheme_lines(scheme, urdf) -> str:
         lines.append(f"origin components below {NOISE_MM:g} mm carry no error (kept in the "
                      "pose as the file gives them): " + (", ".join(small) or "none here"))
     return "\n".join(lines)
+
+
+def _origin_cells(link, joint):
+    """The cells ``(joint, type, origin xyz, rpy)`` of one frame's row: from the URDF
+    ``joint`` as the file gives them, or (``joint`` None) from the scheme's ``link``."""
+    if joint is not None:
+        kind = joint.type + (" (locked)" if joint.locked else "")
+        return (joint.name, kind, _fmt(joint.xyz_mm),
+                _fmt(math.degrees(v) for v in joint.rpy))
+    steps = link.before or link.after or link.rotation_deg
+    xyz = "(with constant steps)" if steps else _fmt_entries(link.offset)
+    return "-", link.kind, xyz, "-"
+
+
+def _aligned(rows) -> list:
+    """The rows (tuples of cells) as lines, each column as wide as its widest cell."""
+    widths = [max(len(row[k]) for row in rows) for k in range(len(rows[0]))]
+    return ["  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
+            for row in rows]
 
 
 def _fmt_entries(entries) -> str:
