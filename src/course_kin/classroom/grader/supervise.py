@@ -115,12 +115,30 @@ def run(cmd: list[str], limit: float, box=None, channel: Channel | None = None,
     and with a control group the box's CPU seconds in all. The results are the lines written
     to ``channel``; ``capture`` bytes of the standard output (and error, with ``errors``) are
     kept, for probes. At the end the process group and the control group are killed."""
-    fds = [f for f in (box and box.seccomp_fd, channel and channel.fd) if f is not None]
     if box is not None and box.group is not None:
         cmd = box.group.enter_command(cmd)
     out_r, out_w = os.pipe() if capture or errors else (None, subprocess.DEVNULL)
+    proc = _start(cmd, box, channel, (out_r, out_w), errors, env, cwd)
+    lines, chunks, threads = [], [], []
+    if channel is not None:
+        threads.append(_reader(channel.read_fd, lines))
+    if out_r is not None:
+        threads.append(_reader(out_r, chunks, max(capture, 65536 if errors else 0)))
+    killed = _wait(proc, limit, box)
+    for thread in threads:
+        thread.join(10)
+    return Outcome(lines, b"".join(chunks), killed, proc.returncode)
+
+
+def _start(cmd: list[str], box, channel: Channel | None, pipe: tuple, errors: bool,
+           env: dict[str, str] | None, cwd: str | None) -> subprocess.Popen:
+    """Start ``cmd`` in a new session, its output to ``pipe`` = (read end or None, write end);
+    the parent's copies of the write ends are closed whatever happens, and the read ends too if
+    it cannot start (the OSError raised again)."""
+    out_r, out_w = pipe
+    fds = [f for f in (box and box.seccomp_fd, channel and channel.fd) if f is not None]
     try:
-        proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out_w,
+        return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out_w,
                                 stderr=out_w if errors else subprocess.DEVNULL,
                                 start_new_session=True, pass_fds=fds, cwd=cwd,
                                 env=env if env is not None or box is None else CLEAN_ENV)
@@ -135,15 +153,6 @@ def run(cmd: list[str], limit: float, box=None, channel: Channel | None = None,
             os.close(out_w)
         if channel is not None:
             channel.close_write()
-    lines, chunks, threads = [], [], []
-    if channel is not None:
-        threads.append(_reader(channel.read_fd, lines))
-    if out_r is not None:
-        threads.append(_reader(out_r, chunks, max(capture, 65536 if errors else 0)))
-    killed = _wait(proc, limit, box)
-    for thread in threads:
-        thread.join(10)
-    return Outcome(lines, b"".join(chunks), killed, proc.returncode)
 
 
 def _wait(proc: subprocess.Popen, limit: float, box) -> str:
