@@ -252,6 +252,39 @@ class _Reader(PlaceReader):
             self.fail(where, key, f"expected {count} numbers ({units}), got {_describe(values)}")
         return tuple(float(self.number(v, where, key, units)) for v in values)
 
+    def link_chain(self, data, lengths):
+        """The ``[[links]]`` rows read: ``(links, frame names or None, each joint's limits or
+        None)``."""
+        if "convention" in data:
+            self.fail("", "convention", "only for [[dh]] rows, not with [[links]]")
+        links, joint, limits = [], 0, []
+        rows = self.rows(data, "links")
+        frames = None
+        if any("frame" in row for row in rows):
+            frames = tuple(str(row.get("frame", i)) for i, row in enumerate(rows, 1))
+        for i, row in enumerate(rows, start=1):
+            link = self.link(row, lengths, f"link {i}", joint + 1)
+            joint += link.joint is not None
+            links.append(link)
+            limit = self.limits(row, link.kind, f"link {i}")
+            if link.joint is not None:
+                limits.append(limit)
+        return tuple(links), frames, limits
+
+    def dh_chain(self, data, lengths):
+        """The ``[[dh]]`` rows read in their ``convention``: ``(links, None, each joint's
+        limits or None)``."""
+        if "convention" not in data:
+            self.fail("", "convention", "missing field ('standard' or 'modified')")
+        convention = self.choice(data["convention"], CONVENTIONS, "", "convention")
+        rows, limits = [], []
+        for i, row in enumerate(self.rows(data, "dh"), start=1):
+            rows.append(self.dh_row(row, lengths, f"dh row {i}"))
+            limit = self.limits(row, rows[-1][0], f"dh row {i}")
+            if rows[-1][0] != "fixed":
+                limits.append(limit)
+        return dh_links(rows, convention), None, limits
+
     def scheme(self, data) -> KinematicScheme:
         self.keys(data, _TOP, "")
         for key in ("name", "source"):
@@ -263,33 +296,9 @@ class _Reader(PlaceReader):
         if ("links" in data) == ("dh" in data):
             self.fail("", "links", "expected either [[links]] or [[dh]] rows (with convention)")
         if "links" in data:
-            if "convention" in data:
-                self.fail("", "convention", "only for [[dh]] rows, not with [[links]]")
-            links, joint, limits = [], 0, []
-            rows = self.rows(data, "links")
-            frames = None
-            if any("frame" in row for row in rows):
-                frames = tuple(str(row.get("frame", i)) for i, row in enumerate(rows, 1))
-            for i, row in enumerate(rows, start=1):
-                link = self.link(row, lengths, f"link {i}", joint + 1)
-                joint += link.joint is not None
-                links.append(link)
-                limit = self.limits(row, link.kind, f"link {i}")
-                if link.joint is not None:
-                    limits.append(limit)
-            links = tuple(links)
+            links, frames, limits = self.link_chain(data, lengths)
         else:
-            if "convention" not in data:
-                self.fail("", "convention", "missing field ('standard' or 'modified')")
-            convention = self.choice(data["convention"], CONVENTIONS, "", "convention")
-            rows, limits = [], []
-            for i, row in enumerate(self.rows(data, "dh"), start=1):
-                rows.append(self.dh_row(row, lengths, f"dh row {i}"))
-                limit = self.limits(row, rows[-1][0], f"dh row {i}")
-                if rows[-1][0] != "fixed":
-                    limits.append(limit)
-            links = dh_links(rows, convention)
-            frames = None
+            links, frames, limits = self.dh_chain(data, lengths)
         n_before = len(links)
         links = self.placed(data, links, lengths)
         if frames is not None and len(links) > n_before:
