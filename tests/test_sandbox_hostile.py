@@ -259,8 +259,8 @@ import time; time.sleep(600)
     assert copies, "the grading had started"
     assert [p for p in tmp.iterdir() if p != private] == []
     assert private.stat().st_mode & 0o777 == 0o700
-    for _ in range(100):                              # the sandbox dies with its grader
-        if not _processes_with(MARK):
+    for _ in range(600):   # the sandbox dies with its grader (a bound, not a timing: a
+        if not _processes_with(MARK):   # loaded machine may take seconds to reap the tree)
             break
         time.sleep(0.1)
     assert _processes_with(MARK) == []
