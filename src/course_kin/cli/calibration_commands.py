@@ -9,22 +9,23 @@ import sys
 from pathlib import Path
 
 from course_kin.cli.common import (
-    _JOINTS,
-    _LENGTHS,
-    _count,
-    _joints,
-    _numbers,
-    _robot,
-    _robot_option,
+    DEFAULT_ROBOT,
+    JOINTS_HELP,
+    LENGTHS_HELP,
+    chosen_robot,
+    counted_values,
+    joint_values,
+    numbers_option,
+    robot_option,
     user_input,
     with_legend,
 )
 from course_kin.cli.parsing import (
+    Once,
+    OnceFlag,
     UsageError,
-    _integer_in,
-    _Once,
-    _OnceFlag,
     finite_float,
+    integer_in,
     non_negative_int,
 )
 
@@ -38,52 +39,91 @@ def _positive(flag):
     return parse
 
 
-def _calibrate_options(p):
-    _robot_option(p)
+def calibrate_options(p):
+    robot_option(p)
     p.add_argument("file", metavar="FILE.csv",
                    help="measurements: columns q1..qn (one per joint of the robot, deg for a "
                         "revolute joint, mm for a prismatic one), x, y, z (mm), optionally all "
                         "nine r11..r33 (the measured rotation, row-major), in any order")
-    p.add_argument("--positions-only", action=_OnceFlag,
+    p.add_argument("--model", choices=("paper", "complete"), default="paper", action=Once,
+                   help="the error model: paper (default: a joint offset per joint and an "
+                        "error per nominal length) or complete (six errors per joint origin, "
+                        "base and tool included, reduced to what the poses identify)")
+    p.add_argument("--positions-only", action=OnceFlag,
                    help="ignore measured orientations (identify from positions alone)")
-    p.add_argument("--base", action=_OnceFlag,
+    p.add_argument("--base", action=OnceFlag,
                    help="also identify the measuring frame (6 parameters: where the robot's "
                         "base is in the tracker's frame), started from a point-set registration")
-    p.add_argument("--tool", action=_OnceFlag,
+    p.add_argument("--tool", action=OnceFlag,
                    help="also identify the measured point's offset from the tool frame "
                         "(3 parameters, mm: a reflector that is not the tool point)")
-    p.add_argument("--robust", action=_OnceFlag,
+    p.add_argument("--robust", action=OnceFlag,
                    help="a robust (soft-L1) loss scaled by the noise: gross outliers are named "
                         "and left out of the final fit")
-    p.add_argument("--validate", metavar="FILE.csv", action=_Once,
+    p.add_argument("--validate", metavar="FILE.csv", action=Once,
                    help="fresh poses (same columns) to predict with the identified model: "
                         "RMS and largest distance, mm")
-    p.add_argument("--report", metavar="DIR", action=_Once,
+    p.add_argument("--report", metavar="DIR", action=Once,
                    help="write a report to DIR (a new or empty directory): residuals.png (each "
                         "pose before and after), histogram.png, correlation.png and report.json "
                         "(correlations, condition number, the poses that would improve it most)")
-    p.add_argument("--session", action=_OnceFlag,
+    p.add_argument("--write-robot", metavar="FILE.toml", action=Once,
+                   help="write the calibrated robot as a robot file (TOML, also for a URDF "
+                        "robot) that --robot reads: lengths, joint offsets and, with --base and "
+                        "--tool, the measuring frame and the measured point; refused if it "
+                        "exists, unless --force")
+    p.add_argument("--force", action=OnceFlag, help="overwrite --write-robot's file")
+    p.add_argument("--session", action=OnceFlag,
                    help="with --validate: the fresh poses come from a new measuring session "
                         "(the tracker moved): register its frame on them before comparing")
-    p.add_argument("--noise-mm", type=_positive("--noise-mm"), metavar="MM", action=_Once,
+    p.add_argument("--noise-mm", type=_positive("--noise-mm"), metavar="MM", action=Once,
                    help="position noise per coordinate, mm (default: estimated from the "
                         "residuals); weights the residuals and fixes the standard errors")
-    p.add_argument("--noise-deg", type=_positive("--noise-deg"), metavar="DEG", action=_Once,
+    p.add_argument("--noise-deg", type=_positive("--noise-deg"), metavar="DEG", action=Once,
                    help="orientation noise per axis, deg (default: estimated from the "
                         "residuals)")
 
 
 def cmd_calibrate(args) -> str:
 
-    from course_kin.analysis.calibration import (
-        check_campaign,
-        identify,
-        minimum_poses,
-        validate,
-    )
+    from course_kin.analysis.calibration import identify, validate
+
+    scheme = chosen_robot(args)
+    written = _robot_target(args)
+    if written is not None and args.model != "paper":
+        raise UsageError(f"--write-robot: expected --model paper (a robot file takes joint and "
+                         f"length errors), got --model {args.model}")
+    measured, orientation, fresh = _campaign(args, scheme)
+    result = identify(scheme, measured, orientation=orientation, base=args.base,
+                      tool=args.tool, robust=args.robust, noise_mm=args.noise_mm,
+                      noise_deg=args.noise_deg, model=args.model)
+    record = result.as_dict()
+    text = result.table()
+    if fresh is not None:
+        record["validation"] = validate(scheme, result, fresh, session=args.session)
+        v = record["validation"]
+        record["warnings"] += v["warnings"]
+        result.warnings.extend(v["warnings"])
+        text += _validation_text(v)
+    if args.report:
+        text += "\n" + _write_report(Path(args.report), scheme, result)
+    if written is not None:
+        text += "\n" + _write_robot(args, written, scheme, result)
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    if args.json:
+        if scheme.joint_labels is not None:
+            record["joints"] = list(scheme.joint_labels)
+        return json.dumps(record, allow_nan=False)
+    return with_legend(text, scheme)
+
+
+def _campaign(args, scheme):
+    """The checked campaign: ``(measured, orientation, fresh)``, ``fresh`` the ``--validate``
+    poses or None; every option that depends on the files is checked here."""
+    from course_kin.analysis.calibration import check_campaign, minimum_poses
     from course_kin.analysis.calibration.campaigns import Measurements, read_measurements
 
-    scheme = _robot(args)
     with user_input():   # the fewest poses of all (with orientations); checked again below
         measured = read_measurements(args.file, scheme, min_poses=minimum_poses(scheme, True))
         orientation = measured.rotation is not None and not args.positions_only
@@ -93,7 +133,7 @@ def cmd_calibrate(args) -> str:
             raise UsageError("--noise-deg: expected measured rotations (r11..r33) in "
                              f"{args.file}, got positions only")
         try:
-            check_campaign(scheme, measured, orientation, args.base, args.tool)
+            check_campaign(scheme, measured, orientation, args.base, args.tool, args.model)
         except ValueError as exc:
             raise UsageError(f"{args.file}: {exc}") from None
         fresh = (read_measurements(args.validate, scheme, min_poses=3 if args.session else 1)
@@ -101,33 +141,56 @@ def cmd_calibrate(args) -> str:
         if args.session and not args.validate:
             raise UsageError("--session: expected --validate FILE.csv with it (the session's "
                              "poses), got none")
-    result = identify(scheme, measured, orientation=orientation, base=args.base,
-                      tool=args.tool, robust=args.robust, noise_mm=args.noise_mm,
-                      noise_deg=args.noise_deg)
-    record = result.as_dict()
-    text = result.table()
-    if fresh is not None:
-        record["validation"] = validate(scheme, result, fresh, session=args.session)
-        v = record["validation"]
-        record["warnings"] += v["warnings"]
-        result.warnings.extend(v["warnings"])
-        text += (f"\nvalidation on {v['poses']} fresh poses: RMS {v['before']['rms_mm']:.4f} mm "
-                 f"before, {v['rms_mm']:.4f} mm after (largest {v['before']['max_mm']:.4f} mm "
-                 f"before, {v['max_mm']:.4f} mm after)")
-        if "session" in v:
-            moved = v["session"]
-            text += ("\n(the new session's frame, registered on them: moved "
-                     f"{sum(c * c for c in moved['translation_mm']) ** 0.5:.4f} mm, turned "
-                     f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
-    if args.report:
-        text += "\n" + _write_report(Path(args.report), scheme, result)
-    for warning in result.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    if args.json:
-        if scheme.joint_labels is not None:
-            record["joints"] = list(scheme.joint_labels)
-        return json.dumps(record, allow_nan=False)
-    return with_legend(text, scheme)
+    return measured, orientation, fresh
+
+
+def _validation_text(v) -> str:
+    """The lines that report the validation record ``v`` (and the session's registration)."""
+    text = (f"\nvalidation on {v['poses']} fresh poses: RMS {v['before']['rms_mm']:.4f} mm "
+            f"before, {v['rms_mm']:.4f} mm after (largest {v['before']['max_mm']:.4f} mm "
+            f"before, {v['max_mm']:.4f} mm after)")
+    if "session" in v:
+        moved = v["session"]
+        text += ("\n(the new session's frame, registered on them: moved "
+                 f"{sum(c * c for c in moved['translation_mm']) ** 0.5:.4f} mm, turned "
+                 f"{sum(c * c for c in moved['rotation_vector_deg']) ** 0.5:.4f} deg)")
+    return text
+
+
+def _robot_target(args):
+    """The path ``--write-robot`` names (checked before the fit: new, or ``--force``)."""
+    if args.write_robot is None:
+        if args.force:
+            raise UsageError("--force: expected --write-robot FILE.toml with it, got none")
+        return None
+    path = Path(args.write_robot)
+    if path.suffix.lower() != ".toml":
+        raise UsageError(f"--write-robot: expected a .toml file name, got {str(path)!r}")
+    if path.exists() and not args.force:
+        raise UsageError(f"--write-robot: expected a new file (or --force to overwrite), got "
+                         f"{str(path)!r}, which exists")
+    return path
+
+
+def _write_robot(args, path, scheme, result) -> str:
+    """The calibrated robot written to ``path``; the line saying so."""
+    from course_kin.analysis.calibration.written import calibrated_robot_text
+    from course_kin.model.robot_files import robot_file, shipped_robots
+
+    value = getattr(args, "robot", None) or DEFAULT_ROBOT
+    source = Path(value)
+    if value in shipped_robots():
+        source = robot_file(value)
+    elif not source.exists() and source.suffix == ".urdf":
+        source = robot_file(value)
+    text = calibrated_robot_text(source, scheme, result, tip=getattr(args, "tip", None),
+                                 root=getattr(args, "root", None))
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise UsageError(f"--write-robot: expected a writable file, got {str(path)!r} "
+                         f"({exc.strerror or exc})") from None
+    return f"calibrated robot written to {path} (--robot {path} reads it)"
 
 
 def _write_report(folder, scheme, result) -> str:
@@ -162,28 +225,28 @@ def _write_report(folder, scheme, result) -> str:
             + " ".join(f"{v:.1f}" for v in best[0]["q"]) + ")" if best else ""))
 
 
-def _simulate_options(p):
-    _robot_option(p)
-    _numbers(p, "--dq", "DQ", f"the hidden joint errors dq1..dqn, {_JOINTS} (default 0)")
-    _numbers(p, "--dl", "MM", f"the hidden length errors, {_LENGTHS} (default 0)")
-    p.add_argument("--poses", type=_integer_in(1, 1_000_000, "an integer in 1..1000000"),
-                   default=40, metavar="N", action=_Once,
+def simulate_options(p):
+    robot_option(p)
+    numbers_option(p, "--dq", "DQ", f"the hidden joint errors dq1..dqn, {JOINTS_HELP} (default 0)")
+    numbers_option(p, "--dl", "MM", f"the hidden length errors, {LENGTHS_HELP} (default 0)")
+    p.add_argument("--poses", type=integer_in(1, 1_000_000, "an integer in 1..1000000"),
+                   default=40, metavar="N", action=Once,
                    help="number of random poses (default 40), each joint uniform inside its "
                         "limits where the robot file gives them, else in -180..180 deg "
                         "(revolute) or -100..100 mm (prismatic); a side without a limit keeps "
                         "that span")
-    p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=_Once,
+    p.add_argument("--noise", type=finite_float, default=0.0, metavar="MM", action=Once,
                    help="standard deviation of the position noise, mm (default 0)")
-    p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=_Once,
+    p.add_argument("--noise-deg", type=finite_float, default=0.0, metavar="DEG", action=Once,
                    help="standard deviation of the orientation noise per axis, deg (default 0; "
                         "with --orientation)")
-    p.add_argument("--orientation", action=_OnceFlag,
+    p.add_argument("--orientation", action=OnceFlag,
                    help="also write the measured rotations r11..r33")
-    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=_Once,
+    p.add_argument("--seed", type=non_negative_int, default=0, metavar="S", action=Once,
                    help="seed of the random generator (default 0)")
-    p.add_argument("-o", "--output", required=True, metavar="FILE.csv", action=_Once,
+    p.add_argument("-o", "--output", required=True, metavar="FILE.csv", action=Once,
                    help="the CSV file to write (refused if it exists, unless --force)")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
+    p.add_argument("--force", action=OnceFlag, help="overwrite FILE.csv if it exists")
 
 
 def cmd_simulate(args) -> str:
@@ -197,9 +260,9 @@ def cmd_simulate(args) -> str:
     if args.noise_deg and not args.orientation:
         raise UsageError("--noise-deg: expected --orientation as well (without it no "
                          "orientation is written), got --noise-deg alone")
-    scheme = _robot(args)
-    dq = _joints("--dq", args.dq, scheme)
-    dl = _count("--dl", args.dl, scheme, "lengths")
+    scheme = chosen_robot(args)
+    dq = joint_values("--dq", args.dq, scheme)
+    dl = counted_values("--dl", args.dl, scheme, "lengths")
     path = Path(args.output)
     if path.exists() and not args.force:
         raise UsageError(f"-o: expected a new file (or --force to overwrite), got {str(path)!r}, "
@@ -222,23 +285,24 @@ ERRORS_LEFT = ("the identified model against itself: how exactly the commands so
                "poses (calibrate --validate)")
 
 
-def _compensate_options(p):
-    _robot_option(p)
-    _numbers(p, "--q", "Q", f"the program pose q1..qn, {_JOINTS} (or --program)")
-    p.add_argument("--program", metavar="PROG.csv", action=_Once,
+def compensate_options(p):
+    robot_option(p)
+    numbers_option(p, "--q", "Q", f"the program pose q1..qn, {JOINTS_HELP} (or --program)")
+    p.add_argument("--program", metavar="PROG.csv", action=Once,
                    help="a whole program: columns q1..qn, one pose a row (deg for a revolute "
                         "joint, mm for a prismatic one); written corrected to -o")
-    p.add_argument("-o", "--output", metavar="FILE.csv", action=_Once,
+    p.add_argument("-o", "--output", metavar="FILE.csv", action=Once,
                    help="with --program: the corrected program (q1..qn, position_error_mm, "
                         "orientation_error_deg, exact, within_limits), refused if it exists "
                         "unless --force")
-    p.add_argument("--force", action=_OnceFlag, help="overwrite FILE.csv if it exists")
-    p.add_argument("--calibration", metavar="RESULT.json", action=_Once,
+    p.add_argument("--force", action=OnceFlag, help="overwrite FILE.csv if it exists")
+    p.add_argument("--calibration", metavar="RESULT.json", action=Once,
                    help="the errors from calibrate --json's output (instead of --dq and --dl), "
                         "and the accuracy to expect: its validation RMS (calibrate --validate)")
-    _numbers(p, "--dq", "DQ", f"the robot's joint errors dq1..dqn, {_JOINTS} (or --calibration)")
-    _numbers(p, "--dl", "MM", f"the robot's length errors, {_LENGTHS} (or --calibration; "
-                              "not needed when the robot has no length)")
+    numbers_option(p, "--dq", "DQ",
+                   f"the robot's joint errors dq1..dqn, {JOINTS_HELP} (or --calibration)")
+    numbers_option(p, "--dl", "MM", f"the robot's length errors, {LENGTHS_HELP} (or "
+                   "--calibration; not needed when the robot has no length)")
 
 
 def _compensation_errors(args, scheme):
@@ -255,8 +319,8 @@ def _compensation_errors(args, scheme):
         if args.dl is None and scheme.lengths:
             raise UsageError(f"--dl: expected {len(scheme.lengths)} values (the robot's length "
                              "errors, or --calibration RESULT.json), got none")
-        dq = joints_from_edge(scheme, _joints("--dq", args.dq, scheme))
-        return dq, _count("--dl", args.dl, scheme, "lengths"), None
+        dq = joints_from_edge(scheme, joint_values("--dq", args.dq, scheme))
+        return dq, counted_values("--dl", args.dl, scheme, "lengths"), None
     if args.dq is not None or args.dl is not None:
         raise UsageError("--calibration: expected it or --dq/--dl, not both")
     with user_input():
@@ -276,7 +340,7 @@ def _compensation_errors(args, scheme):
 def _compensate_program(args, scheme, dq, dl, expect) -> str:
     import numpy as np
 
-    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, NEAR_SINGULAR, compensate
     from course_kin.analysis.program import read_program, write_program
 
     if not args.output:
@@ -301,6 +365,11 @@ def _compensate_program(args, scheme, dq, dl, expect) -> str:
               f"{np.rad2deg(result.largest_move[worst]):.4g}), far beyond a calibration's "
               "errors: a change of branch or a pose near a singularity; check them",
               file=sys.stderr)
+    singular = np.flatnonzero(result.near_singular)
+    if singular.size:
+        print(f"warning: {singular.size} of {len(q)} corrected poses are near a singularity "
+              f"(first: row {singular[0] + 1}; the joint Jacobian's smallest singular value "
+              f"below {NEAR_SINGULAR:g} of its largest): check them", file=sys.stderr)
     exact, inside = int(result.exact.sum()), int(result.within_limits.sum())
     summary = {"poses": len(q), "exact": exact, "within_limits": inside,
                "position_error_mm_max": float(result.position_error_after.max()),
@@ -318,12 +387,15 @@ def _compensate_program(args, scheme, dq, dl, expect) -> str:
 
 
 def cmd_compensate(args) -> str:
+    from dataclasses import replace
+
     import numpy as np
 
-    from course_kin.analysis.compensation import LARGE_MOVE_DEG, compensate
+    from course_kin.analysis.compensation import LARGE_MOVE_DEG, NEAR_SINGULAR, compensate
+    from course_kin.model.coupling import joints_to_readings, readings_to_joints
     from course_kin.model.scheme import joints_from_edge
 
-    scheme = _robot(args)
+    scheme = chosen_robot(args)
     dq, dl, expect = _compensation_errors(args, scheme)
     if args.q is not None and args.program:
         raise UsageError("--q, --program: expected --q or --program, not both")
@@ -333,12 +405,19 @@ def cmd_compensate(args) -> str:
         raise UsageError("--q: expected a pose (or --program FILE.csv), got none")
     if args.output:
         raise UsageError("-o: expected --program with it, got a single pose (--q)")
-    q = _joints("--q", args.q, scheme)
-    result = compensate(scheme, joints_from_edge(scheme, q), dq, dl)
+    q = readings_to_joints(scheme, joints_from_edge(scheme, joint_values("--q", args.q, scheme)))
+    result = compensate(scheme, q, dq, dl)
+    if scheme.coupling is not None:   # the command the controller takes, in its readings
+        result = replace(result, q=joints_to_readings(scheme, result.q),
+                         command=joints_to_readings(scheme, result.command))
     if result.large_move:
         print(f"warning: the correction moves a joint by {np.rad2deg(result.largest_move):.4g} "
               f"deg, more than {LARGE_MOVE_DEG:g} deg and far beyond a calibration's errors: a "
               "change of branch or a pose near a singularity; check it", file=sys.stderr)
+    if result.near_singular:
+        print(f"warning: the command is near a singularity (its joint Jacobian's smallest "
+              f"singular value below {NEAR_SINGULAR:g} of its largest): there the correction "
+              "needs large joint moves for small errors; check it", file=sys.stderr)
     if args.json:
         extra = {} if expect is None else {"accuracy_to_expect_mm": expect["mm"]}
         record = {**result.as_dict(), "errors_left_are": ERRORS_LEFT, **extra}
