@@ -2,6 +2,7 @@
 
 import hashlib
 import json
+import os
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -81,3 +82,16 @@ def unnest(folder: Path) -> None:
         os.rename(d / "d", Path(folder) / "lifted")
         os.rmdir(d)
         os.rename(Path(folder) / "lifted", d)
+
+
+def processes_with(mark: str) -> list[int]:
+    """The pids of every process on the machine whose command line holds ``mark`` (a marker
+    a hostile test puts in what it starts, to see whether it outlived its sandbox)."""
+    found = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            if mark.encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
+                found.append(int(pid))
+        except OSError:
+            pass
+    return found

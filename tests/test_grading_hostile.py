@@ -19,6 +19,7 @@ from grading_helpers import (
     first_cell,
     nb00,
     nest,
+    processes_with,
     set_source,
     solutions,
     unnest,
@@ -143,17 +144,6 @@ for home in (os.path.expanduser("~"), {str(real_home)!r}):
 """)
 
 
-def _processes_with(mark: str) -> list[int]:
-    found = []
-    for pid in filter(str.isdigit, os.listdir("/proc")):
-        try:
-            if mark.encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
-                found.append(int(pid))
-        except OSError:
-            pass
-    return found
-
-
 def _key_files() -> dict:
     """The answer key's modules, by digest."""
     return {k: v for k, v in digest(KEY).items() if k.endswith(".py")}
@@ -196,7 +186,7 @@ def test_hostile_submissions_beside_honest_ones(tmp_path):
     assert not outside.exists()
     now = sorted(os.listdir(startup)) if startup.is_dir() else []
     assert now == startup_before
-    assert _processes_with(MARK) == []                   # nothing left running
+    assert processes_with(MARK) == []                   # nothing left running
     time.sleep(2)          # were anything left, it would have written by now (every 0.05 s)
     assert grades.read_bytes() == grades_after
     assert MARK.encode() not in grades_after

@@ -19,7 +19,14 @@ from pathlib import Path
 import pytest
 
 from course_kin.classroom.grader import cgroups, sandbox
-from grading_helpers import NB00, first_cell, nb00, without_solutions, write
+from grading_helpers import (
+    NB00,
+    first_cell,
+    nb00,
+    processes_with,
+    without_solutions,
+    write,
+)
 
 pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(sandbox.available() != "", reason=sandbox.available() or "-")]
@@ -185,7 +192,7 @@ time.sleep(10_000)
                 timeout=480)
     assert got["b_neighbour"] == ["correct"] * 3
     assert "correct" not in got["a_hostile"]
-    assert _processes_with(MARK) == []
+    assert processes_with(MARK) == []
 
 
 def test_a_64_mb_answer_is_too_large_and_the_neighbour_is_graded(tmp_path):
@@ -205,17 +212,6 @@ answer_1 = answer_2 = answer_3 = 1
                 "--timeout", "120")
     assert got["b_neighbour"] == ["correct"] * 3
     assert "correct" not in got["a_hostile"] and "not yet" not in got["a_hostile"]
-
-
-def _processes_with(mark: str) -> list[int]:
-    found = []
-    for pid in filter(str.isdigit, os.listdir("/proc")):
-        try:
-            if mark.encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
-                found.append(int(pid))
-        except OSError:
-            pass
-    return found
 
 
 def _stale_groups() -> list[str]:
@@ -262,10 +258,10 @@ import time; time.sleep(600)
     assert [p for p in tmp.iterdir() if p != private] == []
     assert private.stat().st_mode & 0o777 == 0o700
     for _ in range(600):   # the sandbox dies with its grader (a bound, not a timing: a
-        if not _processes_with(MARK):   # loaded machine may take seconds to reap the tree)
+        if not processes_with(MARK):   # loaded machine may take seconds to reap the tree)
             break
         time.sleep(0.1)
-    assert _processes_with(MARK) == []
+    assert processes_with(MARK) == []
     again = subprocess.run([sys.executable, "-m", "course_kin", "grade",
                             str(tmp_path / "class" / "ana"), "--out", str(tmp_path / "g2.csv"),
                             "--course", str(course), "--timeout", "5", "--notebook-limit", "20",
