@@ -190,13 +190,18 @@ def spin():
     stop.set()
 
 
-def test_a_function_that_computes_too_long_is_undecided_not_wrong(capsys, spin):
+def test_a_function_that_computes_too_long_is_undecided_not_wrong(capsys, spin, monkeypatch):
+    """The spinner never returns, so a cap of 0.2 s proves what the course's 3 s would (and each
+    spinner, left running until the test ends, made the 3 s cost 9 s of CPU)."""
+    assert checks.TIME_CAP == 3.0
+    assert str(cpu_cap.CheckTimeout(checks.TIME_CAP)) == "could not decide within 3 s of CPU time"
+    monkeypatch.setattr(checks, "TIME_CAP", 0.2)
     assert check_function("f", spin, [((3,), lambda r: "")]) is False
     line = _line(capsys)
-    assert line.startswith("Undecided: f: could not decide within 3 s of CPU time"), line
+    assert line.startswith("Undecided: f: could not decide within 0.2 s of CPU time"), line
     assert "Not yet" not in line
     assert check_verify("v", 1.0, spin) is False
-    assert _line(capsys).startswith("Undecided: v: could not decide within 3 s of CPU time")
+    assert _line(capsys).startswith("Undecided: v: could not decide within 0.2 s of CPU time")
 
 
 def test_the_cap_counts_cpu_time_not_the_wall_clock():
@@ -225,7 +230,7 @@ def test_a_function_that_waits_forever_is_given_up(capsys, monkeypatch):
     assert _line(capsys).startswith("Undecided: v: waited 0.3 s without computing")
 
 
-def test_the_inverse_exercise_judges_the_result_not_the_way(capsys, spin):
+def test_the_inverse_exercise_judges_the_result_not_the_way(capsys, spin, monkeypatch):
     """The short formula is the statement's advice: a check cannot hold a rule about how an
     answer is computed (scipy.linalg.inv, lstsq... are always in reach), so it judges what the
     function returns, and numpy is never patched."""
@@ -241,8 +246,9 @@ def test_the_inverse_exercise_judges_the_result_not_the_way(capsys, spin):
         assert check_answer("02-inverse", function) is True
     assert check_answer("02-inverse", lambda T: T.T) is False          # not the inverse
     assert "not the identity" in capsys.readouterr().out
+    monkeypatch.setattr(checks, "TIME_CAP", 0.2)     # the spinner never returns: 0.2 s proves it
     assert check_answer("02-inverse", spin) is False
-    assert "Undecided" in capsys.readouterr().out
+    assert "Undecided: T_2_1: could not decide within 0.2 s" in capsys.readouterr().out
     assert np.linalg.inv is inv_before
     nb = json.loads((NOTEBOOKS / "02_situation_matrices.ipynb").read_text(encoding="utf-8"))
     statement = next("".join(c["source"]) for c in nb["cells"]
