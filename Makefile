@@ -53,8 +53,10 @@ doctest: install
 	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval --doctest-modules src
 
 # Strict nbval: every stored output is compared (only sanitized timings may differ).
+# tests/nbval_lean.py (first, so before nbval imports nbformat) spares each of the three
+# processes jsonschema's IRI grammar, 1.8 s of CPU; `python -m` puts the root on the path for it.
 notebooks: install
-	$(BIN)/pytest -q -p no:cacheprovider $(NBVAL) -n 2 --dist loadfile notebooks
+	$(BIN)/python -m pytest -q -p no:cacheprovider -p tests.nbval_lean $(NBVAL) -n 2 --dist loadfile notebooks
 
 # The browser tests: the notebooks in JupyterLab, and the course website (built first). The site
 # is built with its launch buttons and repository links pointing to example addresses, unless

@@ -175,10 +175,12 @@ def test_test_extra_brings_the_peer_libraries():
 def test_nbval_is_loaded_only_where_notebooks_are_checked():
     """nbval's import chain costs seconds in every pytest process and xdist worker."""
     commands = [line for line in (ROOT / "Makefile").read_text().splitlines()
-                if "$(BIN)/pytest" in line]
-    assert commands
+                if "$(BIN)/pytest" in line or "$(BIN)/python -m pytest" in line]
+    assert len(commands) >= 3
     for line in commands:
         assert ("$(NBVAL)" in line) != ("-p no:nbval" in line), line
+        # and nbval's processes are spared jsonschema's IRI grammar, before nbval is loaded
+        assert ("$(NBVAL)" not in line) or ("-p tests.nbval_lean $(NBVAL)" in line), line
 
 
 def test_workflow_token_is_read_only_but_for_deploy_and_actions_are_pinned_by_commit():
