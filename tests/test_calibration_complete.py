@@ -143,7 +143,8 @@ def _rms(d):
 
 def scipy_fit(scheme, names, m):
     """The independent complete fit: every named error, the measuring frame and the reflector,
-    by scipy (started at the true frame and reflector, errors at zero). Its position RMS."""
+    by scipy's Levenberg-Marquardt (MINPACK; started at the true frame and reflector, errors at
+    zero). Its position RMS. (Its "trf" reached the same RMS, to 1e-11, for 3-4 times the CPU.)"""
     k = len(names)
 
     def residuals(x):
@@ -153,8 +154,9 @@ def scipy_fit(scheme, names, m):
 
     x0 = np.concatenate([np.zeros(k), Rotation.from_matrix(R_TRACKER).as_rotvec(), T_TRACKER,
                          REFLECTOR])
-    out = least_squares(residuals, x0, method="trf", x_scale="jac", xtol=1e-15, ftol=1e-15,
-                        gtol=1e-15, max_nfev=200)
+    out = least_squares(residuals, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                        max_nfev=2000)
+    assert out.success, out.message
     return _rms(out.fun.reshape(-1, 3))
 
 
