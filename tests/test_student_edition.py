@@ -9,7 +9,6 @@ import json
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -180,15 +179,17 @@ def test_the_scan_finds_the_old_literal_answers():
     assert _number_hits("print(4.5252)", [4.525193194871011])
 
 
-def test_a_student_notebook_runs_and_its_checks_say_not_yet(edition, tmp_path):
+def test_a_student_notebook_runs_and_its_checks_say_not_yet(edition):
+    """Run from a fresh kernel by nbclient (what nbconvert --execute runs), in this process: a
+    `jupyter nbconvert` subprocess cost twice the CPU, most of it importing nbconvert and
+    nbformat's IRI grammar again."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
     first = edition / NOTEBOOKS[0].name
-    out = tmp_path / "run.ipynb"
-    subprocess.run(
-        [sys.executable, "-m", "jupyter", "nbconvert", "--to", "notebook", "--execute",
-         "--output", str(out), str(first)],
-        check=True, capture_output=True, text=True, timeout=120,
-    )
-    texts = ["".join(o.get("text", "")) for c in _cells(out) if c["cell_type"] == "code"
+    nb = nbformat.read(first, as_version=4)
+    nbclient.NotebookClient(nb, timeout=120, kernel_name="python3",
+                            resources={"metadata": {"path": str(edition)}}).execute()
+    texts = ["".join(o.get("text", "")) for c in nb.cells if c.cell_type == "code"
              for o in c.get("outputs", [])]
     assert any("Not yet:" in t for t in texts)
     assert not any("Correct:" in t for t in texts)
