@@ -173,19 +173,25 @@ def _fanuc(q, tilts):
 
 
 def _angle(X, N):
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_matrix(X[:3, :3] @ N[:3, :3].T).magnitude()
+    """The angle (rad) of the rotation between the two frames, from their chord:
+    ``|R_X - R_N|_F = 2 sqrt(2) sin(angle / 2)`` (what scipy's ``Rotation.magnitude`` gives, to
+    1e-15, at a sixth of the CPU: SLSQP calls it thousands of times)."""
+    chord = np.linalg.norm(X[:3, :3] - N[:3, :3]) / (2.0 * np.sqrt(2.0))
+    return float(2.0 * np.arcsin(min(chord, 1.0)))
 
 
 def _scipy_best(q, tilts, limit):
     """scipy's smallest position error (SLSQP from ``q``) turning the tool no further than
-    ``limit`` (rad), on the independent model; None when it does not converge."""
+    ``limit`` (rad), on the independent model; None when it does not converge.
+
+    ``ftol`` (absolute, on the squared distance in mm^2) 1e-12: 1e-10 of a 0.1 mm optimum's, far
+    below the 1 % compared; at 1e-14, the poses whose optimum is near 0 mm never converged and
+    ran SLSQP's 300 iterations for nothing (two of five compared, now four)."""
     from scipy.optimize import minimize
 
     N = _fanuc(q, [np.eye(4)] * 5)
     best = minimize(lambda x: np.sum((_fanuc(x, tilts)[:3, 3] - N[:3, 3]) ** 2), q,
-                    method="SLSQP", options={"ftol": 1e-14, "maxiter": 300},
+                    method="SLSQP", options={"ftol": 1e-12, "maxiter": 300},
                     constraints=[{"type": "ineq",
                                   "fun": lambda x: limit - _angle(_fanuc(x, tilts), N)}])
     if not best.success or _angle(_fanuc(best.x, tilts), N) > limit + 1e-9:
