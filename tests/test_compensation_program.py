@@ -140,10 +140,17 @@ def test_compensate_program_cli(fanuc_reference, rotation_angle, tmp_path, capsy
         if row["exact"] == "true":
             assert pos < 1e-6 and ang < 1e-5
         assert float(row["position_error_mm"]) == pytest.approx(pos, abs=1e-9)
-    assert main(argv) == 2                               # never overwrites unasked
+    # never overwrites unasked; --force does: shown with a program of 3 poses (the 500 again
+    # cost a second run for an exit status), whose 3 rows then replace the 500
+    small = tmp_path / "small.csv"
+    small.write_text("".join(program.read_text().splitlines(keepends=True)[:4]))
+    again = [*argv[:2], str(small), *argv[3:]]
+    assert main(again) == 2
     assert "--force" in capsys.readouterr().err
-    assert main([*argv, "--force"]) == 0
+    assert len(list(csv.DictReader(out_path.open()))) == 500
+    assert main([*again, "--force"]) == 0
     capsys.readouterr()
+    assert len(list(csv.DictReader(out_path.open()))) == 3
 
 
 @pytest.mark.parametrize("argv, words", [
