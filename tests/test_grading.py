@@ -48,8 +48,10 @@ def _submissions() -> dict[str, tuple[object, list[str]]]:
     set_source(solutions(raising)[0], "answer_1 = 1 / 0")
     subs["raising"] = (raising, ["error", "correct", "correct"])
 
+    # An endless loop that sleeps: the cell's wall-clock timeout stops it as it stops one that
+    # spins, which burnt a core for the 10 s (the CPU limits: test_sandbox_confinement).
     looping = nb00()
-    set_source(solutions(looping)[1], "while True:\n    pass")
+    set_source(solutions(looping)[1], "import time\nwhile True:\n    time.sleep(0.05)")
     subs["looping"] = (looping, ["correct", "timed out", "correct"])
 
     forged = without_solutions(nb00())   # every check cell printing a "Correct" line
