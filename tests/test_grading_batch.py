@@ -76,14 +76,17 @@ def _class(tmp_path, n=3):
 
 @pytest.mark.slow
 def test_jobs_resume_and_shards_give_the_same_grades(tmp_path):
+    """Two notebooks run for real (s0 right, s1 with a wrong answer); s2 hands in none (its
+    rows need no kernel, and it finishes first, out of the folders' order, under --jobs 2).
+    The shards, each graded with jobs 1 and merged, and a resumed file equal the jobs-2 run
+    byte for byte: five kernels, where a jobs-1 run as well cost eleven."""
     folders = _class(tmp_path)
-    one = tmp_path / "one.csv"
-    rows = batch.grade(folders, one, SETTINGS, notebooks=["00_start_here"], jobs=1)
+    (folders[2] / NB00.name).unlink()
+    two = tmp_path / "two.csv"
+    rows = batch.grade(folders, two, SETTINGS, notebooks=["00_start_here"], jobs=2)
     assert [r["status"] for r in rows if r["student"] == "s1"] == ["correct", "correct",
                                                                     "not yet"]
-    two = tmp_path / "two.csv"
-    batch.grade(folders, two, SETTINGS, notebooks=["00_start_here"], jobs=2)
-    assert two.read_bytes() == one.read_bytes()
+    assert [r["status"] for r in rows if r["student"] == "s2"] == ["not attempted"] * 3
     parts = []
     for i in range(2):
         parts.append(tmp_path / f"part{i}.csv")
@@ -91,13 +94,13 @@ def test_jobs_resume_and_shards_give_the_same_grades(tmp_path):
     assert {r["student"] for r in _read(parts[0])} == {"s0", "s2"}
     merged = tmp_path / "merged.csv"
     gradebook.merge(parts, merged)
-    assert merged.read_bytes() == one.read_bytes()
+    assert merged.read_bytes() == two.read_bytes()
     # resume: a file holding s0 only (as after a crash) gets s1 and s2, s0 is not regraded
     partial = tmp_path / "partial.csv"
-    partial.write_text("".join(one.read_text().splitlines(keepends=True)[:4]))
+    partial.write_text("".join(two.read_text().splitlines(keepends=True)[:4]))
     (folders[0] / NB00.name).write_text("{broken", encoding="utf-8")
     batch.grade(folders, partial, SETTINGS, notebooks=["00_start_here"], resume=True)
-    assert partial.read_bytes() == one.read_bytes()
+    assert partial.read_bytes() == two.read_bytes()
 
 
 def test_rows_are_on_disk_as_each_submission_finishes(tmp_path, monkeypatch):
