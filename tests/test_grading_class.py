@@ -1,7 +1,10 @@
 """A class graded by the command line with --jobs 2: hostile answers (an enormous power, an
 answer too slow to compare, one too large to read) and hostile folder names (spreadsheet
 formulas, a newline, full-width signs) beside honest neighbours; every CSV cell safe, one
-feedback file per student naming no one else and no answer.
+feedback file per student naming no one else and no answer. The names never reach a sandbox
+(a submission is run from a copy named ``work``): one of them hands in an honest notebook, run
+for real and all correct, the others hand in nothing (their rows, gradebook lines and feedback
+files are made all the same, without a kernel each).
 
 The whole run is one subprocess bounded by a timeout (the judge's and the sandbox's own limits
 end every part of it), never by an elapsed-time assert."""
@@ -46,8 +49,9 @@ def _class(root):
         "answer_1 = -sp.pi / 12 + sp.Add(*[(sp.sin(k * q)**2 + sp.cos(k * q)**2 - 1) * c**k\n"
         "                                  for k in range(1, 60)])\n"))
     write(root / "h_range", _with_answer_3("answer_3 = range(10**18)\n"))
-    for name in NAMES:
-        write(root / name, nb00())
+    write(root / NAMES[0], nb00())
+    for name in NAMES[1:]:
+        (root / name).mkdir()
     return sorted(root.iterdir())
 
 
@@ -93,7 +97,8 @@ def test_a_class_with_hostile_answers_and_names(tmp_path):
     assert len(by) == 5 + len(NAMES)
     named = {name: statuses for name, statuses in by.items()
              if not name.startswith(("h_", "a_", "z_"))}
-    assert all(set(s.values()) == {"correct"} for s in named.values()), named
+    assert set(named.pop(NAMES[0]).values()) == {"correct"}
+    assert all(set(s.values()) == {"not attempted"} for s in named.values()), named
     assert _formula_free(out) == [] and _formula_free(book) == []
     assert "'=HYPERLINK(\"\"evil.example\"\",\"\"ana\"\")" in out.read_text(encoding="utf-8")
     assert "line\\u000abreak" in out.read_text(encoding="utf-8")
