@@ -40,17 +40,21 @@ def first_cell(nb, text):
     return nb
 
 
-def huge_answer_line():
-    """Notebook 00 whose kernel hands back a 64 MB answer for every check (display patched):
-    its result line is past the grader's cap."""
-    return first_cell(without_solutions(nb00()), '''
+def huge_answer_line(huge: int | None = None):
+    """Notebook 00 whose kernel hands back a 64 MB answer for every check, or for its first
+    ``huge`` checks (display patched; the others hand back 1): its result line, one for the
+    whole notebook, is past the grader's cap."""
+    return first_cell(without_solutions(nb00()), f'''
 import IPython.display as shown
 real = shown.display
 MIME = "application/vnd.course-kin.answer+json"
+HUGE, seen = {huge!r}, [0]
 def display(*objs, **kw):
     for obj in objs:
         if isinstance(obj, dict) and MIME in obj:
-            obj[MIME]["answer"] = {"t": "str", "v": "x" * (64 * 2**20)}
+            seen[0] += 1
+            if HUGE is None or seen[0] <= HUGE:
+                obj[MIME]["answer"] = {{"t": "str", "v": "x" * (64 * 2**20)}}
     return real(*objs, **kw)
 shown.display = display
 answer_1 = answer_2 = answer_3 = 1

@@ -213,11 +213,15 @@ time.sleep(10_000)
 
 
 def test_a_64_mb_answer_is_too_large_and_the_neighbour_is_graded(tmp_path):
-    hostile = huge_answer_line()
+    """One check hands back 64 MB, the two others a wrong answer: the notebook's one result
+    line is too large, so none of them is read ("not yet" would say one was). One huge answer
+    where three cost the kernel and the runner 128 MB more to make and to throw away."""
+    hostile = huge_answer_line(huge=1)
     got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)},
                 "--timeout", "120")
     assert got["b_neighbour"] == ["correct"] * 3
     assert "correct" not in got["a_hostile"] and "not yet" not in got["a_hostile"]
+    assert got["a_hostile"] == ["refused"] * 3       # capped, not a kernel that died of it
 
 
 def _stale_groups() -> list[str]:
