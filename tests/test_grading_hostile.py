@@ -197,7 +197,8 @@ def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path, monkey
     batch goes on, the honest submission after them is graded. The writer runs while its own
     folder is copied (started when the grader copies that student, already writing, killed when
     the copy returns: the sandbox sees the copy only), not through the others' gradings too,
-    where it only burnt a core."""
+    where it only burnt a core. That folder holds no notebook: the copy is what it tests, and a
+    kernel run on what was copied would prove nothing the other three do not."""
     import subprocess
     import sys
 
@@ -206,7 +207,8 @@ def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path, monkey
     os.mkfifo(klass / "b_pipe" / "pipe")
     deep = write(klass / "c_deep", nb00())
     nest(deep, 1200)
-    growing = write(klass / "d_growing", nb00())
+    growing = klass / "d_growing"
+    growing.mkdir()
     write(klass / "z_honest", nb00())
     real = grading.copy_submission
     grew = []
@@ -244,4 +246,5 @@ def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path, monkey
     assert got["b_pipe"] == ["correct"] * 3
     assert got["c_deep"] == ["correct"] * 3
     assert set(got) == {"b_pipe", "c_deep", "d_growing", "z_honest"}
+    assert got["d_growing"] == ["not attempted"] * 3
     assert NB00.name in os.listdir(klass / "b_pipe")
