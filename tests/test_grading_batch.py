@@ -77,7 +77,8 @@ def _class(tmp_path, n=3):
 @pytest.mark.slow
 def test_jobs_resume_and_shards_give_the_same_grades(tmp_path):
     """Two notebooks run for real (s0 right, s1 with a wrong answer); s2 hands in none (its
-    rows need no kernel, and it finishes first, out of the folders' order, under --jobs 2).
+    rows need no kernel: under jobs 2 it starts when one of the others ends and ends before the
+    other, so the rows come in out of the folders' order every time).
     The shards, each graded with jobs 1 and merged, and a resumed file equal the jobs-2 run
     byte for byte: five kernels, where a jobs-1 run as well cost eleven."""
     folders = _class(tmp_path)
