@@ -241,18 +241,11 @@ def test_warm_cache_serves_the_jacobian_commands_without_sympy(tmp_path):
 
 # --- a cache folder that cannot be turned against its user -----------------------------------
 
-PLANTED = """
-import json, sys
-import numpy as np
-from course_kin.numeric.pose import pose_function
-from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
-T = pose_function(SCHEME)(np.deg2rad([45, 12, 22.5, -15, 90]), dq=np.deg2rad([0.35, 0, 0, 0, 0]))
-print(json.dumps(T.tolist()))
-"""
+Q_DEG, DQ_DEG = [45, 12, 22.5, -15, 90], [0.35, 0, 0, 0, 0]
 
 
 def _plant(folder, marker):
-    """In ``folder``: for every key the child computes, a file with a valid header whose code
+    """In ``folder``: for every key the process computes, a file with a valid header whose code
     would leave ``marker`` behind (and return a wrong pose) if it ever ran."""
     from course_kin.numeric.pose import _pose_filler  # noqa: F401 - the key's parts below
     evil = (f"import numpy\nopen({str(marker)!r}, 'w').close()\n"
@@ -262,29 +255,43 @@ def _plant(folder, marker):
     return key
 
 
-def _child(folder):
-    env = dict(os.environ, COURSE_KIN_CACHE=str(folder))
-    return subprocess.run([sys.executable, "-c", PLANTED], env=env, check=True,
-                          capture_output=True, text=True, timeout=300)
+def _fresh_pose(folder, monkeypatch, capsys):
+    """What a fresh process computes with ``COURSE_KIN_CACHE=folder``: the FANUC's real pose
+    (its code read from that folder, or refused and built in memory) and what it wrote on
+    stderr. Here, in this process, as a fresh one starts: the pose code's memo and the folders
+    already refused emptied before (and the memo after). A child Python cost 0.6 s of CPU each
+    time, for the same calls; only the warm-cache tests above are about a fresh interpreter."""
+    from course_kin.numeric import pose
+
+    monkeypatch.setenv("COURSE_KIN_CACHE", str(folder))
+    monkeypatch.setattr(code_cache, "_REFUSED", set())
+    capsys.readouterr()
+    pose._pose_filler.cache_clear()
+    try:
+        T = pose.pose_function(SCHEME)(np.deg2rad(Q_DEG), dq=np.deg2rad(DQ_DEG))
+    finally:
+        pose._pose_filler.cache_clear()
+    return T, capsys.readouterr().err
 
 
 def _expected(fanuc_reference):
-    q, dq = np.deg2rad([45, 12, 22.5, -15, 90]), np.deg2rad([0.35, 0, 0, 0, 0])
+    q, dq = np.deg2rad(Q_DEG), np.deg2rad(DQ_DEG)
     return fanuc_reference(q, SCHEME.nominal_lengths, dq)[-1]
 
 
 @pytest.mark.skipif(os.name != "posix", reason="owners and modes are POSIX")
 @pytest.mark.parametrize("mode", [0o777, 0o1777, 0o770, 0o720])
-def test_a_folder_others_can_write_is_never_read(tmp_path, mode, fanuc_reference):
+def test_a_folder_others_can_write_is_never_read(tmp_path, mode, fanuc_reference, monkeypatch,
+                                                 capsys):
     folder = tmp_path / "shared"
     folder.mkdir()
     marker = tmp_path / "ran"
     key = _plant(folder, marker)
     folder.chmod(mode)
-    run = _child(folder)
+    T, err = _fresh_pose(folder, monkeypatch, capsys)
     assert not marker.exists()  # nothing planted ran
-    np.testing.assert_allclose(json.loads(run.stdout), _expected(fanuc_reference), atol=1e-9)
-    lines = run.stderr.splitlines()
+    np.testing.assert_allclose(T, _expected(fanuc_reference), atol=1e-9)
+    lines = err.splitlines()
     assert len(lines) == 1 and "writable by group or others" in lines[0]
     assert f"mode {mode & 0o777:04o}" in lines[0] and "built in memory" in lines[0]
     assert sorted(p.name for p in folder.iterdir()) == [f"{key}.py"]  # nothing written either
@@ -292,29 +299,30 @@ def test_a_folder_others_can_write_is_never_read(tmp_path, mode, fanuc_reference
 
 @pytest.mark.skipif(os.name != "posix" or os.geteuid() != 0,
                     reason="giving a folder to another user needs root")
-def test_a_folder_of_another_user_is_never_read(tmp_path, fanuc_reference):
+def test_a_folder_of_another_user_is_never_read(tmp_path, fanuc_reference, monkeypatch, capsys):
     folder = tmp_path / "theirs"
     folder.mkdir(mode=0o700)
     marker = tmp_path / "ran"
     _plant(folder, marker)
     os.chown(folder, 12345, 12345)
-    run = _child(folder)
+    T, err = _fresh_pose(folder, monkeypatch, capsys)
     assert not marker.exists()
-    np.testing.assert_allclose(json.loads(run.stdout), _expected(fanuc_reference), atol=1e-9)
-    assert run.stderr.count("\n") == 1 and "owned by uid 12345" in run.stderr
+    np.testing.assert_allclose(T, _expected(fanuc_reference), atol=1e-9)
+    assert err.count("\n") == 1 and "owned by uid 12345" in err
 
 
 @pytest.mark.skipif(os.name != "posix" or os.geteuid() != 0,
                     reason="giving a file to another user needs root")
-def test_a_file_of_another_user_in_a_safe_folder_is_never_run(tmp_path, fanuc_reference):
+def test_a_file_of_another_user_in_a_safe_folder_is_never_run(tmp_path, fanuc_reference,
+                                                               monkeypatch, capsys):
     folder = tmp_path / "mine"
     folder.mkdir(mode=0o700)
     marker = tmp_path / "ran"
     key = _plant(folder, marker)
     os.chown(folder / f"{key}.py", 12345, 12345)
-    run = _child(folder)
-    assert not marker.exists() and run.stderr == ""
-    np.testing.assert_allclose(json.loads(run.stdout), _expected(fanuc_reference), atol=1e-9)
+    T, err = _fresh_pose(folder, monkeypatch, capsys)
+    assert not marker.exists() and err == ""
+    np.testing.assert_allclose(T, _expected(fanuc_reference), atol=1e-9)
 
 
 def test_an_unsafe_folder_warns_once_and_builds_in_memory(tmp_path, capsys, monkeypatch):
