@@ -83,11 +83,15 @@ bench: install
 # and without stored outputs, in $(STUDENT_DIR)/. The exercises' checks then say "Not yet".
 # The cells keep their exercise ids (metadata `course_kin`), which grading uses. It never writes
 # into an existing folder (a student's work may be there) unless FORCE=1.
+# nbconvert is run without jsonschema's IRI grammar (rfc3987_syntax builds its parsers at import:
+# 1.6 s of CPU, half of the edition's; no notebook schema uses it), as the grader reads notebooks.
 STUDENT_DIR ?= student
 FORCE ?=
+NBCONVERT := $(BIN)/python -c 'import sys; sys.modules["rfc3987_syntax"] = None; \
+	from nbconvert.nbconvertapp import main; sys.exit(main())'
 student: install
 	$(if $(and $(wildcard $(STUDENT_DIR)),$(if $(filter 1,$(FORCE)),,refuse)),$(error $(STUDENT_DIR)/ exists and may hold a student's work; choose another STUDENT_DIR=... or add FORCE=1 to overwrite it))
-	$(BIN)/jupyter nbconvert --log-level=WARN --to notebook --output-dir $(STUDENT_DIR) \
+	$(NBCONVERT) --log-level=WARN --to notebook --output-dir $(STUDENT_DIR) \
 		--TagRemovePreprocessor.enabled=True \
 		--TagRemovePreprocessor.remove_cell_tags=solution \
 		--ClearOutputPreprocessor.enabled=True \
