@@ -68,7 +68,7 @@ from course_kin.model.scheme import check_scheme, lengths_or_nominal
 from course_kin.numeric.pose_error import (
     orientation_error_angle,
     position_error_norm,
-    rotation_vector,
+    rotation_log,
 )
 
 #: Weight of a radian of orientation residual, in mm (about the arm's reach).
@@ -108,14 +108,21 @@ class RealRobot:
 
 
 def _residuals(robot, c, p_t, R_t, w):
+    """[position (mm); w * rotation vector (rad)] of the real tool from the target; both
+    rotations come from the pose functions (products of rotations, finite or refused there),
+    so the logarithm is taken unchecked (the check cost a third of the log, per iteration)."""
     T = robot.reach(c)
-    turn = rotation_vector(T[:, :3, :3] @ np.swapaxes(R_t, 1, 2))
+    turn = rotation_log(T[:, :3, :3] @ np.swapaxes(R_t, 1, 2))
     return np.concatenate([T[:, :3, 3] - p_t, w[:, None] * turn], axis=1)
 
 
 def _solve(robot, c, p_t, R_t, w, iterations=ITERATIONS):
     """Batched Levenberg-Marquardt on [position (mm); w * rotation vector (rad)], ``w`` one
-    weight (mm per rad) or one per pose."""
+    weight (mm per rad) or one per pose.
+
+    A pose whose step failed stays where it was: its normal equations (``J^T J``, ``J^T r``)
+    are kept from the last iteration and only the damping grows, so the Jacobian is evaluated
+    only at the poses that moved (near convergence most iterations are failed steps)."""
     N, n = c.shape
     w = np.broadcast_to(np.asarray(w, dtype=float), (N,)).copy()
     r = _residuals(robot, c, p_t, R_t, w)
@@ -123,14 +130,20 @@ def _solve(robot, c, p_t, R_t, w, iterations=ITERATIONS):
     lam = np.full(N, 1e-12)
     eye = np.eye(n)
     todo = cost > 1e-26
+    JtJ_all, g_all = np.empty((N, n, n)), np.empty((N, n))
+    moved = np.ones(N, dtype=bool)           # the normal equations are those of another c
     for _ in range(iterations):
         if not todo.any():
             break
         idx = np.flatnonzero(todo)
-        J = robot.jacobian(c[idx])
-        J[:, 3:] *= w[idx, None, None]
-        JtJ = np.swapaxes(J, 1, 2) @ J
-        g = np.einsum("nri,nr->ni", J, r[idx])
+        new = idx[moved[idx]]
+        if new.size:
+            J = robot.jacobian(c[new])
+            J[:, 3:] *= w[new, None, None]
+            JtJ_all[new] = np.swapaxes(J, 1, 2) @ J
+            g_all[new] = np.einsum("nri,nr->ni", J, r[new])
+            moved[new] = False
+        JtJ, g = JtJ_all[idx], g_all[idx]
         scale = np.maximum(np.trace(JtJ, axis1=1, axis2=2) / n, 1e-30)
         A = JtJ + (lam[idx] * scale)[:, None, None] * eye
         step = -np.linalg.solve(A, g[:, :, None])[:, :, 0]
@@ -140,6 +153,7 @@ def _solve(robot, c, p_t, R_t, w, iterations=ITERATIONS):
         better = cost_new < cost[idx]
         good = idx[better]
         c[good], r[good], cost[good] = trial[better], r_new[better], cost_new[better]
+        moved[good] = True
         lam[good] = np.maximum(lam[good] / 10.0, 1e-15)
         lam[idx[~better]] *= 10.0
         small = np.max(np.abs(step), axis=1) < 1e-15
