@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from itertools import product
 
 import numpy as np
 
@@ -98,13 +97,50 @@ def _sigmas(tol: np.ndarray, distribution: str) -> np.ndarray:
 
 
 def _corner_worst(J: np.ndarray, tol: np.ndarray) -> float:
-    """max |J v| over the corners v of the box |v_k| <= tol_k (a convex maximum)."""
+    """max |J v| over the corners v of the box |v_k| <= tol_k (a convex maximum), by an exact
+    branch and bound instead of all 2^k corners (20 parameters: a million).
+
+    With the generators ``g_i = tol_i J_i`` (largest first) a corner is ``sum s_i g_i``; the
+    signs are fixed one generator at a time, a partial sum ``p`` keeping only while
+    ``|p| + sum_rest |g_i|`` (no completion reaches further) is at least the value of a corner
+    already known (:func:`_greedy_corner`), so the best corner is never dropped. ``v`` and
+    ``-v`` have one norm: the first sign is +. The result is the all-corners maximum to
+    rounding (1e-15 of it).
+
+    >>> J = np.array([[1.0, 1.0, 0.0], [0.0, 1.0, 1.0], [0.0, 0.0, 0.0]])
+    >>> round(_corner_worst(J, np.array([1.0, 2.0, 3.0])), 12) == round(float(np.hypot(3, 5)), 12)
+    True
+    """
     active = np.flatnonzero((tol > 0) & np.any(J != 0, axis=0))
     if active.size == 0:
         return 0.0
-    signs = np.array(list(product((-1.0, 1.0), repeat=active.size)))
-    corners = signs * tol[active]
-    return float(np.max(np.linalg.norm(corners @ J[:, active].T, axis=1)))
+    G = (J[:, active] * tol[active]).T                      # (m, rows): the generators
+    size = np.linalg.norm(G, axis=1)
+    order = np.argsort(-size, kind="stable")
+    G, size = G[order], size[order]
+    if not np.all(np.isfinite(size)):
+        return math.inf                                     # an overflow, refused by the caller
+    rest = np.concatenate([np.cumsum(size[::-1])[::-1], [0.0]])    # rest[i] = sum_{j>=i} |g_j|
+    known = _greedy_corner(G)
+    keep = known * (1.0 - 1e-9)                             # margin for the bounds' rounding
+    partial = G[:1].copy()
+    for i in range(1, len(G)):
+        partial = np.concatenate([partial + G[i], partial - G[i]])
+        partial = partial[np.linalg.norm(partial, axis=1) + rest[i + 1] >= keep]
+    return float(max(np.max(np.linalg.norm(partial, axis=1)), known))
+
+
+def _greedy_corner(G: np.ndarray) -> float:
+    """The largest |sum s_i g_i| of corners reached by the ascent ``s <- sign(G (G^T s))``
+    (each step does not decrease the norm) from every generator's own direction: a corner's
+    value, the lower bound of :func:`_corner_worst`."""
+    signs = np.where(G @ G.T >= 0.0, 1.0, -1.0)             # row j: the signs toward g_j
+    for _ in range(len(G) + 1):
+        turned = np.where((signs @ G) @ G.T >= 0.0, 1.0, -1.0)
+        if np.array_equal(turned, signs):
+            break
+        signs = turned
+    return float(np.max(np.linalg.norm(signs @ G, axis=1)))
 
 
 def _range_note(scheme: KinematicScheme, tol: np.ndarray, l: np.ndarray,  # noqa: E741
