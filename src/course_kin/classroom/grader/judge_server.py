@@ -89,12 +89,17 @@ def _warm() -> None:
     """Import and exercise what judges use; what fails here is left for each judge to meet
     (and report as its items' status), never the server's end."""
     try:
+        from course_kin.classroom import key
         from course_kin.classroom.grader import notebooks, verdicts
         from course_kin.classroom.kernel import answer_data
 
         nbformat = notebooks.nbformat()
         nbformat.reads(nbformat.writes(nbformat.v4.new_notebook()), as_version=4)
         verdicts.judge("00-frame-of-T03", answer_data.dump(0), None)
+        # a symbolic answer too, the right one (compared to the end): rebuilding and comparing
+        # it imports sympy and the parts it loads on first use (0.3 s of CPU), which every
+        # judge of a notebook with a symbolic exercise would otherwise pay again
+        verdicts.judge("00-deg", answer_data.dump(key.expected("00-deg")), None)
     except Exception:  # noqa: BLE001 - a warm-up only
         pass
 

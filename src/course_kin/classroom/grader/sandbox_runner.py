@@ -26,7 +26,7 @@ import threading
 from pathlib import Path
 
 from course_kin.classroom.grader.notebooks import exercise_of, nbformat
-from course_kin.classroom.kernel.check import MIME
+from course_kin.classroom.kernel.answer_data import MIME
 
 
 def collect(nb) -> tuple[dict, dict]:

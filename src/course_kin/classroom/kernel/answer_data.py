@@ -45,6 +45,9 @@ from course_kin.classroom.kernel.bounds import (
     MAX_NODES,
 )
 
+#: The display type a graded kernel hands an answer back as (kept here, beside the data it
+#: carries, so the sandbox's runner reads it without importing numpy with the checks).
+MIME = "application/vnd.course-kin.answer+json"
 #: Characters of a string answer.
 MAX_TEXT = 100_000
 

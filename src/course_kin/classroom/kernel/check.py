@@ -2,9 +2,9 @@
 
 In a graded kernel (the environment variable :data:`GRADING` names the grader's plan), the check
 does not judge: it hands the answer back as data (:mod:`course_kin.classroom.kernel.answer_data`),
-as a display of type :data:`MIME`, and the grader compares it with the key in its own process. A
-function answer is called there on the inputs the plan gives (the key's trials, picked by the
-grader) and its results handed back.
+as a display of type :data:`~course_kin.classroom.kernel.answer_data.MIME`, and the grader
+compares it with the key in its own process. A function answer is called there on the inputs the
+plan gives (the key's trials, picked by the grader) and its results handed back.
 """
 
 from __future__ import annotations
@@ -12,12 +12,12 @@ from __future__ import annotations
 import json
 import os
 
+from course_kin.classroom.kernel.answer_data import MIME
 from course_kin.classroom.kernel.answers import RESULTS
 from course_kin.classroom.kernel.verdict import report
 
 #: Set in a graded kernel: the path of the grader's plan (JSON).
 GRADING = "COURSE_KIN_GRADING"
-MIME = "application/vnd.course-kin.answer+json"
 #: Seconds one call of a function answer may take in a graded kernel.
 CALL_CAP = 20.0
 
