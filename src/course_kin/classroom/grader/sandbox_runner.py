@@ -57,6 +57,19 @@ def collect(nb) -> tuple[dict, dict]:
     return answers, problems
 
 
+def kernel_manager():
+    """jupyter_client's kernel manager, starting the kernel ``python3`` with
+    :mod:`.graded_kernel` (the same interpreter and ipykernel, without its debugger)."""
+    from jupyter_client import AsyncKernelManager
+
+    from course_kin.classroom.grader.graded_kernel import command
+
+    class GradedKernelManager(AsyncKernelManager):
+        def format_kernel_cmd(self, extra_arguments=None):
+            return command(os.path.realpath(self.connection_file), list(extra_arguments or []))
+    return GradedKernelManager
+
+
 def run_notebook(nb, cwd: Path, timeout: float, limit: float) -> bool:
     """Execute ``nb`` in place in a fresh kernel in ``cwd``; returns whether it hit ``limit``."""
     nbformat()   # first: nbclient imports it
@@ -64,7 +77,7 @@ def run_notebook(nb, cwd: Path, timeout: float, limit: float) -> bool:
 
     client = NotebookClient(nb, timeout=timeout, allow_errors=True, interrupt_on_timeout=True,
                             kernel_name="python3", resources={"metadata": {"path": str(cwd)}},
-                            iopub_timeout=5)
+                            iopub_timeout=5, kernel_manager_class=kernel_manager())
 
     def work():
         try:
@@ -124,6 +137,21 @@ def result_line(record: dict, cap: int) -> str:
     return line
 
 
+#: What jsonschema imports to check string formats ("email", "uri", "duration"...; 0.05 s of
+#: CPU): nbformat never asks for a format check, and the runner validates nothing.
+FORMAT_CHECKERS = ("fqdn", "idna", "isoduration", "jsonpointer", "rfc3339_validator",
+                   "rfc3986_validator", "rfc3987", "uri_template", "webcolors")
+
+
+def read_built(path: Path):
+    """A notebook the judge built (:func:`.notebooks.build`, written by nbformat, which
+    validated it), read without validating it again: its JSON as nbformat's reader makes it,
+    the lines of each source joined."""
+    for name in FORMAT_CHECKERS:   # before nbformat imports jsonschema
+        sys.modules.setdefault(name, None)
+    return nbformat().v4.nbjson.reads(path.read_text(encoding="utf-8"))
+
+
 def main(argv: list[str]) -> int:
     from course_kin.classroom.grader.supervise import LINE_CAP
 
@@ -138,7 +166,7 @@ def main(argv: list[str]) -> int:
         _copy_into(grading / "work", work)
     for stem in settings["notebooks"]:
         path = grading / "notebooks" / f"{stem}.ipynb"
-        nb = nbformat().read(path, as_version=4)
+        nb = read_built(path)
         timed_out = run_notebook(nb, work, settings["timeout"], settings["notebook_limit"])
         answers, problems = collect(nb)
         out.write(result_line({"notebook": stem, "answers": answers, "problems": problems,
