@@ -14,6 +14,7 @@ not built (its exercises are "refused"), whatever its size in bytes.
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -76,13 +77,26 @@ def exercise_of(cell) -> str | None:
 
 
 def course_checks(course: Path = COURSE) -> dict[str, list[tuple[str, str]]]:
-    """For each course notebook (its stem), its check cells in order: ``(exercise, source)``."""
+    """For each course notebook (its stem), its check cells in order: ``(exercise, source)``.
+
+    The course's notebooks are the instructor's, not a submission's: a notebook of format 4 is
+    read as the JSON it is (a source's lines joined, as nbformat's reader joins them), without
+    importing nbformat and validating the course in the grader's process (0.3 s of CPU per
+    grader run); another format is read and converted by nbformat.
+    """
     out = {}
     for path in sorted(Path(course).glob("[0-9][0-9]_*.ipynb")):
-        nb = nbformat().read(path, as_version=4)
-        out[path.stem] = [(exercise_of(c), c.source) for c in nb.cells
-                          if c.cell_type == "code" and exercise_of(c)]
+        raw = json.loads(path.read_text(encoding="utf-8"))
+        cells = raw.get("cells") if isinstance(raw, dict) and raw.get("nbformat") == 4 \
+            else nbformat().read(path, as_version=4).cells
+        out[path.stem] = [(exercise_of(c), _source(c)) for c in cells
+                          if c.get("cell_type") == "code" and exercise_of(c)]
     return out
+
+
+def _source(cell) -> str:
+    source = cell.get("source", "")
+    return "".join(source) if isinstance(source, list) else source
 
 
 def build(student_nb, checks: list[tuple[str, str]]):
