@@ -58,20 +58,33 @@ def collect(nb) -> tuple[dict, dict]:
 
 
 def kernel_manager():
-    """jupyter_client's kernel manager, starting the kernel ``python3`` with
-    :mod:`.graded_kernel` (the same interpreter and ipykernel, without its debugger)."""
+    """jupyter_client's kernel manager for the kernel ``python3``, started by
+    :mod:`.graded_kernel` (the same interpreter and ipykernel, without its debugger). Its
+    kernelspec is that command, not one searched in the Jupyter folders (the search imports
+    IPython, 0.1 s of CPU), and its address is the loopback's own (the sandbox's only network;
+    finding it otherwise lists the machine's interfaces)."""
     from jupyter_client import AsyncKernelManager
+    from jupyter_client.kernelspec import KernelSpec
 
     from course_kin.classroom.grader.graded_kernel import command
 
+    spec = KernelSpec(argv=command("{connection_file}", []), language="python",
+                      display_name="Python 3 (ipykernel)")
+
     class GradedKernelManager(AsyncKernelManager):
-        def format_kernel_cmd(self, extra_arguments=None):
-            return command(os.path.realpath(self.connection_file), list(extra_arguments or []))
+        @property
+        def kernel_spec(self):
+            return spec
+
+        def _ip_default(self):
+            return "127.0.0.1"
     return GradedKernelManager
 
 
-def run_notebook(nb, cwd: Path, timeout: float, limit: float) -> bool:
-    """Execute ``nb`` in place in a fresh kernel in ``cwd``; returns whether it hit ``limit``."""
+def run_notebook(nb, cwd: Path, timeout: float, limit: float, env: dict | None = None) -> bool:
+    """Execute ``nb`` in place in a fresh kernel in ``cwd`` (its environment ``env``, this
+    process's by default); returns whether it hit ``limit``."""
+    env = dict(os.environ) if env is None else env
     nbformat()   # first: nbclient imports it
     from nbclient import NotebookClient
 
@@ -81,7 +94,7 @@ def run_notebook(nb, cwd: Path, timeout: float, limit: float) -> bool:
 
     def work():
         try:
-            client.execute(env=dict(os.environ), cwd=str(cwd))
+            client.execute(env=env, cwd=str(cwd))
         except Exception:  # noqa: BLE001 - a dead or hung kernel: the rows say so
             pass
 
@@ -164,10 +177,16 @@ def main(argv: list[str]) -> int:
     os.dup2(devnull, 2)
     if (grading / "work").resolve() != work.resolve():
         _copy_into(grading / "work", work)
+    kernel_env = dict(os.environ)   # the kernels get the sandbox's environment as it is
+    # nbclient validates each output the kernel sends (nbformat.v4.output_from_msg): with
+    # jsonschema, not fastjsonschema, whose first use compiles the whole schema (0.05 s of CPU,
+    # more than a notebook's outputs take to check); the same schema, the same errors
+    os.environ["NBFORMAT_VALIDATOR"] = "jsonschema"
     for stem in settings["notebooks"]:
         path = grading / "notebooks" / f"{stem}.ipynb"
         nb = read_built(path)
-        timed_out = run_notebook(nb, work, settings["timeout"], settings["notebook_limit"])
+        timed_out = run_notebook(nb, work, settings["timeout"], settings["notebook_limit"],
+                                 kernel_env)
         answers, problems = collect(nb)
         out.write(result_line({"notebook": stem, "answers": answers, "problems": problems,
                                "timed_out": timed_out}, LINE_CAP))
