@@ -4,8 +4,10 @@ A judge (:mod:`.judging`) used to be a fresh Python that imported nbformat, symp
 answer key again, about 1 s of CPU, two judges per submission. The server is started once per
 grader process (:func:`request`, on the first judge) as
 ``python -m course_kin.classroom.grader.judging FD`` (:func:`serve` with the judge's code); it
-imports all that and warms it (an empty notebook read, the course's own first answer judged),
-then serves.
+imports all that and warms it (an empty notebook read, two of the course's answers judged: a
+number, and a symbolic one, which imports sympy), freezes what it holds out of the garbage
+collector's reach (a judge's collections then never walk, nor copy, the server's objects), then
+serves.
 
 A request is one end of a fresh socket pair, passed on the control socket ``FD`` (SCM_RIGHTS).
 For each, the server forks a judge, which reads its job (one JSON line) from that socket and
@@ -22,6 +24,7 @@ killed grader leaves no judge behind.
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import selectors
@@ -167,5 +170,6 @@ def main(argv: list[str], judge) -> int:
     # ends long before the grader. The grader's end closes the control socket, which ends this.
     control = socket.socket(fileno=int(argv[0]))
     _warm()
+    gc.freeze()   # what is imported stays out of the judges' collections (no copy, 0.05 s each)
     serve(control, judge)
     return 0
