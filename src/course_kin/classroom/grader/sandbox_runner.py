@@ -3,9 +3,10 @@
 ``python -m course_kin.classroom.grader.sandbox_runner GRADING_DIR WORK FD`` copies
 ``GRADING_DIR/work`` (the submission, already copied with limits by the grader) into ``WORK``,
 then runs each notebook of ``GRADING_DIR/notebooks`` (built by the grader: the student's cells
-with the course's check cells put back) in a fresh kernel in ``WORK``, with a time limit per
-cell and per notebook, and writes one JSON line per notebook on the descriptor ``FD`` (the
-grader's result pipe; its standard output goes to ``/dev/null``)::
+with the course's check cells put back) in a fresh kernel in ``WORK`` (started by
+:mod:`.graded_kernel`), with a time limit per cell and per notebook, and writes one JSON line
+per notebook on the descriptor ``FD`` (the grader's result pipe; its standard output goes to
+``/dev/null``)::
 
     {"notebook": stem, "answers": {exercise: data}, "problems": {exercise: status},
      "timed_out": bool}
