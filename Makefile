@@ -53,8 +53,10 @@ doctest: install
 	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval --doctest-modules src
 
 # Strict nbval: every stored output is compared (only sanitized timings may differ).
+# tests/nbval_lean.py (first, so before nbval imports nbformat) spares each of the three
+# processes jsonschema's IRI grammar, 1.8 s of CPU; `python -m` puts the root on the path for it.
 notebooks: install
-	$(BIN)/pytest -q -p no:cacheprovider $(NBVAL) -n 2 --dist loadfile notebooks
+	$(BIN)/python -m pytest -q -p no:cacheprovider -p tests.nbval_lean $(NBVAL) -n 2 --dist loadfile notebooks
 
 # The browser tests: the notebooks in JupyterLab, and the course website (built first). The site
 # is built with its launch buttons and repository links pointing to example addresses, unless
@@ -81,11 +83,15 @@ bench: install
 # and without stored outputs, in $(STUDENT_DIR)/. The exercises' checks then say "Not yet".
 # The cells keep their exercise ids (metadata `course_kin`), which grading uses. It never writes
 # into an existing folder (a student's work may be there) unless FORCE=1.
+# nbconvert is run without jsonschema's IRI grammar (rfc3987_syntax builds its parsers at import:
+# 1.6 s of CPU, half of the edition's; no notebook schema uses it), as the grader reads notebooks.
 STUDENT_DIR ?= student
 FORCE ?=
+NBCONVERT := $(BIN)/python -c 'import sys; sys.modules["rfc3987_syntax"] = None; \
+	from nbconvert.nbconvertapp import main; sys.exit(main())'
 student: install
 	$(if $(and $(wildcard $(STUDENT_DIR)),$(if $(filter 1,$(FORCE)),,refuse)),$(error $(STUDENT_DIR)/ exists and may hold a student's work; choose another STUDENT_DIR=... or add FORCE=1 to overwrite it))
-	$(BIN)/jupyter nbconvert --log-level=WARN --to notebook --output-dir $(STUDENT_DIR) \
+	$(NBCONVERT) --log-level=WARN --to notebook --output-dir $(STUDENT_DIR) \
 		--TagRemovePreprocessor.enabled=True \
 		--TagRemovePreprocessor.remove_cell_tags=solution \
 		--ClearOutputPreprocessor.enabled=True \
