@@ -17,11 +17,16 @@ ROOT_ARG := $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
 install: $(STAMP)
 
+# pip byte-compiles what it installs, but not the editable package: compileall does, once, so
+# that no process (every graded kernel, every CLI call; PYTHONDONTWRITEBYTECODE set or a
+# read-only sandbox) compiles course_kin from source again. A .pyc whose source has changed
+# since is not used: Python compiles that file anew.
 $(STAMP): requirements.lock pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11, 5) else "the lock needs Python >= 3.11.5, found " + sys.version.split()[0])'
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r requirements.lock
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	$(BIN)/python -m compileall -q src
 	@touch $(STAMP)
 
 # JupyterLab on loopback only, token authentication kept; it prints its URL (with the token).
