@@ -4,8 +4,10 @@ A judge (:mod:`.judging`) used to be a fresh Python that imported nbformat, symp
 answer key again, about 1 s of CPU, two judges per submission. The server is started once per
 grader process (:func:`request`, on the first judge) as
 ``python -m course_kin.classroom.grader.judging FD`` (:func:`serve` with the judge's code); it
-imports all that and warms it (an empty notebook read, the course's own first answer judged),
-then serves.
+imports all that and warms it (an empty notebook read, two of the course's answers judged: a
+number, and a symbolic one, which imports sympy), freezes what it holds out of the garbage
+collector's reach (a judge's collections then never walk, nor copy, the server's objects), then
+serves.
 
 A request is one end of a fresh socket pair, passed on the control socket ``FD`` (SCM_RIGHTS).
 For each, the server forks a judge, which reads its job (one JSON line) from that socket and
@@ -22,6 +24,7 @@ killed grader leaves no judge behind.
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import selectors
@@ -89,12 +92,17 @@ def _warm() -> None:
     """Import and exercise what judges use; what fails here is left for each judge to meet
     (and report as its items' status), never the server's end."""
     try:
+        from course_kin.classroom import key
         from course_kin.classroom.grader import notebooks, verdicts
         from course_kin.classroom.kernel import answer_data
 
         nbformat = notebooks.nbformat()
         nbformat.reads(nbformat.writes(nbformat.v4.new_notebook()), as_version=4)
         verdicts.judge("00-frame-of-T03", answer_data.dump(0), None)
+        # a symbolic answer too, the right one (compared to the end): rebuilding and comparing
+        # it imports sympy and the parts it loads on first use (0.3 s of CPU), which every
+        # judge of a notebook with a symbolic exercise would otherwise pay again
+        verdicts.judge("00-deg", answer_data.dump(key.expected("00-deg")), None)
     except Exception:  # noqa: BLE001 - a warm-up only
         pass
 
@@ -162,5 +170,6 @@ def main(argv: list[str], judge) -> int:
     # ends long before the grader. The grader's end closes the control socket, which ends this.
     control = socket.socket(fileno=int(argv[0]))
     _warm()
+    gc.freeze()   # what is imported stays out of the judges' collections (no copy, 0.05 s each)
     serve(control, judge)
     return 0

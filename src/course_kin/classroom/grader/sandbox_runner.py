@@ -3,9 +3,10 @@
 ``python -m course_kin.classroom.grader.sandbox_runner GRADING_DIR WORK FD`` copies
 ``GRADING_DIR/work`` (the submission, already copied with limits by the grader) into ``WORK``,
 then runs each notebook of ``GRADING_DIR/notebooks`` (built by the grader: the student's cells
-with the course's check cells put back) in a fresh kernel in ``WORK``, with a time limit per
-cell and per notebook, and writes one JSON line per notebook on the descriptor ``FD`` (the
-grader's result pipe; its standard output goes to ``/dev/null``)::
+with the course's check cells put back) in a fresh kernel in ``WORK`` (started by
+:mod:`.graded_kernel`), with a time limit per cell and per notebook, and writes one JSON line
+per notebook on the descriptor ``FD`` (the grader's result pipe; its standard output goes to
+``/dev/null``)::
 
     {"notebook": stem, "answers": {exercise: data}, "problems": {exercise: status},
      "timed_out": bool}
@@ -26,7 +27,7 @@ import threading
 from pathlib import Path
 
 from course_kin.classroom.grader.notebooks import exercise_of, nbformat
-from course_kin.classroom.kernel.check import MIME
+from course_kin.classroom.kernel.answer_data import MIME
 
 
 def collect(nb) -> tuple[dict, dict]:
@@ -57,18 +58,44 @@ def collect(nb) -> tuple[dict, dict]:
     return answers, problems
 
 
-def run_notebook(nb, cwd: Path, timeout: float, limit: float) -> bool:
-    """Execute ``nb`` in place in a fresh kernel in ``cwd``; returns whether it hit ``limit``."""
+def kernel_manager():
+    """jupyter_client's kernel manager for the kernel ``python3``, started by
+    :mod:`.graded_kernel` (the same interpreter and ipykernel, without its debugger). Its
+    kernelspec is that command, not one searched in the Jupyter folders (the search imports
+    IPython, 0.1 s of CPU), and its address is the loopback's own (the sandbox's only network;
+    finding it otherwise lists the machine's interfaces)."""
+    from jupyter_client import AsyncKernelManager
+    from jupyter_client.kernelspec import KernelSpec
+
+    from course_kin.classroom.grader.graded_kernel import command
+
+    spec = KernelSpec(argv=command("{connection_file}", []), language="python",
+                      display_name="Python 3 (ipykernel)")
+
+    class GradedKernelManager(AsyncKernelManager):
+        @property
+        def kernel_spec(self):
+            return spec
+
+        def _ip_default(self):
+            return "127.0.0.1"
+    return GradedKernelManager
+
+
+def run_notebook(nb, cwd: Path, timeout: float, limit: float, env: dict | None = None) -> bool:
+    """Execute ``nb`` in place in a fresh kernel in ``cwd`` (its environment ``env``, this
+    process's by default); returns whether it hit ``limit``."""
+    env = dict(os.environ) if env is None else env
     nbformat()   # first: nbclient imports it
     from nbclient import NotebookClient
 
     client = NotebookClient(nb, timeout=timeout, allow_errors=True, interrupt_on_timeout=True,
                             kernel_name="python3", resources={"metadata": {"path": str(cwd)}},
-                            iopub_timeout=5)
+                            iopub_timeout=5, kernel_manager_class=kernel_manager())
 
     def work():
         try:
-            client.execute(env=dict(os.environ), cwd=str(cwd))
+            client.execute(env=env, cwd=str(cwd))
         except Exception:  # noqa: BLE001 - a dead or hung kernel: the rows say so
             pass
 
@@ -124,6 +151,21 @@ def result_line(record: dict, cap: int) -> str:
     return line
 
 
+#: What jsonschema imports to check string formats ("email", "uri", "duration"...; 0.05 s of
+#: CPU): nbformat never asks for a format check, and the runner validates nothing.
+FORMAT_CHECKERS = ("fqdn", "idna", "isoduration", "jsonpointer", "rfc3339_validator",
+                   "rfc3986_validator", "rfc3987", "uri_template", "webcolors")
+
+
+def read_built(path: Path):
+    """A notebook the judge built (:func:`.notebooks.build`, written by nbformat, which
+    validated it), read without validating it again: its JSON as nbformat's reader makes it,
+    the lines of each source joined."""
+    for name in FORMAT_CHECKERS:   # before nbformat imports jsonschema
+        sys.modules.setdefault(name, None)
+    return nbformat().v4.nbjson.reads(path.read_text(encoding="utf-8"))
+
+
 def main(argv: list[str]) -> int:
     from course_kin.classroom.grader.supervise import LINE_CAP
 
@@ -136,10 +178,16 @@ def main(argv: list[str]) -> int:
     os.dup2(devnull, 2)
     if (grading / "work").resolve() != work.resolve():
         _copy_into(grading / "work", work)
+    kernel_env = dict(os.environ)   # the kernels get the sandbox's environment as it is
+    # nbclient validates each output the kernel sends (nbformat.v4.output_from_msg): with
+    # jsonschema, not fastjsonschema, whose first use compiles the whole schema (0.05 s of CPU,
+    # more than a notebook's outputs take to check); the same schema, the same errors
+    os.environ["NBFORMAT_VALIDATOR"] = "jsonschema"
     for stem in settings["notebooks"]:
         path = grading / "notebooks" / f"{stem}.ipynb"
-        nb = nbformat().read(path, as_version=4)
-        timed_out = run_notebook(nb, work, settings["timeout"], settings["notebook_limit"])
+        nb = read_built(path)
+        timed_out = run_notebook(nb, work, settings["timeout"], settings["notebook_limit"],
+                                 kernel_env)
         answers, problems = collect(nb)
         out.write(result_line({"notebook": stem, "answers": answers, "problems": problems,
                                "timed_out": timed_out}, LINE_CAP))
