@@ -48,6 +48,10 @@ def xacro_content(data: bytes) -> str | None:
     """
     from xml.parsers import expat
 
+    data, cut = tidy_ends(data)
+    marks, names = _may_hold(data)
+    if not (marks or names):
+        return None
     parser = expat.ParserCreate(namespace_separator="}")
 
     def start(name, attributes):
@@ -58,7 +62,7 @@ def xacro_content(data: bytes) -> str | None:
             local = key.rpartition("}")[2]
             if "}" in key and _is_xacro(key.rpartition("}")[0]):
                 raise _Found(f"an attribute xacro:{local}")
-            if any(mark in value for mark in XACRO_MARKS):
+            if marks and any(mark in value for mark in XACRO_MARKS):
                 raise _Found(f"an attribute {local!r} holding {describe(value)[1:-1]!r}")
 
     def text(value):
@@ -66,8 +70,8 @@ def xacro_content(data: bytes) -> str | None:
             raise _Found(f"a text holding {describe(value.strip())[1:-1]!r}")
 
     parser.StartElementHandler = start
-    parser.CharacterDataHandler = text
-    data, cut = tidy_ends(data)
+    if marks:
+        parser.CharacterDataHandler = text
     try:
         parser.Parse(data, True)
     except _Found as found:
@@ -75,6 +79,32 @@ def xacro_content(data: bytes) -> str | None:
     except expat.ExpatError:
         return None
     return None
+
+
+#: Encodings in which the bytes of ``${``, ``$(`` and ``xacro`` are those characters' ASCII.
+ASCII_ENCODINGS = ("utf-8", "utf8", "us-ascii", "ascii", "iso-8859-1", "latin-1", "latin1")
+
+
+def _may_hold(data: bytes) -> tuple[bool, bool]:
+    """Whether the parsed document can hold xacro's markers (``${``, ``$(``) and a xacro
+    namespace, read off the bytes: in an ASCII-compatible encoding without character
+    references (``&#36;`` is a ``$``) a marker or a name in the document is one in the bytes
+    (entities are refused before, ``&amp;`` and the like make no ``$``, ``{``, ``(`` or letter).
+    Otherwise both are True and the whole document is read. Skipping what cannot be there
+    spares the parser a Python call per text (most of a URDF's are blank).
+
+    >>> _may_hold(b'<robot name="r"><link name="a"/></robot>')
+    (False, False)
+    >>> _may_hold(b'<robot><link name="&#36;{a}"/></robot>')      # a character reference
+    (True, True)
+    """
+    import re
+
+    declared = re.match(rb'(?:\xef\xbb\xbf)?<\?xml[^>]*?encoding\s*=\s*["\']([^"\']*)', data)
+    encoding = declared.group(1).decode("ascii", "replace").lower() if declared else "utf-8"
+    if b"&#" in data or b"\0" in data or encoding not in ASCII_ENCODINGS:
+        return True, True
+    return b"${" in data or b"$(" in data, b"xacro" in data.lower()
 
 
 def tidy_ends(data: bytes) -> tuple[bytes, int]:
