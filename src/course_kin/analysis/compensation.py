@@ -116,49 +116,78 @@ def _residuals(robot, c, p_t, R_t, w):
     return np.concatenate([T[:, :3, 3] - p_t, w[:, None] * turn], axis=1)
 
 
+#: Damping factors tried at once by a pose whose last step failed (see :func:`_solve`).
+AHEAD = 8
+
+
 def _solve(robot, c, p_t, R_t, w, iterations=ITERATIONS):
     """Batched Levenberg-Marquardt on [position (mm); w * rotation vector (rad)], ``w`` one
-    weight (mm per rad) or one per pose.
+    weight (mm per rad) or one per pose: per pose, a step that lowers the cost is taken and
+    the damping divided by 10, one that does not is refused and the damping multiplied by 10;
+    a pose stops at a zero cost, a step below 1e-15 or a damping of 1e8, after ``iterations``
+    steps tried at most.
 
-    A pose whose step failed stays where it was: its normal equations (``J^T J``, ``J^T r``)
-    are kept from the last iteration and only the damping grows, so the Jacobian is evaluated
-    only at the poses that moved (near convergence most iterations are failed steps)."""
+    Poses are independent, so each runs its own sequence of tries: a pose whose step failed
+    stays where it was (its normal equations ``J^T J``, ``J^T r`` are kept and the Jacobian is
+    evaluated only where a pose moved) and tries its next :data:`AHEAD` dampings (x10 each)
+    in the same batch, keeping the first that lowers the cost, as trying them one after
+    another would: the same commands, with one pose evaluation instead of up to eight
+    (near convergence most tries fail)."""
     N, n = c.shape
     w = np.broadcast_to(np.asarray(w, dtype=float), (N,)).copy()
     r = _residuals(robot, c, p_t, R_t, w)
     cost = np.einsum("ij,ij->i", r, r)
-    lam = np.full(N, 1e-12)
-    eye = np.eye(n)
-    todo = cost > 1e-26
-    JtJ_all, g_all = np.empty((N, n, n)), np.empty((N, n))
+    lam, tries, ahead = np.full(N, 1e-12), np.zeros(N, dtype=int), np.ones(N, dtype=int)
+    todo = (cost > 1e-26) & (tries < iterations)
+    normal = np.empty((N, n, n)), np.empty((N, n)), np.empty(N)   # J^T J, J^T r, its scale
     moved = np.ones(N, dtype=bool)           # the normal equations are those of another c
-    for _ in range(iterations):
-        if not todo.any():
-            break
+    while todo.any():
         idx = np.flatnonzero(todo)
         new = idx[moved[idx]]
         if new.size:
             J = robot.jacobian(c[new])
             J[:, 3:] *= w[new, None, None]
-            JtJ_all[new] = np.swapaxes(J, 1, 2) @ J
-            g_all[new] = np.einsum("nri,nr->ni", J, r[new])
+            normal[0][new] = np.swapaxes(J, 1, 2) @ J
+            normal[1][new] = np.einsum("nri,nr->ni", J, r[new])
+            normal[2][new] = np.maximum(np.trace(normal[0][new], axis1=1, axis2=2) / n, 1e-30)
             moved[new] = False
-        JtJ, g = JtJ_all[idx], g_all[idx]
-        scale = np.maximum(np.trace(JtJ, axis1=1, axis2=2) / n, 1e-30)
-        A = JtJ + (lam[idx] * scale)[:, None, None] * eye
-        step = -np.linalg.solve(A, g[:, :, None])[:, :, 0]
-        trial = c[idx] + step
-        r_new = _residuals(robot, trial, p_t[idx], R_t[idx], w[idx])
+        rows, lams = _dampings(lam[idx], np.minimum(ahead[idx], iterations - tries[idx]))
+        at = idx[rows]
+        A = normal[0][at] + (lams * normal[2][at])[:, None, None] * np.eye(n)
+        step = -np.linalg.solve(A, normal[1][at][:, :, None])[:, :, 0]
+        trial = c[at] + step
+        r_new = _residuals(robot, trial, p_t[at], R_t[at], w[at])
         cost_new = np.einsum("ij,ij->i", r_new, r_new)
-        better = cost_new < cost[idx]
-        good = idx[better]
-        c[good], r[good], cost[good] = trial[better], r_new[better], cost_new[better]
+        better = cost_new < cost[at]
+        # per pose, its first try that lowers the cost; or, all failed, its last try
+        first = np.flatnonzero(better | (np.append(rows[1:], -1) != rows))
+        first = first[np.append(True, rows[first[1:]] != rows[first[:-1]])]
+        took, pose = better[first], idx[rows[first]]
+        tries[pose] += first - np.searchsorted(rows, rows[first]) + 1
+        good, kept = pose[took], first[took]
+        c[good], r[good], cost[good] = trial[kept], r_new[kept], cost_new[kept]
         moved[good] = True
-        lam[good] = np.maximum(lam[good] / 10.0, 1e-15)
-        lam[idx[~better]] *= 10.0
-        small = np.max(np.abs(step), axis=1) < 1e-15
-        todo[idx] = (cost[idx] > 1e-26) & ~(better & small) & (lam[idx] < 1e8)
+        lam[pose] = np.where(took, np.maximum(lams[first] / 10.0, 1e-15), lams[first] * 10.0)
+        small = np.max(np.abs(step[first]), axis=1) < 1e-15
+        ahead[pose] = np.where(took & (first == np.searchsorted(rows, rows[first])), 1, AHEAD)
+        todo[pose] = ((cost[pose] > 1e-26) & ~(took & small) & (lam[pose] < 1e8)
+                      & (tries[pose] < iterations))
     return c
+
+
+def _dampings(lam, ahead):
+    """The tries of one pass: ``(rows, lams)``, for each pose (``rows`` its index, in order)
+    its damping ``lam`` and then x10, x100, ... (multiplied one at a time, as the refused
+    steps would), ``ahead`` of them at most and only while below 1e8 (where a pose stops)."""
+    lams, counts = [lam], np.ones(len(lam), dtype=int)
+    for j in range(1, int(ahead.max(initial=1))):
+        nxt = lams[-1] * 10.0
+        go = (j < ahead) & (nxt < 1e8) & (counts == j)
+        counts += go
+        lams.append(nxt)
+    grid = np.stack(lams, axis=1)                     # (P, ahead) tries, by pose
+    keep = np.arange(grid.shape[1]) < counts[:, None]
+    return np.nonzero(keep)[0], grid[keep]
 
 
 def _position_newton(robot, c, p_t, steps=6):
