@@ -195,6 +195,24 @@ def test_cli_grade_refuses_bad_arguments_in_one_line(tmp_path, capsys):
     assert out.read_text() == "earlier grades\n"          # never overwritten unasked
 
 
+@pytest.mark.parametrize("text", ["{broken", "[1, 2]", '{"nbformat": 3}', "\udcff",
+                                  '{"nbformat": 4, "cells": 3}',
+                                  '{"nbformat": 4, "cells": [{"cell_type": "code", '
+                                  '"metadata": {"course_kin": {"exercise": "00-deg"}}, '
+                                  '"source": 5}]}'])
+def test_cli_grade_names_the_course_notebook_it_cannot_read(tmp_path, capsys, text):
+    """An instructor's broken --course notebook: one line naming it, exit 2, nothing written."""
+    course = tmp_path / "course"
+    course.mkdir()
+    (course / NB00.name).write_bytes(text.encode("utf-8", "surrogateescape"))
+    write(tmp_path / "ana", nb00())
+    out = tmp_path / "g.csv"
+    assert main(["grade", str(tmp_path / "ana"), "--out", str(out), "--course", str(course)]) == 2
+    err = capsys.readouterr().err
+    assert f"expected notebooks of nbformat 4, got {NB00.name}: " in err, err
+    assert err.count("\n") == 1 and not out.exists()
+
+
 def test_cli_grade_without_a_sandbox_refuses_unless_told(tmp_path, capsys, monkeypatch):
     from course_kin.classroom.grader import sandbox
 

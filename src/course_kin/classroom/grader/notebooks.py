@@ -71,7 +71,8 @@ def nbformat():
 
 def exercise_of(cell) -> str | None:
     """The exercise id in a cell's metadata (``{"course_kin": {"exercise": id}}``), or None."""
-    meta = cell.get("metadata", {}).get("course_kin", {})
+    meta = cell.get("metadata") if isinstance(cell, dict) else None
+    meta = meta.get("course_kin") if isinstance(meta, dict) else None
     ex = meta.get("exercise") if isinstance(meta, dict) else None
     return ex if isinstance(ex, str) else None
 
@@ -83,20 +84,48 @@ def course_checks(course: Path = COURSE) -> dict[str, list[tuple[str, str]]]:
     read as the JSON it is (a source's lines joined, as nbformat's reader joins them), without
     importing nbformat and validating the course in the grader's process (0.3 s of CPU per
     grader run); another format is read and converted by nbformat.
+
+    A course notebook that cannot be read is a ValueError naming it (the instructor's file to
+    mend), never a traceback:
+
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> _ = (folder / "00_x.ipynb").write_text("[1, 2]")
+    >>> course_checks(folder)
+    Traceback (most recent call last):
+    ...
+    ValueError: course: expected notebooks of nbformat 4, got 00_x.ipynb: not a JSON object
     """
     out = {}
     for path in sorted(Path(course).glob("[0-9][0-9]_*.ipynb")):
-        raw = json.loads(path.read_text(encoding="utf-8"))
-        cells = raw.get("cells") if isinstance(raw, dict) and raw.get("nbformat") == 4 \
-            else nbformat().read(path, as_version=4).cells
-        out[path.stem] = [(exercise_of(c), _source(c)) for c in cells
-                          if c.get("cell_type") == "code" and exercise_of(c)]
+        try:
+            out[path.stem] = _checks(path)
+        except Exception as err:  # noqa: BLE001 - whatever nbformat raises: one line
+            lines = str(err).splitlines() or [type(err).__name__]
+            raise ValueError(f"course: expected notebooks of nbformat 4, got {path.name}: "
+                             f"{lines[0]}") from None
     return out
+
+
+def _checks(path: Path) -> list[tuple[str, str]]:
+    raw = json.loads(path.read_text(encoding="utf-8"))
+    if not isinstance(raw, dict):
+        raise ValueError("not a JSON object")
+    cells = raw.get("cells") if raw.get("nbformat") == 4 \
+        else nbformat().read(path, as_version=4).cells
+    if not isinstance(cells, list) or not all(isinstance(c, dict) for c in cells):
+        raise ValueError("its cells are not a list of cells")
+    return [(exercise_of(c), _source(c)) for c in cells
+            if c.get("cell_type") == "code" and exercise_of(c)]
 
 
 def _source(cell) -> str:
     source = cell.get("source", "")
-    return "".join(source) if isinstance(source, list) else source
+    source = "".join(source) if isinstance(source, list) and all(
+        isinstance(line, str) for line in source) else source
+    if not isinstance(source, str):
+        raise ValueError(f"the source of check cell {exercise_of(cell)} is not text")
+    return source
 
 
 def build(student_nb, checks: list[tuple[str, str]]):
