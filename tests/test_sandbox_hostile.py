@@ -225,6 +225,9 @@ def test_a_64_mb_answer_is_too_large_and_the_neighbour_is_graded(tmp_path):
 
 
 def _stale_groups() -> list[str]:
+    """The run folders of dead grader runs. ``cgroups.layout()`` is computed once per process and
+    cleans such folders when it is: the test calls it before the grader is killed, so that this
+    check finds what the next run left, not what its own first call removed."""
     where, _ = cgroups.layout()
     if where is None:
         return []
@@ -240,6 +243,7 @@ def _stale_groups() -> list[str]:
 def test_kill_9_of_the_grader_leaves_nothing_readable_behind(tmp_path):
     """The grader killed while a submission runs: the sandbox dies with it, the copy stays
     only in the 0700 private folder, and the next run removes it (and its control groups)."""
+    assert _stale_groups() == []        # layout() computed (and its own cleaning done) now
     tmp = tmp_path / "tmp"
     tmp.mkdir()
     env = {**os.environ, "TMPDIR": str(tmp)}
