@@ -73,7 +73,7 @@ def test_a_class_with_hostile_answers_and_names(tmp_path):
     out, book, feedback = tmp_path / "grades.csv", tmp_path / "book.csv", tmp_path / "feedback"
     cmd = [sys.executable, "-m", "course_kin", "grade", *map(str, folders), "--out", str(out),
            "--gradebook", str(book), "--feedback", str(feedback), "--jobs", "2",
-           "--timeout", "120", "--notebook-limit", "300", "--judge-cpu", "3",
+           "--timeout", "120", "--notebook-limit", "300", "--judge-cpu", "0.5",
            "--judge-memory", "1536", "--course", str(tmp_path / "course")]
     (tmp_path / "course").mkdir()
     nb_path = sandbox.package_dir().parents[1] / "notebooks" / "00_start_here.ipynb"

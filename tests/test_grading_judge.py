@@ -15,7 +15,9 @@ import sympy as sp
 from course_kin.classroom.grader import judge_server, judging
 from course_kin.classroom.kernel import answer_data
 
-LIMITS = judging.Limits(cpu_s=2.0, memory_mb=1024, start_cpu_s=60.0)
+#: 0.5 s per answer: a judge gets between that and 1.5 s for each (its CPU limit is set in whole
+#: seconds), thirty times what the honest answers here take, and a runaway answer burns no more.
+LIMITS = judging.Limits(cpu_s=0.5, memory_mb=1024, start_cpu_s=60.0)
 JOB = {"mode": "judge", "seed": None, "trial_seed": 1, "problem_statuses": []}
 
 
