@@ -364,14 +364,14 @@ def test_a_private_folder_someone_else_made_is_refused(tmp_path, monkeypatch):
 @pytest.mark.slow
 def test_without_a_control_group_the_whole_sandbox_still_stops_at_its_cpu_time(monkeypatch):
     """As a non-root grader, where cgroup v1 is root's: three spinning processes, each under its
-    own 2 s (prlimit) and a short-lived one started every 0.1 s; their sum, the ended ones'
+    own 1 s (prlimit) and a short-lived one started every 0.1 s; their sum, the ended ones'
     included (read from /proc through the processes that waited for them), stops the sandbox.
-    (2 s, not more: the spinners never stop, and the sum passes 2 s, read every 0.5 s, while
-    each has about a third of it, on one core or two.)"""
+    (1 s, not more: the spinners never stop, and the sum passes 1 s, read every 0.5 s, while
+    each has about a third of it, at most 0.7 s on two cores.)"""
     from course_kin.classroom.grader import cgroups, supervise
 
     monkeypatch.setattr(cgroups, "layout", lambda: (None, "none in this test"))
-    limits = sandbox.Limits(cpu_s=2)
+    limits = sandbox.Limits(cpu_s=1)
     with sandbox.prepared(limits) as box:
         assert box.group is None
         cmd = sandbox.command(["sh", "-c", "for i in 1 2 3; do (while :; do :; done) & done; "
@@ -386,13 +386,14 @@ def test_without_a_control_group_the_whole_sandbox_still_stops_at_its_cpu_time(m
 @needs_bwrap
 @pytest.mark.slow
 def test_the_whole_sandbox_stops_at_its_cpu_time():
-    """Three spinning processes share the sandbox's one CPU: none reaches its own 2 s, their
-    sum does, and the sandbox is stopped for it (not at the 300 s wall limit). (2 s: each
-    spinner has a third of the sum, read every 0.5 s; a larger cap proves no more.)"""
-    limits = sandbox.Limits(cpu_s=2)
+    """Three spinning processes share the sandbox's one CPU: none reaches its own 1 s, their
+    sum does, and the sandbox is stopped for it (not at the 300 s wall limit). (1 s: each
+    spinner has a third of the sum, read every 0.5 s, at most 0.5 s; a larger cap proves no
+    more.)"""
+    limits = sandbox.Limits(cpu_s=1)
     with sandbox.prepared(limits) as box:
         cmd = sandbox.command(["sh", "-c", "for i in 1 2 3; do (while :; do :; done) & done; "
                                "wait"], {}, limits, box=box)
         outcome = sandbox.run(cmd, 300, box=box)
-        assert box.group.cpu_seconds() >= 2
+        assert box.group.cpu_seconds() >= 1
     assert outcome.killed == "cpu"
