@@ -100,11 +100,12 @@ try:
         sleeps.append(subprocess.Popen(["sleep", "300"]))
 except OSError:
     pass
-blocks = []
-try:
-    for _ in range(30):
-        blocks.append(bytearray(b"x") * (100 * 2**20))
-except MemoryError:
+import mmap
+blocks, resident = [], mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS | mmap.MAP_POPULATE
+try:                                 # each block's pages resident at once (MAP_POPULATE: the
+    for _ in range(30):              # kernel's page faults, not a copy of bytes, half the CPU)
+        blocks.append(mmap.mmap(-1, 100 * 2**20, flags=resident))
+except (MemoryError, OSError):       # its address space (4 GB) is full
     pass
 time.sleep(40)                       # holding them while the neighbour starts its own
 ran, escaped = len(sleeps) == 230 and len(blocks) >= 20, False
@@ -276,8 +277,10 @@ import time; time.sleep(600)
             break
         time.sleep(0.1)
     assert processes_with(MARK) == []
+    # the next run: a student who handed in nothing (the clean-up is the run's, not a kernel's)
+    (tmp_path / "class" / "bob").mkdir()
     again = subprocess.run([sys.executable, "-m", "course_kin", "grade",
-                            str(tmp_path / "class" / "ana"), "--out", str(tmp_path / "g2.csv"),
+                            str(tmp_path / "class" / "bob"), "--out", str(tmp_path / "g2.csv"),
                             "--course", str(course), "--timeout", "5", "--notebook-limit", "20",
                             "--submission-limit", "30"],
                            env=env, capture_output=True, text=True, timeout=300)
