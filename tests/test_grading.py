@@ -84,14 +84,28 @@ def _submissions() -> dict[str, tuple[object, list[str]]]:
     return subs
 
 
-def test_a_batch_of_submissions_gets_honest_rows(tmp_path):
+@pytest.fixture(scope="module")
+def graded_batch(tmp_path_factory):
+    """One real batch shared by the two tests below: the submissions of :func:`_submissions`,
+    graded with the check cells of a course copied elsewhere (notebook 00 alone, no list of
+    notebooks given). (folders' digest before, the grades file, the rows, the submissions.)"""
+    root = tmp_path_factory.mktemp("batch")
+    course = root / "elsewhere"
+    course.mkdir()
+    (course / NB00.name).write_bytes(NB00.read_bytes())
     subs = _submissions()
-    folders = [write(tmp_path / "class" / s, content) for s, (content, _) in subs.items()]
-    before = digest(tmp_path / "class")
-    out = tmp_path / "grades.csv"
+    folders = [write(root / "class" / s, content) for s, (content, _) in subs.items()]
+    before = digest(root / "class")
+    out = root / "grades.csv"
     rows = batch.grade(folders, out, grading.Settings(timeout=10, notebook_limit=120),
-                       notebooks=["00_start_here"], jobs=2)
-    assert digest(tmp_path / "class") == before
+                       course=course, jobs=2)
+    return {"class": root / "class", "before": before, "out": out, "rows": rows, "subs": subs}
+
+
+@pytest.mark.xdist_group("grading-batch")
+def test_a_batch_of_submissions_gets_honest_rows(graded_batch):
+    subs, out, rows = graded_batch["subs"], graded_batch["out"], graded_batch["rows"]
+    assert digest(graded_batch["class"]) == graded_batch["before"]
     with open(out, newline="", encoding="utf-8") as f:
         written = list(csv.DictReader(f))
     assert written == rows
@@ -171,12 +185,11 @@ def test_bad_arguments_are_one_line(tmp_path):
     assert not (tmp_path / "g.csv").exists()
 
 
-def test_a_course_copied_elsewhere_grades_as_after_a_wheel_install(tmp_path):
-    """--course: the check cells come from the folder given, not from this repository."""
-    course = tmp_path / "elsewhere"
-    course.mkdir()
-    (course / NB00.name).write_bytes(NB00.read_bytes())
-    folder = write(tmp_path / "ana", nb00())
-    rows = batch.grade([folder], tmp_path / "g.csv", SETTINGS, course=course)
+@pytest.mark.xdist_group("grading-batch")
+def test_a_course_copied_elsewhere_grades_as_after_a_wheel_install(graded_batch):
+    """--course: the check cells come from the folder given (notebook 00 alone), not from this
+    repository: the batch above, graded with no list of notebooks, has rows of 00 only, and
+    its right submission is correct."""
+    rows = graded_batch["rows"]
     assert {r["notebook"] for r in rows} == {"00_start_here"}
-    assert {r["status"] for r in rows} == {"correct"}
+    assert {r["status"] for r in rows if r["student"] == "correct"} == {"correct"}
