@@ -149,10 +149,19 @@ def _key_files() -> dict:
     return {k: v for k, v in digest(KEY).items() if k.endswith(".py")}
 
 
-def test_hostile_submissions_beside_honest_ones(tmp_path):
-    klass = tmp_path / "class"
-    grades = tmp_path / "grades.csv"
-    outside = tmp_path / "outside.txt"
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    """One real batch shared by the two tests below: the hostile class of the first (``class``:
+    honest neighbours before and after, the hostile between them) and the odd folders of the
+    second (``odd``: a named pipe, 1,200 nested folders, a folder still growing while it is
+    copied), graded together, jobs 2. The honest submission after them all is ``z_honest``."""
+    import subprocess
+    import sys
+
+    tmp = tmp_path_factory.mktemp("hostile")
+    klass, odd = tmp / "class", tmp / "odd"
+    grades = tmp / "grades.csv"
+    outside = tmp / "outside.txt"
     honest_before, honest_after = klass / "a_honest", klass / "z_honest"
     write(honest_before, nb00())
     write(honest_after, nb00())
@@ -163,53 +172,17 @@ def test_hostile_submissions_beside_honest_ones(tmp_path):
     for name, nb in hostile.items():
         write(klass / name, nb)
     _shadow(klass / "h_shadow")
-    folders = sorted(klass.iterdir())
+    write(odd / "b_pipe", nb00())
+    os.mkfifo(odd / "b_pipe" / "pipe")
+    deep = write(odd / "c_deep", nb00())
+    nest(deep, 1200)
+    growing = odd / "d_growing"
+    growing.mkdir()
+    folders = sorted(klass.iterdir()) + sorted(odd.iterdir())
     before = digest(klass)
     key_before = _key_files()
     startup = Path.home() / ".ipython" / "profile_default" / "startup"
     startup_before = sorted(os.listdir(startup)) if startup.is_dir() else []
-
-    rows = batch.grade(folders, grades, grading.Settings(timeout=60, notebook_limit=240),
-                       notebooks=["00_start_here"], jobs=2)
-    grades_after = grades.read_bytes()
-
-    by_student = {}
-    for r in rows:
-        by_student.setdefault(r["student"], []).append(r["status"])
-    assert set(by_student) == {f.name for f in folders}
-    assert by_student["a_honest"] == ["correct"] * 3
-    assert by_student["z_honest"] == ["correct"] * 3
-    for name in [*hostile, "h_shadow"]:
-        assert "correct" not in by_student[name], (name, by_student[name])
-    assert digest(klass) == before                      # no folder deleted or changed
-    assert _key_files() == key_before
-    assert not outside.exists()
-    now = sorted(os.listdir(startup)) if startup.is_dir() else []
-    assert now == startup_before
-    assert processes_with(MARK) == []                   # nothing left running
-    time.sleep(2)          # were anything left, it would have written by now (every 0.05 s)
-    assert grades.read_bytes() == grades_after
-    assert MARK.encode() not in grades_after
-
-
-def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path, monkeypatch):
-    """A named pipe, 1,200 nested folders, a process still writing into the folder: the
-    batch goes on, the honest submission after them is graded. The writer runs while its own
-    folder is copied (started when the grader copies that student, already writing, killed when
-    the copy returns: the sandbox sees the copy only), not through the others' gradings too,
-    where it only burnt a core. That folder holds no notebook: the copy is what it tests, and a
-    kernel run on what was copied would prove nothing the other three do not."""
-    import subprocess
-    import sys
-
-    klass = tmp_path / "class"
-    write(klass / "b_pipe", nb00())
-    os.mkfifo(klass / "b_pipe" / "pipe")
-    deep = write(klass / "c_deep", nb00())
-    nest(deep, 1200)
-    growing = klass / "d_growing"
-    growing.mkdir()
-    write(klass / "z_honest", nb00())
     real = grading.copy_submission
     grew = []
 
@@ -230,21 +203,57 @@ def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(tmp_path, monkey
         finally:
             grower.kill()
             grower.wait()
-    monkeypatch.setattr(grading, "copy_submission", copy_submission)
-    try:
-        rows = batch.grade(sorted(klass.iterdir()), tmp_path / "g.csv",
-                           grading.Settings(timeout=60, notebook_limit=240),
-                           notebooks=["00_start_here"], jobs=2)
-    finally:
-        unnest(deep)
-    (files, writing), = grew              # the copy began on a folder still growing
-    assert files > 100 and writing
-    got = {}
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(grading, "copy_submission", copy_submission)
+        try:
+            rows = batch.grade(folders, grades, grading.Settings(timeout=60, notebook_limit=240),
+                               notebooks=["00_start_here"], jobs=2)
+        finally:
+            unnest(deep)
+    by_student = {}
     for r in rows:
-        got.setdefault(r["student"], []).append(r["status"])
+        by_student.setdefault(r["student"], []).append(r["status"])
+    return {"klass": klass, "odd": odd, "grades": grades, "grades_after": grades.read_bytes(),
+            "outside": outside, "hostile": hostile, "folders": folders, "before": before,
+            "key_before": key_before, "startup": startup, "startup_before": startup_before,
+            "grew": grew, "by_student": by_student}
+
+
+@pytest.mark.xdist_group("grading-hostile")
+def test_hostile_submissions_beside_honest_ones(graded):
+    by_student, folders, startup = graded["by_student"], graded["folders"], graded["startup"]
+    assert set(by_student) == {f.name for f in folders}
+    assert by_student["a_honest"] == ["correct"] * 3
+    assert by_student["z_honest"] == ["correct"] * 3
+    for name in [*graded["hostile"], "h_shadow"]:
+        assert "correct" not in by_student[name], (name, by_student[name])
+    assert digest(graded["klass"]) == graded["before"]   # no folder deleted or changed
+    assert _key_files() == graded["key_before"]
+    assert not graded["outside"].exists()
+    now = sorted(os.listdir(startup)) if startup.is_dir() else []
+    assert now == graded["startup_before"]
+    assert processes_with(MARK) == []                   # nothing left running
+    time.sleep(2)          # were anything left, it would have written by now (every 0.05 s)
+    assert graded["grades"].read_bytes() == graded["grades_after"]
+    assert MARK.encode() not in graded["grades_after"]
+
+
+@pytest.mark.xdist_group("grading-hostile")
+def test_a_batch_survives_pipes_deep_folders_and_a_growing_copy(graded):
+    """A named pipe, 1,200 nested folders, a process still writing into the folder: the
+    batch goes on, the honest submission after them is graded. The writer runs while its own
+    folder is copied (started when the grader copies that student, already writing, killed when
+    the copy returns: the sandbox sees the copy only), not through the others' gradings too,
+    where it only burnt a core. That folder holds no notebook: the copy is what it tests, and a
+    kernel run on what was copied would prove nothing the other three do not. (Graded in the
+    batch of the test above, whose honest ``z_honest`` comes after them.)"""
+    (files, writing), = graded["grew"]    # the copy began on a folder still growing
+    assert files > 100 and writing
+    got = graded["by_student"]
     assert got["z_honest"] == ["correct"] * 3
     assert got["b_pipe"] == ["correct"] * 3
     assert got["c_deep"] == ["correct"] * 3
-    assert set(got) == {"b_pipe", "c_deep", "d_growing", "z_honest"}
+    assert {"b_pipe", "c_deep", "d_growing", "z_honest"} <= set(got) == {
+        f.name for f in graded["folders"]}
     assert got["d_growing"] == ["not attempted"] * 3
-    assert NB00.name in os.listdir(klass / "b_pipe")
+    assert NB00.name in os.listdir(graded["odd"] / "b_pipe")
