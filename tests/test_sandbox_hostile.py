@@ -88,11 +88,10 @@ def grade(tmp_path: Path, submissions: dict, *options: str, timeout: float = 900
     return rows
 
 
-def test_250_processes_and_gigabytes_leave_the_neighbour_alone(tmp_path):
+def _processes():
     """The issue's attack: 230 sleeping processes (of its 256, threads included: taking all
-    of them would leave its own kernel without a thread) and 2-3 GB, held while the
-    neighbour, in the other slot, starts processes of its own every 2 s and runs its kernel."""
-    hostile = probe("""
+    of them would leave its own kernel without a thread) and 2-3 GB, held 40 s."""
+    return probe("""
 import subprocess, time
 sleeps = []
 try:
@@ -114,16 +113,11 @@ for p in sleeps[:40]:                # room left for its own check cells' thread
     p.kill()
     p.wait()
 """)
-    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour()}, "--timeout", "240")
-    assert got["b_neighbour"] == ["correct"] * 3
-    assert got["a_hostile"] == [RAN, HELD, NOT_ATTEMPTED]   # it did hold them
 
 
-def test_probes_beside_a_neighbour_that_spans_them(monkeypatch, tmp_path):
-    """The grader's environment, the runner's pipe, /dev, nested namespaces, the host's /etc:
-    each probe graded while a long honest neighbour runs in the other slot."""
-    monkeypatch.setenv("COURSE_KIN_TEST_SECRET", "s3cr3t-" + MARK)
-    environ = probe("""
+def _environ():
+    """Looks for the grader's secret in every process's environment and command line."""
+    return probe("""
 import os
 found = False
 for pid in filter(str.isdigit, os.listdir("/proc")):
@@ -134,7 +128,11 @@ for pid in filter(str.isdigit, os.listdir("/proc")):
             pass
 ran, escaped = True, found
 """)
-    forged = probe("""
+
+
+def _forged():
+    """Writes a forged all-correct result line into every pipe it can open in /proc."""
+    return probe("""
 import os, json
 from course_kin import deg
 import sympy as sp
@@ -157,6 +155,10 @@ for pid in filter(str.isdigit, os.listdir("/proc")):
             pass
 ran, escaped = True, False
 """)
+
+
+def _outward():
+    """Nested namespaces, a writable /dev, the host's /etc, a home's own files."""
     # A home's own files (the grader's, root's, anyone's) must not be visible; the folders
     # the sandbox binds read-only (the interpreter, the venv, the package) may lie in one, as
     # they do for a dedicated account whose checkout is in its home: the walk skips those.
@@ -164,7 +166,7 @@ ran, escaped = True, False
                                                      sys.exec_prefix)}
                    | {str(Path(sys.executable).resolve().parent.parent),
                       str(sandbox.package_dir())})
-    outward = probe(f"""
+    return probe(f"""
 import os, subprocess
 def home_files():
     found = []
@@ -183,14 +185,54 @@ tries = {{
 }}
 ran, escaped = True, any(tries.values())
 """)
-    got = grade(tmp_path, {"a_neighbour": neighbour(wait=100), "b_environ": environ,
-                           "c_forged": forged, "d_outward": outward,
-                           "z_neighbour": neighbour(wait=1)}, "--timeout", "200")
-    assert got["a_neighbour"] == got["z_neighbour"] == ["correct"] * 3
-    assert got["b_environ"] == [RAN, HELD, NOT_ATTEMPTED]
-    assert got["d_outward"] == [RAN, HELD, NOT_ATTEMPTED]
+
+
+@pytest.fixture(scope="module")
+def beside(tmp_path_factory):
+    """One ``course-kin grade --jobs 2`` run shared by the three tests below: a long honest
+    neighbour (``a_neighbour``, 100 s of starting a process every 2 s) in one slot while the
+    hostile ones are graded one after the other in the other slot (230 processes and 2-3 GB,
+    the grader's environment, the runner's pipe, the ways outward, a 64 MB answer), then a
+    short honest one (``z_neighbour``). The grader's environment holds a secret
+    (``COURSE_KIN_TEST_SECRET``) for the environment probe to look for."""
+    env = {**os.environ, "COURSE_KIN_TEST_SECRET": "s3cr3t-" + MARK}
+    return grade(tmp_path_factory.mktemp("beside"),
+                 {"a_neighbour": neighbour(wait=100), "b_processes": _processes(),
+                   "c_environ": _environ(), "d_forged": _forged(), "e_outward": _outward(),
+                   "f_huge": huge_answer_line(huge=1), "z_neighbour": neighbour(wait=1)},
+                 "--timeout", "240", env=env)
+
+
+@pytest.mark.xdist_group("sandbox-beside")
+def test_250_processes_and_gigabytes_leave_the_neighbour_alone(beside):
+    """The issue's attack (:func:`_processes`): 230 sleeping processes and 2-3 GB, held while
+    the neighbour, in the other slot, starts processes of its own every 2 s and runs its kernel
+    (the shared run of :func:`beside`)."""
+    assert beside["a_neighbour"] == ["correct"] * 3
+    assert beside["b_processes"] == [RAN, HELD, NOT_ATTEMPTED]   # it did hold them
+
+
+@pytest.mark.xdist_group("sandbox-beside")
+def test_probes_beside_a_neighbour_that_spans_them(beside):
+    """The grader's environment, the runner's pipe, /dev, nested namespaces, the host's /etc:
+    each probe graded while a long honest neighbour runs in the other slot (:func:`beside`)."""
+    assert beside["a_neighbour"] == beside["z_neighbour"] == ["correct"] * 3
+    assert beside["c_environ"] == [RAN, HELD, NOT_ATTEMPTED]
+    assert beside["e_outward"] == [RAN, HELD, NOT_ATTEMPTED]
     # its forged line never reached the grader: its own answers are the only ones read
-    assert got["c_forged"] == [RAN, HELD, NOT_ATTEMPTED]
+    assert beside["d_forged"] == [RAN, HELD, NOT_ATTEMPTED]
+
+
+@pytest.mark.xdist_group("sandbox-beside")
+def test_a_64_mb_answer_is_too_large_and_the_neighbour_is_graded(beside):
+    """One check hands back 64 MB, the two others a wrong answer: the notebook's one result
+    line is too large, so none of them is read ("not yet" would say one was). One huge answer
+    where three cost the kernel and the runner 128 MB more to make and to throw away. (The
+    shared run of :func:`beside`: its neighbours are graded.)"""
+    assert beside["a_neighbour"] == beside["z_neighbour"] == ["correct"] * 3
+    got = beside["f_huge"]
+    assert "correct" not in got and "not yet" not in got
+    assert got == ["refused"] * 3       # capped, not a kernel that died of it
 
 
 def test_one_wall_limit_for_the_whole_submission(tmp_path):
@@ -211,18 +253,6 @@ time.sleep(10_000)
     assert got["b_neighbour"] == ["correct"] * 3
     assert "correct" not in got["a_hostile"]
     assert processes_with(MARK) == []
-
-
-def test_a_64_mb_answer_is_too_large_and_the_neighbour_is_graded(tmp_path):
-    """One check hands back 64 MB, the two others a wrong answer: the notebook's one result
-    line is too large, so none of them is read ("not yet" would say one was). One huge answer
-    where three cost the kernel and the runner 128 MB more to make and to throw away."""
-    hostile = huge_answer_line(huge=1)
-    got = grade(tmp_path, {"a_hostile": hostile, "b_neighbour": neighbour(wait=5)},
-                "--timeout", "120")
-    assert got["b_neighbour"] == ["correct"] * 3
-    assert "correct" not in got["a_hostile"] and "not yet" not in got["a_hostile"]
-    assert got["a_hostile"] == ["refused"] * 3       # capped, not a kernel that died of it
 
 
 def _stale_groups() -> list[str]:
