@@ -41,7 +41,7 @@ lint: install
 # nbval is loaded only where notebooks are checked: its imports cost seconds in every pytest process
 # and every xdist worker.
 unit: install grading-tools
-	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval -n 2 tests --ignore=tests/browser
+	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval -n 2 --dist loadgroup tests --ignore=tests/browser
 
 # The grader's sandbox: Debian's bubblewrap (bwrap), installed with apt-get if missing, as
 # tests/browser/run.sh installs chromium. `course-kin grade` refuses to run without it.
