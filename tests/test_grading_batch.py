@@ -80,7 +80,8 @@ def test_jobs_resume_and_shards_give_the_same_grades(tmp_path):
     rows need no kernel: under jobs 2 it starts when one of the others ends and ends before the
     other, so the rows come in out of the folders' order every time).
     The shards, each graded with jobs 1 and merged, and a resumed file equal the jobs-2 run
-    byte for byte: five kernels, where a jobs-1 run as well cost eleven."""
+    byte for byte: four kernels, where a jobs-1 run as well cost eleven (the resumed file holds
+    s0 and s1 as after a crash at s2, whose grading needs none)."""
     folders = _class(tmp_path)
     (folders[2] / NB00.name).unlink()
     two = tmp_path / "two.csv"
@@ -96,10 +97,12 @@ def test_jobs_resume_and_shards_give_the_same_grades(tmp_path):
     merged = tmp_path / "merged.csv"
     gradebook.merge(parts, merged)
     assert merged.read_bytes() == two.read_bytes()
-    # resume: a file holding s0 only (as after a crash) gets s1 and s2, s0 is not regraded
+    # resume: a file holding s0 and s1 (as after a crash) gets s2; s0 and s1 are not regraded
+    # (their notebooks, broken now, would give "error" rows)
     partial = tmp_path / "partial.csv"
-    partial.write_text("".join(two.read_text().splitlines(keepends=True)[:4]))
-    (folders[0] / NB00.name).write_text("{broken", encoding="utf-8")
+    partial.write_text("".join(two.read_text().splitlines(keepends=True)[:7]))
+    for folder in folders[:2]:
+        (folder / NB00.name).write_text("{broken", encoding="utf-8")
     batch.grade(folders, partial, SETTINGS, notebooks=["00_start_here"], resume=True)
     assert partial.read_bytes() == two.read_bytes()
 
