@@ -39,7 +39,8 @@ lint: install
 	$(BIN)/ruff check src tests benchmarks notebooks
 
 # nbval is loaded only where notebooks are checked: its imports cost seconds in every pytest process
-# and every xdist worker.
+# and every xdist worker. --dist loadgroup: the tests that share one real grading run (a module
+# fixture, marked xdist_group) stay on one worker, which makes the run once.
 unit: install grading-tools
 	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval -n 2 --dist loadgroup tests --ignore=tests/browser
 
