@@ -71,6 +71,8 @@ def _formula_free(path) -> list[str]:
 def test_a_class_with_hostile_answers_and_names(tmp_path):
     folders = _class(tmp_path / "class")
     out, book, feedback = tmp_path / "grades.csv", tmp_path / "book.csv", tmp_path / "feedback"
+    # --judge-cpu 0.5: each answer gets 0.5-1.5 s of the judge's CPU (its limit is set in whole
+    # seconds); the honest ones take milliseconds, the slow one burns no more than that
     cmd = [sys.executable, "-m", "course_kin", "grade", *map(str, folders), "--out", str(out),
            "--gradebook", str(book), "--feedback", str(feedback), "--jobs", "2",
            "--timeout", "120", "--notebook-limit", "300", "--judge-cpu", "0.5",
