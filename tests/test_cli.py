@@ -4,6 +4,7 @@ Most cases run ``main()`` in-process (fast); a few run the real thing as a subpr
 ``python -m course_kin`` and as the installed ``course-kin`` script.
 """
 
+import contextlib
 import json
 import re
 import shutil
@@ -323,6 +324,30 @@ def _assert_one_line_error(code, out, err):
 @pytest.mark.parametrize("argv", list(BAD.values()), ids=list(BAD))
 def test_bad_input_in_process(capsys, argv):
     _assert_one_line_error(*run_main(capsys, *argv))
+
+
+def _every_help(parser):
+    subparsers = next(a for a in parser._actions if a.dest == "command")
+    return [parser.format_help()] + [p.format_help() for p in subparsers.choices.values()]
+
+
+def test_the_shared_parser_is_the_built_one_after_any_parsing(capsys):
+    """main() parses with one parser per process: parsing (good input, bad input, a value
+    given twice, --help) leaves it exactly as a fresh build, and no value leaks into the next
+    parse."""
+    from course_kin.cli.main import build_parser, shared_parser
+
+    for argv in [*BAD.values(), ["pose", *Q5, "--dq", "1", "0", "0", "0", "0", "--json"],
+                 ["pose", *Q5, *Q5], ["pose", "--help"]]:
+        with contextlib.suppress(SystemExit):
+            main(argv)
+    capsys.readouterr()
+    assert shared_parser() is shared_parser()
+    assert _every_help(shared_parser()) == _every_help(build_parser())
+    first = shared_parser().parse_args(["pose", *Q5, "--dq", "1", "0", "0", "0", "0"])
+    again = shared_parser().parse_args(["pose", *Q5])
+    assert first.dq == [1.0, 0.0, 0.0, 0.0, 0.0] and again.dq is None
+    assert vars(again) == vars(build_parser().parse_args(["pose", *Q5]))
 
 
 def test_bad_input_messages_say_what(capsys):

@@ -159,7 +159,7 @@ def test_any_float_repr_round_trips(x):
     assert finite_float_equal(cli_parsing.finite_float(repr(x)), x)
     if math.copysign(1.0, x) < 0:
         assert cli_parsing.NEGATIVE_NUMBER.match(repr(x))
-    args = cli.build_parser().parse_args(["pose", "--q", repr(x), "0", "0", "0", "0"])
+    args = cli.shared_parser().parse_args(["pose", "--q", repr(x), "0", "0", "0", "0"])
     assert finite_float_equal(args.q[0], x)
 
 
@@ -183,7 +183,7 @@ def test_inf_and_nan_in_any_case_are_refused(word, sign, random):
     with pytest.raises(argparse.ArgumentTypeError, match="expected a finite number"):
         cli_parsing.finite_float(text)
     with pytest.raises(cli_parsing.UsageError, match=r"--dq: expected a finite number"):
-        cli.build_parser().parse_args(["pose", "--q", *POSE, "--dq", text, "0", "0", "0", "0"])
+        cli.shared_parser().parse_args(["pose", "--q", *POSE, "--dq", text, "0", "0", "0", "0"])
 
 
 @pytest.mark.parametrize("text", ["-x", "-q", "--q", "-1e", "-e5", "-", "-1.2.3"])
