@@ -23,7 +23,7 @@ def _campaign(reference, rng, poses=40, noise_mm=0.005, noise_deg=None):
     dq_deg = rng.uniform(-0.5, 0.5, 5)
     dl = rng.uniform(-0.8, 0.8, 5)
     q = rng.uniform(-np.pi, np.pi, (poses, 5))
-    T = np.array([reference(qi, L, np.deg2rad(dq_deg), dl)[-1] for qi in q])
+    T = reference(q, L, np.deg2rad(dq_deg), dl)[-1]
     p = T[:, :3, 3] + rng.normal(0, noise_mm, (poses, 3))
     R = None
     if noise_deg is not None:
@@ -108,8 +108,7 @@ def test_a_plain_scipy_fit_with_finite_differences_agrees(fanuc_reference, rng):
 
     def residuals(x):
         dq = np.deg2rad(np.r_[x[:4], 0.0])
-        return np.concatenate([fanuc_reference(qi, L, dq, x[4:])[-1][:3, 3] - pi
-                               for qi, pi in zip(m.q, m.position, strict=True)])
+        return (fanuc_reference(m.q, L, dq, x[4:])[-1][:, :3, 3] - m.position).ravel()
 
     b = least_squares(residuals, np.zeros(9), method="lm", xtol=1e-12, ftol=1e-12)
     np.testing.assert_allclose(a.estimate_deg[a.identifiable], b.x, atol=1e-6)
@@ -128,7 +127,7 @@ def test_a_plain_scipy_fit_of_frame_reflector_and_full_poses_agrees(fanuc_refere
     turn = Rotation.from_rotvec(np.deg2rad(10) * np.array([1.0, -2.0, 0.5]) / np.sqrt(5.25))
     t, u = np.array([700.0, -600.0, 380.0]), np.array([30.0, 20.0, 80.0])
     q = rng.uniform(-np.pi, np.pi, (30, 5))
-    T = np.array([fanuc_reference(qi, L, np.deg2rad(dq_deg), dl)[-1] for qi in q])
+    T = fanuc_reference(q, L, np.deg2rad(dq_deg), dl)[-1]
     p = (T[:, :3, 3] + T[:, :3, :3] @ u) @ turn.as_matrix().T + t + rng.normal(0, 0.01, (30, 3))
     R = Rotation.from_rotvec(np.deg2rad(rng.normal(0, 0.01, (30, 3)))).as_matrix() \
         @ turn.as_matrix() @ T[:, :3, :3]
@@ -141,13 +140,11 @@ def test_a_plain_scipy_fit_of_frame_reflector_and_full_poses_agrees(fanuc_refere
         e[fitted] = x[:fitted.sum()]
         w, tb, ub = x[-9:-6], x[-6:-3], x[-3:]
         RB = Rotation.from_rotvec(np.deg2rad(w)).as_matrix()
-        out = []
-        for qi, pi, Ri in zip(q, p, R, strict=True):
-            F = fanuc_reference(qi, L, np.deg2rad(e[:5]), e[5:])[-1]
-            out.append((RB @ (F[:3, 3] + F[:3, :3] @ ub) + tb - pi) / 0.01)
-            gap = Rotation.from_matrix(RB @ F[:3, :3] @ Ri.T).as_rotvec(degrees=True)
-            out.append(gap / 0.01)
-        return np.concatenate(out)
+        F = fanuc_reference(q, L, np.deg2rad(e[:5]), e[5:])[-1]        # every pose at once
+        moved = (F[:, :3, 3] + F[:, :3, :3] @ ub) @ RB.T + tb - p
+        gap = Rotation.from_matrix(RB @ F[:, :3, :3] @ np.swapaxes(R, 1, 2)).as_rotvec(
+            degrees=True)
+        return (np.concatenate([moved, gap], axis=1) / 0.01).ravel()   # pose by pose
 
     start = np.r_[np.zeros(fitted.sum()), turn.as_rotvec(degrees=True) + 0.5, t + 5.0, u - 3.0]
     b = least_squares(residuals, start, method="lm", xtol=1e-14, ftol=1e-14, x_scale="jac")
@@ -209,7 +206,7 @@ def test_selected_poses_identify_as_well_as_many_random_ones(fanuc_reference):
 
     def error(q, seed):
         noise = np.random.default_rng(seed)
-        T = np.array([fanuc_reference(qi, L, np.deg2rad(dq_deg), dl)[-1] for qi in q])
+        T = fanuc_reference(q, L, np.deg2rad(dq_deg), dl)[-1]
         r = identify(SCHEME, Measurements(q, T[:, :3, 3] + noise.normal(0, 0.05, (len(q), 3))))
         return np.sqrt(np.mean((r.estimate_deg - truth)[r.identifiable] ** 2))
 

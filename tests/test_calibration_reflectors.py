@@ -36,7 +36,7 @@ NEST = np.array([[120.0, 10.0, 40.0], [-30.0, 90.0, 60.0], [40.0, -70.0, 150.0]]
 
 def _points(fanuc_reference, q, offsets, R=R_TRACKER, t=T_TRACKER):
     """Each pose seen by each reflector: rows pose-major, labels 1..K, positions (N K, 3)."""
-    T = np.array([fanuc_reference(qi, L, TRUE_DQ, TRUE_DL)[-1] for qi in q])
+    T = fanuc_reference(q, L, TRUE_DQ, TRUE_DL)[-1]
     p = T[:, None, :3, 3] + np.einsum("nij,kj->nki", T[:, :3, :3], offsets)
     labels = np.tile(np.arange(1, len(offsets) + 1), len(q))
     return p.reshape(-1, 3) @ R.T + t, labels

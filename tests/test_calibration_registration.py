@@ -31,7 +31,7 @@ REFLECTOR = np.array([25.0, -15.0, 60.0])
 def _tracker(fanuc_reference, poses, seed, noise=0.01):
     rng = np.random.default_rng(seed)
     q = rng.uniform(-np.pi, np.pi, (poses, 5))
-    T = np.array([fanuc_reference(qi, L, TRUE_DQ, TRUE_DL)[-1] for qi in q])
+    T = fanuc_reference(q, L, TRUE_DQ, TRUE_DL)[-1]
     p = (T[:, :3, 3] + T[:, :3, :3] @ REFLECTOR) @ R_TRACKER.T + T_TRACKER
     return Measurements(q, p + rng.normal(0, noise, p.shape))
 
@@ -39,7 +39,7 @@ def _tracker(fanuc_reference, poses, seed, noise=0.01):
 def _nominal_points(fanuc_reference, q, x):
     """The nominal model (no error) in the tracker: x = (rotation vector, translation, tool)."""
     R = Rotation.from_rotvec(x[:3]).as_matrix()
-    T = np.array([fanuc_reference(qi, L)[-1] for qi in q])
+    T = fanuc_reference(q, L)[-1]
     return (T[:, :3, 3] + T[:, :3, :3] @ x[6:9]) @ R.T + x[3:6]
 
 

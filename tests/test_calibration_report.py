@@ -25,7 +25,7 @@ TRUE_DL = np.array([0.6, -0.8, 0.4, -0.2, 0.75])
 def _campaign(fanuc_reference, poses=30, seed=3):
     rng = np.random.default_rng(seed)
     q = rng.uniform(-np.pi, np.pi, (poses, 5))
-    p = np.array([fanuc_reference(qi, L, TRUE_DQ, TRUE_DL)[-1][:3, 3] for qi in q])
+    p = fanuc_reference(q, L, TRUE_DQ, TRUE_DL)[-1][:, :3, 3]
     return Measurements(q, p + rng.normal(0, 0.01, p.shape))
 
 
@@ -35,8 +35,7 @@ def test_the_correlations_are_scipys(fanuc_reference):
 
     def residuals(x):
         dq = np.deg2rad(np.r_[x[:4], 0.0])
-        return np.concatenate([fanuc_reference(qi, L, dq, x[4:])[-1][:3, 3] - pi
-                               for qi, pi in zip(m.q, m.position, strict=True)])
+        return (fanuc_reference(m.q, L, dq, x[4:])[-1][:, :3, 3] - m.position).ravel()
 
     fit = least_squares(residuals, np.zeros(9), xtol=1e-14, ftol=1e-14)
     cov = np.linalg.inv(fit.jac.T @ fit.jac)

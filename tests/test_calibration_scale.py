@@ -21,7 +21,7 @@ REFLECTOR = np.array([30.0, 20.0, 80.0])
 def _campaign(reference, poses, seed, orientation=False, reflector=False, outliers=()):
     rng = np.random.default_rng(seed)
     q = rng.uniform(-np.pi, np.pi, (poses, 5))
-    T = np.array([reference(qi, L, np.deg2rad(TRUE[:5]), TRUE[5:])[-1] for qi in q])
+    T = reference(q, L, np.deg2rad(TRUE[:5]), TRUE[5:])[-1]
     p = T[:, :3, 3] + (T[:, :3, :3] @ REFLECTOR if reflector else 0.0)
     p = p + rng.normal(0, NOISE_MM, p.shape)
     p[list(outliers)] += [2.0, -3.0, 1.5]            # the reflector lost its line of sight

@@ -26,7 +26,7 @@ TRUE_DL = np.array([0.6, -0.8, 0.4, -0.2, 0.75])
 def _campaign(fanuc_reference, poses=40, noise=0.01, seed=5):
     rng = np.random.default_rng(seed)
     q = rng.uniform(-np.pi, np.pi, (poses, 5))
-    p = np.array([fanuc_reference(qi, L, TRUE_DQ, TRUE_DL)[-1][:3, 3] for qi in q])
+    p = fanuc_reference(q, L, TRUE_DQ, TRUE_DL)[-1][:, :3, 3]
     return Measurements(q, p + rng.normal(0, noise, p.shape))
 
 
@@ -35,8 +35,7 @@ def _scipy_fit(fanuc_reference, m):
     positions) by scipy on the independent model: deg and mm."""
     def residuals(x):
         dq = np.deg2rad(np.r_[x[:4], 0.0])
-        return np.concatenate([fanuc_reference(qi, L, dq, x[4:])[-1][:3, 3] - pi
-                               for qi, pi in zip(m.q, m.position, strict=True)])
+        return (fanuc_reference(m.q, L, dq, x[4:])[-1][:, :3, 3] - m.position).ravel()
 
     return least_squares(residuals, np.zeros(9), xtol=1e-14, ftol=1e-14, gtol=1e-14).x
 
@@ -121,7 +120,7 @@ def test_frames_turned_180_degrees_are_never_a_clean_fit(fanuc_reference, seed):
     the model misses a rotation of the measured frame."""
     rng = np.random.default_rng(seed)
     q = rng.uniform(-np.pi, np.pi, (40, 5))
-    T = np.array([fanuc_reference(qi, L, TRUE_DQ, TRUE_DL)[-1] for qi in q])
+    T = fanuc_reference(q, L, TRUE_DQ, TRUE_DL)[-1]
     flip = np.diag([1.0, -1.0, -1.0])
     m = Measurements(q, T[:, :3, 3] + rng.normal(0, 0.01, (40, 3)), T[:, :3, :3] @ flip)
     result = identify(SCHEME, m)

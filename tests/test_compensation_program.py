@@ -22,14 +22,12 @@ def _program(rng, count=10_000):
 
 
 def _reached(reference, angle, q, c, dq, dl):
+    """The position (mm) and orientation (deg) gaps of the real tool at the commands ``c`` from
+    the nominal one at ``q``: numbers for one pose, arrays for (N, 5) rows."""
     nominal = reference(q, L)[-1]
     real = reference(c, L, dq, dl)[-1]
-    return np.linalg.norm(real[:3, 3] - nominal[:3, 3]), angle(nominal[:3, :3], real[:3, :3])
-
-
-def _rz(t):
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return (np.linalg.norm(real[..., :3, 3] - nominal[..., :3, 3], axis=-1),
+            angle(nominal[..., :3, :3], real[..., :3, :3]))
 
 
 def _reachable(reference, q, dl, margin=1e-6):
@@ -38,24 +36,21 @@ def _reachable(reference, q, dl, margin=1e-6):
     must lie at the nominal tool point minus the real last link, and the shoulder-to-wrist
     distance must be within the real |l2 - l3| .. l2 + l3."""
     Lr = L + dl
-    out = []
-    for qi in q:
-        T = reference(qi, L)[-1]
-        wrist = T[:3, 3] - T[:3, :3] @ [0.0, Lr[4], 0.0]
-        shoulder = _rz(qi[0]) @ [0.0, Lr[1], 0.0] + [0.0, 0.0, Lr[0]]
-        d = np.linalg.norm(wrist - shoulder)
-        out.append(abs(Lr[2] - Lr[3]) + margin < d < Lr[2] + Lr[3] - margin)
-    return np.array(out)
+    T = reference(q, L)[-1]
+    wrist = T[:, :3, 3] - T[:, :3, :3] @ [0.0, Lr[4], 0.0]
+    shoulder = np.stack([-np.sin(q[:, 0]) * Lr[1], np.cos(q[:, 0]) * Lr[1],
+                         np.full(len(q), Lr[0])], axis=1)       # Rot_z(q1) (0, l1, 0) + l0 z
+    d = np.linalg.norm(wrist - shoulder, axis=1)
+    return (abs(Lr[2] - Lr[3]) + margin < d) & (d < Lr[2] + Lr[3] - margin)
 
 
 def _check_rows(reference, angle, q, result, dq, dl):
     exact = np.asarray(result.exact)
-    for i in np.flatnonzero(exact):
-        pos, ang = _reached(reference, angle, q[i], result.command[i], dq, dl)
-        assert pos < 1e-6 and ang < 1e-5, (i, pos, ang)
-    for i in np.flatnonzero(~exact):         # never called exact when it is not
-        pos, ang = _reached(reference, angle, q[i], result.command[i], dq, dl)
-        assert pos >= 1e-7 or ang >= 1e-6
+    pos, ang = _reached(reference, angle, q, result.command, dq, dl)
+    wrong = exact & ~((pos < 1e-6) & (ang < 1e-5))
+    assert not wrong.any(), [(i, pos[i], ang[i]) for i in np.flatnonzero(wrong)]
+    hidden = ~exact & ~((pos >= 1e-7) | (ang >= 1e-6))    # never called exact when it is not
+    assert not hidden.any(), np.flatnonzero(hidden)
     return exact
 
 
@@ -86,10 +81,9 @@ def test_poses_the_real_arm_cannot_reach_are_flagged(fanuc_reference, rotation_a
     assert exact[reach].mean() >= 0.99
     # five joints cannot hold both: never worse than uncorrected in either, checked on the
     # independent model, and the position improved on every pose
-    for i in np.flatnonzero(~reach):
-        before = _reached(fanuc_reference, rotation_angle, q[i], q[i], dq, dl)
-        after = _reached(fanuc_reference, rotation_angle, q[i], result.command[i], dq, dl)
-        assert after[0] < before[0] - 1e-3 and after[1] <= before[1] + 1e-9
+    before = _reached(fanuc_reference, rotation_angle, q[~reach], q[~reach], dq, dl)
+    after = _reached(fanuc_reference, rotation_angle, q[~reach], result.command[~reach], dq, dl)
+    assert np.all(after[0] < before[0] - 1e-3) and np.all(after[1] <= before[1] + 1e-9)
     assert np.all(result.position_error_after <= result.position_error_before + 1e-9)
 
 
