@@ -89,18 +89,20 @@ def _turns(rotvecs):
 
 
 def tool_frames(scheme, q, values):
-    """The tool frames (N, 4, 4) at joint values q (N, n, rad) with the named errors."""
+    """The tool frames (N, 4, 4) at joint values q (N, n, rad) with the named errors: the
+    constant transforms between two joints multiplied together first (4 x 4), then once into
+    the N frames."""
     lengths = dict(zip(scheme.lengths, scheme.nominal_lengths, strict=True))
     origins, dq = _errors(values)
     q = np.atleast_2d(q)
-    T = np.broadcast_to(np.eye(4), (len(q), 4, 4))
+    T, C = np.broadcast_to(np.eye(4), (len(q), 4, 4)), np.eye(4)
     for link in scheme.links:
         for step in link.before:
-            T = T @ _constant(step, lengths)
-        T = T @ _trans([_entry(e, lengths) for e in link.offset])
+            C = C @ _constant(step, lengths)
+        C = C @ _trans([_entry(e, lengths) for e in link.offset])
         if link.kind != "fixed":
             d, r = origins.get(str(link.joint), (np.zeros(3), np.zeros(3)))
-            T = T @ _trans(d) @ _rot(_turns(np.deg2rad(r)))
+            C = C @ _trans(d) @ _rot(_turns(np.deg2rad(r)))
             value = q[:, link.joint - 1]
             M = np.broadcast_to(np.eye(4), (len(q), 4, 4)).copy()
             if link.kind == "revolute":
@@ -108,13 +110,13 @@ def tool_frames(scheme, q, values):
                 M[:, :3, :3] = _turns(value[:, None] * _axis(link.axis))
             else:
                 M[:, :3, 3] = (value + dq.get(link.joint, 0.0))[:, None] * _axis(link.axis)
-            T = T @ M
+            T, C = T @ C @ M, np.eye(4)
         if link.rotation_deg is not None:
-            T = T @ _constant(("rot", *link.rotation_deg), lengths)
+            C = C @ _constant(("rot", *link.rotation_deg), lengths)
         for step in link.after:
-            T = T @ _constant(step, lengths)
+            C = C @ _constant(step, lengths)
     d, r = origins.get("t", (np.zeros(3), np.zeros(3)))
-    return T @ _trans(d) @ _rot(_turns(np.deg2rad(r)))
+    return T @ C @ _trans(d) @ _rot(_turns(np.deg2rad(r)))
 
 
 def measured(scheme, q, values, R_B=R_TRACKER, t_B=T_TRACKER, u=REFLECTOR):
