@@ -45,6 +45,27 @@ def test_sincos_special_values_and_elements_alone():
     assert empty[0].shape == empty[1].shape == (0,)
 
 
+def test_a_few_elements_give_the_bits_of_a_long_batch():
+    """Up to FEW elements take the Python-float path, more the numpy passes: the same bits,
+    at random angles, at the table's half steps (rounding to even), at the edge of LIMIT and
+    for the values reduced by numpy (a small batch holding one falls back whole)."""
+    from course_kin.numeric.sincos import FEW, STEPS
+
+    rng = np.random.default_rng(8)
+    h = 2 * np.pi / STEPS
+    x = np.concatenate([rng.uniform(-20.0, 20.0, 4000), rng.uniform(-LIMIT, LIMIT, 500),
+                        (np.arange(-600, 600) + 0.5) * h, [LIMIT, -LIMIT, np.nextafter(LIMIT, 0),
+                        np.nextafter(LIMIT, np.inf), 1.5 * LIMIT, np.nan, np.inf, -0.0]])
+    c, s = sincos(x)                                           # the long batch: numpy passes
+    for size in range(1, FEW + 1):
+        for start in range(0, len(x) - size, 7):
+            few = sincos(x[start:start + size].copy())
+            assert np.array_equal(few[0], c[start:start + size], equal_nan=True), start
+            assert np.array_equal(few[1], s[start:start + size], equal_nan=True), start
+    square = sincos(x[:4].reshape(2, 2))
+    assert square[0].shape == (2, 2) and np.array_equal(square[1].ravel(), s[:4])
+
+
 def _arm(links, lengths):
     return KinematicScheme(name="typed arm", links=links, lengths=tuple(lengths),
                            nominal_lengths=tuple(lengths.values()))

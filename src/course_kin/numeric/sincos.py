@@ -80,6 +80,10 @@ def sincos(x):
     x = np.asarray(x, dtype=np.float64)
     if x.ndim == 0:
         return _one(float(x))
+    if x.size <= FEW:
+        few = _few(x)
+        if few is not None:
+            return few
     k = np.multiply(x, _PER_STEP)
     np.rint(k, out=k)
     low = np.minimum.reduce(k, axis=None, initial=0.0)
@@ -109,6 +113,24 @@ def _one(x: float):
     cos_r = ((r2 * (-1.0 / 720.0) + 1.0 / 24.0) * r2 - 0.5) * r2
     return (np.float64((ck * cos_r - sk * sin_r) + ck),
             np.float64((sk * cos_r + ck * sin_r) + sk))
+
+
+#: Up to this many elements, :func:`sincos` works on Python floats (:func:`_one`): the
+#: twenty numpy passes of :func:`_reduced` cost more than the few elements themselves.
+FEW = 4
+
+
+def _few(x):
+    """:func:`sincos` of a small array element by element (:func:`_one`, the same result to the
+    last bit), or None if an element is not reduced here (NaN, infinity, beyond
+    :data:`LIMIT`): those take the array path."""
+    values = x.ravel().tolist()
+    if not all(abs(v) <= LIMIT for v in values):
+        return None
+    pairs = [_one(v) for v in values]
+    c = np.array([p[0] for p in pairs]).reshape(x.shape)
+    s = np.array([p[1] for p in pairs]).reshape(x.shape)
+    return c, s
 
 
 def _reduced(x, k):
