@@ -34,7 +34,7 @@ import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cache, partial
+from functools import partial
 
 from course_kin.cli.analysis_commands import cmd_sensitivity, cmd_tolerance, tolerance_options
 from course_kin.cli.calibration_commands import (
@@ -156,12 +156,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-@cache
+#: The registry and the parser built from it (:func:`shared_parser`).
+_SHARED: tuple | None = None
+
+
 def shared_parser() -> argparse.ArgumentParser:
-    """:func:`build_parser`'s parser, built once per process (about 15 ms a build): parsing
-    never changes a parser (the values go to a new namespace each time), so every call of
-    :func:`main` in one process, a test's or the grader's, may share it."""
-    return build_parser()
+    """:func:`build_parser`'s parser, built once per process (about 15 ms a build) and again
+    only if :data:`SUBCOMMANDS` is replaced: parsing never changes a parser (the values go to
+    a new namespace each time), so every call of :func:`main` in one process may share it."""
+    global _SHARED
+    if _SHARED is None or _SHARED[0] is not SUBCOMMANDS:
+        _SHARED = (SUBCOMMANDS, build_parser())
+    return _SHARED[1]
 
 
 def _write(text: str) -> None:
