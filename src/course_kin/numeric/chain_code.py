@@ -215,13 +215,25 @@ def _tidy(expr):
 def _twist(L, x):
     """``(w, v)`` of ``dL/dx L^-1 = [[w]x, v; 0, 0]`` for one link matrix ``L``: constants and
     short terms. With ``W = dR R^T`` skew, ``v = dp - W p = dp - w x p``."""
-    R, p = L[:3, :3], list(L[:3, 3])
-    dR, dp = L[:3, :3].diff(x), list(L[:3, 3].diff(x))
-    if dR.is_zero_matrix:                       # a pure translation, as for every length
+    p = list(L[:3, 3])
+    dp = [e.diff(x) for e in p]
+    w = _turn_rate(sympy.ImmutableMatrix(L[:3, :3]), x)
+    if w is None:                               # a pure translation, as for every length
         return [0, 0, 0], [_tidy(e) for e in dp]
-    w = [_tidy(sum(dR[i, k] * R[j, k] for k in range(3)))   # entries (2,1), (0,2), (1,0) of W
-         for i, j in ((2, 1), (0, 2), (1, 0))]
-    return w, [_tidy(a - b) for a, b in zip(dp, _cross(w, p), strict=True)]
+    return list(w), [_tidy(a - b) for a, b in zip(dp, _cross(w, p), strict=True)]
+
+
+@lru_cache(maxsize=256)
+def _turn_rate(R, x):
+    """``w`` of ``W = dR/dx R^T`` for a rotation block ``R``: entries (2,1), (0,2), (1,0) of W,
+    or None if ``R`` does not hold ``x``. Kept per ``(R, x)``: the turn of a joint about a
+    coordinate axis is the same block in every robot (``Rot_z(q1)``), and the derivation of
+    its (constant) rate is most of the cost of a twist."""
+    dR = R.applyfunc(lambda e: e.diff(x))
+    if dR.is_zero_matrix:
+        return None
+    return tuple(_tidy(sum(dR[i, k] * R[j, k] for k in range(3)))
+                 for i, j in ((2, 1), (0, 2), (1, 0)))
 
 
 def _cross(a, b):
