@@ -81,7 +81,10 @@ def _cheap(e) -> bool:
     """Whether ``e`` is used as it stands rather than held: a number, a symbol, or (up to its
     sign) the cosine or sine of a symbol, which the generated code computes once anyway; a sign
     kept in the expression vanishes in the products (``-(-s) c = s c``) where a held ``-s``
-    would cost a pass."""
+    would cost a pass. A sum never is (its negative is a sum too): told at once, without
+    asking it for a sign, which costs a sum more than everything else here."""
+    if e.is_Add:
+        return False
     e = -e if e.could_extract_minus_sign() else e
     return e.is_Number or e.is_Symbol or (isinstance(e, sympy.cos | sympy.sin)
                                           and e.args[0].is_Symbol)
