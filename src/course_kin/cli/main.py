@@ -156,6 +156,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The registry and the parser built from it (:func:`shared_parser`).
+_SHARED: tuple | None = None
+
+
+def shared_parser() -> argparse.ArgumentParser:
+    """:func:`build_parser`'s parser, built once per process (about 15 ms a build) and again
+    only if :data:`SUBCOMMANDS` is replaced: parsing never changes a parser (the values go to
+    a new namespace each time), so every call of :func:`main` in one process may share it."""
+    global _SHARED
+    if _SHARED is None or _SHARED[0] is not SUBCOMMANDS:
+        _SHARED = (SUBCOMMANDS, build_parser())
+    return _SHARED[1]
+
+
 def _write(text: str) -> None:
     """Print ``text`` and flush, so that a full disk or a closed stdout is seen here."""
     if sys.stdout is None:   # Python sets it to None when started with stdout closed
@@ -202,7 +216,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``course-kin``; returns the exit status (0 ok, 2 bad input, 1 otherwise)."""
     _one_blas_thread()
     try:
-        args = build_parser().parse_args(argv)
+        args = shared_parser().parse_args(argv)
         if args.command is None:
             raise UsageError("SUBCOMMAND: expected one of "
                              + ", ".join(s.name for s in SUBCOMMANDS) + ", got none")
