@@ -112,7 +112,7 @@ def load_telling(load_robot, path, tip, root):
 # --- options, shared by the subcommands --------------------------------------------------------
 
 def shipped_names() -> str:
-    from course_kin.model.robot_files import shipped_robots, shipped_urdfs
+    from course_kin.model.shipped_robots import shipped_robots, shipped_urdfs
 
     return ", ".join(shipped_robots() + shipped_urdfs())
 

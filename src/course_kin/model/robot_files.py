@@ -72,7 +72,6 @@ from __future__ import annotations
 import math
 import os
 import tomllib
-from importlib import resources
 from pathlib import Path
 
 from course_kin.model.dh import CONVENTIONS, dh_links
@@ -89,6 +88,7 @@ from course_kin.model.file_limits import (
 from course_kin.model.file_limits import describe as _describe
 from course_kin.model.robot_places import PlaceReader
 from course_kin.model.scheme import KinematicScheme, Link
+from course_kin.model.shipped_robots import robot_file, shipped_robots, shipped_urdfs
 
 __all__ = ["RobotFileError", "load_robot", "published_urdf", "read_robot", "robot_file",
            "shipped_robots", "shipped_urdfs"]
@@ -366,45 +366,6 @@ def load_robot(path, tip: str | None = None, root: str | None = None) -> Kinemat
     except UnicodeDecodeError as exc:
         raise RobotFileError(path, "", "", f"cannot be read (UnicodeDecodeError: {exc})") from None
     return read_robot(text, path)
-
-
-def shipped_robots() -> tuple[str, ...]:
-    """The names of the robot files shipped with the package (``robots/*.toml``):
-    >>> "fanuc_lr_mate_100ib" in shipped_robots()
-    True
-    """
-    folder = resources.files("course_kin.robots")
-    return tuple(sorted(p.name.removesuffix(".toml") for p in folder.iterdir()
-                        if p.name.endswith(".toml")))
-
-
-def shipped_urdfs() -> tuple[str, ...]:
-    """The file names of the URDFs shipped with the package (``robots/*.urdf``), each usable
-    where a robot file goes: ``robot_file("course_arm6.urdf")``, ``--robot course_arm6.urdf``.
-
-    >>> shipped_urdfs()
-    ('course_arm6.urdf',)
-    """
-    folder = resources.files("course_kin.robots")
-    return tuple(sorted(p.name for p in folder.iterdir() if p.name.endswith(".urdf")))
-
-
-def robot_file(name: str) -> Path:
-    """The path of a shipped robot file, e.g. ``robot_file("puma560")``, or of a shipped URDF
-    by its file name, e.g. ``robot_file("course_arm6.urdf")``.
-
-    >>> robot_file("fanuc_lr_mate_100ib").name
-    'fanuc_lr_mate_100ib.toml'
-    """
-    folder = resources.files("course_kin.robots")
-    if isinstance(name, str) and name.endswith(".urdf") and "/" not in name and "\\" not in name:
-        urdfs = shipped_urdfs()
-        if name in urdfs:
-            return Path(str(folder / name))
-        raise ValueError(f"robot: expected one of {', '.join(urdfs)}, got {name!r}")
-    if name not in shipped_robots():
-        raise ValueError(f"robot: expected one of {', '.join(shipped_robots())}, got {name!r}")
-    return Path(str(resources.files("course_kin.robots") / f"{name}.toml"))
 
 
 def published_urdf(relative: str) -> Path:
