@@ -20,6 +20,17 @@ settings.register_profile("course_kin", deadline=None)
 settings.load_profile("course_kin")
 
 
+def pytest_configure(config):
+    """An xdist controller, before its workers start, rewrites the test modules' asserts once
+    and caches them where each worker's pytest looks (:mod:`rewrite_once`)."""
+    if hasattr(config, "workerinput") or config.getoption("assertmode") != "rewrite":
+        return
+    if config.getoption("numprocesses", None):
+        from rewrite_once import rewrite_once
+
+        rewrite_once(config)
+
+
 def _rx(t):
     c, s = np.cos(t), np.sin(t)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
