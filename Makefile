@@ -54,14 +54,16 @@ grading-tools:
 	@command -v prlimit >/dev/null 2>&1 && command -v setpriv >/dev/null 2>&1 || { \
 		echo "grading-tools: prlimit and setpriv (util-linux) are needed" >&2; exit 1; }
 
+# No doctest uses hypothesis: its pytest plugin would import all of it for its end-of-run summary.
 doctest: install
-	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval --doctest-modules src
+	$(BIN)/pytest -q -p no:cacheprovider -p no:nbval -p no:hypothesispytest --doctest-modules src
 
 # Strict nbval: every stored output is compared (only sanitized timings may differ).
 # tests/nbval_lean.py (first, so before nbval imports nbformat) spares each of the three
 # processes jsonschema's IRI grammar, 1.8 s of CPU; `python -m` puts the root on the path for it.
+# Nor does it need hypothesis, whose plugin imports it all for its summary (0.6 s of CPU).
 notebooks: install
-	$(BIN)/python -m pytest -q -p no:cacheprovider -p tests.nbval_lean $(NBVAL) -n 2 --dist loadfile notebooks
+	$(BIN)/python -m pytest -q -p no:cacheprovider -p no:hypothesispytest -p tests.nbval_lean $(NBVAL) -n 2 --dist loadfile notebooks
 
 # The browser tests: the notebooks in JupyterLab, and the course website (built first). The site
 # is built with its launch buttons and repository links pointing to example addresses, unless

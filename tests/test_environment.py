@@ -181,6 +181,9 @@ def test_nbval_is_loaded_only_where_notebooks_are_checked():
         assert ("$(NBVAL)" in line) != ("-p no:nbval" in line), line
         # and nbval's processes are spared jsonschema's IRI grammar, before nbval is loaded
         assert ("$(NBVAL)" not in line) or ("-p tests.nbval_lean $(NBVAL)" in line), line
+        # neither notebooks nor doctests use hypothesis, whose plugin imports it for its summary
+        if "$(NBVAL)" in line or "--doctest-modules" in line:
+            assert "-p no:hypothesispytest" in line, line
 
 
 def test_workflow_token_is_read_only_but_for_deploy_and_actions_are_pinned_by_commit():
