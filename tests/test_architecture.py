@@ -5,6 +5,7 @@ hidden cycle would sit), so the rule holds for what runs, not only for what load
 """
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -49,7 +50,11 @@ def _imports(name: str, path: Path) -> set[str]:
     return found
 
 
-GRAPH = {name: _imports(name, path) for name, path in MODULES.items()}
+@functools.cache
+def graph() -> dict[str, set[str]]:
+    """Every module's course_kin imports: read (120-odd sources parsed, 0.35 s of CPU) by the
+    worker that runs these tests, not at collection by every worker."""
+    return {name: _imports(name, path) for name, path in MODULES.items()}
 
 
 def _layer(name: str) -> int | None:
@@ -70,13 +75,13 @@ def test_at_least_four_subpackages():
 
 @pytest.mark.parametrize("name", sorted(n for n in MODULES if _layer(n) is not None))
 def test_a_layer_imports_only_layers_below_it(name):
-    upward = {t for t in GRAPH[name] if _layer(t) is not None and _layer(t) > _layer(name)}
+    upward = {t for t in graph()[name] if _layer(t) is not None and _layer(t) > _layer(name)}
     assert not upward, f"{name} imports a higher layer: {sorted(upward)}"
 
 
 def test_the_front_door_imports_nothing_at_import_time():
     """``course_kin/__init__.py`` names its lazy exports as strings: no import statement."""
-    assert GRAPH["course_kin"] == set()
+    assert graph()["course_kin"] == set()
 
 
 def _cycles(graph):
@@ -117,12 +122,12 @@ def test_the_cycle_finder_finds_a_cycle():
 
 
 def test_no_import_cycle_anywhere():
-    assert _cycles(GRAPH) == []
+    assert _cycles(graph()) == []
 
 
 def test_the_graph_reads_function_level_imports():
     """Imports inside functions are read (the command line imports its work lazily)."""
-    commands = GRAPH["course_kin.cli.analysis_commands"]
+    commands = graph()["course_kin.cli.analysis_commands"]
     assert any(t.startswith("course_kin.analysis.") for t in commands)
 
 
@@ -156,7 +161,7 @@ def test_a_calibration_module_imports_only_the_ones_before_it(module):
     compensation."""
     name = f"{CAL}.{module}"
     allowed = {f"{CAL}.{m}" for m in CALIBRATION[: CALIBRATION.index(module)]}
-    analysis = {t for t in GRAPH[name] if t.startswith("course_kin.analysis.")}
+    analysis = {t for t in graph()[name] if t.startswith("course_kin.analysis.")}
     assert analysis <= allowed | {"course_kin.analysis.sensitivity"}, sorted(analysis - allowed)
 
 
@@ -166,7 +171,7 @@ def test_the_calibration_front_imports_nothing_at_import_time():
     would hide the function of the same name)."""
     import course_kin.analysis.calibration as cal
 
-    assert GRAPH[CAL] == set()
+    assert graph()[CAL] == set()
     assert not set(CALIBRATION) & set(cal.__all__)
     for name in cal.__all__:
         assert getattr(cal, name) is not None, name
@@ -204,7 +209,7 @@ def test_every_classroom_module_sits_in_one_of_its_three_subpackages():
 def test_the_kernel_side_imports_no_grader(name):
     """What runs in a student's kernel never needs the grader; its comparisons need no key
     either (only ``check``, outside a graded kernel, reads the key)."""
-    parts = {_classroom_part(t) for t in GRAPH[name]}
+    parts = {_classroom_part(t) for t in graph()[name]}
     assert "grader" not in parts, f"{name} imports the grader"
     if name != "course_kin.classroom.kernel.check":
         assert "key" not in parts, f"{name} imports the key"
@@ -212,11 +217,11 @@ def test_the_kernel_side_imports_no_grader(name):
 
 @pytest.mark.parametrize("name", sorted(n for n in MODULES if _classroom_part(n) == "key"))
 def test_the_key_imports_no_grader(name):
-    assert "grader" not in {_classroom_part(t) for t in GRAPH[name]}, name
+    assert "grader" not in {_classroom_part(t) for t in graph()[name]}, name
 
 
 def test_only_the_grader_and_the_command_line_import_the_grader():
-    users = {n for n, targets in GRAPH.items()
+    users = {n for n, targets in graph().items()
              if any(_classroom_part(t) == "grader" for t in targets)}
     assert all(_classroom_part(n) == "grader" or n.startswith("course_kin.cli.")
                for n in users), sorted(users)
