@@ -63,12 +63,11 @@ def _strict_json(text):
 
 # --- paper -----------------------------------------------------------------------------------
 
-@pytest.mark.slow
-def test_paper_json_subprocess_equals_the_papers_table():
-    done = run_module("paper", "--json")
-    assert done.returncode == 0, done.stderr
-    assert done.stderr == ""
-    data = _strict_json(done.stdout)
+def test_paper_json_equals_the_papers_table(capsys):
+    code, out, err = run_main(capsys, "paper", "--json")
+    assert code == 0, err
+    assert err == ""
+    data = _strict_json(out)
     for key, table in (("nominal", PAPER_T60_NOMINAL), ("real", PAPER_T60_REAL),
                        ("delta", PAPER_T60_DELTA)):
         A = np.array(data[key], dtype=float)
@@ -231,11 +230,10 @@ def test_derive_sympy_reads_back_every_frame(capsys, errors):
         assert {s.name for s in M.free_symbols} <= set(NAMES)
 
 
-@pytest.mark.slow
-def test_derive_errors_subprocess_default_frame_six():
-    done = run_module("derive", "--errors", "--format", "sympy")
-    assert done.returncode == 0 and done.stderr == ""
-    lines = done.stdout.splitlines()
+def test_derive_errors_default_frame_is_six(capsys):
+    code, out, err = run_main(capsys, "derive", "--errors", "--format", "sympy")
+    assert code == 0 and err == ""
+    lines = out.splitlines()
     assert len(lines) == 1 and lines[0].startswith("Matrix([")
     M = _read_back(lines[0])
     assert (M - sp.Matrix(derive(SCHEME, errors=True)[5])).applyfunc(sp.expand) == sp.zeros(4, 4)

@@ -9,8 +9,6 @@ finite differences of that same independent product.
 
 import csv
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -137,8 +135,9 @@ def test_random_dh_files_pose_json(tmp_path, capsys, convention, count):
             np.testing.assert_allclose(data["real"], real, rtol=0, atol=1e-9)
 
 
-@pytest.mark.slow
-def test_robot_file_pose_subprocess(tmp_path):
+def test_robot_file_with_a_prismatic_joint_pose(tmp_path, capsys):
+    """The whole command on a file from disk (in-process: what the output says is all that is
+    checked; the real process's exit status and streams are tests/test_cli.py's)."""
     rng = np.random.default_rng(4040)
     _, desc, lengths = random_scheme(rng)
     while "prismatic" not in _kinds_of_links(desc):
@@ -146,11 +145,10 @@ def test_robot_file_pose_subprocess(tmp_path):
     path = tmp_path / "arm.toml"
     path.write_text(links_file(desc, lengths), encoding="utf-8")
     q, dq, dl, slide = edge_values(rng, _kinds_of_links(desc), len(lengths))
-    done = subprocess.run([sys.executable, "-m", "course_kin", "pose", "--robot", str(path),
-                           *_args("--q", q), *_args("--dq", dq), *_args("--dl", dl), "--json"],
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0 and done.stderr == "", done.stderr
-    data = json.loads(done.stdout)
+    code, out, err = run_main(capsys, "pose", "--robot", str(path), *_args("--q", q),
+                              *_args("--dq", dq), *_args("--dl", dl), "--json")
+    assert code == 0 and err == "", err
+    data = json.loads(out)
     real = reference_links(desc, internal(q + dq, slide), _real_lengths(lengths, dl))[-1]
     np.testing.assert_allclose(data["real"], real, rtol=0, atol=1e-9)
 
