@@ -93,6 +93,18 @@ def fanuc_reference():
     return fanuc_frames
 
 
+@pytest.fixture(scope="session")
+def agg():
+    """matplotlib on its file backend (no display needed), imported by the tests that draw
+    (``pytestmark = pytest.mark.usefixtures("agg")``) rather than at collection, where every
+    xdist worker would pay its second of CPU. Session-scoped, so it comes before any module's
+    fixtures."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    return matplotlib
+
+
 @pytest.fixture
 def rng():
     """A seeded generator, fresh for every test."""

@@ -1,11 +1,6 @@
 """Tests of course_kin.teaching.plotting: drawings are created, move in place, and bad shapes are
 refused."""
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 import sympy as sp
@@ -17,11 +12,15 @@ from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 from course_kin.teaching import plotting
 from paper_numbers import PAPER_POSE_DEG
 
+pytestmark = pytest.mark.usefixtures("agg")
+
 
 @pytest.fixture
 def ax():
     fig, ax = plotting.new_axes_3d(title="test", view=(20, 45))
     yield ax
+    import matplotlib.pyplot as plt
+
     plt.close(fig)
 
 
@@ -36,6 +35,8 @@ def test_new_axes_labels_and_view(ax):
 
 
 def test_new_axes_rejects_bad_view():
+    import matplotlib.pyplot as plt
+
     with pytest.raises(ValueError, match="view"):
         plotting.new_axes_3d(view=(1, 2, 3))
     plt.close("all")

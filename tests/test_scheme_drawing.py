@@ -2,7 +2,6 @@
 origin, along the direction the direct model turns about (checked by turning the joint a little:
 the axis direction is what the joint's origin frame turns about), and the offsets' length names."""
 
-import matplotlib
 import numpy as np
 import pytest
 
@@ -11,7 +10,7 @@ from course_kin.model.robot_files import load_robot, robot_file
 from course_kin.teaching.plotting import new_axes_3d
 from course_kin.teaching.scheme_drawing import draw_scheme
 
-matplotlib.use("Agg")
+pytestmark = pytest.mark.usefixtures("agg")
 
 
 @pytest.mark.parametrize("name", ["fanuc_lr_mate_100ib", "puma560", "course_arm6.urdf"])

@@ -1,9 +1,5 @@
 """The explorer driven from code: sliders in, readout and drawing out (no browser needed)."""
 
-import matplotlib
-
-matplotlib.use("Agg")
-
 import numpy as np
 import pytest
 
@@ -11,6 +7,8 @@ from course_kin.analysis.comparison import paper_case
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 from course_kin.teaching.widgets import Explorer, explore, paper_presets
 from paper_numbers import PAPER_DQ_DEG
+
+pytestmark = pytest.mark.usefixtures("agg")
 
 
 @pytest.fixture(scope="module")
