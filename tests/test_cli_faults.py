@@ -108,14 +108,18 @@ def test_broken_pipe_in_process_is_quiet(monkeypatch, capsys):
 
 @pytest.mark.slow
 def test_broken_pipe_subprocess_is_quiet():
-    """The reader goes away before the output is written (like ``| head -1``)."""
-    proc = subprocess.Popen([sys.executable, "-m", "course_kin", "derive", "--errors",
-                             "--format", "latex"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE)
-    proc.stdout.close()
-    err = proc.stderr.read().decode()
-    assert proc.wait(timeout=120) == 0
-    assert err == ""
+    """The reader goes away before the output is written (like ``| head -1``): its end of the
+    pipe is closed before the command starts, so the first write fails, every time (a plain
+    ``print`` there ends in a BrokenPipeError traceback and status 1)."""
+    reader, writer = os.pipe()
+    os.close(reader)
+    try:
+        done = subprocess.run([sys.executable, "-m", "course_kin", "paper"], stdout=writer,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    finally:
+        os.close(writer)
+    assert done.returncode == 0
+    assert done.stderr == ""
 
 
 # --- a repeated option ----------------------------------------------------------------------
