@@ -6,6 +6,7 @@ import csv
 import json
 
 import numpy as np
+import pytest
 from scipy.optimize import least_squares
 
 from course_kin.analysis.calibration import (
@@ -16,6 +17,10 @@ from course_kin.analysis.calibration import (
 )
 from course_kin.cli.main import main
 from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
+
+# --report draws its figures: with the other tests that draw (tests/test_plotting.py), on one
+# xdist worker under --dist loadgroup, so the other never imports matplotlib.
+pytestmark = pytest.mark.xdist_group("matplotlib")
 
 L = np.array(SCHEME.nominal_lengths)
 TRUE_DQ = np.deg2rad([0.3, -0.45, 0.2, 0.5, -0.35])

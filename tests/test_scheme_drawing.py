@@ -10,7 +10,9 @@ from course_kin.model.robot_files import load_robot, robot_file
 from course_kin.teaching.plotting import new_axes_3d
 from course_kin.teaching.scheme_drawing import draw_scheme
 
-pytestmark = pytest.mark.usefixtures("agg")
+# One xdist worker runs every test that draws (under --dist loadgroup), so the other never
+# imports matplotlib: see the agg fixture in conftest.py.
+pytestmark = [pytest.mark.usefixtures("agg"), pytest.mark.xdist_group("matplotlib")]
 
 
 @pytest.mark.parametrize("name", ["fanuc_lr_mate_100ib", "puma560", "course_arm6.urdf"])

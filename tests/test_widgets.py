@@ -8,7 +8,9 @@ from course_kin.robots.fanuc_lr_mate_100ib import SCHEME
 from course_kin.teaching.widgets import Explorer, explore, paper_presets
 from paper_numbers import PAPER_DQ_DEG
 
-pytestmark = pytest.mark.usefixtures("agg")
+# One xdist worker runs every test that draws (under --dist loadgroup), so the other never
+# imports matplotlib: see the agg fixture in conftest.py.
+pytestmark = [pytest.mark.usefixtures("agg"), pytest.mark.xdist_group("matplotlib")]
 
 
 @pytest.fixture(scope="module")
