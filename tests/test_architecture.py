@@ -17,6 +17,8 @@ PACKAGE = Path(course_kin.__file__).parent
 #: the layers before it, never one after it.
 LAYERS = ("_validate", "model", "robots", "numeric", "analysis", "teaching", "classroom", "cli")
 MAX_LINES = 450
+# One xdist worker runs them all (under --dist loadgroup), so one reads the import graph.
+pytestmark = pytest.mark.xdist_group("architecture")
 
 
 def _module_name(path: Path) -> str:
