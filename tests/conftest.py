@@ -20,6 +20,17 @@ settings.register_profile("course_kin", deadline=None)
 settings.load_profile("course_kin")
 
 
+def pytest_configure(config):
+    """An xdist controller, before its workers start, rewrites the test modules' asserts once
+    and caches them where each worker's pytest looks (:mod:`rewrite_once`)."""
+    if hasattr(config, "workerinput") or config.getoption("assertmode") != "rewrite":
+        return
+    if config.getoption("numprocesses", None):
+        from rewrite_once import rewrite_once
+
+        rewrite_once(config)
+
+
 def _turn(t, a, b):
     """Rotations by the angles ``t`` (any shape S) in the plane of axes ``a``, ``b`` (a -> b),
     shape S + (3, 3)."""
@@ -101,6 +112,18 @@ def fanuc_reference():
     """The independent model: a function (q, l, dq, dl) -> list of the six T_0_i (batched
     for q of shape (N, 5))."""
     return fanuc_frames
+
+
+@pytest.fixture(scope="session")
+def agg():
+    """matplotlib on its file backend (no display needed), imported by the tests that draw
+    (``pytestmark = pytest.mark.usefixtures("agg")``) rather than at collection, where every
+    xdist worker would pay its second of CPU. Session-scoped, so it comes before any module's
+    fixtures."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    return matplotlib
 
 
 @pytest.fixture
