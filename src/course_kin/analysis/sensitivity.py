@@ -211,7 +211,7 @@ def error_vector(scheme: KinematicScheme, dq=None, dl=None) -> np.ndarray:
 
 
 def _errors(scheme: KinematicScheme, errors) -> np.ndarray:
-    return real_array(errors, (len(check_scheme(scheme).error_parameters),), "errors")
+    return real_array(errors, (check_scheme(scheme).n_errors,), "errors")
 
 
 def linear_pose_error(scheme: KinematicScheme, q, errors, l=None):  # noqa: E741

@@ -32,10 +32,10 @@ ValueError: T: expected a 4x4 situation matrix, got shape (3, 3)
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
-import sympy
 
 from course_kin._validate import describe, real_array
 
@@ -54,7 +54,8 @@ def as_situation_array(T, name: str = "T") -> np.ndarray:
     ...
     ValueError: T: expected numeric entries, got the free symbols [a]
     """
-    if isinstance(T, sympy.MatrixBase):
+    sympy = sys.modules.get("sympy")   # T can be a sympy Matrix only once sympy is imported
+    if sympy is not None and isinstance(T, sympy.MatrixBase):
         free = sorted(T.free_symbols, key=str)
         if free:
             raise ValueError(f"{name}: expected numeric entries, got the free symbols {free}")

@@ -109,9 +109,9 @@ class Explorer:
             raise ValueError(f"dpi: expected an integer >= 20, got {describe(dpi)}")
         self.dpi = dpi
         self._fk = pose_function(scheme)
-        self._q_names = [s.name for s in scheme.q]
-        self._dq_names = [s.name for s in scheme.dq]
-        self._dl_names = [s.name for s in scheme.dl]
+        self._q_names = list(scheme.joint_names)     # names, not symbols: no sympy
+        self._dq_names = list(scheme.error_names[:scheme.n_joints])
+        self._dl_names = list(scheme.error_names[scheme.n_joints:])
         self._units = scheme.joint_units
         self._holding = False
         self.updates = 0

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 
 import numpy as np
 
@@ -57,16 +58,25 @@ def kind_of(answer) -> str:
     return f"a {type(answer).__name__}"
 
 
+def _sympy_if_loaded():
+    """The sympy module when it has been imported, else None: an answer can hold sympy objects
+    only once sympy is imported, so a check of plain numbers never imports it (0.3 s of CPU).
+
+    >>> import sympy
+    >>> _sympy_if_loaded() is sympy
+    True
+    """
+    return sys.modules.get("sympy")
+
+
 def _real_number(x) -> bool:
     if isinstance(x, bool | np.bool_ | str | bytes):
         return False
     if isinstance(x, numbers.Real | np.integer | np.floating):
         return True
-    try:
-        import sympy
-    except ImportError:  # pragma: no cover
-        return False
-    return isinstance(x, sympy.Basic) and bool(x.is_number) and x.is_real is True
+    sympy = _sympy_if_loaded()
+    return sympy is not None and isinstance(x, sympy.Basic) and bool(x.is_number) \
+        and x.is_real is True
 
 
 def _whole_refusal(answer) -> str:
@@ -100,9 +110,8 @@ def _entry_refusal(x) -> str:
 def _sympy_entries(answer):
     """A sympy Matrix as nested lists of its entries (other answers as they are); ValueError
     when a sympy answer is too large to read."""
-    try:
-        import sympy
-    except ImportError:  # pragma: no cover
+    sympy = _sympy_if_loaded()
+    if sympy is None:
         return answer
     if isinstance(answer, sympy.MatrixBase | sympy.Basic) and not sympy_size_ok(answer):
         raise ValueError("expected numbers, got an expression far too large")
@@ -253,24 +262,19 @@ def _same_item(a, e) -> bool:
         if isinstance(a, float | np.floating) and math.isfinite(a):
             return float(a) == float(e)
         return False
-    try:
-        import sympy
+    sympy = _sympy_if_loaded()
+    if sympy is not None:
         if isinstance(e, sympy.Symbol):
             return isinstance(a, sympy.Symbol) and a.name == e.name
         if isinstance(e, sympy.Basic):
             return isinstance(a, sympy.Basic) and a == e
-    except ImportError:  # pragma: no cover
-        pass
     return type(a) is type(e) and a == e
 
 
 def _key(x):
-    try:
-        import sympy
-        if isinstance(x, sympy.Symbol):
-            return ("symbol", x.name)
-    except ImportError:  # pragma: no cover
-        pass
+    sympy = _sympy_if_loaded()
+    if sympy is not None and isinstance(x, sympy.Symbol):
+        return ("symbol", x.name)
     if isinstance(x, bool | np.bool_):
         return ("bool", bool(x))
     if isinstance(x, str):   # numpy's str_ too

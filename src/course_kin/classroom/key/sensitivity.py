@@ -16,6 +16,8 @@ from course_kin.robots.fanuc_lr_mate_100ib import PAPER_DL_MM, PAPER_DQ_DEG, PAP
 #: The pose (deg) of notebook 07's Exercise 1, away from the paper's (whose J_p is printed above
 #: the exercise, with the answer in its dl4 row).
 Y6_POSE_DEG = (30.0, -40.0, 60.0, 20.0, 45.0)
+#: The joint errors' names, dq1..dq5 (strings: ranking them needs no sympy).
+DQ_NAMES = SCHEME.error_names[:SCHEME.n_joints]
 
 
 def e07_y6(_):
@@ -77,12 +79,12 @@ def e09_per_degree(nums) -> np.ndarray:
 
 def _ranking(values) -> tuple[str, ...]:
     """The joint errors' names, largest value first."""
-    return tuple(str(SCHEME.dq[i]) for i in np.argsort(-np.asarray(values), kind="stable"))
+    return tuple(DQ_NAMES[i] for i in np.argsort(-np.asarray(values), kind="stable"))
 
 
 def _names_of(answer) -> tuple[tuple[str, ...] | None, str]:
     """The answer as a permutation of dq1..dq5, or the reason it is not one; never raises."""
-    names = [str(s) for s in SCHEME.dq]
+    names = list(DQ_NAMES)
     want = f"the {len(names)} names {', '.join(names)}, each once, most sensitive first"
     if isinstance(answer, str | bytes):
         return None, f"expected a list of {want}, got one string"
@@ -108,7 +110,7 @@ def e09_most(nums):
     or the right one reversed, is told so.
     """
     per_degree = e09_per_degree(nums)
-    value = dict(zip((str(s) for s in SCHEME.dq), per_degree, strict=True))
+    value = dict(zip(DQ_NAMES, per_degree, strict=True))
     moved = per_degree * np.abs(nums["dq_deg"])
     paper = e09_per_degree({**nums, "q_deg": tuple(PAPER_POSE_DEG)})
 
