@@ -362,6 +362,8 @@ REFERENCE = {   # the reference answer of each exercise, in a form a student wou
     "01-rx-product": lambda: (lambda A, B: sp.simplify(A @ B)),
     "02-inverse": lambda: (lambda T: np.block([[T[:3, :3].T, -T[:3, :3].T @ T[:3, 3:]],
                                               [np.zeros((1, 3)), np.ones((1, 1))]])),
+    "02-fanuc-O2": lambda: sp.Matrix([-sp.Symbol("l1") * sp.sin(sp.Symbol("q1")),
+                                      sp.Symbol("l1") * sp.cos(sp.Symbol("q1")), sp.Symbol("l0")]),
     "09-most-sensitive": lambda: _ranking_09(),
     "09-on-axis": lambda: 65.07,
     "10-null-direction": lambda: (lambda J: np.linalg.svd(J)[2][-1]),

@@ -100,4 +100,11 @@ def e02_inverse(nums):
 
 
 def e02_O2(_):
-    return fanuc.derive(False)[1][:3, 3]
+    """O_2 in {0}: the position column of the FANUC's first two link matrices multiplied, which
+    needs no simplification (the entries of ``derive``'s T_0_2, without deriving all six frames:
+    0.15 s of CPU in the student's kernel)."""
+    import sympy
+
+    from course_kin.model.chain import link_matrices
+    T_0_1, T_1_2 = link_matrices(fanuc.SCHEME)[:2]
+    return sympy.ImmutableMatrix((T_0_1 @ T_1_2)[:3, 3])
