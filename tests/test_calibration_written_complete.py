@@ -50,10 +50,10 @@ def _tilts(scheme, seed, mm=0.3, deg=0.05):
 
 def _true_frames(scheme, q, tilts):
     """Tool frames of the true robot: each link A . E . Motion(q) . B, by hand."""
-    out = []
+    out, constants = [], link_constants(scheme)      # the same for every pose
     for qi in q:
         T = np.eye(4)
-        for link, (A, B), E in zip(scheme.links, link_constants(scheme), tilts, strict=True):
+        for link, (A, B), E in zip(scheme.links, constants, tilts, strict=True):
             if link.kind == "fixed":
                 T = T @ A @ B
                 continue
