@@ -59,7 +59,8 @@ doctest: install
 
 # Strict nbval: every stored output is compared (only sanitized timings may differ).
 # tests/nbval_lean.py (first, so before nbval imports nbformat) spares each of the three
-# processes jsonschema's IRI grammar, 1.8 s of CPU; `python -m` puts the root on the path for it.
+# processes jsonschema's IRI grammar, 1.8 s of CPU, and starts each notebook's kernel as the
+# grader does, without debugpy (0.15 s a kernel); `python -m` puts the root on the path for it.
 notebooks: install
 	$(BIN)/python -m pytest -q -p no:cacheprovider -p tests.nbval_lean $(NBVAL) -n 2 --dist loadfile notebooks
 
