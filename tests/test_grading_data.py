@@ -1,6 +1,7 @@
 """Answers as data and the sandbox itself: what crosses, what is refused, what is confined."""
 
 import os
+import secrets
 import subprocess
 import sys
 from pathlib import Path
@@ -176,7 +177,7 @@ except OSError:
 @needs_bwrap
 @pytest.mark.slow
 def test_the_whole_tree_ends_at_the_time_limit():
-    mark = "course-kin-sleeper-91ab"
+    mark = f"course-kin-sleeper-{secrets.token_hex(6)}"   # this run's own, in /proc machine-wide
     code = (f"import subprocess, sys, time\n"
             f"subprocess.Popen(['sleep', '600', '{mark}'][:2], start_new_session=True)\n"
             f"subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(600)', "

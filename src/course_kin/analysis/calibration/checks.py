@@ -171,6 +171,8 @@ def structural_rank(scheme, model, names, R_B=None):
 
 def _rank(scheme, model, result):
     ident = result.identifiability
+    if ident.rank >= len(ident.parameters):
+        return []   # full rank: no spread of poses can tell more (generic.rank <= parameters)
     generic = structural_rank(scheme, model, ident.parameters, _base(result))
     if ident.rank < generic.rank:
         lost = [i for i, ok in enumerate(ident.identifiable) if not ok
