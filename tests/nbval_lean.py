@@ -33,15 +33,16 @@ def pytest_configure(config):
 
     from course_kin.classroom.grader import graded_kernel
 
-    manager = kernel.NbvalKernelspecManager
-    if getattr(manager.get_kernel_spec, "lean", False):
-        return
+    manager = getattr(kernel, "NbvalKernelspecManager", None)
+    name = getattr(kernel, "CURRENT_ENV_KERNEL_NAME", None)
+    if manager is None or name is None or getattr(manager.get_kernel_spec, "lean", False):
+        return   # another nbval, whose internals moved: its kernels start as it says
     usual = manager.get_kernel_spec
 
     def get_kernel_spec(self, kernel_name):
         spec = usual(self, kernel_name)
         argv = spec.argv
-        if kernel_name == kernel.CURRENT_ENV_KERNEL_NAME and \
+        if kernel_name == name and \
                 argv[:4] == [sys.executable, "-m", "ipykernel_launcher", "-f"]:
             spec.argv = graded_kernel.command(argv[4], argv[5:])
             spec.metadata = {**spec.metadata, "debugger": False}

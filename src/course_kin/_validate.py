@@ -13,9 +13,14 @@ import sys
 import numpy as np
 
 
-def _sympy():
+def loaded_sympy():
     """The sympy module if it is already imported, else None: when sympy was never imported,
-    no value can be a sympy object, and the numeric path need not pay for importing it."""
+    no value can be a sympy object, and the numeric path need not pay for importing it.
+
+    >>> import sympy
+    >>> loaded_sympy() is sympy
+    True
+    """
     return sys.modules.get("sympy")
 
 
@@ -28,7 +33,7 @@ def is_symbolic(*values) -> bool:
     >>> is_symbolic(1.0, 2)
     False
     """
-    sp = _sympy()
+    sp = loaded_sympy()
     return sp is not None and any(isinstance(v, sp.Basic | sp.MatrixBase) for v in values)
 
 
@@ -71,7 +76,7 @@ def real_scalar(value, name: str = "value"):
     ...
     ValueError: q1: expected a finite real number, got float inf
     """
-    sp = _sympy()
+    sp = loaded_sympy()
     if sp is not None and isinstance(value, sp.Basic):
         if value.is_real is False or value.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
             raise ValueError(f"{name}: expected a real sympy expression, got {value}")

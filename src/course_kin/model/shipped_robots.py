@@ -50,4 +50,4 @@ def robot_file(name: str) -> Path:
         raise ValueError(f"robot: expected one of {', '.join(urdfs)}, got {name!r}")
     if name not in shipped_robots():
         raise ValueError(f"robot: expected one of {', '.join(shipped_robots())}, got {name!r}")
-    return Path(str(resources.files("course_kin.robots") / f"{name}.toml"))
+    return Path(str(folder / f"{name}.toml"))

@@ -32,12 +32,11 @@ ValueError: T: expected a 4x4 situation matrix, got shape (3, 3)
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from course_kin._validate import describe, real_array
+from course_kin._validate import describe, loaded_sympy, real_array
 
 #: Colours of the x, y and z axes of a drawn frame.
 AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
@@ -54,7 +53,7 @@ def as_situation_array(T, name: str = "T") -> np.ndarray:
     ...
     ValueError: T: expected numeric entries, got the free symbols [a]
     """
-    sympy = sys.modules.get("sympy")   # T can be a sympy Matrix only once sympy is imported
+    sympy = loaded_sympy()   # T can be a sympy Matrix only once sympy is imported
     if sympy is not None and isinstance(T, sympy.MatrixBase):
         free = sorted(T.free_symbols, key=str)
         if free:

@@ -32,10 +32,10 @@ from __future__ import annotations
 
 import math
 import numbers
-import sys
 
 import numpy as np
 
+from course_kin._validate import loaded_sympy
 from course_kin.classroom.kernel.bounds import nesting_ok, sympy_size_ok
 from course_kin.classroom.kernel.cpu_cap import CheckTimeout, run_capped
 from course_kin.classroom.kernel.verdict import report, undecided
@@ -58,23 +58,12 @@ def kind_of(answer) -> str:
     return f"a {type(answer).__name__}"
 
 
-def _sympy_if_loaded():
-    """The sympy module when it has been imported, else None: an answer can hold sympy objects
-    only once sympy is imported, so a check of plain numbers never imports it (0.3 s of CPU).
-
-    >>> import sympy
-    >>> _sympy_if_loaded() is sympy
-    True
-    """
-    return sys.modules.get("sympy")
-
-
 def _real_number(x) -> bool:
     if isinstance(x, bool | np.bool_ | str | bytes):
         return False
     if isinstance(x, numbers.Real | np.integer | np.floating):
         return True
-    sympy = _sympy_if_loaded()
+    sympy = loaded_sympy()
     return sympy is not None and isinstance(x, sympy.Basic) and bool(x.is_number) \
         and x.is_real is True
 
@@ -110,7 +99,7 @@ def _entry_refusal(x) -> str:
 def _sympy_entries(answer):
     """A sympy Matrix as nested lists of its entries (other answers as they are); ValueError
     when a sympy answer is too large to read."""
-    sympy = _sympy_if_loaded()
+    sympy = loaded_sympy()
     if sympy is None:
         return answer
     if isinstance(answer, sympy.MatrixBase | sympy.Basic) and not sympy_size_ok(answer):
@@ -262,7 +251,7 @@ def _same_item(a, e) -> bool:
         if isinstance(a, float | np.floating) and math.isfinite(a):
             return float(a) == float(e)
         return False
-    sympy = _sympy_if_loaded()
+    sympy = loaded_sympy()
     if sympy is not None:
         if isinstance(e, sympy.Symbol):
             return isinstance(a, sympy.Symbol) and a.name == e.name
@@ -272,7 +261,7 @@ def _same_item(a, e) -> bool:
 
 
 def _key(x):
-    sympy = _sympy_if_loaded()
+    sympy = loaded_sympy()
     if sympy is not None and isinstance(x, sympy.Symbol):
         return ("symbol", x.name)
     if isinstance(x, bool | np.bool_):
